@@ -1,0 +1,94 @@
+//! `skater simulate` and `skater example-plan`.
+
+use super::Failure;
+use anyhow::Context;
+use clap::Args;
+use skater::files::write_atomic;
+use skater::model::example::SteadyStraight;
+use skater::model::{StrokePlan, Summary, simulate as run_model};
+use std::path::PathBuf;
+
+/// Run the skater model on a stroke plan and write one CSV row per sample.
+#[derive(Args)]
+pub struct SimulateArgs {
+    /// Stroke plan (`skater-stroke-plan/1` JSON).
+    plan: PathBuf,
+    /// Output CSV (header row, SI units).
+    #[arg(long)]
+    out: PathBuf,
+    /// Also write the run summary as JSON.
+    #[arg(long)]
+    summary: Option<PathBuf>,
+}
+
+/// Write the steady-straight example plan (the recipe behind `assets/steady-straight.json`).
+#[derive(Args)]
+pub struct ExamplePlanArgs {
+    /// Output JSON.
+    #[arg(long)]
+    out: PathBuf,
+    /// Number of strokes.
+    #[arg(long, default_value_t = 6, value_parser = clap::value_parser!(u16).range(1..))]
+    strokes: u16,
+    /// Start speed [m/s].
+    #[arg(long, default_value_t = 8.7)]
+    speed: f64,
+}
+
+pub fn simulate(args: SimulateArgs) -> Result<(), Failure> {
+    let text = std::fs::read_to_string(&args.plan)
+        .with_context(|| format!("cannot read {}", args.plan.display()))
+        .map_err(Failure::input)?;
+    let plan = StrokePlan::from_json(&text)
+        .with_context(|| format!("{}", args.plan.display()))
+        .map_err(Failure::input)?;
+    let run = run_model(&plan)
+        .with_context(|| format!("{}", args.plan.display()))
+        .map_err(Failure::input)?;
+    let summary = Summary::of(&run);
+    write_atomic(&args.out, |w| {
+        let mut csv = csv::Writer::from_writer(w);
+        for s in &run.samples {
+            csv.serialize(s)?;
+        }
+        csv.flush()
+    })
+    .with_context(|| format!("cannot write {}", args.out.display()))
+    .map_err(Failure::other)?;
+    if let Some(path) = &args.summary {
+        write_atomic(path, |w| {
+            serde_json::to_writer_pretty(&mut *w, &summary)?;
+            writeln!(w)
+        })
+        .with_context(|| format!("cannot write {}", path.display()))
+        .map_err(Failure::other)?;
+    }
+    println!(
+        "{} samples over {:.2} s: mean speed {:.2} m/s, mean f_n {:.0} N, peak lean {:.1}°, p_h,abs {:.0} W, p_w {:.0} W",
+        summary.samples,
+        summary.duration,
+        summary.mean_speed,
+        summary.mean_f_n,
+        summary.peak_lean_deg,
+        summary.mean_p_h_abs,
+        summary.mean_p_w
+    );
+    Ok(())
+}
+
+pub fn example_plan(args: ExamplePlanArgs) -> Result<(), Failure> {
+    if !(args.speed.is_finite() && args.speed > 0.0) {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--speed: must be a positive number of m/s"
+        )));
+    }
+    let recipe = SteadyStraight {
+        strokes: args.strokes.into(),
+        speed: args.speed,
+        ..SteadyStraight::default()
+    };
+    let json = recipe.plan().to_json();
+    write_atomic(&args.out, |w| writeln!(w, "{json}"))
+        .with_context(|| format!("cannot write {}", args.out.display()))
+        .map_err(Failure::other)
+}

@@ -1,0 +1,6 @@
+//! skater: van der Kruk's 3D speed-skater model, measured sessions and their replay.
+//!
+//! The model and data layers here depend on no renderer or UI.
+
+pub mod files;
+pub mod model;

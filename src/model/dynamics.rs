@@ -1,0 +1,176 @@
+//! Kinematics of the leg extension and the closed-form equations of motion at one instant
+//! (spec "Inputs", "Constraints (2.5)", "Forces (2.6, 1.5.13, 1.5.18)" and
+//! "Equations of motion", the reduced form of (1.6.4)).
+
+use super::plan::{LegExtension, Params, Side};
+use glam::{DVec2, DVec3};
+
+/// Geometry of the active skate relative to B at one instant: blade frame, the relative
+/// position `r = -u h + v n_out - w ẑ` ((1.4.5) corrected) and its time derivatives.
+#[derive(Clone, Copy, Debug)]
+pub struct Blade {
+    pub side: Side,
+    pub leg: LegExtension,
+    /// Unit heading along the blade (horizontal).
+    pub h: DVec2,
+    /// Outward lateral unit vector (horizontal).
+    pub n_out: DVec2,
+    pub r: DVec3,
+    pub r_dot: DVec3,
+    pub r_ddot: DVec3,
+}
+
+impl Blade {
+    /// Blade frame and relative motion for `side` with leg extension `leg`.
+    ///
+    /// With `s = +1` for R and `-1` for L: `h = (s sin θ, cos θ)`, `n_out = (s cos θ, -sin θ)`,
+    /// so `dh/dθ = n_out` and `dn_out/dθ = -h`, which gives
+    /// `ṙ = -(u̇ + vθ̇) h + (v̇ - uθ̇) n_out - ẇ ẑ` and `r̈` likewise.
+    pub fn new(side: Side, leg: LegExtension) -> Self {
+        let s = match side {
+            Side::Left => -1.0,
+            Side::Right => 1.0,
+        };
+        let (sin, cos) = leg.theta.value.sin_cos();
+        let h = DVec2::new(s * sin, cos);
+        let n_out = DVec2::new(s * cos, -sin);
+        let (u, v, w, th) = (leg.u, leg.v, leg.w, leg.theta);
+        // ṙ = -A h + B n_out with A = u̇ + v θ̇, B = v̇ - u θ̇.
+        let a = u.rate + v.value * th.rate;
+        let b = v.rate - u.value * th.rate;
+        let a_dot = u.accel + v.rate * th.rate + v.value * th.accel;
+        let b_dot = v.accel - u.rate * th.rate - u.value * th.accel;
+        let r = -u.value * h + v.value * n_out;
+        let r_dot = -a * h + b * n_out;
+        let r_ddot = -(a_dot + b * th.rate) * h + (b_dot - a * th.rate) * n_out;
+        Self {
+            side,
+            leg,
+            h,
+            n_out,
+            r: r.extend(-w.value),
+            r_dot: r_dot.extend(-w.rate),
+            r_ddot: r_ddot.extend(-w.accel),
+        }
+    }
+
+    /// Time derivative of `n_out`: `-θ̇ h`.
+    pub fn n_out_dot(&self) -> DVec2 {
+        -self.leg.theta.rate * self.h
+    }
+
+    /// Skate velocity `v_S = v_B + ṙ` (horizontal) for body velocity `v_b`.
+    pub fn skate_velocity(&self, v_b: DVec2) -> DVec2 {
+        v_b + self.r_dot.truncate()
+    }
+
+    /// Coordinate projection onto the no-lateral-slip constraint (spec "Integration"):
+    /// `v_B - (n_out·(v_B + ṙ)) n_out`, exact in one Gauss–Newton step (1.7.2).
+    pub fn project(&self, v_b: DVec2) -> DVec2 {
+        v_b - self.n_out.dot(self.skate_velocity(v_b)) * self.n_out
+    }
+
+    /// `∂r/∂q` for q = (u, v, w, θ), for the generalized leg forces of (5.5.3).
+    pub fn partials(&self) -> [DVec3; 4] {
+        let (u, v) = (self.leg.u.value, self.leg.v.value);
+        [
+            (-self.h).extend(0.0),
+            self.n_out.extend(0.0),
+            DVec3::NEG_Z,
+            (-u * self.n_out - v * self.h).extend(0.0),
+        ]
+    }
+}
+
+/// Masses and friction constants as the equations use them.
+#[derive(Clone, Copy, Debug)]
+pub struct Mechanics {
+    /// Total mass m.
+    pub m: f64,
+    /// Moving body mass `M_B = (1 - α/2) m` (B with the swing skate lumped in).
+    pub m_body: f64,
+    /// Active skate mass `M_S = α m / 2`.
+    pub m_skate: f64,
+    /// Air drag factor on B, `(1 - α/2) k1`.
+    pub drag_body: f64,
+    /// Air drag factor on the active skate, `(α/2) k1`.
+    pub drag_skate: f64,
+    /// Ice friction magnitude `μ m g`.
+    pub ice_friction: f64,
+    pub g: f64,
+}
+
+impl Mechanics {
+    pub fn new(p: &Params) -> Self {
+        let half_alpha = p.alpha / 2.0;
+        Self {
+            m: p.mass,
+            m_body: (1.0 - half_alpha) * p.mass,
+            m_skate: half_alpha * p.mass,
+            drag_body: (1.0 - half_alpha) * p.k1,
+            drag_skate: half_alpha * p.k1,
+            ice_friction: p.mu * p.mass * p.g,
+            g: p.g,
+        }
+    }
+
+    /// Solves the equations of motion at one instant for body velocity `v_b`.
+    pub fn solve(&self, blade: &Blade, v_b: DVec2) -> Forces {
+        let v_s = blade.skate_velocity(v_b);
+        let r_ddot = blade.r_ddot.truncate();
+        let f_body = -self.drag_body * v_b.length() * v_b;
+        // Along the blade, against the skate's motion. The constraint makes v_S parallel to h;
+        // using h itself (not v_S/|v_S|) keeps F_S exactly tangential, so the closed form
+        // for lambda_lat below needs no n_out·F_S term.
+        let along = v_s.dot(blade.h);
+        let f_skate = if along == 0.0 {
+            DVec2::ZERO
+        } else {
+            -(self.drag_skate * along * along + self.ice_friction) * along.signum() * blade.h
+        };
+        let n_out = blade.n_out;
+        let lambda_lat = self.m * (n_out.dot(r_ddot) + v_s.dot(blade.n_out_dot()))
+            + n_out.dot(f_body - self.m_skate * r_ddot);
+        let a_b = (f_body + f_skate - lambda_lat * n_out - self.m_skate * r_ddot) / self.m;
+        let lambda_n = self.m_body * (blade.leg.w.accel + self.g) + self.m_skate * self.g;
+        Forces {
+            a_b,
+            v_s,
+            f_body,
+            f_skate,
+            lambda_lat,
+            lambda_n,
+        }
+    }
+
+    /// Horizontal acceleration of B only (the right-hand side of the ODE).
+    pub fn acceleration(&self, blade: &Blade, v_b: DVec2) -> DVec2 {
+        self.solve(blade, v_b).a_b
+    }
+}
+
+/// The solution of the equations of motion at one instant.
+#[derive(Clone, Copy, Debug)]
+pub struct Forces {
+    /// Horizontal acceleration of B.
+    pub a_b: DVec2,
+    /// Horizontal velocity of the active skate.
+    pub v_s: DVec2,
+    /// Air drag on B, `-(1 - α/2) k1 |v_B| v_B`.
+    pub f_body: DVec2,
+    /// Air and ice friction on the skate, along the blade.
+    pub f_skate: DVec2,
+    /// Lateral ice reaction along `n_in = -n_out` (positive pushes the skate inward).
+    pub lambda_lat: f64,
+    /// Vertical ice reaction, `M_B (ẅ + g) + M_S g`.
+    pub lambda_n: f64,
+}
+
+impl Forces {
+    /// Leg force on the skate: `F_leg = M_S a_S - λ_lat n_in - λ_n ẑ - F_S + M_S g ẑ`.
+    pub fn leg_force(&self, mech: &Mechanics, blade: &Blade) -> DVec3 {
+        let a_s = self.a_b + blade.r_ddot.truncate();
+        let horizontal = mech.m_skate * a_s + self.lambda_lat * blade.n_out - self.f_skate;
+        horizontal.extend(-self.lambda_n + mech.m_skate * mech.g)
+    }
+}

@@ -1,0 +1,16 @@
+//! The embedded three-point-mass skater model (thesis chapter 2, as `shared/spec/model.md`
+//! corrects it): stroke plans in, body trajectory, ice forces, lean and powers out.
+//!
+//! Data flow: [`plan::StrokePlan`] → [`simulate::simulate`] → [`simulate::Run`] →
+//! [`summary::Summary`].
+
+pub mod dynamics;
+pub mod example;
+pub mod plan;
+pub mod series;
+pub mod simulate;
+pub mod summary;
+
+pub use plan::{Params, PlanError, Side, StrokePlan};
+pub use simulate::{Run, Sample, SimulationError, simulate};
+pub use summary::Summary;

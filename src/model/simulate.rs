@@ -1,0 +1,257 @@
+//! Forward simulation (spec "Integration (2.8, appendix C)"): classic RK4 on
+//! `y = (x_B, y_B, vx_B, vy_B)` with the velocity projection after every step and an
+//! impulsive projection at each stroke change, sampled on the plan's grid.
+
+use super::dynamics::{Blade, Forces, Mechanics};
+use super::plan::{PlanError, Side, Stroke, StrokePlan};
+use glam::DVec2;
+use serde::{Serialize, Serializer};
+
+/// Everything the model reports at one instant (one CSV row). SI units, angles in radians
+/// except `lean_deg`; `x_s..vy_s` belong to the active skate.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Sample {
+    pub t: f64,
+    #[serde(serialize_with = "side_letter")]
+    pub side: Side,
+    pub x_b: f64,
+    pub y_b: f64,
+    pub z_b: f64,
+    pub vx_b: f64,
+    pub vy_b: f64,
+    pub vz_b: f64,
+    pub ax_b: f64,
+    pub ay_b: f64,
+    pub az_b: f64,
+    /// Direction of B's horizontal velocity, counter-clockwise from +y.
+    pub heading_b: f64,
+    pub x_s: f64,
+    pub y_s: f64,
+    pub z_s: f64,
+    pub vx_s: f64,
+    pub vy_s: f64,
+    pub lambda_lat: f64,
+    pub lambda_n: f64,
+    /// Local normal force in the plane of the leaned blade, `sqrt(λ_lat² + λ_n²)`.
+    pub f_n: f64,
+    /// Model lean angle `atan2(λ_lat, λ_n)`, inward positive [deg].
+    pub lean_deg: f64,
+    pub f_leg_x: f64,
+    pub f_leg_y: f64,
+    pub f_leg_z: f64,
+    /// Human power `F_leg · ṙ`.
+    pub p_h: f64,
+    /// Absolute power `Σ_q |F_q q̇|` over q = (u, v, w, θ).
+    pub p_h_abs: f64,
+    /// Friction power `-(F_B·v_B + F_S·v_S)`.
+    pub p_w: f64,
+    pub ke: f64,
+    pub pe: f64,
+    /// The leg extension that drove this instant.
+    pub u: f64,
+    pub v: f64,
+    pub w: f64,
+    pub theta: f64,
+    /// Components of the power split (5.5.4): `λ_lat n_in,x vx_B`, `λ_lat n_in,y vy_B`, `λ_n vz_B`.
+    #[serde(skip)]
+    pub split: [f64; 3],
+}
+
+fn side_letter<S: Serializer>(side: &Side, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(side.letter())
+}
+
+impl Sample {
+    /// Evaluates every output for body state (`p_b`, `v_b`) under `blade` at time `t`.
+    pub fn new(mech: &Mechanics, blade: &Blade, t: f64, p_b: DVec2, v_b: DVec2) -> Self {
+        let f: Forces = mech.solve(blade, v_b);
+        let leg = blade.leg;
+        let f_leg = f.leg_force(mech, blade);
+        let v_b3 = v_b.extend(leg.w.rate);
+        let p_h = f_leg.dot(blade.r_dot);
+        let rates = [leg.u.rate, leg.v.rate, leg.w.rate, leg.theta.rate];
+        let p_h_abs = blade
+            .partials()
+            .iter()
+            .zip(rates)
+            .map(|(d, q_dot)| (f_leg.dot(*d) * q_dot).abs())
+            .sum();
+        let p_w = -(f.f_body.dot(v_b) + f.f_skate.dot(f.v_s));
+        let p_s = p_b.extend(leg.w.value) + blade.r;
+        let n_in = -blade.n_out;
+        Self {
+            t,
+            side: blade.side,
+            x_b: p_b.x,
+            y_b: p_b.y,
+            z_b: leg.w.value,
+            vx_b: v_b.x,
+            vy_b: v_b.y,
+            vz_b: leg.w.rate,
+            ax_b: f.a_b.x,
+            ay_b: f.a_b.y,
+            az_b: leg.w.accel,
+            heading_b: (-v_b.x).atan2(v_b.y),
+            x_s: p_s.x,
+            y_s: p_s.y,
+            z_s: p_s.z,
+            vx_s: f.v_s.x,
+            vy_s: f.v_s.y,
+            lambda_lat: f.lambda_lat,
+            lambda_n: f.lambda_n,
+            f_n: f.lambda_lat.hypot(f.lambda_n),
+            lean_deg: f.lambda_lat.atan2(f.lambda_n).to_degrees(),
+            f_leg_x: f_leg.x,
+            f_leg_y: f_leg.y,
+            f_leg_z: f_leg.z,
+            p_h,
+            p_h_abs,
+            p_w,
+            ke: 0.5 * mech.m_body * v_b3.length_squared()
+                + 0.5 * mech.m_skate * f.v_s.length_squared(),
+            pe: mech.m_body * mech.g * leg.w.value,
+            u: leg.u.value,
+            v: leg.v.value,
+            w: leg.w.value,
+            theta: leg.theta.value,
+            split: [
+                f.lambda_lat * n_in.x * v_b.x,
+                f.lambda_lat * n_in.y * v_b.y,
+                f.lambda_n * leg.w.rate,
+            ],
+        }
+    }
+
+    /// Horizontal speed of B.
+    pub fn speed(&self) -> f64 {
+        self.vx_b.hypot(self.vy_b)
+    }
+}
+
+/// What happened over one stroke.
+#[derive(Clone, Copy, Debug)]
+pub struct StrokeRun {
+    pub side: Side,
+    pub t0: f64,
+    pub t1: f64,
+    /// Index of the stroke's first sample in [`Run::samples`].
+    pub first_sample: usize,
+    /// Number of samples that belong to the stroke (`t0 ≤ t < t1`; the last stroke includes `t1`).
+    pub sample_count: usize,
+    /// The state at `t1` with this stroke still active (before any switch).
+    pub end: Sample,
+    /// `ke` just before minus just after the switch to the next stroke; `None` for the last.
+    pub transition_loss: Option<f64>,
+}
+
+/// The result of simulating a plan.
+#[derive(Clone, Debug)]
+pub struct Run {
+    pub samples: Vec<Sample>,
+    pub strokes: Vec<StrokeRun>,
+}
+
+impl Run {
+    /// The samples of stroke `k` followed by its end state: the whole closed interval [t0, t1].
+    pub fn stroke_interval(&self, k: usize) -> impl Iterator<Item = &Sample> {
+        let s = &self.strokes[k];
+        let own = &self.samples[s.first_sample..s.first_sample + s.sample_count];
+        let end_is_sampled = own.last().is_some_and(|last| last.t == s.t1);
+        own.iter().chain((!end_is_sampled).then_some(&s.end))
+    }
+}
+
+/// Why a simulation failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SimulationError {
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+    #[error("the simulation diverged at t = {t} s (non-finite state)")]
+    Diverged { t: f64 },
+}
+
+/// Simulates a plan: validates it, projects the initial velocity onto the first skate's
+/// constraint, then integrates stroke by stroke with RK4 on the grid `t0 + n dt`; a step that
+/// would cross a stroke change is split there, so switches happen exactly at the boundary.
+pub fn simulate(plan: &StrokePlan) -> Result<Run, SimulationError> {
+    plan.validate()?;
+    let mech = Mechanics::new(&plan.params);
+    let (t_start, dt) = (plan.t_start(), plan.dt);
+    let grid = |n: usize| t_start + n as f64 * dt;
+    // Grid points this close to a stroke change are taken to be on it.
+    let snap = 1e-6 * dt;
+    let mut samples = Vec::with_capacity(((plan.t_end() - t_start) / dt) as usize + 2);
+    let mut strokes: Vec<StrokeRun> = Vec::with_capacity(plan.strokes.len());
+
+    let first = &plan.strokes[0];
+    let mut p = DVec2::new(plan.initial.x, plan.initial.y);
+    let mut blade = Blade::new(first.side, first.leg_at(t_start));
+    let mut v = blade.project(DVec2::new(plan.initial.vx, plan.initial.vy));
+    let (mut t, mut n) = (t_start, 0usize);
+
+    for (k, stroke) in plan.strokes.iter().enumerate() {
+        let last = k + 1 == plan.strokes.len();
+        let t1 = stroke.t1();
+        let first_sample = samples.len();
+        loop {
+            let on_grid = (grid(n) - t).abs() <= snap;
+            if on_grid {
+                samples.push(Sample::new(&mech, &blade, t, p, v));
+                n += 1;
+            }
+            if t >= t1 {
+                break;
+            }
+            let next = if grid(n) < t1 - snap { grid(n) } else { t1 };
+            (p, v, blade) = step(&mech, stroke, &blade, t, next - t, p, v);
+            if !(p.is_finite() && v.is_finite()) {
+                return Err(SimulationError::Diverged { t: next });
+            }
+            t = next;
+            if t == t1 && !last {
+                break;
+            }
+        }
+        let end = Sample::new(&mech, &blade, t1, p, v);
+        let transition_loss = plan.strokes.get(k + 1).map(|next| {
+            blade = Blade::new(next.side, next.leg_at(t1));
+            v = blade.project(v);
+            end.ke - Sample::new(&mech, &blade, t1, p, v).ke
+        });
+        strokes.push(StrokeRun {
+            side: stroke.side,
+            t0: stroke.t0,
+            t1,
+            first_sample,
+            sample_count: samples.len() - first_sample,
+            end,
+            transition_loss,
+        });
+    }
+    Ok(Run { samples, strokes })
+}
+
+/// One RK4 step of length `h` from `t` (whose blade is `blade`), followed by the velocity
+/// projection; returns the new state and the blade at `t + h`.
+fn step(
+    mech: &Mechanics,
+    stroke: &Stroke,
+    blade: &Blade,
+    t: f64,
+    h: f64,
+    p: DVec2,
+    v: DVec2,
+) -> (DVec2, DVec2, Blade) {
+    let mid = Blade::new(stroke.side, stroke.leg_at(t + 0.5 * h));
+    let end = Blade::new(stroke.side, stroke.leg_at(t + h));
+    let a1 = mech.acceleration(blade, v);
+    let v2 = v + 0.5 * h * a1;
+    let a2 = mech.acceleration(&mid, v2);
+    let v3 = v + 0.5 * h * a2;
+    let a3 = mech.acceleration(&mid, v3);
+    let v4 = v + h * a3;
+    let a4 = mech.acceleration(&end, v4);
+    let p_next = p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
+    let v_next = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+    (p_next, end.project(v_next), end)
+}
