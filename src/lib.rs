@@ -4,3 +4,5 @@
 
 pub mod files;
 pub mod model;
+pub mod model_input;
+pub mod recording;

@@ -1,5 +1,6 @@
 //! Subcommands of the `skater` binary.
 
+mod recording;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -20,6 +21,10 @@ struct Cli {
 enum Command {
     Simulate(simulate::SimulateArgs),
     ExamplePlan(simulate::ExamplePlanArgs),
+    Import(Box<recording::ImportArgs>),
+    Synth(recording::SynthArgs),
+    Info(recording::InfoArgs),
+    Export(recording::ExportArgs),
 }
 
 /// A failed command: its message and exit code (2 for bad input, 1 otherwise).
@@ -51,6 +56,10 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Simulate(args) => simulate::simulate(args),
         Command::ExamplePlan(args) => simulate::example_plan(args),
+        Command::Import(args) => recording::import(*args),
+        Command::Synth(args) => recording::synth(args),
+        Command::Info(args) => recording::info(args),
+        Command::Export(args) => recording::export(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -11,7 +11,7 @@ pub const FORMAT: &str = "skater-stroke-plan/1";
 pub const MAX_SAMPLES: f64 = 1.0e7;
 
 /// Which skate is on the ice.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Side {
     Left,
@@ -279,6 +279,15 @@ impl StrokePlan {
     /// End of the last stroke [s].
     pub fn t_end(&self) -> f64 {
         self.strokes.last().map_or(0.0, Stroke::t1)
+    }
+
+    /// The same plan starting `offset` seconds later.
+    pub fn shifted(&self, offset: f64) -> Self {
+        let mut plan = self.clone();
+        for s in &mut plan.strokes {
+            s.t0 += offset;
+        }
+        plan
     }
 
     /// The same plan with left and right swapped: the motion mirrored in x.

@@ -1,0 +1,377 @@
+//! `skater import`, `synth`, `info` and `export`: measured sessions in and out of MCAP.
+
+use super::Failure;
+use anyhow::{Context, anyhow};
+use clap::Args;
+use skater::model::example::SteadyStraight;
+use skater::model::{Side, StrokePlan};
+use skater::recording::clean::CleanOptions;
+use skater::recording::import::{export_csv, import_into};
+use skater::recording::store::{load, save};
+use skater::recording::synth::{SynthOptions, synthesize};
+use skater::recording::{Location, Recording, SessionMeta, StreamId};
+use std::path::{Path, PathBuf};
+
+/// Import sensor CSV files (one per sensor and location) into an MCAP recording.
+///
+/// File formats (header row, SI units, times in seconds):
+///   iGPS `t,x,y,z` [m]; LPM `t,x,y` [m]; Xsens `t,roll_deg` [deg, inward positive];
+///   force skate `t,f_n,f_lat` [N].
+/// Empty lines are skipped; a blank or NaN cell makes that row a gap. Rows repeating a
+/// timestamp are dropped (counted). A clock reset (time jumping back, iGPS app. E) starts a
+/// new segment that is stored apart, unless --reset-gap places it on the session clock.
+/// Position outliers are removed by the iterated z-score rule (|z| > 3.29, 5 passes).
+#[derive(Args)]
+pub struct ImportArgs {
+    /// Skater's mass [kg].
+    #[arg(long)]
+    mass: f64,
+    #[arg(long, value_name = "CSV")]
+    igps_body: Option<PathBuf>,
+    #[arg(long, value_name = "CSV")]
+    igps_left: Option<PathBuf>,
+    #[arg(long, value_name = "CSV")]
+    igps_right: Option<PathBuf>,
+    #[arg(long, value_name = "CSV")]
+    lpm_body: Option<PathBuf>,
+    #[arg(long, value_name = "CSV")]
+    lpm_left: Option<PathBuf>,
+    #[arg(long, value_name = "CSV")]
+    lpm_right: Option<PathBuf>,
+    #[arg(long, value_name = "CSV")]
+    lean_left: Option<PathBuf>,
+    #[arg(long, value_name = "CSV")]
+    lean_right: Option<PathBuf>,
+    #[arg(long, value_name = "CSV")]
+    force_left: Option<PathBuf>,
+    #[arg(long, value_name = "CSV")]
+    force_right: Option<PathBuf>,
+    /// Output recording.
+    #[arg(long)]
+    out: PathBuf,
+    /// Seconds lost at each clock reset: re-bases the following samples onto the session clock.
+    #[arg(long, value_name = "SECONDS")]
+    reset_gap: Option<f64>,
+    /// Keep position outliers (no z-score rule).
+    #[arg(long)]
+    keep_outliers: bool,
+    /// Longest gap [s] that consumers may bridge by interpolation.
+    #[arg(long, default_value_t = 0.1)]
+    max_gap: f64,
+    #[arg(long, default_value = "")]
+    skater: String,
+    #[arg(long, default_value = "")]
+    date: String,
+    #[arg(long, default_value = "")]
+    rink: String,
+    #[arg(long, default_value = "")]
+    setup: String,
+    #[arg(long, default_value = "")]
+    notes: String,
+}
+
+/// Generate a synthetic session (model ground truth seen through sensor models).
+#[derive(Args)]
+pub struct SynthArgs {
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    #[arg(long)]
+    out: PathBuf,
+    /// Measured straights (one per lap).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u16).range(1..=1000))]
+    straights: u16,
+    /// Air friction coefficient [N s²/m²].
+    #[arg(long)]
+    k1: Option<f64>,
+    /// Ice friction coefficient [-].
+    #[arg(long)]
+    mu: Option<f64>,
+    /// Mass distribution [-], in [0, 1).
+    #[arg(long)]
+    alpha: Option<f64>,
+    /// Total mass [kg].
+    #[arg(long)]
+    mass: Option<f64>,
+    /// Exact samples: no noise, gaps, outliers or drift.
+    #[arg(long)]
+    ideal: bool,
+}
+
+/// Describe a recording: sensors, rates, coverage, gaps, cleaning, strokes, straights.
+#[derive(Args)]
+pub struct InfoArgs {
+    recording: PathBuf,
+}
+
+/// Write a recording's streams back as CSV files in the import format.
+#[derive(Args)]
+pub struct ExportArgs {
+    recording: PathBuf,
+    /// Output directory.
+    #[arg(long)]
+    csv: PathBuf,
+}
+
+fn positive(flag: &str, x: f64) -> Result<(), Failure> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(Failure::input(anyhow!(
+            "{flag}: must be a positive number, got {x}"
+        )))
+    }
+}
+
+pub fn import(args: ImportArgs) -> Result<(), Failure> {
+    positive("--mass", args.mass)?;
+    if let Some(gap) = args.reset_gap {
+        positive("--reset-gap", gap)?;
+    }
+    if !(args.max_gap.is_finite() && args.max_gap >= 0.0) {
+        return Err(Failure::input(anyhow!(
+            "--max-gap: must be a non-negative number of seconds"
+        )));
+    }
+    let candidates = [
+        (StreamId::Igps(Location::Body), args.igps_body),
+        (StreamId::Igps(Location::LeftSkate), args.igps_left),
+        (StreamId::Igps(Location::RightSkate), args.igps_right),
+        (StreamId::Lpm(Location::Body), args.lpm_body),
+        (StreamId::Lpm(Location::LeftSkate), args.lpm_left),
+        (StreamId::Lpm(Location::RightSkate), args.lpm_right),
+        (StreamId::Lean(Side::Left), args.lean_left),
+        (StreamId::Lean(Side::Right), args.lean_right),
+        (StreamId::Force(Side::Left), args.force_left),
+        (StreamId::Force(Side::Right), args.force_right),
+    ];
+    let files: Vec<(StreamId, PathBuf)> = candidates
+        .into_iter()
+        .filter_map(|(id, p)| p.map(|p| (id, p)))
+        .collect();
+    if files.is_empty() {
+        return Err(Failure::input(anyhow!(
+            "no input: give at least one sensor file (--igps-body, --lpm-body, --force-left, …)"
+        )));
+    }
+    let mut rec = Recording {
+        meta: SessionMeta {
+            skater: args.skater,
+            mass: args.mass,
+            date: args.date,
+            rink: args.rink,
+            setup: args.setup,
+            notes: args.notes,
+            synthetic: false,
+            max_gap: args.max_gap,
+        },
+        ..Recording::default()
+    };
+    let options = CleanOptions {
+        reset_gap: args.reset_gap,
+        remove_outliers: !args.keep_outliers,
+    };
+    import_into(&mut rec, &files, &options).map_err(Failure::input)?;
+    save(&rec, &args.out).map_err(Failure::other)?;
+    for (name, r) in &rec.reports {
+        println!(
+            "{name}: {} rows, {} missing, {} duplicates ({} conflicting), {} outliers removed, {} resets",
+            r.rows,
+            r.missing,
+            r.duplicates,
+            r.conflicting_duplicates,
+            r.outliers,
+            r.resets.len()
+        );
+    }
+    for seg in &rec.unaligned {
+        println!(
+            "{}: {} samples after reset {} kept apart (own clock); re-import with --reset-gap to place them",
+            seg.stream,
+            seg.positions.len(),
+            seg.index
+        );
+    }
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+pub fn synth(args: SynthArgs) -> Result<(), Failure> {
+    let mut recipe = SteadyStraight::default();
+    let p = &mut recipe.params;
+    p.k1 = args.k1.unwrap_or(p.k1);
+    p.mu = args.mu.unwrap_or(p.mu);
+    p.alpha = args.alpha.unwrap_or(p.alpha);
+    p.mass = args.mass.unwrap_or(p.mass);
+    recipe
+        .plan()
+        .validate()
+        .map_err(|e| Failure::input(anyhow!("{}", e.to_string().replace("params.", "--"))))?;
+    let options = SynthOptions {
+        seed: args.seed,
+        straights: args.straights.into(),
+        recipe,
+        noise: !args.ideal,
+    };
+    let rec = synthesize(&options).map_err(Failure::input)?;
+    save(&rec, &args.out).map_err(Failure::other)?;
+    println!(
+        "wrote {} (synthetic, seed {}, {} straights)",
+        args.out.display(),
+        args.seed,
+        args.straights
+    );
+    Ok(())
+}
+
+fn open(path: &Path) -> Result<Recording, Failure> {
+    let (rec, warnings) = load(path).map_err(Failure::input)?;
+    for w in warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    Ok(rec)
+}
+
+pub fn info(args: InfoArgs) -> Result<(), Failure> {
+    let rec = open(&args.recording)?;
+    let m = &rec.meta;
+    println!("{}", args.recording.display());
+    if m.synthetic {
+        println!("  SYNTHETIC session");
+    }
+    for (k, v) in [
+        ("skater", &m.skater),
+        ("date", &m.date),
+        ("rink", &m.rink),
+        ("setup", &m.setup),
+        ("notes", &m.notes),
+    ] {
+        if !v.is_empty() {
+            println!("  {k}: {v}");
+        }
+    }
+    println!(
+        "  mass: {} kg; gaps up to {} s may be interpolated",
+        m.mass, m.max_gap
+    );
+    let straights = rec.straights();
+    let spans = if straights.is_empty() {
+        rec.time_range().into_iter().collect()
+    } else {
+        straights.clone()
+    };
+    println!("  sensors:");
+    for (id, _) in rec.streams() {
+        let (n, period, coverage, gaps) = match id {
+            StreamId::Igps(l) => stats(&rec.igps[&l], &spans),
+            StreamId::Lpm(l) => stats(&rec.lpm[&l], &spans),
+            StreamId::Lean(s) => stats(&rec.lean[&s], &spans),
+            StreamId::Force(s) => stats(&rec.force[&s], &spans),
+        };
+        let rate = period.map_or("-".to_owned(), |p| format!("{:.1} Hz", 1.0 / p));
+        println!(
+            "    {id:<18} {n:>7} samples  {rate:>9}  coverage {:5.1} %  [{}]",
+            coverage * 100.0,
+            id.unit()
+        );
+        if let Some(r) = rec.reports.get(&id.path()) {
+            println!(
+                "      cleaning: {} rows, {} missing, {} duplicates ({} conflicting), {} outliers removed, {} resets",
+                r.rows,
+                r.missing,
+                r.duplicates,
+                r.conflicting_duplicates,
+                r.outliers,
+                r.resets.len()
+            );
+        }
+        let long: Vec<String> = gaps
+            .iter()
+            .filter(|g| g.duration() > m.max_gap)
+            .map(|g| format!("{:.2}–{:.2}", g.t0, g.t1))
+            .collect();
+        let short = gaps.len() - long.len();
+        println!(
+            "      gaps: {} (≤ {} s: {short}); longer: {}",
+            gaps.len(),
+            m.max_gap,
+            if long.is_empty() {
+                "none".into()
+            } else {
+                long.join(", ")
+            }
+        );
+    }
+    for seg in &rec.unaligned {
+        println!(
+            "    {} after reset {}: {} samples on its own clock (not placed)",
+            seg.stream,
+            seg.index,
+            seg.positions.len()
+        );
+    }
+    let strokes = rec.strokes();
+    println!("  strokes: {}", strokes.len());
+    println!("  straights: {}", straights.len());
+    for (k, (t0, t1)) in straights.iter().enumerate() {
+        let n = strokes
+            .iter()
+            .filter(|(t, _)| (*t0..*t1).contains(t))
+            .count();
+        println!("    {k}: {t0:.2}–{t1:.2} s, {n} strokes");
+    }
+    let bookmarks = rec
+        .events
+        .iter()
+        .filter(|e| matches!(e, skater::recording::Event::Bookmark { .. }))
+        .count();
+    println!(
+        "  bookmarks: {bookmarks}; stroke plans attached: {}",
+        rec.plans.len()
+    );
+    Ok(())
+}
+
+fn stats<const N: usize>(
+    track: &skater::recording::Track<N>,
+    spans: &[(f64, f64)],
+) -> (usize, Option<f64>, f64, Vec<skater::recording::Gap>) {
+    let total: f64 = spans.iter().map(|(a, b)| b - a).sum();
+    let coverage = if total > 0.0 {
+        spans
+            .iter()
+            .map(|(a, b)| track.coverage_in(*a, *b) * (b - a))
+            .sum::<f64>()
+            / total
+    } else {
+        0.0
+    };
+    let gaps = spans
+        .iter()
+        .flat_map(|(a, b)| track.gaps_in(*a, *b))
+        .collect();
+    (track.len(), track.nominal_period(), coverage, gaps)
+}
+
+pub fn export(args: ExportArgs) -> Result<(), Failure> {
+    let rec = open(&args.recording)?;
+    let files = export_csv(&rec, &args.csv)
+        .with_context(|| format!("cannot write into {}", args.csv.display()))
+        .map_err(Failure::other)?;
+    for (k, plan) in rec.plans.iter().enumerate() {
+        let path = args.csv.join(format!("stroke-plan-{k}.json"));
+        write_plan(plan, &path)?;
+    }
+    println!(
+        "wrote {} CSV files into {}",
+        files.len(),
+        args.csv.display()
+    );
+    Ok(())
+}
+
+fn write_plan(plan: &StrokePlan, path: &Path) -> Result<(), Failure> {
+    let json = plan.to_json();
+    skater::files::write_atomic(path, |w| writeln!(w, "{json}"))
+        .with_context(|| format!("cannot write {}", path.display()))
+        .map_err(Failure::other)
+}

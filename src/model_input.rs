@@ -1,0 +1,511 @@
+//! Measurement → model input (thesis appendix T and 5.2.3): stroke segmentation, straights,
+//! skate heading from skate velocity, u and v from the body–skate offset, w measured or
+//! simulated, and a per-stroke least-squares fit of the (T.1.1) series, giving a stroke plan.
+
+use crate::model::plan::{FORMAT, Initial, Params, Stroke, StrokePlan};
+use crate::model::series::{HARMONICS, Series};
+use crate::model::{Side, dynamics::Blade, plan::LegExtension, series::Jet};
+use crate::recording::{Location, Recording, Track};
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+use std::f64::consts::TAU;
+
+/// Where the vertical input `w` comes from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Vertical {
+    /// `w = z_B` from the iGPS body sensor.
+    Measured,
+    /// `w(t) = z_ave + a z_ave sin(2π (τ - t_d)/T)` per stroke (5.2.3), T the stroke duration.
+    Simulated {
+        /// Amplitude `a` as a fraction of `z_ave` (default 0.07).
+        amplitude: f64,
+        /// Mean height [m]; `None` takes the measured mean, else 1.2 m (Fintelman).
+        z_ave: Option<f64>,
+        /// Phase `t_d` as a fraction of the stroke (0.25 puts the lowest point at the change).
+        phase: f64,
+    },
+}
+
+impl Vertical {
+    /// The thesis' simulated vertical motion: 7 % amplitude, lowest at the stroke change.
+    pub fn simulated() -> Self {
+        Vertical::Simulated {
+            amplitude: 0.07,
+            z_ave: None,
+            phase: 0.25,
+        }
+    }
+}
+
+/// Which evidence separates the strokes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Segmentation {
+    /// Stroke events stored in the recording.
+    Events,
+    /// Where the two skates' normal forces cross (fig. 33).
+    Forces,
+    /// Take-off where the active skate's iGPS sensor lifts (fig. 26).
+    Kinematics,
+}
+
+/// How to build the model input.
+#[derive(Clone, Copy, Debug)]
+pub struct InputOptions {
+    pub vertical: Vertical,
+    /// `None`: events if present, else forces if present, else kinematics.
+    pub segmentation: Option<Segmentation>,
+    pub params: Params,
+    pub dt: f64,
+}
+
+impl InputOptions {
+    pub fn new(params: Params) -> Self {
+        Self {
+            vertical: Vertical::Measured,
+            segmentation: None,
+            params,
+            dt: 0.01,
+        }
+    }
+}
+
+/// What went into one stroke's fit.
+#[derive(Clone, Debug, Serialize)]
+pub struct StrokeFit {
+    pub side: Side,
+    pub t0: f64,
+    pub duration: f64,
+    /// Skate samples used for u, v and θ; body samples for w.
+    pub skate_samples: usize,
+    pub body_samples: usize,
+    /// Harmonics used (fewer than 5 where samples are scarce).
+    pub harmonics: usize,
+    /// RMS fit residuals of u, v, w [m] and θ [rad].
+    pub rms: [f64; 4],
+}
+
+/// A straight turned into model input.
+#[derive(Clone, Debug)]
+pub struct StraightInput {
+    pub plan: StrokePlan,
+    pub segmentation: Segmentation,
+    pub strokes: Vec<StrokeFit>,
+}
+
+/// Why no model input could be built.
+#[derive(Debug, thiserror::Error)]
+pub enum InputError {
+    #[error("the recording has no {0} data")]
+    Missing(&'static str),
+    #[error("no strokes found between {t0:.2} and {t1:.2} s")]
+    NoStrokes { t0: f64, t1: f64 },
+    #[error("stroke at {t0:.2} s ({side}): {problem}")]
+    Stroke {
+        t0: f64,
+        side: &'static str,
+        problem: String,
+    },
+    #[error(transparent)]
+    Plan(#[from] crate::model::PlanError),
+}
+
+/// Straights: the straight events if any, else stretches where the body moves within 30° of
+/// the y axis with no gap over 2 s, at least 3 s long.
+pub fn straights(rec: &Recording) -> Vec<(f64, f64)> {
+    let stored = rec.straights();
+    if !stored.is_empty() {
+        return stored;
+    }
+    match (rec.igps.get(&Location::Body), rec.lpm.get(&Location::Body)) {
+        (Some(b), _) => straights_of(&b.t, |i| [b.v[i][0], b.v[i][1]]),
+        (None, Some(b)) => straights_of(&b.t, |i| b.v[i]),
+        (None, None) => Vec::new(),
+    }
+}
+
+fn straights_of(t: &[f64], xy: impl Fn(usize) -> [f64; 2]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut start: Option<usize> = None;
+    for i in 1..t.len() {
+        let (a, b) = (xy(i - 1), xy(i));
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let along =
+            dy.abs() > dx.abs() * 30f64.to_radians().tan().recip() && t[i] - t[i - 1] <= 2.0;
+        match (along, start) {
+            (true, None) => start = Some(i - 1),
+            (false, Some(s)) => {
+                out.push((t[s], t[i - 1]));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        out.push((t[s], t[t.len() - 1]));
+    }
+    out.retain(|(a, b)| b - a >= 3.0);
+    out
+}
+
+/// Stroke starts in [t0, t1] from the given evidence.
+pub fn stroke_starts(
+    rec: &Recording,
+    t0: f64,
+    t1: f64,
+    how: Segmentation,
+) -> Result<Vec<(f64, Side)>, InputError> {
+    match how {
+        Segmentation::Events => Ok(rec
+            .strokes()
+            .into_iter()
+            .filter(|(t, _)| (t0 - TIME_TOLERANCE..t1).contains(t))
+            .collect()),
+        Segmentation::Forces => {
+            let (Some(left), Some(right)) =
+                (rec.force.get(&Side::Left), rec.force.get(&Side::Right))
+            else {
+                return Err(InputError::Missing("force"));
+            };
+            let grid: Vec<f64> = left.window(t0 - TIME_TOLERANCE, t1 + TIME_TOLERANCE).t;
+            let max_gap = rec.meta.max_gap.max(0.02);
+            let active = grid.iter().map(|&t| {
+                let (l, r) = (
+                    left.interpolate(t, max_gap)?,
+                    right.interpolate(t, max_gap)?,
+                );
+                Some(if l[0] >= r[0] {
+                    Side::Left
+                } else {
+                    Side::Right
+                })
+            });
+            Ok(changes(&grid, active))
+        }
+        Segmentation::Kinematics => {
+            let (Some(left), Some(right)) = (
+                rec.igps.get(&Location::LeftSkate),
+                rec.igps.get(&Location::RightSkate),
+            ) else {
+                return Err(InputError::Missing("iGPS skate"));
+            };
+            let ice = |tr: &Track<3>| {
+                let mut z: Vec<f64> = tr.window(t0, t1).v.iter().map(|p| p[2]).collect();
+                z.sort_by(f64::total_cmp);
+                z.get(z.len() / 20).copied().unwrap_or(0.0)
+            };
+            let (ice_l, ice_r) = (ice(left), ice(right));
+            let n = ((t1 - t0) / 0.01).floor() as usize;
+            let grid: Vec<f64> = (0..=n).map(|k| t0 + k as f64 * 0.01).collect();
+            let max_gap = rec.meta.max_gap.max(0.1);
+            let mut current: Option<Side> = None;
+            let active = grid.iter().map(|&t| {
+                let on_l = left
+                    .interpolate(t, max_gap)
+                    .map(|p| p[2] - ice_l < CONTACT_HEIGHT);
+                let on_r = right
+                    .interpolate(t, max_gap)
+                    .map(|p| p[2] - ice_r < CONTACT_HEIGHT);
+                // The active skate stays active until it lifts while the other is down.
+                current = match (current, on_l, on_r) {
+                    (Some(Side::Left), Some(false), Some(true))
+                    | (None, Some(false), Some(true)) => Some(Side::Right),
+                    (Some(Side::Right), Some(true), Some(false))
+                    | (None, Some(true), Some(false)) => Some(Side::Left),
+                    (c, _, _) => c,
+                };
+                current
+            });
+            Ok(changes(&grid, active))
+        }
+    }
+}
+
+/// Sample times this close to a window's edge count as inside [s].
+const TIME_TOLERANCE: f64 = 1e-6;
+
+/// Height above the ice level under which a skate sensor counts as on the ice [m].
+pub const CONTACT_HEIGHT: f64 = 0.006;
+/// Shortest stroke kept by the segmentation [s]; shorter flickers merge into their neighbours.
+pub const MIN_STROKE: f64 = 0.3;
+
+/// Start times of runs of the same side, runs shorter than `MIN_STROKE` merged away.
+fn changes(t: &[f64], active: impl Iterator<Item = Option<Side>>) -> Vec<(f64, Side)> {
+    let mut runs: Vec<(f64, Side)> = Vec::new();
+    for (&time, side) in t.iter().zip(active) {
+        let Some(side) = side else { continue };
+        if runs.last().is_none_or(|(_, s)| *s != side) {
+            runs.push((time, side));
+        }
+    }
+    loop {
+        let short =
+            (0..runs.len().saturating_sub(1)).find(|&k| runs[k + 1].0 - runs[k].0 < MIN_STROKE);
+        let Some(k) = short else { break };
+        runs.remove(k);
+        runs.dedup_by(|b, a| a.1 == b.1);
+    }
+    runs
+}
+
+/// Builds the model input of straight [t0, t1].
+pub fn straight_input(
+    rec: &Recording,
+    t0: f64,
+    t1: f64,
+    options: &InputOptions,
+) -> Result<StraightInput, InputError> {
+    let body = rec
+        .igps
+        .get(&Location::Body)
+        .filter(|b| !b.is_empty())
+        .ok_or(InputError::Missing("iGPS body"))?;
+    let how = options
+        .segmentation
+        .unwrap_or(if !rec.strokes().is_empty() {
+            Segmentation::Events
+        } else if rec.force.len() == 2 {
+            Segmentation::Forces
+        } else {
+            Segmentation::Kinematics
+        });
+    let starts = stroke_starts(rec, t0, t1, how)?;
+    let end = body
+        .window(t0, t1 + TIME_TOLERANCE)
+        .t
+        .last()
+        .copied()
+        .unwrap_or(t1);
+    let bounds: Vec<(f64, f64, Side)> = starts
+        .iter()
+        .enumerate()
+        .map(|(k, (t, side))| (*t, starts.get(k + 1).map_or(end, |n| n.0), *side))
+        .filter(|(a, b, _)| b - a > 1e-9)
+        .collect();
+    if bounds.is_empty() {
+        return Err(InputError::NoStrokes { t0, t1 });
+    }
+    let mut strokes = Vec::new();
+    let mut fits = Vec::new();
+    for &(s0, s1, side) in &bounds {
+        let (stroke, fit) = fit_stroke(rec, body, s0, s1, side, options)?;
+        strokes.push(stroke);
+        fits.push(fit);
+    }
+    // Contiguity: each stroke starts exactly where the previous ends.
+    for k in 1..strokes.len() {
+        strokes[k].t0 = strokes[k - 1].t0 + strokes[k - 1].duration;
+    }
+    let first = &strokes[0];
+    let (p, v) = local_fit(body, first.t0, VELOCITY_REACH).ok_or_else(|| InputError::Stroke {
+        t0: first.t0,
+        side: first.side.name(),
+        problem: "no body samples around the stroke start for the initial state".into(),
+    })?;
+    let plan = StrokePlan {
+        format: FORMAT.into(),
+        params: options.params,
+        initial: Initial {
+            x: p[0],
+            y: p[1],
+            vx: v[0],
+            vy: v[1],
+        },
+        dt: options.dt,
+        strokes,
+    };
+    plan.validate()?;
+    Ok(StraightInput {
+        plan,
+        segmentation: how,
+        strokes: fits,
+    })
+}
+
+/// Fits one stroke's u, v, w and θ.
+fn fit_stroke(
+    rec: &Recording,
+    body: &Track<3>,
+    t0: f64,
+    t1: f64,
+    side: Side,
+    options: &InputOptions,
+) -> Result<(Stroke, StrokeFit), InputError> {
+    let fail = |problem: String| InputError::Stroke {
+        t0,
+        side: side.name(),
+        problem,
+    };
+    let skate = rec
+        .igps
+        .get(&Location::skate(side))
+        .ok_or(InputError::Missing("iGPS skate"))?;
+    let own = skate.window(t0, t1);
+    let max_gap = rec.meta.max_gap.max(0.05);
+    let duration = t1 - t0;
+    // Per skate sample: τ, θ from the skate velocity, u and v from the body offset.
+    let (mut tau, mut theta, mut u, mut v) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (i, &t) in own.t.iter().enumerate() {
+        let (Some((_, vel)), Some(b)) = (
+            local_fit(&own, t, VELOCITY_REACH),
+            body.interpolate(t, max_gap),
+        ) else {
+            continue;
+        };
+        let th = match side {
+            Side::Left => (-vel[0]).atan2(vel[1]),
+            Side::Right => vel[0].atan2(vel[1]),
+        };
+        let leg = LegExtension {
+            theta: Jet {
+                value: th,
+                ..Jet::default()
+            },
+            ..LegExtension::default()
+        };
+        let blade = Blade::new(side, leg);
+        let d = glam::DVec2::new(own.v[i][0] - b[0], own.v[i][1] - b[1]);
+        tau.push(t - t0);
+        theta.push(th);
+        u.push(-d.dot(blade.h));
+        v.push(d.dot(blade.n_out));
+    }
+    if tau.len() < 2 {
+        return Err(fail(format!(
+            "{} usable skate samples; at least 2 are needed",
+            tau.len()
+        )));
+    }
+    let harmonics = harmonics_for(tau.len());
+    let (u_series, u_rms) = fit_series(&tau, &u, duration, harmonics);
+    let (v_series, v_rms) = fit_series(&tau, &v, duration, harmonics);
+    let (theta_series, theta_rms) = fit_series(&tau, &theta, duration, harmonics);
+    let body_in = body.window(t0, t1);
+    let (w_series, w_rms) = match options.vertical {
+        Vertical::Measured => {
+            if body_in.len() < 2 {
+                return Err(fail(format!(
+                    "{} body samples for w; at least 2 are needed",
+                    body_in.len()
+                )));
+            }
+            let tau_b: Vec<f64> = body_in.t.iter().map(|t| t - t0).collect();
+            let z: Vec<f64> = body_in.v.iter().map(|p| p[2]).collect();
+            fit_series(&tau_b, &z, duration, harmonics_for(z.len()))
+        }
+        Vertical::Simulated {
+            amplitude,
+            z_ave,
+            phase,
+        } => {
+            let mean = || {
+                let z: Vec<f64> = body.v.iter().map(|p| p[2]).collect();
+                (!z.is_empty()).then(|| z.iter().sum::<f64>() / z.len() as f64)
+            };
+            let z_ave = z_ave.or_else(mean).unwrap_or(1.2);
+            let phi = TAU * phase;
+            let mut w = Series::constant(z_ave);
+            w.a[0] = amplitude * z_ave * phi.cos();
+            w.b[0] = -amplitude * z_ave * phi.sin();
+            (w, 0.0)
+        }
+    };
+    let stroke = Stroke {
+        side,
+        t0,
+        duration,
+        u: u_series,
+        v: v_series,
+        w: w_series,
+        theta: theta_series,
+    };
+    let fit = StrokeFit {
+        side,
+        t0,
+        duration,
+        skate_samples: tau.len(),
+        body_samples: body_in.len(),
+        harmonics,
+        rms: [u_rms, v_rms, w_rms, theta_rms],
+    };
+    Ok((stroke, fit))
+}
+
+/// Harmonics a fit of `n` samples supports: at most 5, with 1.5 samples per parameter.
+fn harmonics_for(n: usize) -> usize {
+    ((n * 2 / 3).saturating_sub(2) / 2).min(HARMONICS)
+}
+
+/// Least-squares fit of (T.1.1) to samples (τ, y), trying the period T and 2T and keeping
+/// the better; returns the series and its RMS residual.
+pub fn fit_series(tau: &[f64], y: &[f64], duration: f64, harmonics: usize) -> (Series, f64) {
+    [duration, 2.0 * duration]
+        .into_iter()
+        .map(|period| fit_with_period(tau, y, duration, period, harmonics))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("two candidates")
+}
+
+fn fit_with_period(
+    tau: &[f64],
+    y: &[f64],
+    duration: f64,
+    period: f64,
+    harmonics: usize,
+) -> (Series, f64) {
+    let cols = 2 + 2 * harmonics;
+    let a = DMatrix::from_fn(tau.len(), cols, |i, j| {
+        let t = tau[i];
+        match j {
+            0 => 1.0,
+            1 => t,
+            _ => {
+                let k = ((j - 2) / 2 + 1) as f64;
+                let x = TAU * k * t / period;
+                if (j - 2) % 2 == 0 { x.sin() } else { x.cos() }
+            }
+        }
+    });
+    let b = DVector::from_column_slice(y);
+    let coef = a
+        .clone()
+        .svd(true, true)
+        .solve(&b, 1e-12)
+        .unwrap_or_else(|_| DVector::zeros(cols));
+    let mut s = Series::constant(coef[0]);
+    s.c1 = coef[1];
+    for k in 0..harmonics {
+        s.a[k] = coef[2 + 2 * k];
+        s.b[k] = coef[3 + 2 * k];
+    }
+    s.period = (period != duration).then_some(period);
+    let residual = &a * &coef - b;
+    (s, (residual.norm_squared() / tau.len() as f64).sqrt())
+}
+
+/// Reach of the local fits that differentiate positions [s].
+const VELOCITY_REACH: f64 = 0.15;
+
+/// Horizontal position and velocity at `t` from a local cubic through up to four samples on
+/// each side within `reach` seconds (a quadratic or a line where fewer are there).
+fn local_fit(track: &Track<3>, t: f64, reach: f64) -> Option<([f64; 2], [f64; 2])> {
+    let i = track.t.partition_point(|&s| s < t);
+    let near: Vec<usize> = (i.saturating_sub(4)..(i + 5).min(track.len()))
+        .filter(|&j| (track.t[j] - t).abs() <= reach)
+        .collect();
+    if near.len() < 2 {
+        return None;
+    }
+    let degree = (near.len() - 1).min(3);
+    let a = DMatrix::from_fn(near.len(), degree + 1, |r, c| {
+        (track.t[near[r]] - t).powi(c as i32)
+    });
+    let svd = a.svd(true, true);
+    let (mut p, mut v) = ([0.0; 2], [0.0; 2]);
+    for axis in 0..2 {
+        let b = DVector::from_iterator(near.len(), near.iter().map(|&j| track.v[j][axis]));
+        let c = svd.solve(&b, 1e-12).ok()?;
+        (p[axis], v[axis]) = (c[0], c[1]);
+    }
+    Some((p, v))
+}

@@ -1,0 +1,229 @@
+//! Cleaning of raw sensor rows: duplicated timestamps, clock resets (thesis app. E) and the
+//! iterated z-score outlier rule (app. J.1).
+//!
+//! App. J.1 applies the rule to the distance between two sensors, which should be constant.
+//! A moving sensor's position is not, so here the z-scores are taken of each sample's residual
+//! from a leave-one-out local quadratic through its six nearest neighbours in time: smooth
+//! motion leaves residuals at noise level, a spike stands out.
+
+use super::{CleaningReport, Track};
+use glam::{DMat3, DVec3};
+
+/// |z| above which a sample is an outlier (p < 0.001, Field 2005).
+pub const Z_LIMIT: f64 = 3.29;
+/// Passes of the outlier rule.
+pub const PASSES: usize = 5;
+/// Most neighbours on each side used to predict a sample.
+const NEIGHBOURS: usize = 3;
+
+/// How to clean one stream.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CleanOptions {
+    /// Duration [s] assumed lost at each clock reset. With it, the pieces after a reset are
+    /// re-based onto the session clock; without it they are kept apart as unaligned segments.
+    pub reset_gap: Option<f64>,
+    /// Apply the z-score rule.
+    pub remove_outliers: bool,
+}
+
+/// A cleaned stream: the samples on the session clock, the pieces after unplaced resets, and
+/// what was done.
+#[derive(Clone, Debug, Default)]
+pub struct Cleaned<const N: usize> {
+    pub track: Track<N>,
+    pub unaligned: Vec<Track<N>>,
+    pub report: CleaningReport,
+}
+
+/// Cleans rows in file order: `None` values are missing (blank or NaN cells).
+pub fn clean<const N: usize>(
+    rows: impl IntoIterator<Item = (f64, Option<[f64; N]>)>,
+    options: &CleanOptions,
+) -> Cleaned<N> {
+    let mut report = CleaningReport::default();
+    let mut segments: Vec<Track<N>> = vec![Track::default()];
+    for (t, values) in rows {
+        report.rows += 1;
+        let Some(v) = values else {
+            report.missing += 1;
+            continue;
+        };
+        let current = segments.last_mut().expect("one segment at least");
+        match current.t.last() {
+            Some(&last) if t < last => {
+                report.resets.push(last);
+                segments.push(Track {
+                    t: vec![t],
+                    v: vec![v],
+                });
+            }
+            Some(&last) if t == last => {
+                if current.v.last() == Some(&v) {
+                    report.duplicates += 1;
+                } else {
+                    report.conflicting_duplicates += 1;
+                }
+            }
+            _ => current.push(t, v),
+        }
+    }
+    if options.remove_outliers {
+        for s in &mut segments {
+            report.outliers += remove_outliers(s);
+        }
+    }
+    let mut segments = segments.into_iter();
+    let mut track = segments.next().unwrap_or_default();
+    let mut unaligned = Vec::new();
+    for mut s in segments {
+        match (options.reset_gap, track.t.last(), s.t.first()) {
+            (Some(gap), Some(&end), Some(&start)) => {
+                let offset = end + gap - start;
+                track.t.extend(s.t.iter().map(|t| t + offset));
+                track.v.append(&mut s.v);
+            }
+            _ => unaligned.push(s),
+        }
+    }
+    Cleaned {
+        track,
+        unaligned,
+        report,
+    }
+}
+
+/// Removes outliers by the iterated z-score rule; returns how many were removed.
+pub fn remove_outliers<const N: usize>(track: &mut Track<N>) -> usize {
+    let before = track.len();
+    for _ in 0..PASSES {
+        let Some(period) = track.nominal_period() else {
+            break;
+        };
+        let residuals: Vec<Option<[f64; N]>> = (0..track.len())
+            .map(|i| residual(track, i, period))
+            .collect();
+        let judged: Vec<&[f64; N]> = residuals.iter().flatten().collect();
+        if judged.len() < 3 {
+            break;
+        }
+        // Largest |z| over the coordinates of each judged sample.
+        let mut z = vec![0.0f64; track.len()];
+        for k in 0..N {
+            let n = judged.len() as f64;
+            let mean = judged.iter().map(|r| r[k]).sum::<f64>() / n;
+            let sd = (judged.iter().map(|r| (r[k] - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+            if sd == 0.0 {
+                continue;
+            }
+            for (zi, r) in z.iter_mut().zip(&residuals) {
+                if let Some(r) = r {
+                    *zi = zi.max(((r[k] - mean) / sd).abs());
+                }
+            }
+        }
+        // A spike also disturbs its neighbours' predictions: remove only the worst sample of
+        // each neighbourhood per pass; the next pass judges the rest again.
+        let keep: Vec<bool> = (0..track.len())
+            .map(|i| {
+                let around = i.saturating_sub(NEIGHBOURS)..(i + NEIGHBOURS + 1).min(track.len());
+                !(z[i] > Z_LIMIT && around.into_iter().all(|j| z[j] <= z[i]))
+            })
+            .collect();
+        if keep.iter().all(|&k| k) {
+            break;
+        }
+        let mut flags = keep.iter();
+        track.v.retain(|_| *flags.next().unwrap());
+        let mut flags = keep.iter();
+        track.t.retain(|_| *flags.next().unwrap());
+    }
+    before - track.len()
+}
+
+/// Sample `i` minus its prediction from a quadratic through up to `NEIGHBOURS` samples on
+/// each side within `NEIGHBOURS + 1` nominal periods. `None` (not judged) when the
+/// neighbourhood is too thin to interpolate: at the ends and next to gaps.
+fn residual<const N: usize>(track: &Track<N>, i: usize, period: f64) -> Option<[f64; N]> {
+    let t0 = track.t[i];
+    let reach = (NEIGHBOURS + 1) as f64 * period;
+    let lo = i.saturating_sub(NEIGHBOURS);
+    let hi = (i + NEIGHBOURS).min(track.len() - 1);
+    let near = |j: &usize| *j != i && (track.t[*j] - t0).abs() <= reach;
+    let left = (lo..i).filter(near).count();
+    let right = (i + 1..=hi).filter(near).count();
+    if left == 0 || right == 0 || left + right < 4 {
+        return None;
+    }
+    let mut normal = DMat3::ZERO;
+    let mut rhs = [DVec3::ZERO; N];
+    for j in (lo..=hi).filter(near) {
+        let tau = (track.t[j] - t0) / period;
+        let basis = DVec3::new(1.0, tau, tau * tau);
+        normal += outer(basis);
+        for (r, v) in rhs.iter_mut().zip(track.v[j]) {
+            *r += basis * v;
+        }
+    }
+    let inverse = normal.inverse();
+    Some(std::array::from_fn(|k| {
+        track.v[i][k] - (inverse * rhs[k]).x
+    }))
+}
+
+fn outer(b: DVec3) -> DMat3 {
+    DMat3::from_cols(b * b.x, b * b.y, b * b.z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn duplicates_resets_and_missing_rows_are_counted() {
+        let rows = vec![
+            (0.0, Some([1.0])),
+            (0.1, Some([2.0])),
+            (0.1, Some([2.0])),
+            (0.1, Some([9.0])),
+            (0.2, None),
+            (0.3, Some([3.0])),
+            (0.0, Some([4.0])),
+            (0.1, Some([5.0])),
+        ];
+        let split = clean(rows.clone(), &CleanOptions::default());
+        assert_eq!(split.track.t, vec![0.0, 0.1, 0.3]);
+        assert_eq!(split.unaligned.len(), 1);
+        assert_eq!(split.unaligned[0].v, vec![[4.0], [5.0]]);
+        let r = &split.report;
+        assert_eq!(
+            (r.rows, r.missing, r.duplicates, r.conflicting_duplicates),
+            (8, 1, 1, 1)
+        );
+        assert_eq!(r.resets, vec![0.3]);
+
+        let rebased = clean(
+            rows,
+            &CleanOptions {
+                reset_gap: Some(0.5),
+                remove_outliers: false,
+            },
+        );
+        assert_eq!(rebased.track.t, vec![0.0, 0.1, 0.3, 0.8, 0.9]);
+        assert!(rebased.unaligned.is_empty());
+    }
+
+    #[test]
+    fn a_spike_on_a_smooth_path_is_removed_with_few_false_alarms() {
+        let mut track = Track::<2>::default();
+        for i in 0..300 {
+            let t = i as f64 / 30.0;
+            let wobble = 1e-3 * ((i * 7919) % 13) as f64 / 13.0;
+            track.push(t, [8.7 * t, 1.1 + 0.08 * (2.0 * t).sin() + wobble]);
+        }
+        track.v[150][1] += 0.2;
+        let removed = remove_outliers(&mut track);
+        assert!(!track.t.contains(&(150.0 / 30.0)));
+        // The rule itself flags ~0.1 % of clean samples per pass and coordinate.
+        assert!(removed <= 1 + 3, "removed {removed} of 300");
+    }
+}

@@ -1,0 +1,368 @@
+//! Synthetic sessions: the model as ground truth, seen through sensor models with the
+//! thesis' figures. Seeded (ChaCha8) and reproducible; labelled synthetic in the metadata.
+//!
+//! The session is a series of laps of which only the home straight is measured (the curves
+//! are skipped: no data between straights, as with a measurement volume covering one
+//! straight). Each straight is the steady-straight recipe ([`SteadyStraight`]) with the
+//! requested constants.
+//!
+//! The model lumps the swing skate into B, so its path is made up here: a cubic Hermite
+//! from take-off to the next landing (matching both velocities) lifted by
+//! `SWING_LIFT sin²(πs)`. Instrumented skates measure the local normal force `f_n` of the
+//! active skate; its lateral force in the leaned blade's frame is zero in the model.
+//!
+//! Sensor models:
+//! - iGPS, 30 Hz ± 1 ms jitter: noise σ 1.5 mm truncated at 6 mm (Table 9); clustered gaps of
+//!   0.07–1.84 s (log-uniform), for ≈ 67 % coverage on the skates and ≈ 82 % on the body
+//!   (app. M); ice-reflection outliers on skate z (1 % of samples, 5–30 cm low).
+//! - LPM, 100 Hz, 2D: a constant 170 mm bias in a random direction and Kalman-smoothed noise
+//!   (AR(1), 0.25 s correlation time) of σ 130 mm per axis (Table 8).
+//! - Xsens lean, 100 Hz: bias ±3–6°, drift N(0, 0.05°/s), white noise 1° (≈ 5° mean error, Table 12).
+//! - Force skates, 100 Hz: white noise 42 N on f_n, 27 N on f_lat (van der Kruk et al. 2016);
+//!   dropouts of 0.05–0.3 s at 0.1 per second.
+
+use super::clean::{CleanOptions, clean};
+use super::{Event, Location, Recording, SessionMeta, StreamId};
+use crate::model::example::SteadyStraight;
+use crate::model::{Run, Side, SimulationError, simulate};
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+use rand_distr::{Distribution, Normal};
+use std::f64::consts::PI;
+
+/// Height the swing skate is lifted to [m].
+pub const SWING_LIFT: f64 = 0.1;
+/// Ground-truth simulation step [s].
+const TRUTH_DT: f64 = 0.001;
+/// Lap length [m]: time between straights is one lap at the mean speed.
+const LAP: f64 = 400.0;
+
+/// What to generate.
+#[derive(Clone, Copy, Debug)]
+pub struct SynthOptions {
+    pub seed: u64,
+    /// Measured straights (laps).
+    pub straights: usize,
+    /// The stroke recipe and constants of each straight.
+    pub recipe: SteadyStraight,
+    /// Sensor models on; off gives exact samples on the sensors' clocks, without gaps.
+    pub noise: bool,
+}
+
+impl Default for SynthOptions {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            straights: 3,
+            recipe: SteadyStraight::default(),
+            noise: true,
+        }
+    }
+}
+
+/// Ground truth on a fine grid over one straight.
+struct Truth {
+    t0: f64,
+    body: Vec<[f64; 3]>,
+    skates: [Vec<[f64; 3]>; 2],
+    lean: [Vec<f64>; 2],
+    f_n: [Vec<f64>; 2],
+}
+
+fn side_index(side: Side) -> usize {
+    match side {
+        Side::Left => 0,
+        Side::Right => 1,
+    }
+}
+
+impl Truth {
+    fn new(run: &Run) -> Self {
+        let s = &run.samples;
+        let n = s.len();
+        let mut truth = Truth {
+            t0: s[0].t,
+            body: s.iter().map(|x| [x.x_b, x.y_b, x.z_b]).collect(),
+            skates: [vec![[0.0; 3]; n], vec![[0.0; 3]; n]],
+            lean: [vec![0.0; n], vec![0.0; n]],
+            f_n: [vec![0.0; n], vec![0.0; n]],
+        };
+        for (i, x) in s.iter().enumerate() {
+            let k = side_index(x.side);
+            truth.skates[k][i] = [x.x_s, x.y_s, 0.0];
+            truth.lean[k][i] = x.lean_deg;
+            truth.f_n[k][i] = x.f_n;
+        }
+        // Swing phases: from each take-off to the same skate's next landing.
+        for side in [Side::Left, Side::Right] {
+            let k = side_index(side);
+            let contacts: Vec<usize> = (0..run.strokes.len())
+                .filter(|&j| run.strokes[j].side == side)
+                .collect();
+            let stroke_time = run.strokes[0].t1 - run.strokes[0].t0;
+            for (i, x) in s.iter().enumerate().filter(|(_, x)| x.side != side) {
+                let before = contacts
+                    .iter()
+                    .rev()
+                    .find(|&&j| run.strokes[j].t1 <= x.t + 1e-12);
+                let after = contacts.iter().find(|&&j| run.strokes[j].t0 > x.t);
+                let off = before.map(|&j| {
+                    let e = &run.strokes[j].end;
+                    (e.t, [e.x_s, e.y_s], [e.vx_s, e.vy_s])
+                });
+                let on = after.map(|&j| {
+                    let f = &s[run.strokes[j].first_sample];
+                    (f.t, [f.x_s, f.y_s], [f.vx_s, f.vy_s])
+                });
+                truth.skates[k][i] = match (off, on) {
+                    (Some(a), Some(b)) => hermite(a, b, x.t),
+                    (None, Some((tb, pb, vb))) => {
+                        let s = (1.0 - (tb - x.t) / stroke_time).clamp(0.5, 1.0);
+                        ballistic(pb, vb, x.t - tb, s)
+                    }
+                    (Some((ta, pa, va)), None) => {
+                        let s = ((x.t - ta) / stroke_time).clamp(0.0, 0.5);
+                        ballistic(pa, va, x.t - ta, s)
+                    }
+                    (None, None) => [x.x_b, x.y_b, SWING_LIFT],
+                };
+            }
+        }
+        truth
+    }
+
+    fn end(&self) -> f64 {
+        self.t0 + (self.body.len() - 1) as f64 * TRUTH_DT
+    }
+
+    /// Linear interpolation on the fine grid.
+    fn at<const N: usize>(&self, series: impl Fn(usize) -> [f64; N], t: f64) -> [f64; N] {
+        let x = ((t - self.t0) / TRUTH_DT).max(0.0);
+        let i = (x.floor() as usize).min(self.body.len() - 2);
+        let f = (x - i as f64).min(1.0);
+        let (a, b) = (series(i), series(i + 1));
+        std::array::from_fn(|k| a[k] + f * (b[k] - a[k]))
+    }
+}
+
+/// Swing-skate position between take-off `a` and landing `b` (time, position, velocity).
+fn hermite(a: (f64, [f64; 2], [f64; 2]), b: (f64, [f64; 2], [f64; 2]), t: f64) -> [f64; 3] {
+    let (ta, pa, va) = a;
+    let (tb, pb, vb) = b;
+    let d = tb - ta;
+    let s = ((t - ta) / d).clamp(0.0, 1.0);
+    let (s2, s3) = (s * s, s * s * s);
+    let (h00, h10, h01, h11) = (
+        2.0 * s3 - 3.0 * s2 + 1.0,
+        s3 - 2.0 * s2 + s,
+        -2.0 * s3 + 3.0 * s2,
+        s3 - s2,
+    );
+    let xy = |k: usize| h00 * pa[k] + h10 * d * va[k] + h01 * pb[k] + h11 * d * vb[k];
+    [xy(0), xy(1), SWING_LIFT * (PI * s).sin().powi(2)]
+}
+
+/// A skate in the air moving at `v` from `p` (`dt` seconds from there), lifted per phase `s`.
+fn ballistic(p: [f64; 2], v: [f64; 2], dt: f64, s: f64) -> [f64; 3] {
+    [
+        p[0] + v[0] * dt,
+        p[1] + v[1] * dt,
+        SWING_LIFT * (PI * s).sin().powi(2),
+    ]
+}
+
+/// Times of a sensor running at `rate` over [t0, t1], rounded to nanoseconds.
+fn clock(t0: f64, t1: f64, rate: f64, jitter: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
+    let n = ((t1 - t0) * rate + 1e-6).floor() as usize;
+    (0..=n)
+        .map(|k| {
+            let j = if jitter > 0.0 {
+                rng.random_range(-jitter..jitter)
+            } else {
+                0.0
+            };
+            ((t0 + k as f64 / rate + j).max(t0) * 1e9).round() / 1e9
+        })
+        .collect()
+}
+
+/// Keeps the times outside clustered gaps so that the share kept is about `coverage`.
+fn with_gaps(times: Vec<f64>, coverage: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
+    let (lo, hi) = (0.07f64, 1.84f64);
+    let mean_gap = (hi - lo) / (hi / lo).ln();
+    let mean_on = mean_gap * coverage / (1.0 - coverage);
+    let (Some(&start), Some(&end)) = (times.first(), times.last()) else {
+        return times;
+    };
+    let mut gaps = Vec::new();
+    let mut t = start + -mean_on * (1.0 - rng.random::<f64>()).ln();
+    while t < end {
+        let gap = lo * (hi / lo).powf(rng.random::<f64>());
+        gaps.push((t, t + gap));
+        t += gap - mean_on * (1.0 - rng.random::<f64>()).ln();
+    }
+    times
+        .into_iter()
+        .filter(|t| !gaps.iter().any(|(a, b)| (*a..*b).contains(t)))
+        .collect()
+}
+
+fn truncated_normal(sd: f64, limit: f64, rng: &mut ChaCha8Rng) -> f64 {
+    let normal = Normal::new(0.0, sd).expect("finite sd");
+    loop {
+        let x: f64 = normal.sample(rng);
+        if x.abs() <= limit {
+            return x;
+        }
+    }
+}
+
+/// Generates a synthetic session.
+pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
+    let recipe = options.recipe;
+    let base = recipe.plan();
+    let lap_time = LAP / recipe.speed;
+    let mut rec = Recording {
+        meta: SessionMeta {
+            skater: "synthetic skater".into(),
+            mass: recipe.params.mass,
+            date: String::new(),
+            rink: "ISU 400 m long track; home straight: x lateral (right positive), y along the straight, origin where the measured straight starts".into(),
+            setup: "iGPS 30 Hz (body, both skates), LPM 100 Hz (body, both skates), Xsens 100 Hz and instrumented skates 100 Hz (both skates); synthetic sensor models".into(),
+            notes: format!(
+                "SYNTHETIC session (seed {}, {} straights, sensor models {}): ground truth from the skater model with m = {} kg, alpha = {}, k1 = {}, mu = {}; the truth stroke plans are attached",
+                options.seed, options.straights, if options.noise { "on" } else { "off" },
+                recipe.params.mass, recipe.params.alpha, recipe.params.k1, recipe.params.mu
+            ),
+            synthetic: true,
+            max_gap: 0.1,
+        },
+        ..Recording::default()
+    };
+    let mut raw_igps: [Vec<(f64, Option<[f64; 3]>)>; 3] = Default::default();
+    let mut raw_lpm: [Vec<(f64, Option<[f64; 2]>)>; 3] = Default::default();
+    let mut raw_lean: [Vec<(f64, Option<[f64; 1]>)>; 2] = Default::default();
+    let mut raw_force: [Vec<(f64, Option<[f64; 2]>)>; 2] = Default::default();
+    let lpm_bias: [[f64; 2]; 3] = std::array::from_fn(|_| {
+        let a = rng.random_range(0.0..2.0 * PI);
+        [0.17 * a.cos(), 0.17 * a.sin()]
+    });
+    let lean_error: [(f64, f64); 2] = std::array::from_fn(|_| {
+        let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
+        (
+            sign * rng.random_range(3.0..6.0),
+            Normal::new(0.0, 0.05).expect("sd").sample(&mut rng),
+        )
+    });
+    let mut lpm_noise = [[0.0f64; 2]; 3];
+
+    for k in 0..options.straights {
+        // Straights start on whole milliseconds, so sensor clocks hit them exactly.
+        let plan = base.shifted((k as f64 * lap_time * 1e3).round() / 1e3);
+        let mut fine = plan.clone();
+        fine.dt = TRUTH_DT;
+        let run = simulate(&fine)?;
+        let truth = Truth::new(&run);
+        let (t0, t1) = (truth.t0, truth.end());
+        rec.events.push(Event::Straight { t: t0, t1 });
+        rec.events
+            .extend(plan.strokes.iter().map(|s| Event::Stroke {
+                t: s.t0,
+                side: s.side,
+            }));
+        rec.plans.push(plan);
+
+        let position = |loc: Location, i: usize| match loc {
+            Location::Body => truth.body[i],
+            Location::LeftSkate => truth.skates[0][i],
+            Location::RightSkate => truth.skates[1][i],
+        };
+        for (li, loc) in Location::ALL.into_iter().enumerate() {
+            let mut times = clock(
+                t0,
+                t1,
+                30.0,
+                if options.noise { 0.001 } else { 0.0 },
+                &mut rng,
+            );
+            if options.noise {
+                times = with_gaps(
+                    times,
+                    if loc == Location::Body { 0.82 } else { 0.67 },
+                    &mut rng,
+                );
+            }
+            for t in times {
+                let mut p = truth.at(|i| position(loc, i), t);
+                if options.noise {
+                    for x in &mut p {
+                        *x += truncated_normal(0.0015, 0.006, &mut rng);
+                    }
+                    if loc != Location::Body && rng.random::<f64>() < 0.01 {
+                        p[2] -= rng.random_range(0.05..0.3);
+                    }
+                }
+                raw_igps[li].push((t, Some(p)));
+            }
+            let phi = (-0.01f64 / 0.25).exp();
+            let innovation = Normal::new(0.0, 0.13 * (1.0 - phi * phi).sqrt()).expect("sd");
+            for t in clock(t0, t1, 100.0, 0.0, &mut rng) {
+                let p = truth.at(|i| position(loc, i), t);
+                let mut xy = [p[0], p[1]];
+                if options.noise {
+                    for (a, e) in lpm_noise[li].iter_mut().enumerate() {
+                        *e = phi * *e + innovation.sample(&mut rng);
+                        xy[a] += lpm_bias[li][a] + *e;
+                    }
+                }
+                raw_lpm[li].push((t, Some(xy)));
+            }
+        }
+        for side in [Side::Left, Side::Right] {
+            let si = side_index(side);
+            let mut dropout_until = f64::NEG_INFINITY;
+            for t in clock(t0, t1, 100.0, 0.0, &mut rng) {
+                let [mut lean] = truth.at(|i| [truth.lean[si][i]], t);
+                let [mut f_n] = truth.at(|i| [truth.f_n[si][i]], t);
+                let mut f_lat = 0.0;
+                if options.noise {
+                    let (bias, drift) = lean_error[si];
+                    lean += bias + drift * t + Normal::new(0.0, 1.0).expect("sd").sample(&mut rng);
+                    f_n += Normal::new(0.0, 42.0).expect("sd").sample(&mut rng);
+                    f_lat += Normal::new(0.0, 27.0).expect("sd").sample(&mut rng);
+                    if rng.random::<f64>() < 0.1 * 0.01 {
+                        dropout_until = t + rng.random_range(0.05..0.3);
+                    }
+                }
+                raw_lean[si].push((t, Some([lean])));
+                raw_force[si].push((t, (t >= dropout_until).then_some([f_n, f_lat])));
+            }
+        }
+    }
+
+    let cleaning = CleanOptions {
+        reset_gap: None,
+        remove_outliers: options.noise,
+    };
+    for (li, loc) in Location::ALL.into_iter().enumerate() {
+        let igps = clean(std::mem::take(&mut raw_igps[li]), &cleaning);
+        rec.reports.insert(StreamId::Igps(loc).path(), igps.report);
+        rec.igps.insert(loc, igps.track);
+        let lpm = clean(std::mem::take(&mut raw_lpm[li]), &cleaning);
+        rec.reports.insert(StreamId::Lpm(loc).path(), lpm.report);
+        rec.lpm.insert(loc, lpm.track);
+    }
+    let plain = CleanOptions::default();
+    for side in [Side::Left, Side::Right] {
+        let si = side_index(side);
+        let lean = clean(std::mem::take(&mut raw_lean[si]), &plain);
+        rec.reports.insert(StreamId::Lean(side).path(), lean.report);
+        rec.lean.insert(side, lean.track);
+        let force = clean(std::mem::take(&mut raw_force[si]), &plain);
+        rec.reports
+            .insert(StreamId::Force(side).path(), force.report);
+        rec.force.insert(side, force.track);
+    }
+    Ok(rec)
+}

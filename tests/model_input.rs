@@ -1,0 +1,111 @@
+//! Appendix T on synthetic data: the leg extension recovered from noise-free synthetic
+//! positions reproduces the generating plan, and re-simulating it reproduces the body track.
+
+use skater::model::{Side, simulate};
+use skater::model_input::{InputOptions, Segmentation, straight_input, straights, stroke_starts};
+use skater::recording::synth::{SynthOptions, synthesize};
+use skater::recording::{Location, Recording};
+
+fn ideal_session() -> Recording {
+    synthesize(&SynthOptions {
+        noise: false,
+        straights: 2,
+        ..SynthOptions::default()
+    })
+    .expect("synthesizes")
+}
+
+#[test]
+fn strokes_are_found_from_forces_and_from_kinematics() {
+    let mut rec = ideal_session();
+    let truth = rec.strokes();
+    rec.events
+        .retain(|e| !matches!(e, skater::recording::Event::Stroke { .. }));
+    for (k, (t0, t1)) in straights(&rec).into_iter().enumerate() {
+        let expected: Vec<(f64, Side)> = truth
+            .iter()
+            .copied()
+            .filter(|(t, _)| (t0..t1).contains(t))
+            .collect();
+        let forces = stroke_starts(&rec, t0, t1, Segmentation::Forces).unwrap();
+        assert_eq!(forces.len(), expected.len(), "straight {k}: {forces:?}");
+        for (found, want) in forces.iter().zip(&expected) {
+            assert_eq!(found.1, want.1);
+            assert!(
+                (found.0 - want.0).abs() < 1e-6,
+                "force crossing at {} for {}",
+                found.0,
+                want.0
+            );
+        }
+        let kinematics = stroke_starts(&rec, t0, t1, Segmentation::Kinematics).unwrap();
+        assert_eq!(
+            kinematics.len(),
+            expected.len(),
+            "straight {k}: {kinematics:?}"
+        );
+        // Take-off shows once the skate has lifted CONTACT_HEIGHT: a lag, never a lead.
+        for (found, want) in kinematics.iter().skip(1).zip(expected.iter().skip(1)) {
+            assert_eq!(found.1, want.1);
+            let lag = found.0 - want.0;
+            assert!(
+                (0.0..0.15).contains(&lag),
+                "take-off at {} for {}",
+                found.0,
+                want.0
+            );
+        }
+    }
+}
+
+#[test]
+fn leg_extension_is_recovered_from_noise_free_positions() {
+    let rec = ideal_session();
+    let spans = straights(&rec);
+    assert_eq!(spans.len(), 2);
+    let truth = rec.plans.clone();
+    for (k, (t0, t1)) in spans.into_iter().enumerate() {
+        let mut options = InputOptions::new(truth[k].params);
+        options.segmentation = Some(Segmentation::Forces);
+        let input = straight_input(&rec, t0, t1, &options).expect("model input");
+        let plan = &input.plan;
+        assert_eq!(plan.strokes.len(), truth[k].strokes.len());
+        // Compare the fitted and generating series on a fine grid inside every stroke.
+        for (fitted, want) in plan.strokes.iter().zip(&truth[k].strokes) {
+            assert_eq!(fitted.side, want.side);
+            assert!(
+                (fitted.t0 - want.t0).abs() < 1e-6
+                    && (fitted.duration - want.duration).abs() < 1e-6
+            );
+            for i in 0..=100 {
+                let t = want.t0 + want.duration * i as f64 / 100.0 * 0.999;
+                let (a, b) = (fitted.leg_at(t), want.leg_at(t));
+                for (name, x, y) in [
+                    ("u", a.u.value, b.u.value),
+                    ("v", a.v.value, b.v.value),
+                    ("w", a.w.value, b.w.value),
+                ] {
+                    assert!(
+                        (x - y).abs() < 1e-3,
+                        "straight {k}, t = {t}: {name} {x} vs {y}"
+                    );
+                }
+                let dtheta = (a.theta.value - b.theta.value).to_degrees();
+                assert!(
+                    dtheta.abs() < 0.1,
+                    "straight {k}, t = {t}: theta off by {dtheta}°"
+                );
+            }
+        }
+        // Re-simulating the recovered plan reproduces the measured body track.
+        let run = simulate(plan).expect("recovered plan simulates");
+        let body = &rec.igps[&Location::Body];
+        let mut worst: f64 = 0.0;
+        for s in &run.samples {
+            if let Some(p) = body.interpolate(s.t, 0.05) {
+                worst = worst.max((p[0] - s.x_b).hypot(p[1] - s.y_b));
+            }
+        }
+        assert!(worst < 0.01, "straight {k}: body track off by {worst} m");
+    }
+}
