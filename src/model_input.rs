@@ -83,6 +83,8 @@ pub struct StrokeFit {
     pub harmonics: usize,
     /// RMS fit residuals of u, v, w [m] and θ [rad].
     pub rms: [f64; 4],
+    /// The stroke whose leg extension was borrowed, where the sensor missed this one.
+    pub borrowed_from: Option<usize>,
 }
 
 /// A straight turned into model input.
@@ -189,47 +191,65 @@ pub fn stroke_starts(
             ) else {
                 return Err(InputError::Missing("iGPS skate"));
             };
-            let ice = |tr: &Track<3>| {
-                let mut z: Vec<f64> = tr.window(t0, t1).v.iter().map(|p| p[2]).collect();
-                z.sort_by(f64::total_cmp);
-                z.get(z.len() / 20).copied().unwrap_or(0.0)
-            };
-            let (ice_l, ice_r) = (ice(left), ice(right));
-            let n = ((t1 - t0) / 0.01).floor() as usize;
-            let grid: Vec<f64> = (0..=n).map(|k| t0 + k as f64 * 0.01).collect();
-            let max_gap = rec.meta.max_gap.max(0.1);
-            let mut current: Option<Side> = None;
-            let active = grid.iter().map(|&t| {
-                let on_l = left
-                    .interpolate(t, max_gap)
-                    .map(|p| p[2] - ice_l < CONTACT_HEIGHT);
-                let on_r = right
-                    .interpolate(t, max_gap)
-                    .map(|p| p[2] - ice_r < CONTACT_HEIGHT);
-                // The active skate stays active until it lifts while the other is down.
-                current = match (current, on_l, on_r) {
-                    (Some(Side::Left), Some(false), Some(true))
-                    | (None, Some(false), Some(true)) => Some(Side::Right),
-                    (Some(Side::Right), Some(true), Some(false))
-                    | (None, Some(true), Some(false)) => Some(Side::Left),
-                    (c, _, _) => c,
-                };
-                current
-            });
-            Ok(changes(&grid, active))
+            let mut lifts: Vec<(f64, Side)> = take_offs(&left.window(t0, t1))
+                .into_iter()
+                .map(|t| (t, Side::Left))
+                .chain(
+                    take_offs(&right.window(t0, t1))
+                        .into_iter()
+                        .map(|t| (t, Side::Right)),
+                )
+                .collect();
+            lifts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            // After a skate lifts, the other one's stroke runs; a skate seen lifting twice
+            // in a row (the other's take-off fell in a gap) starts nothing new.
+            let mut runs: Vec<(f64, Side)> = Vec::new();
+            for (t, lifted) in lifts {
+                if runs.last().is_none_or(|(_, s)| *s == lifted) {
+                    runs.push((t, lifted.other()));
+                }
+            }
+            if let Some(&(_, second)) = runs.first() {
+                runs.insert(0, (t0, second.other()));
+            }
+            Ok(merge_short(runs))
         }
     }
+}
+
+/// Take-off times in a skate's track: where its sensor rises `CONTACT_HEIGHT` above the ice
+/// level (the 25th percentile of its height) for two samples in a row; the time is the
+/// midpoint between the last sample on the ice and the first one lifted when they are close.
+fn take_offs(track: &Track<3>) -> Vec<f64> {
+    let mut z: Vec<f64> = track.v.iter().map(|p| p[2]).collect();
+    if z.len() < 3 {
+        return Vec::new();
+    }
+    z.sort_by(f64::total_cmp);
+    let ice = z[z.len() / 4];
+    let lifted = |i: usize| track.v[i][2] - ice > CONTACT_HEIGHT;
+    (1..track.len() - 1)
+        .filter(|&i| !lifted(i - 1) && lifted(i) && lifted(i + 1))
+        .map(|i| {
+            let (before, at) = (track.t[i - 1], track.t[i]);
+            if at - before <= 0.1 {
+                0.5 * (before + at)
+            } else {
+                at
+            }
+        })
+        .collect()
 }
 
 /// Sample times this close to a window's edge count as inside [s].
 const TIME_TOLERANCE: f64 = 1e-6;
 
-/// Height above the ice level under which a skate sensor counts as on the ice [m].
-pub const CONTACT_HEIGHT: f64 = 0.006;
+/// Height above the ice level over which a skate sensor counts as lifted [m]: 3σ of iGPS noise.
+pub const CONTACT_HEIGHT: f64 = 0.005;
 /// Shortest stroke kept by the segmentation [s]; shorter flickers merge into their neighbours.
 pub const MIN_STROKE: f64 = 0.3;
 
-/// Start times of runs of the same side, runs shorter than `MIN_STROKE` merged away.
+/// Start times of runs of the same side.
 fn changes(t: &[f64], active: impl Iterator<Item = Option<Side>>) -> Vec<(f64, Side)> {
     let mut runs: Vec<(f64, Side)> = Vec::new();
     for (&time, side) in t.iter().zip(active) {
@@ -238,6 +258,11 @@ fn changes(t: &[f64], active: impl Iterator<Item = Option<Side>>) -> Vec<(f64, S
             runs.push((time, side));
         }
     }
+    merge_short(runs)
+}
+
+/// Drops runs shorter than `MIN_STROKE` (flicker at a crossing), merging their neighbours.
+fn merge_short(mut runs: Vec<(f64, Side)>) -> Vec<(f64, Side)> {
     loop {
         let short =
             (0..runs.len().saturating_sub(1)).find(|&k| runs[k + 1].0 - runs[k].0 < MIN_STROKE);
@@ -276,21 +301,80 @@ pub fn straight_input(
         .last()
         .copied()
         .unwrap_or(t1);
-    let bounds: Vec<(f64, f64, Side)> = starts
+    let mut bounds: Vec<(f64, f64, Side)> = starts
         .iter()
         .enumerate()
         .map(|(k, (t, side))| (*t, starts.get(k + 1).map_or(end, |n| n.0), *side))
         .filter(|(a, b, _)| b - a > 1e-9)
         .collect();
-    if bounds.is_empty() {
+    // The simulation starts from the measured body state: where the body sensor missed the
+    // first stroke's start, the plan starts at its first body sample.
+    let Some(first) = bounds.first_mut() else {
         return Err(InputError::NoStrokes { t0, t1 });
+    };
+    let start = body.t[body
+        .t
+        .partition_point(|&t| t < first.0 - TIME_TOLERANCE)
+        .min(body.len() - 1)];
+    if start >= first.1 {
+        return Err(InputError::Stroke {
+            t0: first.0,
+            side: first.2.name(),
+            problem: "no body samples in the first stroke for the initial state".into(),
+        });
     }
+    first.0 = first.0.max(start);
+    let fitted: Vec<Result<(Stroke, StrokeFit), InputError>> = bounds
+        .iter()
+        .map(|&(s0, s1, side)| fit_stroke(rec, body, s0, s1, side, options))
+        .collect();
+    // A stroke the skate sensor missed borrows the leg extension of the nearest fitted stroke
+    // of the same skate (strokes of a straight repeat); the report says so.
     let mut strokes = Vec::new();
     let mut fits = Vec::new();
-    for &(s0, s1, side) in &bounds {
-        let (stroke, fit) = fit_stroke(rec, body, s0, s1, side, options)?;
-        strokes.push(stroke);
-        fits.push(fit);
+    for (k, result) in fitted.iter().enumerate() {
+        match result {
+            Ok((stroke, fit)) => {
+                strokes.push(stroke.clone());
+                fits.push(fit.clone());
+            }
+            Err(error) => {
+                let (s0, s1, side) = bounds[k];
+                let donor = (0..fitted.len())
+                    .filter(|&j| bounds[j].2 == side && fitted[j].is_ok())
+                    .min_by_key(|&j| j.abs_diff(k));
+                let Some(j) = donor else {
+                    return Err(InputError::Stroke {
+                        t0: s0,
+                        side: side.name(),
+                        problem: format!(
+                            "{error}; and no other stroke of this skate to borrow from"
+                        ),
+                    });
+                };
+                let (from, fit) = fitted[j].as_ref().expect("donor fitted");
+                let keep_shape = |s: &Series| Series {
+                    period: Some(s.period.unwrap_or(from.duration)),
+                    ..s.clone()
+                };
+                strokes.push(Stroke {
+                    side,
+                    t0: s0,
+                    duration: s1 - s0,
+                    u: keep_shape(&from.u),
+                    v: keep_shape(&from.v),
+                    w: keep_shape(&from.w),
+                    theta: keep_shape(&from.theta),
+                });
+                fits.push(StrokeFit {
+                    t0: s0,
+                    duration: s1 - s0,
+                    skate_samples: 0,
+                    borrowed_from: Some(j),
+                    ..fit.clone()
+                });
+            }
+        }
     }
     // Contiguity: each stroke starts exactly where the previous ends.
     for k in 1..strokes.len() {
@@ -376,7 +460,7 @@ fn fit_stroke(
             tau.len()
         )));
     }
-    let harmonics = harmonics_for(tau.len());
+    let harmonics = harmonics_for(&tau, duration);
     let (u_series, u_rms) = fit_series(&tau, &u, duration, harmonics);
     let (v_series, v_rms) = fit_series(&tau, &v, duration, harmonics);
     let (theta_series, theta_rms) = fit_series(&tau, &theta, duration, harmonics);
@@ -391,7 +475,7 @@ fn fit_stroke(
             }
             let tau_b: Vec<f64> = body_in.t.iter().map(|t| t - t0).collect();
             let z: Vec<f64> = body_in.v.iter().map(|p| p[2]).collect();
-            fit_series(&tau_b, &z, duration, harmonics_for(z.len()))
+            fit_series(&tau_b, &z, duration, harmonics_for(&tau_b, duration))
         }
         Vertical::Simulated {
             amplitude,
@@ -427,13 +511,26 @@ fn fit_stroke(
         body_samples: body_in.len(),
         harmonics,
         rms: [u_rms, v_rms, w_rms, theta_rms],
+        borrowed_from: None,
     };
     Ok((stroke, fit))
 }
 
-/// Harmonics a fit of `n` samples supports: at most 5, with 1.5 samples per parameter.
-fn harmonics_for(n: usize) -> usize {
-    ((n * 2 / 3).saturating_sub(2) / 2).min(HARMONICS)
+/// Harmonics that samples at `tau` over a stroke of `duration` support: at most 5, with
+/// 1.5 samples per parameter, and no harmonic whose half period fits inside the largest
+/// stretch without samples (which would let the fit swing freely there).
+fn harmonics_for(tau: &[f64], duration: f64) -> usize {
+    let by_count = (tau.len() * 2 / 3).saturating_sub(2) / 2;
+    let edges = std::iter::once(0.0)
+        .chain(tau.iter().copied())
+        .chain(std::iter::once(duration));
+    let stretch = edges
+        .collect::<Vec<_>>()
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(0.0, f64::max);
+    let by_gap = (duration / (2.0 * stretch.max(1e-9))).floor() as usize;
+    by_count.min(by_gap).min(HARMONICS)
 }
 
 /// Least-squares fit of (T.1.1) to samples (τ, y), trying the period T and 2T and keeping

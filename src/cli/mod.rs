@@ -25,6 +25,7 @@ enum Command {
     Synth(recording::SynthArgs),
     Info(recording::InfoArgs),
     Export(recording::ExportArgs),
+    Plan(recording::PlanArgs),
 }
 
 /// A failed command: its message and exit code (2 for bad input, 1 otherwise).
@@ -60,6 +61,7 @@ pub fn main() -> ExitCode {
         Command::Synth(args) => recording::synth(args),
         Command::Info(args) => recording::info(args),
         Command::Export(args) => recording::export(args),
+        Command::Plan(args) => recording::plan(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -375,3 +375,99 @@ fn write_plan(plan: &StrokePlan, path: &Path) -> Result<(), Failure> {
         .with_context(|| format!("cannot write {}", path.display()))
         .map_err(Failure::other)
 }
+
+/// Turn one straight of a recording into model input (thesis appendix T): a stroke plan.
+#[derive(Args)]
+pub struct PlanArgs {
+    recording: PathBuf,
+    /// Straight index (see `skater info`).
+    #[arg(long, default_value_t = 0)]
+    straight: usize,
+    /// Output stroke plan (JSON).
+    #[arg(long)]
+    out: PathBuf,
+    /// Stroke segmentation; default: stored events, else forces, else kinematics.
+    #[arg(long, value_enum)]
+    segmentation: Option<SegmentationArg>,
+    /// Simulate the vertical motion (5.2.3) with this amplitude (fraction of the mean height)
+    /// instead of using the measured body height.
+    #[arg(long, value_name = "AMPLITUDE")]
+    simulated_w: Option<f64>,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum SegmentationArg {
+    Events,
+    Forces,
+    Kinematics,
+}
+
+pub fn plan(args: PlanArgs) -> Result<(), Failure> {
+    use skater::model_input::{InputOptions, Segmentation, Vertical, straight_input, straights};
+    let rec = open(&args.recording)?;
+    let spans = straights(&rec);
+    let Some(&(t0, t1)) = spans.get(args.straight) else {
+        return Err(Failure::input(anyhow!(
+            "--straight {}: the recording has {} straights",
+            args.straight,
+            spans.len()
+        )));
+    };
+    let mut options = InputOptions::new(skater::model::Params {
+        mass: rec.meta.mass,
+        ..Default::default()
+    });
+    options.segmentation = args.segmentation.map(|s| match s {
+        SegmentationArg::Events => Segmentation::Events,
+        SegmentationArg::Forces => Segmentation::Forces,
+        SegmentationArg::Kinematics => Segmentation::Kinematics,
+    });
+    if let Some(amplitude) = args.simulated_w {
+        if !(amplitude.is_finite() && (0.0..0.5).contains(&amplitude)) {
+            return Err(Failure::input(anyhow!(
+                "--simulated-w: amplitude must lie in [0, 0.5)"
+            )));
+        }
+        options.vertical = Vertical::Simulated {
+            amplitude,
+            z_ave: None,
+            phase: 0.25,
+        };
+    }
+    let input = straight_input(&rec, t0, t1, &options)
+        .with_context(|| format!("{}: straight {}", args.recording.display(), args.straight))
+        .map_err(Failure::input)?;
+    write_plan(&input.plan, &args.out)?;
+    println!(
+        "straight {} ({t0:.2}–{t1:.2} s): {} strokes from {:?}; wrote {}",
+        args.straight,
+        input.plan.strokes.len(),
+        input.segmentation,
+        args.out.display()
+    );
+    for f in &input.strokes {
+        if let Some(j) = f.borrowed_from {
+            println!(
+                "  {:>5} {:7.2} s + {:.2} s: no skate samples; leg extension borrowed from stroke {j}",
+                f.side.name(),
+                f.t0,
+                f.duration
+            );
+            continue;
+        }
+        println!(
+            "  {:>5} {:7.2} s + {:.2} s: {} skate / {} body samples, {} harmonics, rms u {:.1} mm, v {:.1} mm, w {:.1} mm, θ {:.2}°",
+            f.side.name(),
+            f.t0,
+            f.duration,
+            f.skate_samples,
+            f.body_samples,
+            f.harmonics,
+            f.rms[0] * 1e3,
+            f.rms[1] * 1e3,
+            f.rms[2] * 1e3,
+            f.rms[3].to_degrees()
+        );
+    }
+    Ok(())
+}

@@ -13,6 +13,8 @@ use glam::{DMat3, DVec3};
 pub const Z_LIMIT: f64 = 3.29;
 /// Passes of the outlier rule.
 pub const PASSES: usize = 5;
+/// Spread below which residuals are taken to be exact (1 µm): perfect data have no outliers.
+const RESOLUTION: f64 = 1e-6;
 /// Most neighbours on each side used to predict a sample.
 const NEIGHBOURS: usize = 3;
 
@@ -99,25 +101,30 @@ pub fn remove_outliers<const N: usize>(track: &mut Track<N>) -> usize {
         let Some(period) = track.nominal_period() else {
             break;
         };
-        let residuals: Vec<Option<[f64; N]>> = (0..track.len())
+        let residuals: Vec<Option<Residual<N>>> = (0..track.len())
             .map(|i| residual(track, i, period))
             .collect();
-        let judged: Vec<&[f64; N]> = residuals.iter().flatten().collect();
-        if judged.len() < 3 {
+        // Mean and spread come from the interpolated residuals; extrapolated ones (next to a
+        // gap) are judged against them but do not widen them.
+        let pooled: Vec<&[f64; N]> = residuals
+            .iter()
+            .flatten()
+            .filter(|r| r.interpolated)
+            .map(|r| &r.value)
+            .collect();
+        if pooled.len() < 3 {
             break;
         }
         // Largest |z| over the coordinates of each judged sample.
         let mut z = vec![0.0f64; track.len()];
         for k in 0..N {
-            let n = judged.len() as f64;
-            let mean = judged.iter().map(|r| r[k]).sum::<f64>() / n;
-            let sd = (judged.iter().map(|r| (r[k] - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-            if sd == 0.0 {
-                continue;
-            }
+            let n = pooled.len() as f64;
+            let mean = pooled.iter().map(|r| r[k]).sum::<f64>() / n;
+            let sd = (pooled.iter().map(|r| (r[k] - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+            let sd = sd.max(RESOLUTION);
             for (zi, r) in z.iter_mut().zip(&residuals) {
                 if let Some(r) = r {
-                    *zi = zi.max(((r[k] - mean) / sd).abs());
+                    *zi = zi.max(((r.value[k] - mean) / sd).abs());
                 }
             }
         }
@@ -140,10 +147,17 @@ pub fn remove_outliers<const N: usize>(track: &mut Track<N>) -> usize {
     before - track.len()
 }
 
+/// A sample's deviation from its neighbours' prediction.
+struct Residual<const N: usize> {
+    value: [f64; N],
+    /// Neighbours on both sides (else extrapolated from one side).
+    interpolated: bool,
+}
+
 /// Sample `i` minus its prediction from a quadratic through up to `NEIGHBOURS` samples on
-/// each side within `NEIGHBOURS + 1` nominal periods. `None` (not judged) when the
-/// neighbourhood is too thin to interpolate: at the ends and next to gaps.
-fn residual<const N: usize>(track: &Track<N>, i: usize, period: f64) -> Option<[f64; N]> {
+/// each side within `NEIGHBOURS + 1` nominal periods: interpolated with neighbours on both
+/// sides, extrapolated from three on one side next to a gap, `None` (not judged) otherwise.
+fn residual<const N: usize>(track: &Track<N>, i: usize, period: f64) -> Option<Residual<N>> {
     let t0 = track.t[i];
     let reach = (NEIGHBOURS + 1) as f64 * period;
     let lo = i.saturating_sub(NEIGHBOURS);
@@ -151,7 +165,8 @@ fn residual<const N: usize>(track: &Track<N>, i: usize, period: f64) -> Option<[
     let near = |j: &usize| *j != i && (track.t[*j] - t0).abs() <= reach;
     let left = (lo..i).filter(near).count();
     let right = (i + 1..=hi).filter(near).count();
-    if left == 0 || right == 0 || left + right < 4 {
+    let interpolated = left > 0 && right > 0 && left + right >= 4;
+    if !interpolated && left.max(right) < NEIGHBOURS {
         return None;
     }
     let mut normal = DMat3::ZERO;
@@ -165,9 +180,10 @@ fn residual<const N: usize>(track: &Track<N>, i: usize, period: f64) -> Option<[
         }
     }
     let inverse = normal.inverse();
-    Some(std::array::from_fn(|k| {
-        track.v[i][k] - (inverse * rhs[k]).x
-    }))
+    Some(Residual {
+        value: std::array::from_fn(|k| track.v[i][k] - (inverse * rhs[k]).x),
+        interpolated,
+    })
 }
 
 fn outer(b: DVec3) -> DMat3 {

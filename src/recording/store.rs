@@ -541,6 +541,8 @@ pub fn save(recording: &Recording, path: &Path) -> Result<(), StoreError> {
 pub struct RecordingFile {
     path: PathBuf,
     data: Vec<u8>,
+    /// Bytes up to the end of the last whole top-level record.
+    intact: usize,
     summary: Option<mcap::Summary>,
     /// What was wrong with the file, if anything (damage, truncation).
     pub warnings: Vec<String>,
@@ -563,23 +565,34 @@ impl RecordingFile {
             });
         }
         let mut warnings = Vec::new();
-        let summary = match mcap::Summary::read(&data) {
-            Ok(Some(s)) => Some(s),
-            Ok(None) => {
-                warnings
-                    .push("the file has no index (summary section); reading it linearly".into());
-                None
-            }
-            Err(e) => {
-                warnings.push(format!(
-                    "the file is truncated or damaged ({e}); keeping its intact chunks"
-                ));
-                None
+        let (intact, complete) = intact_prefix(&data);
+        let summary = if !complete {
+            warnings.push(format!(
+                "the file is truncated or damaged after byte {intact} of {}; keeping the records before it",
+                data.len()
+            ));
+            None
+        } else {
+            match mcap::Summary::read(&data) {
+                Ok(Some(s)) => Some(s),
+                Ok(None) => {
+                    warnings.push(
+                        "the file has no index (summary section); reading it linearly".into(),
+                    );
+                    None
+                }
+                Err(e) => {
+                    warnings.push(format!(
+                        "the file's index is damaged ({e}); reading it linearly"
+                    ));
+                    None
+                }
             }
         };
         Ok(Self {
             path: path.to_owned(),
             data,
+            intact,
             summary,
             warnings,
         })
@@ -600,7 +613,7 @@ impl RecordingFile {
         let mut channels: HashMap<u16, Topic> = HashMap::new();
         let mut decoded = 0usize;
         let reader = mcap::read::ChunkFlattener::new_with_options(
-            &self.data,
+            &self.data[..self.intact],
             mcap::read::Options::IgnoreEndMagic.into(),
         )
         .map_err(|e| StoreError::Damaged {
@@ -647,12 +660,11 @@ impl RecordingFile {
                 _ => {}
             }
         }
-        if self.summary.is_none()
-            && mcap::read::footer(&self.data).is_err()
-            && !self.warnings.iter().any(|w| w.contains("stopped"))
-        {
-            self.warnings
-                .push("the file ends without its footer (truncated?)".into());
+        if !saw_header {
+            return Err(StoreError::Damaged {
+                path: self.path.clone(),
+                detail: "no MCAP header record after the magic".into(),
+            });
         }
         sort_tracks(&mut rec, &mut self.warnings);
         Ok(rec)
@@ -713,6 +725,33 @@ impl RecordingFile {
         sort_tracks(&mut rec, &mut self.warnings);
         Ok(rec)
     }
+}
+
+/// Walks the top-level records by their length fields (no parsing) and returns the end of
+/// the last record that lies wholly inside the file, and whether the file is complete (a
+/// footer followed by the closing magic). This keeps damaged length fields away from the
+/// MCAP reader.
+fn intact_prefix(data: &[u8]) -> (usize, bool) {
+    const FOOTER: u8 = 0x02;
+    let magic = mcap::MAGIC.len();
+    let mut pos = magic;
+    while let Some(head) = data.get(pos..pos + 9) {
+        let len = u64::from_le_bytes(head[1..9].try_into().expect("8 bytes"));
+        let end = usize::try_from(len)
+            .ok()
+            .and_then(|l| l.checked_add(pos + 9));
+        let Some(end) = end.filter(|&e| e <= data.len()) else {
+            return (pos, false);
+        };
+        pos = end;
+        if head[0] == FOOTER {
+            return (
+                pos,
+                data.len() == pos + magic && data.ends_with(mcap::MAGIC),
+            );
+        }
+    }
+    (pos, false)
 }
 
 /// Opens and reads a whole recording, with the warnings about damage.

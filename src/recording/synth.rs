@@ -17,7 +17,8 @@
 //!   (app. M); ice-reflection outliers on skate z (1 % of samples, 5–30 cm low).
 //! - LPM, 100 Hz, 2D: a constant 170 mm bias in a random direction and Kalman-smoothed noise
 //!   (AR(1), 0.25 s correlation time) of σ 130 mm per axis (Table 8).
-//! - Xsens lean, 100 Hz: bias ±3–6°, drift N(0, 0.05°/s), white noise 1° (≈ 5° mean error, Table 12).
+//! - Xsens lean, 100 Hz: bias ±3–6°, drift N(0, 0.05°/s) from each straight's start, white noise 1°
+//!   (≈ 5° mean error, Table 12).
 //! - Force skates, 100 Hz: white noise 42 N on f_n, 27 N on f_lat (van der Kruk et al. 2016);
 //!   dropouts of 0.05–0.3 s at 0.1 per second.
 
@@ -328,7 +329,9 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
                 let mut f_lat = 0.0;
                 if options.noise {
                     let (bias, drift) = lean_error[si];
-                    lean += bias + drift * t + Normal::new(0.0, 1.0).expect("sd").sample(&mut rng);
+                    lean += bias
+                        + drift * (t - t0)
+                        + Normal::new(0.0, 1.0).expect("sd").sample(&mut rng);
                     f_n += Normal::new(0.0, 42.0).expect("sd").sample(&mut rng);
                     f_lat += Normal::new(0.0, 27.0).expect("sd").sample(&mut rng);
                     if rng.random::<f64>() < 0.1 * 0.01 {
