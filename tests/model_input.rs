@@ -109,3 +109,56 @@ fn leg_extension_is_recovered_from_noise_free_positions() {
         assert!(worst < 0.01, "straight {k}: body track off by {worst} m");
     }
 }
+
+#[test]
+fn straights_come_from_the_track_geometry_without_events() {
+    let mut rec = synthesize(&SynthOptions {
+        straights: 3,
+        ..SynthOptions::default()
+    })
+    .unwrap();
+    let truth = rec.straights();
+    rec.events.clear();
+    let found = straights(&rec);
+    assert_eq!(found.len(), truth.len(), "{found:?}");
+    for ((a0, a1), (b0, b1)) in found.iter().zip(&truth) {
+        // The body sensor may miss the very start or end of a straight.
+        assert!(
+            (a0 - b0).abs() < 2.0 && (a1 - b1).abs() < 2.0,
+            "{a0}–{a1} vs {b0}–{b1}"
+        );
+    }
+}
+
+#[test]
+fn noisy_forces_still_cross_at_the_stroke_changes() {
+    let mut rec = synthesize(&SynthOptions {
+        seed: 21,
+        straights: 3,
+        ..SynthOptions::default()
+    })
+    .unwrap();
+    let truth = rec.strokes();
+    rec.events
+        .retain(|e| !matches!(e, skater::recording::Event::Stroke { .. }));
+    let mut found = Vec::new();
+    for (t0, t1) in rec.straights() {
+        found.extend(stroke_starts(&rec, t0, t1, Segmentation::Forces).unwrap());
+    }
+    assert_eq!(found.len(), truth.len(), "{found:?}");
+    for (f, t) in found.iter().zip(&truth) {
+        assert_eq!(f.1, t.1);
+        // 100 Hz samples, force dropouts of up to 0.3 s.
+        assert!((f.0 - t.0).abs() <= 0.31, "{} vs {}", f.0, t.0);
+    }
+    let exact = found
+        .iter()
+        .zip(&truth)
+        .filter(|(f, t)| (f.0 - t.0).abs() < 0.011)
+        .count();
+    assert!(
+        exact * 10 >= truth.len() * 8,
+        "{exact} of {} within one sample",
+        truth.len()
+    );
+}

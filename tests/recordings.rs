@@ -81,10 +81,12 @@ fn mcap_round_trip_keeps_everything() {
 }
 
 #[test]
-fn a_window_read_touches_only_its_chunks_and_matches_the_full_read() {
-    let rec = session(3, 2);
-    let bytes = encode(&rec).unwrap();
-    let mut file = RecordingFile::from_bytes(Path::new("mem.mcap"), bytes).unwrap();
+fn an_indexed_window_read_matches_the_full_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.mcap");
+    save(&session(3, 2), &path).unwrap();
+    let mut file = RecordingFile::open(&path).unwrap();
+    assert!(file.warnings.is_empty(), "{:?}", file.warnings);
     let full = file.read().unwrap();
     let part = file.read_window(47.0, 48.0).unwrap();
     let expected = skater::recording::store::window(&full, 47.0, 48.0);
@@ -285,10 +287,9 @@ fn bad_csv_files_are_refused_with_a_clear_message() {
 fn truncated_and_random_files_keep_what_is_intact_or_fail_clearly() {
     let dir = tempfile::tempdir().unwrap();
     let bytes = encode(&session(9, 2)).unwrap();
-    let full = RecordingFile::from_bytes(Path::new("full"), bytes.clone())
-        .unwrap()
-        .read()
-        .unwrap();
+    let whole = dir.path().join("whole.mcap");
+    std::fs::write(&whole, &bytes).unwrap();
+    let (full, _) = load(&whole).unwrap();
 
     let cut = dir.path().join("cut.mcap");
     std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();

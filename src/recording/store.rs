@@ -23,11 +23,16 @@ use foxglove::messages::{
     FrameTransform, PackedElementField, PointCloud, Pose, Quaternion, Timestamp, Vector3,
 };
 use mcap::records::{MessageHeader, Metadata, Record};
+use mcap::sans_io::{
+    IndexedReadEvent, IndexedReader, IndexedReaderOptions, SummaryReadEvent, SummaryReader,
+    SummaryReaderOptions,
+};
 use mcap::{Attachment, WriteOptions};
 use prost::Message as _;
 use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap};
-use std::io::Cursor;
+use std::fs::File;
+use std::io::{Cursor, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
 /// Attachment name of the stroke plan of straight `k`: `stroke-plan-<k>.json`.
@@ -537,65 +542,120 @@ pub fn save(recording: &Recording, path: &Path) -> Result<(), StoreError> {
     })
 }
 
-/// An opened recording file: its bytes and, when intact, its summary (the index).
+/// An opened recording file. With an intact index (summary section), opening reads only the
+/// footer, the summary, the metadata and the attachments; a time window then reads only the
+/// chunks that overlap it. Without one, reads fall back to a linear scan of the whole file.
 pub struct RecordingFile {
     path: PathBuf,
-    data: Vec<u8>,
-    /// Bytes up to the end of the last whole top-level record.
-    intact: usize,
+    file: File,
     summary: Option<mcap::Summary>,
+    /// Metadata, cleaning reports, plans and attachments, read at opening when indexed.
+    header: Recording,
     /// What was wrong with the file, if anything (damage, truncation).
     pub warnings: Vec<String>,
 }
 
+/// Longest record the index may ask to read [bytes]: a guard against damaged length fields.
+const RECORD_LIMIT: usize = 1 << 30;
+
 impl RecordingFile {
-    /// Reads the file and its index; a missing or broken index is a warning, not an error.
+    /// Opens a recording and reads its index; a missing or broken index is a warning.
     pub fn open(path: &Path) -> Result<Self, StoreError> {
-        let data = std::fs::read(path).map_err(|source| StoreError::Io {
+        let io = |source| StoreError::Io {
             path: path.to_owned(),
             source,
-        })?;
-        Self::from_bytes(path, data)
-    }
-
-    pub fn from_bytes(path: &Path, data: Vec<u8>) -> Result<Self, StoreError> {
-        if !data.starts_with(mcap::MAGIC) {
+        };
+        let mut file = File::open(path).map_err(io)?;
+        let len = file.metadata().map_err(io)?.len();
+        let mut magic = [0u8; 8];
+        if len < 8 || file.read_exact(&mut magic).is_err() || magic != mcap::MAGIC {
             return Err(StoreError::NotMcap {
                 path: path.to_owned(),
             });
         }
-        let mut warnings = Vec::new();
-        let (intact, complete) = intact_prefix(&data);
-        let summary = if !complete {
-            warnings.push(format!(
-                "the file is truncated or damaged after byte {intact} of {}; keeping the records before it",
-                data.len()
-            ));
-            None
-        } else {
-            match mcap::Summary::read(&data) {
-                Ok(Some(s)) => Some(s),
-                Ok(None) => {
-                    warnings.push(
-                        "the file has no index (summary section); reading it linearly".into(),
-                    );
-                    None
-                }
-                Err(e) => {
-                    warnings.push(format!(
-                        "the file's index is damaged ({e}); reading it linearly"
-                    ));
-                    None
-                }
-            }
-        };
-        Ok(Self {
+        let mut this = Self {
             path: path.to_owned(),
-            data,
-            intact,
-            summary,
-            warnings,
-        })
+            file,
+            summary: None,
+            header: Recording::default(),
+            warnings: Vec::new(),
+        };
+        let mut tail = [0u8; 8];
+        let complete = len >= 16
+            && this.file.seek(SeekFrom::End(-8)).is_ok()
+            && this.file.read_exact(&mut tail).is_ok()
+            && tail == mcap::MAGIC;
+        if !complete {
+            this.warnings.push("the file does not end with the MCAP magic (truncated?); keeping its intact records".into());
+            return Ok(this);
+        }
+        match this.read_summary(len) {
+            Ok(Some(summary)) => {
+                this.read_header(&summary)?;
+                this.summary = Some(summary);
+            }
+            Ok(None) => this
+                .warnings
+                .push("the file has no index (summary section); reading it linearly".into()),
+            Err(e) => this.warnings.push(format!(
+                "the file's index is damaged ({e}); reading it linearly"
+            )),
+        }
+        Ok(this)
+    }
+
+    fn read_summary(&mut self, len: u64) -> mcap::McapResult<Option<mcap::Summary>> {
+        let options = SummaryReaderOptions::default()
+            .with_file_size(len)
+            .with_record_length_limit(RECORD_LIMIT);
+        let mut reader = SummaryReader::new_with_options(options);
+        while let Some(event) = reader.next_event() {
+            match event? {
+                SummaryReadEvent::ReadRequest(n) => {
+                    let read = self.file.read(reader.insert(n))?;
+                    reader.notify_read(read);
+                }
+                SummaryReadEvent::SeekRequest(to) => reader.notify_seeked(self.file.seek(to)?),
+            }
+        }
+        Ok(reader.finish())
+    }
+
+    /// Reads one top-level record at `offset` (opcode, length, body) into memory.
+    fn record_at(&mut self, offset: u64, length: u64) -> Result<Vec<u8>, StoreError> {
+        let damaged = |detail: String| StoreError::Damaged {
+            path: self.path.clone(),
+            detail,
+        };
+        let length = usize::try_from(length)
+            .ok()
+            .filter(|&l| (9..=RECORD_LIMIT).contains(&l))
+            .ok_or_else(|| damaged(format!("record of {length} bytes at {offset}")))?;
+        let mut buf = vec![0; length];
+        self.file
+            .seek(SeekFrom::Start(offset))
+            .and_then(|_| self.file.read_exact(&mut buf))
+            .map_err(|e| damaged(e.to_string()))?;
+        Ok(buf)
+    }
+
+    fn read_header(&mut self, summary: &mcap::Summary) -> Result<(), StoreError> {
+        for index in &summary.metadata_indexes {
+            let buf = self.record_at(index.offset, index.length)?;
+            if let Ok(Record::Metadata(m)) = mcap::parse_record(buf[0], &buf[9..]) {
+                apply_metadata(&mut self.header, &m);
+            }
+        }
+        for index in &summary.attachment_indexes {
+            let buf = self.record_at(index.offset, index.length)?;
+            if let Ok(Record::Attachment { header, data, .. }) =
+                mcap::parse_record(buf[0], &buf[9..])
+                && let Err(e) = apply_attachment(&mut self.header, &header.name, &data)
+            {
+                self.warnings.push(e);
+            }
+        }
+        Ok(())
     }
 
     /// Number of messages according to the index, if there is one.
@@ -609,11 +669,26 @@ impl RecordingFile {
     /// Reads the whole recording. Damage ends the reading at the last intact record, with a
     /// warning; only a file with nothing readable is an error.
     pub fn read(&mut self) -> Result<Recording, StoreError> {
+        let mut data = Vec::new();
+        self.file
+            .seek(SeekFrom::Start(0))
+            .and_then(|_| self.file.read_to_end(&mut data))
+            .map_err(|source| StoreError::Io {
+                path: self.path.clone(),
+                source,
+            })?;
+        let (intact, complete) = intact_prefix(&data);
+        if !complete && self.summary.is_some() {
+            self.warnings.push(format!(
+                "the file is damaged after byte {intact} of {}; keeping the records before it",
+                data.len()
+            ));
+        }
         let mut rec = Recording::default();
         let mut channels: HashMap<u16, Topic> = HashMap::new();
         let mut decoded = 0usize;
         let reader = mcap::read::ChunkFlattener::new_with_options(
-            &self.data[..self.intact],
+            &data[..intact],
             mcap::read::Options::IgnoreEndMagic.into(),
         )
         .map_err(|e| StoreError::Damaged {
@@ -624,16 +699,16 @@ impl RecordingFile {
         for record in reader {
             let record = match record {
                 Ok(r) => r,
-                Err(e) => {
-                    if !saw_header {
-                        return Err(StoreError::Damaged {
-                            path: self.path.clone(),
-                            detail: e.to_string(),
-                        });
-                    }
+                Err(e) if saw_header => {
                     self.warnings
                         .push(format!("reading stopped after {decoded} messages: {e}"));
                     break;
+                }
+                Err(e) => {
+                    return Err(StoreError::Damaged {
+                        path: self.path.clone(),
+                        detail: e.to_string(),
+                    });
                 }
             };
             match record {
@@ -677,43 +752,40 @@ impl RecordingFile {
             let full = self.read()?;
             return Ok(window(&full, t0, t1));
         };
-        let mut rec = Recording::default();
-        for index in &summary.metadata_indexes {
-            if let Ok(m) = mcap::read::metadata(&self.data, index) {
-                apply_metadata(&mut rec, &m);
-            }
-        }
-        for index in &summary.attachment_indexes {
-            if let Ok(a) = mcap::read::attachment(&self.data, index) {
-                let _ = apply_attachment(&mut rec, &a.name, &a.data);
-            }
-        }
+        let damaged = |e: mcap::McapError| StoreError::Damaged {
+            path: self.path.clone(),
+            detail: e.to_string(),
+        };
+        let mut rec = self.header.clone();
         let topics: HashMap<u16, Topic> = summary
             .channels
             .iter()
             .map(|(id, c)| (*id, Topic::parse(&c.topic)))
             .collect();
-        let (lo, hi) = (nanos(t0.max(0.0)), nanos(t1.max(0.0)));
-        for chunk in summary
-            .chunk_indexes
-            .iter()
-            .filter(|c| c.message_end_time >= lo && c.message_start_time < hi)
-        {
-            let messages =
-                summary
-                    .stream_chunk(&self.data, chunk)
-                    .map_err(|e| StoreError::Damaged {
-                        path: self.path.clone(),
-                        detail: e.to_string(),
-                    })?;
-            for m in messages {
-                let m = m.map_err(|e| StoreError::Damaged {
-                    path: self.path.clone(),
-                    detail: e.to_string(),
-                })?;
-                if (lo..hi).contains(&m.log_time) {
-                    let topic = topics.get(&m.channel.id).unwrap_or(&Topic::Other);
-                    decode_message(&mut rec, topic, m.log_time, &m.data).map_err(|e| {
+        let options = IndexedReaderOptions::new()
+            .starting_at(nanos(t0.max(0.0)))
+            .ending_before(nanos(t1.max(0.0)))
+            .with_record_length_limit(RECORD_LIMIT);
+        let mut reader = IndexedReader::new_with_options(summary, options).map_err(damaged)?;
+        let mut buffer = Vec::new();
+        while let Some(event) = reader.next_event() {
+            match event.map_err(damaged)? {
+                IndexedReadEvent::ReadChunkRequest { offset, length } => {
+                    buffer.resize(length, 0);
+                    self.file
+                        .seek(SeekFrom::Start(offset))
+                        .and_then(|_| self.file.read_exact(&mut buffer))
+                        .map_err(|source| StoreError::Io {
+                            path: self.path.clone(),
+                            source,
+                        })?;
+                    reader
+                        .insert_chunk_record_data(offset, &buffer)
+                        .map_err(damaged)?;
+                }
+                IndexedReadEvent::Message { header, data } => {
+                    let topic = topics.get(&header.channel_id).unwrap_or(&Topic::Other);
+                    decode_message(&mut rec, topic, header.log_time, data).map_err(|e| {
                         StoreError::Damaged {
                             path: self.path.clone(),
                             detail: e.to_string(),
