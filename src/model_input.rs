@@ -15,24 +15,28 @@ use std::f64::consts::TAU;
 pub enum Vertical {
     /// `w = z_B` from the iGPS body sensor.
     Measured,
-    /// `w(t) = z_ave + a z_ave sin(2π (τ - t_d)/T)` per stroke (5.2.3), T the stroke duration.
+    /// `w(τ) = z_ave + a z_ave sin(2π (τ - t_d)/T)` per stroke (5.2.3), τ the time into the stroke.
     Simulated {
         /// Amplitude `a` as a fraction of `z_ave` (default 0.07).
         amplitude: f64,
         /// Mean height [m]; `None` takes the measured mean, else 1.2 m (Fintelman).
         z_ave: Option<f64>,
-        /// Phase `t_d` as a fraction of the stroke (0.25 puts the lowest point at the change).
-        phase: f64,
+        /// Period T [s]; `None` is each stroke's duration.
+        period: Option<f64>,
+        /// Delay t_d [s]; `None` is a quarter period, which puts the lowest point at the change.
+        t_d: Option<f64>,
     },
 }
 
 impl Vertical {
-    /// The thesis' simulated vertical motion: 7 % amplitude, lowest at the stroke change.
-    pub fn simulated() -> Self {
+    /// The thesis' simulated vertical motion with amplitude `a`: period one stroke, lowest at
+    /// the stroke change.
+    pub fn simulated(amplitude: f64) -> Self {
         Vertical::Simulated {
-            amplitude: 0.07,
+            amplitude,
             z_ave: None,
-            phase: 0.25,
+            period: None,
+            t_d: None,
         }
     }
 }
@@ -480,17 +484,21 @@ fn fit_stroke(
         Vertical::Simulated {
             amplitude,
             z_ave,
-            phase,
+            period,
+            t_d,
         } => {
             let mean = || {
                 let z: Vec<f64> = body.v.iter().map(|p| p[2]).collect();
                 (!z.is_empty()).then(|| z.iter().sum::<f64>() / z.len() as f64)
             };
             let z_ave = z_ave.or_else(mean).unwrap_or(1.2);
-            let phi = TAU * phase;
+            let t = period.unwrap_or(duration);
+            // sin(2π(τ - t_d)/T) = sin(2πτ/T) cos φ - cos(2πτ/T) sin φ, φ = 2π t_d / T.
+            let phi = TAU * t_d.unwrap_or(t / 4.0) / t;
             let mut w = Series::constant(z_ave);
             w.a[0] = amplitude * z_ave * phi.cos();
             w.b[0] = -amplitude * z_ave * phi.sin();
+            w.period = period;
             (w, 0.0)
         }
     };

@@ -162,3 +162,22 @@ fn noisy_forces_still_cross_at_the_stroke_changes() {
         truth.len()
     );
 }
+
+#[test]
+fn simulated_vertical_motion_is_lowest_at_the_stroke_change() {
+    let rec = ideal_session();
+    let (t0, t1) = straights(&rec)[0];
+    let mut options = InputOptions::new(rec.plans[0].params);
+    options.vertical = skater::model_input::Vertical::Simulated {
+        amplitude: 0.07,
+        z_ave: Some(1.2),
+        period: None,
+        t_d: None,
+    };
+    let plan = straight_input(&rec, t0, t1, &options).unwrap().plan;
+    for s in &plan.strokes {
+        let w = |f: f64| s.leg_at(s.t0 + f * s.duration).w;
+        assert!((w(0.0).value - 1.2 * 0.93).abs() < 1e-12 && w(0.0).rate.abs() < 1e-12);
+        assert!((w(0.5).value - 1.2 * 1.07).abs() < 1e-12);
+    }
+}

@@ -428,11 +428,7 @@ pub fn plan(args: PlanArgs) -> Result<(), Failure> {
                 "--simulated-w: amplitude must lie in [0, 0.5)"
             )));
         }
-        options.vertical = Vertical::Simulated {
-            amplitude,
-            z_ave: None,
-            phase: 0.25,
-        };
+        options.vertical = Vertical::simulated(amplitude);
     }
     let input = straight_input(&rec, t0, t1, &options)
         .with_context(|| format!("{}: straight {}", args.recording.display(), args.straight))
