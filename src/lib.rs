@@ -6,3 +6,7 @@ pub mod files;
 pub mod model;
 pub mod model_input;
 pub mod recording;
+#[cfg(feature = "render")]
+pub mod render;
+pub mod replay;
+pub mod scene;

@@ -1,6 +1,16 @@
 //! Subcommands of the `skater` binary.
 
+/// `println!` that ignores a closed stdout (`skater info … | head`) instead of panicking.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 mod recording;
+#[cfg(feature = "render")]
+mod render;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -26,6 +36,8 @@ enum Command {
     Info(recording::InfoArgs),
     Export(recording::ExportArgs),
     Plan(recording::PlanArgs),
+    #[cfg(feature = "render")]
+    Render(render::RenderArgs),
 }
 
 /// A failed command: its message and exit code (2 for bad input, 1 otherwise).
@@ -62,6 +74,8 @@ pub fn main() -> ExitCode {
         Command::Info(args) => recording::info(args),
         Command::Export(args) => recording::export(args),
         Command::Plan(args) => recording::plan(args),
+        #[cfg(feature = "render")]
+        Command::Render(args) => render::render(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -173,7 +173,7 @@ pub fn import(args: ImportArgs) -> Result<(), Failure> {
     import_into(&mut rec, &files, &options).map_err(Failure::input)?;
     save(&rec, &args.out).map_err(Failure::other)?;
     for (name, r) in &rec.reports {
-        println!(
+        say!(
             "{name}: {} rows, {} missing, {} duplicates ({} conflicting), {} outliers removed, {} resets",
             r.rows,
             r.missing,
@@ -184,14 +184,14 @@ pub fn import(args: ImportArgs) -> Result<(), Failure> {
         );
     }
     for seg in &rec.unaligned {
-        println!(
+        say!(
             "{}: {} samples after reset {} kept apart (own clock); re-import with --reset-gap to place them",
             seg.stream,
             seg.positions.len(),
             seg.index
         );
     }
-    println!("wrote {}", args.out.display());
+    say!("wrote {}", args.out.display());
     Ok(())
 }
 
@@ -214,7 +214,7 @@ pub fn synth(args: SynthArgs) -> Result<(), Failure> {
     };
     let rec = synthesize(&options).map_err(Failure::input)?;
     save(&rec, &args.out).map_err(Failure::other)?;
-    println!(
+    say!(
         "wrote {} (synthetic, seed {}, {} straights)",
         args.out.display(),
         args.seed,
@@ -234,9 +234,9 @@ fn open(path: &Path) -> Result<Recording, Failure> {
 pub fn info(args: InfoArgs) -> Result<(), Failure> {
     let rec = open(&args.recording)?;
     let m = &rec.meta;
-    println!("{}", args.recording.display());
+    say!("{}", args.recording.display());
     if m.synthetic {
-        println!("  SYNTHETIC session");
+        say!("  SYNTHETIC session");
     }
     for (k, v) in [
         ("skater", &m.skater),
@@ -246,12 +246,13 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
         ("notes", &m.notes),
     ] {
         if !v.is_empty() {
-            println!("  {k}: {v}");
+            say!("  {k}: {v}");
         }
     }
-    println!(
+    say!(
         "  mass: {} kg; gaps up to {} s may be interpolated",
-        m.mass, m.max_gap
+        m.mass,
+        m.max_gap
     );
     let straights = rec.straights();
     let spans = if straights.is_empty() {
@@ -259,7 +260,7 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
     } else {
         straights.clone()
     };
-    println!("  sensors:");
+    say!("  sensors:");
     for (id, _) in rec.streams() {
         let (n, period, coverage, gaps) = match id {
             StreamId::Igps(l) => stats(&rec.igps[&l], &spans),
@@ -268,13 +269,13 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
             StreamId::Force(s) => stats(&rec.force[&s], &spans),
         };
         let rate = period.map_or("-".to_owned(), |p| format!("{:.1} Hz", 1.0 / p));
-        println!(
+        say!(
             "    {id:<18} {n:>7} samples  {rate:>9}  coverage {:5.1} %  [{}]",
             coverage * 100.0,
             id.unit()
         );
         if let Some(r) = rec.reports.get(&id.path()) {
-            println!(
+            say!(
                 "      cleaning: {} rows, {} missing, {} duplicates ({} conflicting), {} outliers removed, {} resets",
                 r.rows,
                 r.missing,
@@ -290,7 +291,7 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
             .map(|g| format!("{:.2}–{:.2}", g.t0, g.t1))
             .collect();
         let short = gaps.len() - long.len();
-        println!(
+        say!(
             "      gaps: {} (≤ {} s: {short}); longer: {}",
             gaps.len(),
             m.max_gap,
@@ -302,7 +303,7 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
         );
     }
     for seg in &rec.unaligned {
-        println!(
+        say!(
             "    {} after reset {}: {} samples on its own clock (not placed)",
             seg.stream,
             seg.index,
@@ -310,21 +311,21 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
         );
     }
     let strokes = rec.strokes();
-    println!("  strokes: {}", strokes.len());
-    println!("  straights: {}", straights.len());
+    say!("  strokes: {}", strokes.len());
+    say!("  straights: {}", straights.len());
     for (k, (t0, t1)) in straights.iter().enumerate() {
         let n = strokes
             .iter()
             .filter(|(t, _)| (*t0..*t1).contains(t))
             .count();
-        println!("    {k}: {t0:.2}–{t1:.2} s, {n} strokes");
+        say!("    {k}: {t0:.2}–{t1:.2} s, {n} strokes");
     }
     let bookmarks = rec
         .events
         .iter()
         .filter(|e| matches!(e, skater::recording::Event::Bookmark { .. }))
         .count();
-    println!(
+    say!(
         "  bookmarks: {bookmarks}; stroke plans attached: {}",
         rec.plans.len()
     );
@@ -361,7 +362,7 @@ pub fn export(args: ExportArgs) -> Result<(), Failure> {
         let path = args.csv.join(format!("stroke-plan-{k}.json"));
         write_plan(plan, &path)?;
     }
-    println!(
+    say!(
         "wrote {} CSV files into {}",
         files.len(),
         args.csv.display()
@@ -434,7 +435,7 @@ pub fn plan(args: PlanArgs) -> Result<(), Failure> {
         .with_context(|| format!("{}: straight {}", args.recording.display(), args.straight))
         .map_err(Failure::input)?;
     write_plan(&input.plan, &args.out)?;
-    println!(
+    say!(
         "straight {} ({t0:.2}–{t1:.2} s): {} strokes from {:?}; wrote {}",
         args.straight,
         input.plan.strokes.len(),
@@ -443,7 +444,7 @@ pub fn plan(args: PlanArgs) -> Result<(), Failure> {
     );
     for f in &input.strokes {
         if let Some(j) = f.borrowed_from {
-            println!(
+            say!(
                 "  {:>5} {:7.2} s + {:.2} s: no skate samples; leg extension borrowed from stroke {j}",
                 f.side.name(),
                 f.t0,
@@ -451,7 +452,7 @@ pub fn plan(args: PlanArgs) -> Result<(), Failure> {
             );
             continue;
         }
-        println!(
+        say!(
             "  {:>5} {:7.2} s + {:.2} s: {} skate / {} body samples, {} harmonics, rms u {:.1} mm, v {:.1} mm, w {:.1} mm, θ {:.2}°",
             f.side.name(),
             f.t0,

@@ -63,7 +63,7 @@ pub fn simulate(args: SimulateArgs) -> Result<(), Failure> {
         .with_context(|| format!("cannot write {}", path.display()))
         .map_err(Failure::other)?;
     }
-    println!(
+    say!(
         "{} samples over {:.2} s: mean speed {:.2} m/s, mean f_n {:.0} N, peak lean {:.1}°, p_h,abs {:.0} W, p_w {:.0} W",
         summary.samples,
         summary.duration,

@@ -1,0 +1,173 @@
+//! `skater render`: off-screen frames, numbered PNG sequences and GIFs of a recording.
+
+use super::Failure;
+use anyhow::{Context, anyhow};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use skater::recording::store::load;
+use skater::render::Offscreen;
+use skater::render::export::{save_gif, save_png};
+use skater::replay::Replay;
+use skater::scene::camera::CameraMode;
+use skater::scene::{Scene, ViewOptions};
+use std::path::PathBuf;
+
+/// Render a recording off-screen: one frame (--time), a sequence (--frames) or a GIF.
+#[derive(Args)]
+pub struct RenderArgs {
+    recording: PathBuf,
+    /// Time of a single frame [s].
+    #[arg(long, conflicts_with = "frames")]
+    time: Option<f64>,
+    /// Frames START:END:STEP [s], written as DIR/frame_00000.png … (with --out DIR) and/or a GIF.
+    #[arg(long, value_name = "START:END:STEP")]
+    frames: Option<String>,
+    /// Output PNG for --time, output directory for --frames.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Animated GIF of the --frames.
+    #[arg(long, requires = "frames")]
+    gif: Option<PathBuf>,
+    /// Image size WIDTHxHEIGHT in pixels.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    #[arg(long, value_enum, default_value_t = CameraArg::Follow)]
+    camera: CameraArg,
+    /// Seconds of track shown behind the skater.
+    #[arg(long, default_value_t = 3.0)]
+    trail: f64,
+    /// Show the tracks of the whole straight instead of a trail.
+    #[arg(long)]
+    whole_straight: bool,
+    /// Also draw the leg force.
+    #[arg(long)]
+    leg_force: bool,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum CameraArg {
+    Follow,
+    Top,
+    Side,
+    Orbit,
+}
+
+fn parse_size(text: &str) -> Option<(u32, u32)> {
+    let (w, h) = text.split_once(['x', 'X'])?;
+    let (w, h) = (w.trim().parse().ok()?, h.trim().parse().ok()?);
+    ((16..=8192).contains(&w) && (16..=8192).contains(&h)).then_some((w, h))
+}
+
+fn parse_frames(text: &str) -> Option<Vec<f64>> {
+    let parts: Vec<f64> = text
+        .split(':')
+        .map(|p| p.trim().parse().ok())
+        .collect::<Option<_>>()?;
+    let [start, end, step] = parts[..] else {
+        return None;
+    };
+    if !(start.is_finite() && end.is_finite() && step.is_finite() && step > 0.0 && end >= start) {
+        return None;
+    }
+    let n = ((end - start) / step + 1e-9).floor() as usize + 1;
+    (n <= 10_000).then(|| (0..n).map(|k| start + k as f64 * step).collect())
+}
+
+pub fn render(args: RenderArgs) -> Result<(), Failure> {
+    let (width, height) = parse_size(&args.size).ok_or_else(|| {
+        Failure::input(anyhow!(
+            "--size: expected WIDTHxHEIGHT between 16 and 8192, got `{}`",
+            args.size
+        ))
+    })?;
+    if !(args.trail.is_finite() && args.trail > 0.0) {
+        return Err(Failure::input(anyhow!(
+            "--trail: must be a positive number of seconds"
+        )));
+    }
+    let times = match (&args.time, &args.frames) {
+        (Some(t), None) if t.is_finite() => vec![*t],
+        (None, Some(f)) => parse_frames(f).ok_or_else(|| Failure::input(anyhow!("--frames: expected START:END:STEP with STEP > 0, END ≥ START and at most 10000 frames, got `{f}`")))?,
+        _ => return Err(Failure::input(anyhow!("give --time T for one frame or --frames START:END:STEP"))),
+    };
+    if args.out.is_none() && args.gif.is_none() {
+        return Err(Failure::input(anyhow!(
+            "--out: where to write the frame(s)"
+        )));
+    }
+    let (recording, warnings) = load(&args.recording).map_err(Failure::input)?;
+    for w in warnings {
+        eprintln!("warning: {}: {w}", args.recording.display());
+    }
+    let replay = Replay::new(recording);
+    for (k, s) in replay.straights.iter().enumerate() {
+        if let Err(e) = &s.run {
+            eprintln!("warning: straight {k}: no model run ({e}); showing the measurement only");
+        }
+    }
+    let view = ViewOptions {
+        camera: match args.camera {
+            CameraArg::Follow => CameraMode::Follow,
+            CameraArg::Top => CameraMode::Top,
+            CameraArg::Side => CameraMode::Side,
+            CameraArg::Orbit => CameraMode::Orbit,
+        },
+        trail: (!args.whole_straight).then_some(args.trail),
+        leg_force: args.leg_force,
+        ..ViewOptions::default()
+    };
+    let mut offscreen = Offscreen::new(width, height).map_err(Failure::other)?;
+    let single = args.time.is_some();
+    if let (true, Some(dir)) = (!single, &args.out) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create {}", dir.display()))
+            .map_err(Failure::other)?;
+    }
+    let progress = ProgressBar::new(times.len() as u64);
+    progress.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
+            .expect("valid template"),
+    );
+    if single {
+        progress.finish_and_clear();
+    }
+    let mut frames = Vec::new();
+    for (k, &t) in times.iter().enumerate() {
+        let frame = offscreen
+            .render(&Scene::build(&replay, t, &view))
+            .map_err(Failure::other)?;
+        if let Some(out) = &args.out {
+            let path = if single {
+                out.clone()
+            } else {
+                out.join(format!("frame_{k:05}.png"))
+            };
+            save_png(&frame, &path)
+                .with_context(|| format!("cannot write {}", path.display()))
+                .map_err(Failure::other)?;
+        }
+        if args.gif.is_some() {
+            frames.push(frame);
+        }
+        progress.inc(1);
+    }
+    if let Some(gif) = &args.gif {
+        let fps = args
+            .frames
+            .as_deref()
+            .and_then(parse_frames)
+            .and_then(|t| t.get(1).map(|b| (1.0 / (b - t[0])).round() as u32))
+            .unwrap_or(10);
+        save_gif(frames, fps.clamp(1, 50), gif)
+            .with_context(|| format!("cannot write {}", gif.display()))
+            .map_err(Failure::other)?;
+    }
+    progress.finish_and_clear();
+    say!(
+        "rendered {} frame(s) of {width}×{height} on {} ({}× MSAA)",
+        times.len(),
+        offscreen.gpu.describe(),
+        offscreen.sample_count()
+    );
+    Ok(())
+}
