@@ -169,3 +169,51 @@ impl SmoothCamera {
         pose
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn smoothing_converges_and_keeps_the_up_axis() {
+        let skater = Vec3::new(0.0, 10.0, 1.1);
+        let from = CameraPose::new(
+            CameraMode::Follow,
+            Orbit::default(),
+            skater,
+            (0.0, 80.0),
+            0.0,
+        );
+        let to = CameraPose::new(CameraMode::Side, Orbit::default(), skater, (0.0, 80.0), 0.0);
+        let mut cam = SmoothCamera::default();
+        cam.update(from, 0.016);
+        let mut last = (cam.pose.unwrap().eye - to.eye).length();
+        for _ in 0..120 {
+            let p = cam.update(to, 1.0 / 60.0);
+            let d = (p.eye - to.eye).length();
+            assert!(d <= last + 1e-6, "monotone approach");
+            assert!((p.up - Vec3::Z).length() < 1e-6, "up stays vertical");
+            last = d;
+        }
+        assert!(last < 0.01, "arrives: {last} m left");
+    }
+
+    #[test]
+    fn the_top_view_puts_travel_to_the_right() {
+        let pose = CameraPose::new(
+            CameraMode::Top,
+            Orbit::default(),
+            Vec3::new(0.0, 40.0, 1.1),
+            (0.0, 80.0),
+            0.0,
+        );
+        let a = pose
+            .project(Vec3::new(0.0, 10.0, 0.0), 1600.0, 900.0)
+            .unwrap();
+        let b = pose
+            .project(Vec3::new(0.0, 70.0, 0.0), 1600.0, 900.0)
+            .unwrap();
+        assert!(b.x > a.x + 600.0 && (b.y - a.y).abs() < 1.0);
+        assert!(a.x > 0.0 && b.x < 1600.0, "the straight fits");
+    }
+}

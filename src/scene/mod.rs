@@ -490,78 +490,79 @@ impl Scene {
                     mesh.line(&[body, position + up * BLADE.z], 0.05, eye, palette::LEG);
                 }
             }
-            if view.glyphs {
-                let (_, n_out) = blade_frame(active, s.theta as f32);
-                let skate = v3(s.x_s, s.y_s, 0.0);
-                let force = -n_out * s.lambda_lat as f32 + Vec3::Z * s.lambda_n as f32;
+        }
+        if view.glyphs
+            && let Some(s) = sample
+        {
+            let active = s.side;
+            let (_, n_out) = blade_frame(active, s.theta as f32);
+            let skate = v3(s.x_s, s.y_s, 0.0);
+            let force = -n_out * s.lambda_lat as f32 + Vec3::Z * s.lambda_n as f32;
+            mesh.arrow(
+                skate,
+                force * view.force_scale,
+                0.03,
+                eye,
+                palette::ICE_FORCE,
+            );
+            labels.push(Label {
+                anchor: skate + force * view.force_scale,
+                screen: None,
+                text: format!("{:.0} N", s.f_n),
+                color: palette::ICE_FORCE,
+            });
+            if view.leg_force {
+                let leg = Vec3::new(s.f_leg_x as f32, s.f_leg_y as f32, s.f_leg_z as f32);
                 mesh.arrow(
                     skate,
-                    force * view.force_scale,
-                    0.03,
+                    -leg * view.force_scale,
+                    0.025,
                     eye,
-                    palette::ICE_FORCE,
+                    palette::LEG_FORCE,
                 );
-                labels.push(Label {
-                    anchor: skate + force * view.force_scale,
-                    screen: None,
-                    text: format!("{:.0} N", s.f_n),
-                    color: palette::ICE_FORCE,
-                });
-                if view.leg_force {
-                    let leg = Vec3::new(s.f_leg_x as f32, s.f_leg_y as f32, s.f_leg_z as f32);
-                    mesh.arrow(
-                        skate,
-                        -leg * view.force_scale,
-                        0.025,
-                        eye,
-                        palette::LEG_FORCE,
-                    );
-                }
-                // Lean: arcs from the vertical towards the inside, model and measurement.
-                let arc_centre = skate + Vec3::Z * 0.02;
-                let model = s.lean_deg as f32;
+            }
+            // Lean: arcs from the vertical towards the inside, model and measurement.
+            let arc_centre = skate + Vec3::Z * 0.02;
+            let model = s.lean_deg as f32;
+            mesh.line(
+                &arc(arc_centre, Vec3::Z, -n_out, 0.6, model.to_radians()),
+                0.02,
+                eye,
+                palette::LEAN_MODEL,
+            );
+            let tip = |deg: f32, r: f32| {
+                arc_centre + (Vec3::Z * deg.to_radians().cos() - n_out * deg.to_radians().sin()) * r
+            };
+            labels.push(Label {
+                anchor: tip(model, 0.7),
+                screen: None,
+                text: format!("model {model:.0}°"),
+                color: palette::LEAN_MODEL,
+            });
+            if let Some(measured) = rec.lean.get(&active).and_then(|tr| tr.interpolate(t, 0.05)) {
+                let m = measured[0] as f32;
                 mesh.line(
-                    &arc(arc_centre, Vec3::Z, -n_out, 0.6, model.to_radians()),
+                    &arc(arc_centre, Vec3::Z, -n_out, 0.8, m.to_radians()),
                     0.02,
                     eye,
-                    palette::LEAN_MODEL,
+                    palette::LEAN_MEASURED,
                 );
-                let tip = |deg: f32, r: f32| {
-                    arc_centre
-                        + (Vec3::Z * deg.to_radians().cos() - n_out * deg.to_radians().sin()) * r
-                };
                 labels.push(Label {
-                    anchor: tip(model, 0.7),
+                    anchor: tip(m, 0.95),
                     screen: None,
-                    text: format!("model {model:.0}°"),
-                    color: palette::LEAN_MODEL,
-                });
-                if let Some(measured) = rec.lean.get(&active).and_then(|tr| tr.interpolate(t, 0.05))
-                {
-                    let m = measured[0] as f32;
-                    mesh.line(
-                        &arc(arc_centre, Vec3::Z, -n_out, 0.8, m.to_radians()),
-                        0.02,
-                        eye,
-                        palette::LEAN_MEASURED,
-                    );
-                    labels.push(Label {
-                        anchor: tip(m, 0.95),
-                        screen: None,
-                        text: format!("Xsens {m:.0}°"),
-                        color: palette::LEAN_MEASURED,
-                    });
-                }
-                labels.push(Label {
-                    anchor: Vec3::ZERO,
-                    screen: Some(Vec2::new(12.0, 12.0)),
-                    text: format!(
-                        "t = {t:.2} s   ice force: 1 m = {:.0} N",
-                        1.0 / view.force_scale
-                    ),
-                    color: palette::TEXT,
+                    text: format!("Xsens {m:.0}°"),
+                    color: palette::LEAN_MEASURED,
                 });
             }
+            labels.push(Label {
+                anchor: Vec3::ZERO,
+                screen: Some(Vec2::new(12.0, 12.0)),
+                text: format!(
+                    "t = {t:.2} s   ice force: 1 m = {:.0} N",
+                    1.0 / view.force_scale
+                ),
+                color: palette::TEXT,
+            });
         }
         Scene {
             mesh,
