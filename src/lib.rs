@@ -2,7 +2,9 @@
 //!
 //! The model and data layers here depend on no renderer or UI.
 
+pub mod compare;
 pub mod files;
+pub mod fit;
 pub mod model;
 pub mod model_input;
 pub mod recording;

@@ -493,11 +493,7 @@ fn fit_stroke(
             };
             let z_ave = z_ave.or_else(mean).unwrap_or(1.2);
             let t = period.unwrap_or(duration);
-            // sin(2π(τ - t_d)/T) = sin(2πτ/T) cos φ - cos(2πτ/T) sin φ, φ = 2π t_d / T.
-            let phi = TAU * t_d.unwrap_or(t / 4.0) / t;
-            let mut w = Series::constant(z_ave);
-            w.a[0] = amplitude * z_ave * phi.cos();
-            w.b[0] = -amplitude * z_ave * phi.sin();
+            let mut w = simulated_w(amplitude, z_ave, t, t_d.unwrap_or(t / 4.0));
             w.period = period;
             (w, 0.0)
         }
@@ -522,6 +518,18 @@ fn fit_stroke(
         borrowed_from: None,
     };
     Ok((stroke, fit))
+}
+
+/// The simulated vertical motion (5.2.3) as a (T.1.1) series with period `period`:
+/// `z_ave + a z_ave sin(2π (τ - t_d)/T)`, expanded as
+/// `sin(2πτ/T) cos φ - cos(2πτ/T) sin φ` with `φ = 2π t_d / T`.
+pub fn simulated_w(amplitude: f64, z_ave: f64, period: f64, t_d: f64) -> Series {
+    let phi = TAU * t_d / period;
+    let mut w = Series::constant(z_ave);
+    w.a[0] = amplitude * z_ave * phi.cos();
+    w.b[0] = -amplitude * z_ave * phi.sin();
+    w.period = Some(period);
+    w
 }
 
 /// Harmonics that samples at `tau` over a stroke of `duration` support: at most 5, with

@@ -1,0 +1,259 @@
+//! Model versus measurement (thesis 5.2): residuals R_j (5.2.5) and the net error J (5.2.2 as
+//! the spec reads it), on the measurement's own samples. Gaps stay out of the score: nothing is
+//! interpolated into the measurement; the model (sampled every dt) is interpolated to the
+//! measurement times.
+
+use crate::model::{Run, Sample};
+use crate::recording::{Location, Recording, Track};
+use serde::Serialize;
+
+/// The compared variables, in the order of [`Residuals`].
+pub const VARIABLES: [&str; 5] = ["x_b", "y_b", "vx_b", "vy_b", "f_n"];
+
+/// One value per compared variable.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Residuals {
+    pub x_b: f64,
+    pub y_b: f64,
+    pub vx_b: f64,
+    pub vy_b: f64,
+    pub f_n: f64,
+}
+
+impl Residuals {
+    fn from_array(a: [f64; 5]) -> Self {
+        Self {
+            x_b: a[0],
+            y_b: a[1],
+            vx_b: a[2],
+            vy_b: a[3],
+            f_n: a[4],
+        }
+    }
+
+    pub fn to_array(self) -> [f64; 5] {
+        [self.x_b, self.y_b, self.vx_b, self.vy_b, self.f_n]
+    }
+}
+
+/// Pairs of (model, measured) values per variable.
+#[derive(Clone, Debug, Default)]
+pub struct Pairs {
+    pub values: [Vec<(f64, f64)>; 5],
+}
+
+/// The outcome of a comparison.
+#[derive(Clone, Debug, Serialize)]
+pub struct Comparison {
+    /// Mean absolute differences R_j [m, m/s, N].
+    pub residuals: Residuals,
+    /// R_j as a percentage of the measured range (positions, velocities) or mean (force), as in
+    /// Table 23.
+    pub percent: Residuals,
+    /// Samples compared per variable.
+    pub samples: [usize; 5],
+    /// Net error J [-].
+    pub j: f64,
+}
+
+/// Weights w_j of the variables in J.
+pub const WEIGHTS: [f64; 5] = [1.0; 5];
+
+impl Pairs {
+    /// R_j, the percentages and J from the pairs; variables without samples drop out of J.
+    pub fn score(&self, weights: &[f64; 5]) -> Comparison {
+        let mut residuals = [0.0; 5];
+        let mut percent = [0.0; 5];
+        let mut samples = [0; 5];
+        let (mut weighted, mut weight) = (0.0, 0.0);
+        for j in 0..5 {
+            let v = &self.values[j];
+            samples[j] = v.len();
+            if v.is_empty() {
+                continue;
+            }
+            let n = v.len() as f64;
+            residuals[j] = v.iter().map(|(m, y)| (m - y).abs()).sum::<f64>() / n;
+            let rms = (v.iter().map(|(_, y)| y * y).sum::<f64>() / n).sqrt();
+            let lo = v.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+            let hi = v.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+            let scale = if j == 4 {
+                v.iter().map(|p| p.1).sum::<f64>() / n
+            } else {
+                hi - lo
+            };
+            percent[j] = if scale.abs() > 0.0 {
+                100.0 * residuals[j] / scale.abs()
+            } else {
+                0.0
+            };
+            if rms > 0.0 {
+                weighted +=
+                    weights[j] * v.iter().map(|(m, y)| ((m - y) / rms).powi(2)).sum::<f64>() / n;
+                weight += weights[j];
+            }
+        }
+        Comparison {
+            residuals: Residuals::from_array(residuals),
+            percent: Residuals::from_array(percent),
+            samples,
+            j: if weight > 0.0 { weighted / weight } else { 0.0 },
+        }
+    }
+}
+
+/// The model sample interpolated at `t` (`None` outside the run).
+fn model_at(run: &Run, t: f64) -> Option<Sample> {
+    let s = &run.samples;
+    let i = s.partition_point(|x| x.t < t);
+    if i == 0 {
+        return ((s.first()?.t - t).abs() < 1e-9).then(|| s[0]);
+    }
+    let b = s.get(i)?;
+    let a = &s[i - 1];
+    let f = (t - a.t) / (b.t - a.t);
+    let lerp = |p: f64, q: f64| p + f * (q - p);
+    Some(Sample {
+        t,
+        x_b: lerp(a.x_b, b.x_b),
+        y_b: lerp(a.y_b, b.y_b),
+        vx_b: lerp(a.vx_b, b.vx_b),
+        vy_b: lerp(a.vy_b, b.vy_b),
+        f_n: if a.side == b.side {
+            lerp(a.f_n, b.f_n)
+        } else {
+            a.f_n
+        },
+        ..*a
+    })
+}
+
+/// Measured body velocities: a local quadratic through the samples within 0.1 s each side,
+/// only where there are samples on both sides (never across a gap).
+pub fn measured_velocity(track: &Track<3>) -> Track<2> {
+    let mut out = Track::default();
+    for (i, &t) in track.t.iter().enumerate() {
+        let near: Vec<usize> = (i.saturating_sub(3)..(i + 4).min(track.len()))
+            .filter(|&j| (track.t[j] - t).abs() <= 0.1)
+            .collect();
+        let (left, right) = (
+            near.iter().filter(|&&j| j < i).count(),
+            near.iter().filter(|&&j| j > i).count(),
+        );
+        if left == 0 || right == 0 || near.len() < 3 {
+            continue;
+        }
+        let design =
+            nalgebra::DMatrix::from_fn(near.len(), 3, |r, c| (track.t[near[r]] - t).powi(c as i32));
+        let svd = design.svd(true, true);
+        let rate = |axis: usize| {
+            let b = nalgebra::DVector::from_iterator(
+                near.len(),
+                near.iter().map(|&j| track.v[j][axis]),
+            );
+            svd.solve(&b, 1e-12).ok().map(|c| c[1])
+        };
+        if let (Some(vx), Some(vy)) = (rate(0), rate(1)) {
+            out.push(t, [vx, vy]);
+        }
+    }
+    out
+}
+
+/// What a straight's measurement offers for comparison, prepared once.
+#[derive(Clone, Debug, Default)]
+pub struct Measurement {
+    pub position: Track<3>,
+    pub velocity: Track<2>,
+    pub force: [Track<2>; 2],
+}
+
+impl Measurement {
+    /// The iGPS body track (position, velocity) and both force skates within [t0, t1].
+    pub fn new(rec: &Recording, t0: f64, t1: f64) -> Self {
+        let position = rec
+            .igps
+            .get(&Location::Body)
+            .map(|b| b.window(t0, t1 + 1e-6))
+            .unwrap_or_default();
+        let velocity = measured_velocity(&position);
+        let force = [crate::model::Side::Left, crate::model::Side::Right].map(|s| {
+            rec.force
+                .get(&s)
+                .map(|f| f.window(t0, t1 + 1e-6))
+                .unwrap_or_default()
+        });
+        Self {
+            position,
+            velocity,
+            force,
+        }
+    }
+
+    /// Pairs of model and measured values; the force data are compared `shift` seconds later
+    /// on the model clock (the time shift between position and force data, 5.3.2.2).
+    pub fn pairs(&self, run: &Run, shift: f64) -> Pairs {
+        let mut pairs = Pairs::default();
+        for (t, p) in self.position.t.iter().zip(&self.position.v) {
+            if let Some(m) = model_at(run, *t) {
+                pairs.values[0].push((m.x_b, p[0]));
+                pairs.values[1].push((m.y_b, p[1]));
+            }
+        }
+        for (t, v) in self.velocity.t.iter().zip(&self.velocity.v) {
+            if let Some(m) = model_at(run, *t) {
+                pairs.values[2].push((m.vx_b, v[0]));
+                pairs.values[3].push((m.vy_b, v[1]));
+            }
+        }
+        for (k, track) in self.force.iter().enumerate() {
+            for (t, f) in track.t.iter().zip(&track.v) {
+                // The local normal force of the skate the model has on the ice.
+                if let Some(m) = model_at(run, t + shift)
+                    .filter(|m| (m.side == crate::model::Side::Left) == (k == 0))
+                {
+                    pairs.values[4].push((m.f_n, f[0]));
+                }
+            }
+        }
+        pairs
+    }
+
+    pub fn compare(&self, run: &Run, shift: f64) -> Comparison {
+        self.pairs(run, shift).score(&WEIGHTS)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn residuals_and_j_by_hand() {
+        let mut pairs = Pairs::default();
+        // x: measured 1, 2, 3 (RMS √(14/3)); model off by +1, -1, 0.
+        pairs.values[0] = vec![(2.0, 1.0), (1.0, 2.0), (3.0, 3.0)];
+        // f_n: measured 800 twice, model 790 and 820.
+        pairs.values[4] = vec![(790.0, 800.0), (820.0, 800.0)];
+        let c = pairs.score(&WEIGHTS);
+        assert!((c.residuals.x_b - 2.0 / 3.0).abs() < 1e-12);
+        assert!((c.residuals.f_n - 15.0).abs() < 1e-12);
+        assert!(
+            (c.percent.x_b - 100.0 * (2.0 / 3.0) / 2.0).abs() < 1e-9,
+            "of the range 1..3"
+        );
+        assert!(
+            (c.percent.f_n - 100.0 * 15.0 / 800.0).abs() < 1e-9,
+            "of the mean"
+        );
+        let jx = (1.0 + 1.0 + 0.0) / (14.0 / 3.0) / 3.0;
+        let jf = (100.0 + 400.0) / (800.0 * 800.0) / 2.0;
+        assert!(
+            (c.j - (jx + jf) / 2.0).abs() < 1e-12,
+            "J = {} vs {}",
+            c.j,
+            (jx + jf) / 2.0
+        );
+        assert_eq!(c.samples, [3, 0, 0, 0, 2]);
+    }
+}

@@ -1,0 +1,353 @@
+//! Estimating the constants that cannot be measured (thesis 5.3, appendix U): bounded
+//! minimisation of the net error J with COBYLA from several starts, an interval for each
+//! constant from its profile of J, and what-if runs.
+
+use crate::compare::{Comparison, Measurement};
+use crate::model::{Params, Run, StrokePlan, simulate};
+use crate::model_input::simulated_w;
+use serde::Serialize;
+
+/// A constant the fit can estimate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Constant {
+    /// Mass distribution α [-].
+    Alpha,
+    /// Air friction k1 [N s²/m²].
+    K1,
+    /// Ice friction μ [-].
+    Mu,
+    /// Time shift of the force data against the positions [s] (5.3.2.2).
+    Shift,
+    /// Delay t_d of the simulated vertical motion [s] (5.2.3).
+    Td,
+    /// Period T of the simulated vertical motion [s] (5.2.3).
+    #[serde(rename = "T")]
+    Period,
+}
+
+impl Constant {
+    pub const ALL: [Constant; 6] = [
+        Constant::Alpha,
+        Constant::K1,
+        Constant::Mu,
+        Constant::Shift,
+        Constant::Td,
+        Constant::Period,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Constant::Alpha => "alpha",
+            Constant::K1 => "k1",
+            Constant::Mu => "mu",
+            Constant::Shift => "shift",
+            Constant::Td => "td",
+            Constant::Period => "T",
+        }
+    }
+
+    /// Default search bounds, wide around the thesis' values (Table 18).
+    pub fn default_bounds(self) -> (f64, f64) {
+        match self {
+            Constant::Alpha => (0.0, 0.4),
+            Constant::K1 => (0.1, 0.6),
+            Constant::Mu => (0.0, 0.02),
+            Constant::Shift => (-0.2, 0.2),
+            Constant::Td => (0.0, 1.4),
+            Constant::Period => (0.8, 2.0),
+        }
+    }
+}
+
+/// Everything a trial run varies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trial {
+    pub params: Params,
+    pub shift: f64,
+    /// Simulated vertical motion (amplitude, z_ave, period, t_d); `None` keeps the plan's w.
+    pub vertical: Option<(f64, f64, f64, f64)>,
+}
+
+impl Trial {
+    fn get(&self, c: Constant) -> f64 {
+        match c {
+            Constant::Alpha => self.params.alpha,
+            Constant::K1 => self.params.k1,
+            Constant::Mu => self.params.mu,
+            Constant::Shift => self.shift,
+            Constant::Td => self.vertical.map_or(0.0, |v| v.3),
+            Constant::Period => self.vertical.map_or(0.0, |v| v.2),
+        }
+    }
+
+    fn set(&mut self, c: Constant, x: f64) {
+        match c {
+            Constant::Alpha => self.params.alpha = x,
+            Constant::K1 => self.params.k1 = x,
+            Constant::Mu => self.params.mu = x,
+            Constant::Shift => self.shift = x,
+            Constant::Td => {
+                if let Some(v) = &mut self.vertical {
+                    v.3 = x;
+                }
+            }
+            Constant::Period => {
+                if let Some(v) = &mut self.vertical {
+                    v.2 = x;
+                }
+            }
+        }
+    }
+
+    /// The plan with this trial's constants and vertical motion.
+    pub fn plan(&self, base: &StrokePlan) -> StrokePlan {
+        let mut plan = base.clone();
+        plan.params = self.params;
+        if let Some((amplitude, z_ave, period, t_d)) = self.vertical {
+            for s in &mut plan.strokes {
+                s.w = simulated_w(amplitude, z_ave, period, t_d);
+            }
+        }
+        plan
+    }
+}
+
+/// A fitted constant with its interval.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Estimate {
+    pub value: f64,
+    pub lo: f64,
+    pub hi: f64,
+    /// False when J is flat over the bounds: the data do not determine the constant.
+    pub identifiable: bool,
+}
+
+/// One point of a sensitivity curve (fig. 40).
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct ProfilePoint {
+    pub value: f64,
+    pub j: f64,
+}
+
+/// The result of fitting one segment.
+#[derive(Clone, Debug)]
+pub struct Fit {
+    pub trial: Trial,
+    pub estimates: Vec<(Constant, Estimate)>,
+    /// J against each fitted constant with the others at the optimum.
+    pub profiles: Vec<(Constant, Vec<ProfilePoint>)>,
+    pub comparison: Comparison,
+    pub run: Run,
+    pub evaluations: usize,
+    /// Effective number of independent samples behind the intervals.
+    pub effective_samples: f64,
+}
+
+/// Why a fit failed.
+#[derive(Debug, thiserror::Error)]
+pub enum FitError {
+    #[error("the model does not run with the starting constants: {0}")]
+    Start(String),
+    #[error("bounds of {0}: lower {1} must lie below upper {2}")]
+    Bounds(&'static str, f64, f64),
+    #[error("nothing measured to compare with in this segment")]
+    NoMeasurement,
+}
+
+/// J of one trial, large where the model fails.
+pub fn objective(
+    base: &StrokePlan,
+    measurement: &Measurement,
+    trial: &Trial,
+) -> (f64, Option<(Run, Comparison)>) {
+    match simulate(&trial.plan(base)) {
+        Ok(run) => {
+            let c = measurement.compare(&run, trial.shift);
+            if c.j.is_finite() {
+                (c.j, Some((run, c)))
+            } else {
+                (FAILED, None)
+            }
+        }
+        Err(_) => (FAILED, None),
+    }
+}
+
+/// J given to trials whose model run fails.
+const FAILED: f64 = 1e6;
+/// Points per profile.
+const PROFILE_POINTS: usize = 41;
+
+/// Fits `constants` within `bounds` to the measurement, from `starts` starting points spread
+/// over the bounds (the first at `start`'s values). `progress` is called after each run.
+pub fn fit(
+    base: &StrokePlan,
+    measurement: &Measurement,
+    start: Trial,
+    constants: &[(Constant, (f64, f64))],
+    starts: usize,
+    mut progress: impl FnMut(usize),
+) -> Result<Fit, FitError> {
+    for (c, (lo, hi)) in constants {
+        if !(lo.is_finite() && hi.is_finite()) || lo >= hi {
+            return Err(FitError::Bounds(c.name(), *lo, *hi));
+        }
+    }
+    let (j0, first) = objective(base, measurement, &start);
+    let (_, comparison0) = first.ok_or_else(|| FitError::Start(format!("J = {j0}")))?;
+    if comparison0.samples.iter().all(|&n| n == 0) {
+        return Err(FitError::NoMeasurement);
+    }
+    // Search in [0, 1] per constant.
+    let to_trial = |x: &[f64]| {
+        let mut t = start;
+        for ((c, (lo, hi)), xi) in constants.iter().zip(x) {
+            t.set(*c, lo + xi.clamp(0.0, 1.0) * (hi - lo));
+        }
+        t
+    };
+    let unit = |t: &Trial| -> Vec<f64> {
+        constants
+            .iter()
+            .map(|(c, (lo, hi))| ((t.get(*c) - lo) / (hi - lo)).clamp(0.0, 1.0))
+            .collect()
+    };
+    let evaluations = std::cell::Cell::new(1usize);
+    let mut best: (f64, Vec<f64>) = (j0, unit(&start));
+    let n = constants.len();
+    for k in 0..starts.max(1) {
+        // The first start is the given constants; the others spread over the bounds.
+        let x0: Vec<f64> = if k == 0 {
+            unit(&start)
+        } else {
+            (0..n)
+                .map(|i| ((k * (i + 2) * 37 % 97) as f64 / 97.0) * 0.8 + 0.1)
+                .collect()
+        };
+        let cost = |x: &[f64], _: &mut ()| {
+            evaluations.set(evaluations.get() + 1);
+            objective(base, measurement, &to_trial(x)).0
+        };
+        let bounds = vec![(0.0, 1.0); n];
+        let no_constraints: Vec<&dyn cobyla::Func<()>> = Vec::new();
+        let tolerances = cobyla::StopTols {
+            ftol_rel: 1e-7,
+            xtol_abs: vec![1e-4; n],
+            ..Default::default()
+        };
+        let (x, j) = match cobyla::minimize(
+            cost,
+            &x0,
+            &bounds,
+            &no_constraints,
+            (),
+            400,
+            cobyla::RhoBeg::All(0.15),
+            Some(tolerances),
+        ) {
+            Ok((_, x, j)) | Err((_, x, j)) => (x, j),
+        };
+        progress(k + 1);
+        if j < best.0 {
+            best = (j, x);
+        }
+    }
+    let trial = to_trial(&best.1);
+    let (j_min, result) = objective(base, measurement, &trial);
+    let (run, comparison) =
+        result.ok_or_else(|| FitError::Start("the optimum does not run".into()))?;
+    let effective_samples = effective_samples(measurement, &run);
+    let threshold = j_min * (1.0 + 3.84 / effective_samples.max(1.0));
+    let mut estimates = Vec::new();
+    let mut profiles = Vec::new();
+    for (c, (lo, hi)) in constants {
+        let points: Vec<ProfilePoint> = (0..PROFILE_POINTS)
+            .map(|i| {
+                let value = lo + (hi - lo) * i as f64 / (PROFILE_POINTS - 1) as f64;
+                let mut t = trial;
+                t.set(*c, value);
+                ProfilePoint {
+                    value,
+                    j: objective(base, measurement, &t).0,
+                }
+            })
+            .collect();
+        evaluations.set(evaluations.get() + PROFILE_POINTS);
+        let value = trial.get(*c);
+        let (a, b) = interval(&points, value, threshold, (*lo, *hi));
+        let flat = a <= *lo + 1e-12 && b >= *hi - 1e-12;
+        estimates.push((
+            *c,
+            Estimate {
+                value,
+                lo: a,
+                hi: b,
+                identifiable: !flat,
+            },
+        ));
+        profiles.push((*c, points));
+    }
+    Ok(Fit {
+        trial,
+        estimates,
+        profiles,
+        comparison,
+        run,
+        evaluations: evaluations.get(),
+        effective_samples,
+    })
+}
+
+/// Where the profile stays under `threshold` around `value`, by linear interpolation between
+/// profile points; a side that never crosses reaches the bound.
+fn interval(points: &[ProfilePoint], value: f64, threshold: f64, bounds: (f64, f64)) -> (f64, f64) {
+    let crossing = |p: &ProfilePoint, q: &ProfilePoint| {
+        if (q.j - p.j).abs() < f64::EPSILON {
+            q.value
+        } else {
+            p.value + (threshold - p.j) / (q.j - p.j) * (q.value - p.value)
+        }
+    };
+    let i = points
+        .partition_point(|p| p.value < value)
+        .min(points.len() - 1);
+    let mut lo = bounds.0;
+    for k in (0..i).rev() {
+        if points[k].j > threshold {
+            lo = crossing(&points[k], &points[k + 1]).clamp(bounds.0, value);
+            break;
+        }
+    }
+    let mut hi = bounds.1;
+    for k in i..points.len() {
+        if points[k].j > threshold && k > 0 {
+            hi = crossing(&points[k - 1], &points[k]).clamp(value, bounds.1);
+            break;
+        }
+    }
+    (lo, hi)
+}
+
+/// Independent samples behind the x_B residuals: N (1 - ρ)/(1 + ρ) with ρ their lag-1
+/// autocorrelation (model errors are smooth in time, so neighbouring samples are not
+/// independent).
+fn effective_samples(measurement: &Measurement, run: &Run) -> f64 {
+    let pairs = measurement.pairs(run, 0.0);
+    let r: Vec<f64> = pairs.values[0].iter().map(|(m, y)| m - y).collect();
+    if r.len() < 3 {
+        return r.len() as f64;
+    }
+    let mean = r.iter().sum::<f64>() / r.len() as f64;
+    let var: f64 = r.iter().map(|x| (x - mean).powi(2)).sum();
+    let rho = if var > 0.0 {
+        r.windows(2)
+            .map(|w| (w[0] - mean) * (w[1] - mean))
+            .sum::<f64>()
+            / var
+    } else {
+        0.0
+    };
+    let rho = rho.clamp(0.0, 0.99);
+    r.len() as f64 * (1.0 - rho) / (1.0 + rho)
+}

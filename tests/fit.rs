@@ -1,0 +1,108 @@
+//! Model versus measurement: J responds to false input data, and a fit of the friction
+//! constants recovers what steady-straight data determine (the total resistance).
+
+use skater::compare::Measurement;
+use skater::fit::{Constant, Trial, fit, objective};
+use skater::model::example::SteadyStraight;
+use skater::model::{Params, simulate};
+use skater::model_input::{InputOptions, straight_input};
+use skater::recording::synth::{SynthOptions, synthesize};
+use skater::recording::{Location, Recording};
+
+fn truth() -> Params {
+    Params {
+        alpha: 0.1,
+        k1: 0.30,
+        mu: 0.006,
+        ..Params::default()
+    }
+}
+
+fn session(seed: u64, noise: bool) -> Recording {
+    let recipe = SteadyStraight {
+        params: truth(),
+        ..SteadyStraight::default()
+    };
+    synthesize(&SynthOptions {
+        seed,
+        straights: 1,
+        recipe,
+        noise,
+    })
+    .unwrap()
+}
+
+/// J of the model run on input built from `rec` (appendix T) with the true constants.
+fn j_from_measured_input(rec: &Recording) -> f64 {
+    let (t0, t1) = rec.straights()[0];
+    let input = straight_input(rec, t0, t1, &InputOptions::new(truth())).unwrap();
+    let run = simulate(&input.plan).unwrap();
+    Measurement::new(rec, t0, t1).compare(&run, 0.0).j
+}
+
+#[test]
+fn false_input_data_raise_j_monotonically() {
+    // Thesis 5.5.1.3: a 140 ms sine on the skate track corrupts the input velocity (heading,
+    // u, v); the fit of the input must not absorb it, so J has to grow with its amplitude.
+    let clean = session(1, false);
+    let mut last = j_from_measured_input(&clean);
+    for amplitude in [0.005, 0.01, 0.02, 0.04] {
+        let mut rec = clean.clone();
+        for loc in [Location::LeftSkate, Location::RightSkate] {
+            let track = rec.igps.get_mut(&loc).unwrap();
+            for (t, p) in track.t.iter().zip(track.v.iter_mut()) {
+                p[0] += amplitude * (std::f64::consts::TAU * t / 0.14).sin();
+            }
+        }
+        let j = j_from_measured_input(&rec);
+        assert!(j > last, "amplitude {amplitude} m: J {j} not above {last}");
+        last = j;
+    }
+}
+
+#[test]
+fn a_fit_recovers_the_total_resistance_of_a_steady_straight() {
+    let rec = session(2, true);
+    let (t0, t1) = rec.straights()[0];
+    let measurement = Measurement::new(&rec, t0, t1);
+    let plan = rec.plans[0].clone();
+    let constants: Vec<(Constant, (f64, f64))> = [Constant::K1, Constant::Mu]
+        .iter()
+        .map(|c| (*c, c.default_bounds()))
+        .collect();
+    let start = Trial {
+        params: Params {
+            alpha: truth().alpha,
+            ..Params::default()
+        },
+        shift: 0.0,
+        vertical: None,
+    };
+    let f = fit(&plan, &measurement, start, &constants, 3, |_| {}).unwrap();
+    let (j_truth, _) = objective(
+        &plan,
+        &measurement,
+        &Trial {
+            params: truth(),
+            shift: 0.0,
+            vertical: None,
+        },
+    );
+    assert!(
+        f.comparison.j <= j_truth * (1.0 + 1e-9),
+        "the optimum {} is no worse than the truth {j_truth}",
+        f.comparison.j
+    );
+    // At steady speed air and ice friction trade off along k1 v² + μ m g = const: that sum is
+    // what the data fix.
+    let resistance = |p: &Params| p.k1 * 8.6f64.powi(2) + p.mu * p.mass * p.g;
+    let (fitted, true_total) = (resistance(&f.trial.params), resistance(&truth()));
+    assert!(
+        (fitted / true_total - 1.0).abs() < 0.02,
+        "resistance {fitted:.2} N vs {true_total:.2} N"
+    );
+    for (c, e) in &f.estimates {
+        assert!(e.lo <= e.value && e.value <= e.hi, "{}: {e:?}", c.name());
+    }
+    assert!(f.evaluations > 10 && f.effective_samples >= 1.0);
+}
