@@ -2,10 +2,11 @@
 //! minimisation of the net error J with COBYLA from several starts, an interval for each
 //! constant from its profile of J, and what-if runs.
 
-use crate::compare::{Comparison, Measurement};
+use crate::compare::{Comparison, Measurement, Pairs, WEIGHTS};
 use crate::model::{Params, Run, StrokePlan, simulate};
 use crate::model_input::simulated_w;
 use serde::Serialize;
+use std::cell::Cell;
 
 /// A constant the fit can estimate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -130,15 +131,22 @@ pub struct ProfilePoint {
     pub j: f64,
 }
 
-/// The result of fitting one segment.
+/// A stretch of measurement with its model input: a straight, a stroke, or any window.
+#[derive(Clone, Debug)]
+pub struct Segment {
+    pub plan: StrokePlan,
+    pub measurement: Measurement,
+}
+
+/// The result of a fit over one or more segments.
 #[derive(Clone, Debug)]
 pub struct Fit {
     pub trial: Trial,
     pub estimates: Vec<(Constant, Estimate)>,
-    /// J against each fitted constant with the others at the optimum.
+    /// J against each fitted constant, the others re-optimised at every point.
     pub profiles: Vec<(Constant, Vec<ProfilePoint>)>,
     pub comparison: Comparison,
-    pub run: Run,
+    pub runs: Vec<Run>,
     pub evaluations: usize,
     /// Effective number of independent samples behind the intervals.
     pub effective_samples: f64,
@@ -147,43 +155,116 @@ pub struct Fit {
 /// Why a fit failed.
 #[derive(Debug, thiserror::Error)]
 pub enum FitError {
-    #[error("the model does not run with the starting constants: {0}")]
-    Start(String),
+    #[error("the model does not run with the starting constants")]
+    Start,
     #[error("bounds of {0}: lower {1} must lie below upper {2}")]
     Bounds(&'static str, f64, f64),
-    #[error("nothing measured to compare with in this segment")]
+    #[error("nothing measured to compare with")]
     NoMeasurement,
-}
-
-/// J of one trial, large where the model fails.
-pub fn objective(
-    base: &StrokePlan,
-    measurement: &Measurement,
-    trial: &Trial,
-) -> (f64, Option<(Run, Comparison)>) {
-    match simulate(&trial.plan(base)) {
-        Ok(run) => {
-            let c = measurement.compare(&run, trial.shift);
-            if c.j.is_finite() {
-                (c.j, Some((run, c)))
-            } else {
-                (FAILED, None)
-            }
-        }
-        Err(_) => (FAILED, None),
-    }
 }
 
 /// J given to trials whose model run fails.
 const FAILED: f64 = 1e6;
 /// Points per profile.
-const PROFILE_POINTS: usize = 41;
+const PROFILE_POINTS: usize = 21;
 
-/// Fits `constants` within `bounds` to the measurement, from `starts` starting points spread
-/// over the bounds (the first at `start`'s values). `progress` is called after each run.
+/// J of one trial over all segments (their pairs pooled), with the runs; `FAILED` where the
+/// model does not run.
+pub fn objective(segments: &[Segment], trial: &Trial) -> (f64, Option<(Vec<Run>, Comparison)>) {
+    let mut pairs = Pairs::default();
+    let mut runs = Vec::with_capacity(segments.len());
+    for s in segments {
+        let Ok(run) = simulate(&trial.plan(&s.plan)) else {
+            return (FAILED, None);
+        };
+        let p = s.measurement.pairs(&run, trial.shift);
+        for (all, part) in pairs.values.iter_mut().zip(p.values) {
+            all.extend(part);
+        }
+        runs.push(run);
+    }
+    let c = pairs.score(&WEIGHTS);
+    if c.j.is_finite() {
+        (c.j, Some((runs, c)))
+    } else {
+        (FAILED, None)
+    }
+}
+
+/// Minimises J over `free` constants (others as in `start`) with COBYLA from `starts`
+/// starting points (the first at `start`), in coordinates scaled to [0, 1].
+fn minimise(
+    segments: &[Segment],
+    start: Trial,
+    free: &[(Constant, (f64, f64))],
+    starts: usize,
+    max_eval: usize,
+    evaluations: &Cell<usize>,
+    progress: &mut dyn FnMut(usize),
+) -> (f64, Trial) {
+    let to_trial = |x: &[f64]| {
+        let mut t = start;
+        for ((c, (lo, hi)), xi) in free.iter().zip(x) {
+            t.set(*c, lo + xi.clamp(0.0, 1.0) * (hi - lo));
+        }
+        t
+    };
+    let n = free.len();
+    if n == 0 {
+        evaluations.set(evaluations.get() + 1);
+        return (objective(segments, &start).0, start);
+    }
+    let first: Vec<f64> = free
+        .iter()
+        .map(|(c, (lo, hi))| ((start.get(*c) - lo) / (hi - lo)).clamp(0.0, 1.0))
+        .collect();
+    let mut best = (f64::INFINITY, start);
+    for k in 0..starts.max(1) {
+        // The first start is the given constants; the others spread over the bounds.
+        let x0: Vec<f64> = if k == 0 {
+            first.clone()
+        } else {
+            (0..n)
+                .map(|i| ((k * (i + 2) * 37 % 97) as f64 / 97.0) * 0.8 + 0.1)
+                .collect()
+        };
+        let cost = |x: &[f64], _: &mut ()| {
+            evaluations.set(evaluations.get() + 1);
+            objective(segments, &to_trial(x)).0
+        };
+        let no_constraints: Vec<&dyn cobyla::Func<()>> = Vec::new();
+        let tolerances = cobyla::StopTols {
+            ftol_rel: 1e-7,
+            xtol_abs: vec![1e-4; n],
+            ..Default::default()
+        };
+        let (x, j) = match cobyla::minimize(
+            cost,
+            &x0,
+            &vec![(0.0, 1.0); n],
+            &no_constraints,
+            (),
+            max_eval,
+            cobyla::RhoBeg::All(0.15),
+            Some(tolerances),
+        ) {
+            Ok((_, x, j)) | Err((_, x, j)) => (x, j),
+        };
+        progress(k + 1);
+        if j < best.0 {
+            best = (j, to_trial(&x));
+        }
+    }
+    best
+}
+
+/// Fits `constants` within their bounds to the segments from `starts` starting points, then
+/// profiles each one: J along its range with the other constants re-optimised at each point.
+/// The interval is where the profile stays below `J_min (1 + 3.84 / N_eff)` (a 95 % profile
+/// interval when J is a normalised sum of squares of `N_eff` independent errors); a constant
+/// whose interval spans its whole range is not identifiable from these data.
 pub fn fit(
-    base: &StrokePlan,
-    measurement: &Measurement,
+    segments: &[Segment],
     start: Trial,
     constants: &[(Constant, (f64, f64))],
     starts: usize,
@@ -194,86 +275,46 @@ pub fn fit(
             return Err(FitError::Bounds(c.name(), *lo, *hi));
         }
     }
-    let (j0, first) = objective(base, measurement, &start);
-    let (_, comparison0) = first.ok_or_else(|| FitError::Start(format!("J = {j0}")))?;
+    let (_, first) = objective(segments, &start);
+    let (_, comparison0) = first.ok_or(FitError::Start)?;
     if comparison0.samples.iter().all(|&n| n == 0) {
         return Err(FitError::NoMeasurement);
     }
-    // Search in [0, 1] per constant.
-    let to_trial = |x: &[f64]| {
-        let mut t = start;
-        for ((c, (lo, hi)), xi) in constants.iter().zip(x) {
-            t.set(*c, lo + xi.clamp(0.0, 1.0) * (hi - lo));
-        }
-        t
-    };
-    let unit = |t: &Trial| -> Vec<f64> {
-        constants
-            .iter()
-            .map(|(c, (lo, hi))| ((t.get(*c) - lo) / (hi - lo)).clamp(0.0, 1.0))
-            .collect()
-    };
-    let evaluations = std::cell::Cell::new(1usize);
-    let mut best: (f64, Vec<f64>) = (j0, unit(&start));
-    let n = constants.len();
-    for k in 0..starts.max(1) {
-        // The first start is the given constants; the others spread over the bounds.
-        let x0: Vec<f64> = if k == 0 {
-            unit(&start)
-        } else {
-            (0..n)
-                .map(|i| ((k * (i + 2) * 37 % 97) as f64 / 97.0) * 0.8 + 0.1)
-                .collect()
-        };
-        let cost = |x: &[f64], _: &mut ()| {
-            evaluations.set(evaluations.get() + 1);
-            objective(base, measurement, &to_trial(x)).0
-        };
-        let bounds = vec![(0.0, 1.0); n];
-        let no_constraints: Vec<&dyn cobyla::Func<()>> = Vec::new();
-        let tolerances = cobyla::StopTols {
-            ftol_rel: 1e-7,
-            xtol_abs: vec![1e-4; n],
-            ..Default::default()
-        };
-        let (x, j) = match cobyla::minimize(
-            cost,
-            &x0,
-            &bounds,
-            &no_constraints,
-            (),
-            400,
-            cobyla::RhoBeg::All(0.15),
-            Some(tolerances),
-        ) {
-            Ok((_, x, j)) | Err((_, x, j)) => (x, j),
-        };
-        progress(k + 1);
-        if j < best.0 {
-            best = (j, x);
-        }
-    }
-    let trial = to_trial(&best.1);
-    let (j_min, result) = objective(base, measurement, &trial);
-    let (run, comparison) =
-        result.ok_or_else(|| FitError::Start("the optimum does not run".into()))?;
-    let effective_samples = effective_samples(measurement, &run);
+    let evaluations = Cell::new(1usize);
+    let (_, trial) = minimise(
+        segments,
+        start,
+        constants,
+        starts,
+        400,
+        &evaluations,
+        &mut progress,
+    );
+    let (j_min, result) = objective(segments, &trial);
+    let (runs, comparison) = result.ok_or(FitError::Start)?;
+    let effective_samples = effective_samples(segments, &runs);
     let threshold = j_min * (1.0 + 3.84 / effective_samples.max(1.0));
     let mut estimates = Vec::new();
     let mut profiles = Vec::new();
-    for (c, (lo, hi)) in constants {
+    for (k, (c, (lo, hi))) in constants.iter().enumerate() {
+        let others: Vec<(Constant, (f64, f64))> = constants
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != k)
+            .map(|(_, x)| *x)
+            .collect();
         let points: Vec<ProfilePoint> = (0..PROFILE_POINTS)
             .map(|i| {
                 let value = lo + (hi - lo) * i as f64 / (PROFILE_POINTS - 1) as f64;
                 let mut t = trial;
                 t.set(*c, value);
+                let (j, _) = minimise(segments, t, &others, 1, 60, &evaluations, &mut |_| {});
                 ProfilePoint {
                     value,
-                    j: objective(base, measurement, &t).0,
+                    j: j.min(FAILED),
                 }
             })
             .collect();
-        evaluations.set(evaluations.get() + PROFILE_POINTS);
         let value = trial.get(*c);
         let (a, b) = interval(&points, value, threshold, (*lo, *hi));
         let flat = a <= *lo + 1e-12 && b >= *hi - 1e-12;
@@ -293,7 +334,7 @@ pub fn fit(
         estimates,
         profiles,
         comparison,
-        run,
+        runs,
         evaluations: evaluations.get(),
         effective_samples,
     })
@@ -320,8 +361,8 @@ fn interval(points: &[ProfilePoint], value: f64, threshold: f64, bounds: (f64, f
         }
     }
     let mut hi = bounds.1;
-    for k in i..points.len() {
-        if points[k].j > threshold && k > 0 {
+    for k in i.max(1)..points.len() {
+        if points[k].j > threshold {
             hi = crossing(&points[k - 1], &points[k]).clamp(value, bounds.1);
             break;
         }
@@ -331,23 +372,31 @@ fn interval(points: &[ProfilePoint], value: f64, threshold: f64, bounds: (f64, f
 
 /// Independent samples behind the x_B residuals: N (1 - ρ)/(1 + ρ) with ρ their lag-1
 /// autocorrelation (model errors are smooth in time, so neighbouring samples are not
-/// independent).
-fn effective_samples(measurement: &Measurement, run: &Run) -> f64 {
-    let pairs = measurement.pairs(run, 0.0);
-    let r: Vec<f64> = pairs.values[0].iter().map(|(m, y)| m - y).collect();
-    if r.len() < 3 {
-        return r.len() as f64;
-    }
-    let mean = r.iter().sum::<f64>() / r.len() as f64;
-    let var: f64 = r.iter().map(|x| (x - mean).powi(2)).sum();
-    let rho = if var > 0.0 {
-        r.windows(2)
-            .map(|w| (w[0] - mean) * (w[1] - mean))
-            .sum::<f64>()
-            / var
-    } else {
-        0.0
-    };
-    let rho = rho.clamp(0.0, 0.99);
-    r.len() as f64 * (1.0 - rho) / (1.0 + rho)
+/// independent), summed over the segments.
+fn effective_samples(segments: &[Segment], runs: &[Run]) -> f64 {
+    segments
+        .iter()
+        .zip(runs)
+        .map(|(s, run)| {
+            let r: Vec<f64> = s.measurement.pairs(run, 0.0).values[0]
+                .iter()
+                .map(|(m, y)| m - y)
+                .collect();
+            if r.len() < 3 {
+                return r.len() as f64;
+            }
+            let mean = r.iter().sum::<f64>() / r.len() as f64;
+            let var: f64 = r.iter().map(|x| (x - mean).powi(2)).sum();
+            let rho = if var > 0.0 {
+                r.windows(2)
+                    .map(|w| (w[0] - mean) * (w[1] - mean))
+                    .sum::<f64>()
+                    / var
+            } else {
+                0.0
+            };
+            let rho = rho.clamp(0.0, 0.99);
+            r.len() as f64 * (1.0 - rho) / (1.0 + rho)
+        })
+        .sum()
 }

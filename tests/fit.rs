@@ -2,7 +2,7 @@
 //! constants recovers what steady-straight data determine (the total resistance).
 
 use skater::compare::Measurement;
-use skater::fit::{Constant, Trial, fit, objective};
+use skater::fit::{Constant, Segment, Trial, fit, objective};
 use skater::model::example::SteadyStraight;
 use skater::model::{Params, simulate};
 use skater::model_input::{InputOptions, straight_input};
@@ -28,6 +28,7 @@ fn session(seed: u64, noise: bool) -> Recording {
         straights: 1,
         recipe,
         noise,
+        speed_spread: 0.0,
     })
     .unwrap()
 }
@@ -78,10 +79,10 @@ fn a_fit_recovers_the_total_resistance_of_a_steady_straight() {
         shift: 0.0,
         vertical: None,
     };
-    let f = fit(&plan, &measurement, start, &constants, 3, |_| {}).unwrap();
+    let segments = [Segment { plan, measurement }];
+    let f = fit(&segments, start, &constants, 3, |_| {}).unwrap();
     let (j_truth, _) = objective(
-        &plan,
-        &measurement,
+        &segments,
         &Trial {
             params: truth(),
             shift: 0.0,
@@ -105,4 +106,69 @@ fn a_fit_recovers_the_total_resistance_of_a_steady_straight() {
         assert!(e.lo <= e.value && e.value <= e.hi, "{}: {e:?}", c.name());
     }
     assert!(f.evaluations > 10 && f.effective_samples >= 1.0);
+}
+
+#[test]
+fn profile_intervals_contain_the_truth_and_flag_what_the_data_cannot_tell() {
+    // Two laps at different speeds, the true input: the profiles (other constants re-fitted at
+    // every point) must contain the true constants.
+    let recipe = SteadyStraight {
+        params: truth(),
+        ..SteadyStraight::default()
+    };
+    let rec = synthesize(&SynthOptions {
+        seed: 5,
+        straights: 2,
+        recipe,
+        noise: true,
+        speed_spread: 0.08,
+    })
+    .unwrap();
+    let segments: Vec<Segment> = rec
+        .straights()
+        .iter()
+        .zip(&rec.plans)
+        .map(|((t0, t1), plan)| Segment {
+            plan: plan.clone(),
+            measurement: Measurement::new(&rec, *t0, *t1),
+        })
+        .collect();
+    let constants: Vec<(Constant, (f64, f64))> = [Constant::K1, Constant::Mu]
+        .iter()
+        .map(|c| (*c, c.default_bounds()))
+        .collect();
+    let start = Trial {
+        params: Params {
+            alpha: truth().alpha,
+            ..Params::default()
+        },
+        shift: 0.0,
+        vertical: None,
+    };
+    let f = fit(&segments, start, &constants, 2, |_| {}).unwrap();
+    for (c, e) in &f.estimates {
+        let t = match c {
+            Constant::K1 => truth().k1,
+            _ => truth().mu,
+        };
+        assert!(
+            e.lo <= t && t <= e.hi,
+            "{}: truth {t} outside [{}, {}] around {}",
+            c.name(),
+            e.lo,
+            e.hi,
+            e.value
+        );
+    }
+    // The profile of a constant the data leave free is flat: μ over its range here.
+    let (_, mu) = f
+        .estimates
+        .iter()
+        .find(|(c, _)| *c == Constant::Mu)
+        .unwrap();
+    let (lo, hi) = Constant::Mu.default_bounds();
+    assert!(
+        mu.hi - mu.lo > 0.5 * (hi - lo),
+        "μ is poorly determined by steady laps: {mu:?}"
+    );
 }

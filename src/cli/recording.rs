@@ -95,6 +95,9 @@ pub struct SynthArgs {
     /// Exact samples: no noise, gaps, outliers or drift.
     #[arg(long)]
     ideal: bool,
+    /// Relative spread of the straights' speeds (e.g. 0.06 for ±6 %).
+    #[arg(long, default_value_t = 0.0)]
+    speed_spread: f64,
 }
 
 /// Describe a recording: sensors, rates, coverage, gaps, cleaning, strokes, straights.
@@ -206,11 +209,17 @@ pub fn synth(args: SynthArgs) -> Result<(), Failure> {
         .plan()
         .validate()
         .map_err(|e| Failure::input(anyhow!("{}", e.to_string().replace("params.", "--"))))?;
+    if !(args.speed_spread.is_finite() && (0.0..0.5).contains(&args.speed_spread)) {
+        return Err(Failure::input(anyhow!(
+            "--speed-spread: must lie in [0, 0.5)"
+        )));
+    }
     let options = SynthOptions {
         seed: args.seed,
         straights: args.straights.into(),
         recipe,
         noise: !args.ideal,
+        speed_spread: args.speed_spread,
     };
     let rec = synthesize(&options).map_err(Failure::input)?;
     save(&rec, &args.out).map_err(Failure::other)?;

@@ -48,6 +48,9 @@ pub struct SynthOptions {
     pub recipe: SteadyStraight,
     /// Sensor models on; off gives exact samples on the sensors' clocks, without gaps.
     pub noise: bool,
+    /// Relative spread of the straights' start speeds (uniform in ±spread): laps at
+    /// different speeds separate air from ice friction.
+    pub speed_spread: f64,
 }
 
 impl Default for SynthOptions {
@@ -57,6 +60,7 @@ impl Default for SynthOptions {
             straights: 3,
             recipe: SteadyStraight::default(),
             noise: true,
+            speed_spread: 0.0,
         }
     }
 }
@@ -222,7 +226,6 @@ fn truncated_normal(sd: f64, limit: f64, rng: &mut ChaCha8Rng) -> f64 {
 pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> {
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
     let recipe = options.recipe;
-    let base = recipe.plan();
     let lap_time = LAP / recipe.speed;
     let mut rec = Recording {
         meta: SessionMeta {
@@ -259,8 +262,19 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
     let mut lpm_noise = [[0.0f64; 2]; 3];
 
     for k in 0..options.straights {
+        let lap_recipe = if options.speed_spread > 0.0 {
+            let f = 1.0 + options.speed_spread * rng.random_range(-1.0..1.0);
+            SteadyStraight {
+                speed: recipe.speed * f,
+                ..recipe
+            }
+        } else {
+            recipe
+        };
         // Straights start on whole milliseconds, so sensor clocks hit them exactly.
-        let plan = base.shifted((k as f64 * lap_time * 1e3).round() / 1e3);
+        let plan = lap_recipe
+            .plan()
+            .shifted((k as f64 * lap_time * 1e3).round() / 1e3);
         let mut fine = plan.clone();
         fine.dt = TRUTH_DT;
         let run = simulate(&fine)?;
