@@ -52,20 +52,26 @@ pub struct Comparison {
     pub percent: Residuals,
     /// Samples compared per variable.
     pub samples: [usize; 5],
-    /// Net error J [-].
+    /// Net error J [-] (5.2.2, unit weights).
     pub j: f64,
+    /// Precision-weighted error: the mean over variables of `mean(((ŷ - y)/σ_j)²)`, σ_j the
+    /// measurement noise of variable j; J with weights `w_j = ȳ_j²/σ_j²` up to a constant
+    /// factor. About 1 for a model that explains the data to their noise.
+    pub chi2: f64,
 }
 
 /// Weights w_j of the variables in J.
 pub const WEIGHTS: [f64; 5] = [1.0; 5];
 
 impl Pairs {
-    /// R_j, the percentages and J from the pairs; variables without samples drop out of J.
-    pub fn score(&self, weights: &[f64; 5]) -> Comparison {
+    /// R_j, the percentages, J and (given the noise levels `sigma`) the precision-weighted
+    /// error; variables without samples drop out.
+    pub fn score(&self, weights: &[f64; 5], sigma: &[f64; 5]) -> Comparison {
         let mut residuals = [0.0; 5];
         let mut percent = [0.0; 5];
         let mut samples = [0; 5];
         let (mut weighted, mut weight) = (0.0, 0.0);
+        let (mut chi2, mut variables) = (0.0, 0);
         for j in 0..5 {
             let v = &self.values[j];
             samples[j] = v.len();
@@ -92,12 +98,25 @@ impl Pairs {
                     weights[j] * v.iter().map(|(m, y)| ((m - y) / rms).powi(2)).sum::<f64>() / n;
                 weight += weights[j];
             }
+            if sigma[j] > 0.0 {
+                chi2 += v
+                    .iter()
+                    .map(|(m, y)| ((m - y) / sigma[j]).powi(2))
+                    .sum::<f64>()
+                    / n;
+                variables += 1;
+            }
         }
         Comparison {
             residuals: Residuals::from_array(residuals),
             percent: Residuals::from_array(percent),
             samples,
             j: if weight > 0.0 { weighted / weight } else { 0.0 },
+            chi2: if variables > 0 {
+                chi2 / variables as f64
+            } else {
+                0.0
+            },
         }
     }
 }
@@ -129,9 +148,11 @@ fn model_at(run: &Run, t: f64) -> Option<Sample> {
 }
 
 /// Measured body velocities: a local quadratic through the samples within 0.1 s each side,
-/// only where there are samples on both sides (never across a gap).
-pub fn measured_velocity(track: &Track<3>) -> Track<2> {
+/// only where there are samples on both sides (never across a gap). Also returns, per sample,
+/// the factor by which the slope's standard deviation exceeds the position noise.
+pub fn measured_velocity(track: &Track<3>) -> (Track<2>, Vec<f64>) {
     let mut out = Track::default();
+    let mut gain = Vec::new();
     for (i, &t) in track.t.iter().enumerate() {
         let near: Vec<usize> = (i.saturating_sub(3)..(i + 4).min(track.len()))
             .filter(|&j| (track.t[j] - t).abs() <= 0.1)
@@ -145,6 +166,9 @@ pub fn measured_velocity(track: &Track<3>) -> Track<2> {
         }
         let design =
             nalgebra::DMatrix::from_fn(near.len(), 3, |r, c| (track.t[near[r]] - t).powi(c as i32));
+        let Some(covariance) = (design.transpose() * &design).try_inverse() else {
+            continue;
+        };
         let svd = design.svd(true, true);
         let rate = |axis: usize| {
             let b = nalgebra::DVector::from_iterator(
@@ -155,9 +179,32 @@ pub fn measured_velocity(track: &Track<3>) -> Track<2> {
         };
         if let (Some(vx), Some(vy)) = (rate(0), rate(1)) {
             out.push(t, [vx, vy]);
+            gain.push(covariance[(1, 1)].sqrt());
         }
     }
-    out
+    (out, gain)
+}
+
+/// White-noise level of a sampled signal: from the second differences `x_i - (interpolated
+/// neighbours)` of consecutive samples, robustly (median absolute deviation), so that the
+/// signal's own smooth motion and its few jumps do not count.
+pub fn noise_level(t: &[f64], x: impl Fn(usize) -> f64) -> f64 {
+    let mut d: Vec<f64> = (1..t.len().saturating_sub(1))
+        .filter_map(|i| {
+            let (h0, h1) = (t[i] - t[i - 1], t[i + 1] - t[i]);
+            if h0 <= 0.0 || h1 <= 0.0 || h0.max(h1) > 2.0 * h0.min(h1) {
+                return None;
+            }
+            let (w0, w1) = (h1 / (h0 + h1), h0 / (h0 + h1));
+            Some((x(i) - w0 * x(i - 1) - w1 * x(i + 1)) / (1.0 + w0 * w0 + w1 * w1).sqrt())
+        })
+        .collect();
+    if d.is_empty() {
+        return 0.0;
+    }
+    let mid = d.len() / 2;
+    d.select_nth_unstable_by(mid, |a, b| a.abs().total_cmp(&b.abs()));
+    1.4826 * d[mid].abs()
 }
 
 /// What a straight's measurement offers for comparison, prepared once.
@@ -166,6 +213,8 @@ pub struct Measurement {
     pub position: Track<3>,
     pub velocity: Track<2>,
     pub force: [Track<2>; 2],
+    /// Noise levels σ_j of the compared variables, estimated from the data.
+    pub noise: [f64; 5],
 }
 
 impl Measurement {
@@ -176,17 +225,44 @@ impl Measurement {
             .get(&Location::Body)
             .map(|b| b.window(t0, t1 + 1e-6))
             .unwrap_or_default();
-        let velocity = measured_velocity(&position);
+        let (velocity, gain) = measured_velocity(&position);
         let force = [crate::model::Side::Left, crate::model::Side::Right].map(|s| {
             rec.force
                 .get(&s)
                 .map(|f| f.window(t0, t1 + 1e-6))
                 .unwrap_or_default()
         });
+        let sigma_x = noise_level(&position.t, |i| position.v[i][0]);
+        let sigma_y = noise_level(&position.t, |i| position.v[i][1]);
+        let mean_gain = if gain.is_empty() {
+            0.0
+        } else {
+            gain.iter().sum::<f64>() / gain.len() as f64
+        };
+        let sigma_f = {
+            let levels: Vec<f64> = force
+                .iter()
+                .filter(|f| f.len() > 2)
+                .map(|f| noise_level(&f.t, |i| f.v[i][0]))
+                .collect();
+            if levels.is_empty() {
+                0.0
+            } else {
+                levels.iter().sum::<f64>() / levels.len() as f64
+            }
+        };
+        let noise = [
+            sigma_x,
+            sigma_y,
+            sigma_x * mean_gain,
+            sigma_y * mean_gain,
+            sigma_f,
+        ];
         Self {
             position,
             velocity,
             force,
+            noise,
         }
     }
 
@@ -220,7 +296,7 @@ impl Measurement {
     }
 
     pub fn compare(&self, run: &Run, shift: f64) -> Comparison {
-        self.pairs(run, shift).score(&WEIGHTS)
+        self.pairs(run, shift).score(&WEIGHTS, &self.noise)
     }
 }
 
@@ -235,7 +311,7 @@ mod tests {
         pairs.values[0] = vec![(2.0, 1.0), (1.0, 2.0), (3.0, 3.0)];
         // f_n: measured 800 twice, model 790 and 820.
         pairs.values[4] = vec![(790.0, 800.0), (820.0, 800.0)];
-        let c = pairs.score(&WEIGHTS);
+        let c = pairs.score(&WEIGHTS, &[0.0; 5]);
         assert!((c.residuals.x_b - 2.0 / 3.0).abs() < 1e-12);
         assert!((c.residuals.f_n - 15.0).abs() < 1e-12);
         assert!(

@@ -167,11 +167,47 @@ pub enum FitError {
 const FAILED: f64 = 1e6;
 /// Points per profile.
 const PROFILE_POINTS: usize = 21;
+/// Model runs after which a fit stops looking for a better optimum.
+const MAX_EVALUATIONS: usize = 20_000;
 
-/// J of one trial over all segments (their pairs pooled), with the runs; `FAILED` where the
-/// model does not run.
-pub fn objective(segments: &[Segment], trial: &Trial) -> (f64, Option<(Vec<Run>, Comparison)>) {
+/// What the fit minimises.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Weighting {
+    /// J with unit weights, as the thesis (5.2.2): each variable scaled by its RMS, so the
+    /// distance covered (y_B, RMS tens of metres) hardly counts.
+    Equal,
+    /// J with `w_j = ȳ_j²/σ_j²`: each variable scaled by its measurement noise σ_j (estimated
+    /// from the data), so every variable counts as far as it is precise.
+    Precision,
+}
+
+/// How to fit.
+#[derive(Clone, Copy, Debug)]
+pub struct FitOptions {
+    /// Starting points of the minimisation.
+    pub starts: usize,
+    pub weighting: Weighting,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        Self {
+            starts: 3,
+            weighting: Weighting::Precision,
+        }
+    }
+}
+
+/// The minimised error of one trial over all segments (their pairs pooled), with the runs;
+/// `FAILED` where the model does not run.
+pub fn objective(
+    segments: &[Segment],
+    trial: &Trial,
+    weighting: Weighting,
+) -> (f64, Option<(Vec<Run>, Comparison)>) {
     let mut pairs = Pairs::default();
+    let mut noise = [0.0; 5];
     let mut runs = Vec::with_capacity(segments.len());
     for s in segments {
         let Ok(run) = simulate(&trial.plan(&s.plan)) else {
@@ -181,11 +217,18 @@ pub fn objective(segments: &[Segment], trial: &Trial) -> (f64, Option<(Vec<Run>,
         for (all, part) in pairs.values.iter_mut().zip(p.values) {
             all.extend(part);
         }
+        for (n, sigma) in noise.iter_mut().zip(s.measurement.noise) {
+            *n += sigma / segments.len() as f64;
+        }
         runs.push(run);
     }
-    let c = pairs.score(&WEIGHTS);
-    if c.j.is_finite() {
-        (c.j, Some((runs, c)))
+    let c = pairs.score(&WEIGHTS, &noise);
+    let value = match weighting {
+        Weighting::Equal => c.j,
+        Weighting::Precision => c.chi2,
+    };
+    if value.is_finite() {
+        (value, Some((runs, c)))
     } else {
         (FAILED, None)
     }
@@ -197,7 +240,7 @@ fn minimise(
     segments: &[Segment],
     start: Trial,
     free: &[(Constant, (f64, f64))],
-    starts: usize,
+    options: &FitOptions,
     max_eval: usize,
     evaluations: &Cell<usize>,
     progress: &mut dyn FnMut(usize),
@@ -212,14 +255,14 @@ fn minimise(
     let n = free.len();
     if n == 0 {
         evaluations.set(evaluations.get() + 1);
-        return (objective(segments, &start).0, start);
+        return (objective(segments, &start, options.weighting).0, start);
     }
     let first: Vec<f64> = free
         .iter()
         .map(|(c, (lo, hi))| ((start.get(*c) - lo) / (hi - lo)).clamp(0.0, 1.0))
         .collect();
     let mut best = (f64::INFINITY, start);
-    for k in 0..starts.max(1) {
+    for k in 0..options.starts.max(1) {
         // The first start is the given constants; the others spread over the bounds.
         let x0: Vec<f64> = if k == 0 {
             first.clone()
@@ -230,7 +273,7 @@ fn minimise(
         };
         let cost = |x: &[f64], _: &mut ()| {
             evaluations.set(evaluations.get() + 1);
-            objective(segments, &to_trial(x)).0
+            objective(segments, &to_trial(x), options.weighting).0
         };
         let no_constraints: Vec<&dyn cobyla::Func<()>> = Vec::new();
         let tolerances = cobyla::StopTols {
@@ -267,7 +310,7 @@ pub fn fit(
     segments: &[Segment],
     start: Trial,
     constants: &[(Constant, (f64, f64))],
-    starts: usize,
+    options: &FitOptions,
     mut progress: impl FnMut(usize),
 ) -> Result<Fit, FitError> {
     for (c, (lo, hi)) in constants {
@@ -275,60 +318,93 @@ pub fn fit(
             return Err(FitError::Bounds(c.name(), *lo, *hi));
         }
     }
-    let (_, first) = objective(segments, &start);
+    let (_, first) = objective(segments, &start, options.weighting);
     let (_, comparison0) = first.ok_or(FitError::Start)?;
     if comparison0.samples.iter().all(|&n| n == 0) {
         return Err(FitError::NoMeasurement);
     }
     let evaluations = Cell::new(1usize);
-    let (_, trial) = minimise(
+    let (_, mut trial) = minimise(
         segments,
         start,
         constants,
-        starts,
+        options,
         400,
         &evaluations,
         &mut progress,
     );
-    let (j_min, result) = objective(segments, &trial);
-    let (runs, comparison) = result.ok_or(FitError::Start)?;
-    let effective_samples = effective_samples(segments, &runs);
-    let threshold = j_min * (1.0 + 3.84 / effective_samples.max(1.0));
-    let mut estimates = Vec::new();
-    let mut profiles = Vec::new();
-    for (k, (c, (lo, hi))) in constants.iter().enumerate() {
-        let others: Vec<(Constant, (f64, f64))> = constants
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| *i != k)
-            .map(|(_, x)| *x)
-            .collect();
-        let points: Vec<ProfilePoint> = (0..PROFILE_POINTS)
-            .map(|i| {
+    // Profiles re-fit the other constants at each point; where one finds a lower J than the
+    // optimum (a narrow valley the minimiser left early), start again from there.
+    let single = FitOptions {
+        starts: 1,
+        ..*options
+    };
+    let (j_min, profiles) = loop {
+        let (j_min, _) = objective(segments, &trial, options.weighting);
+        let mut profiles = Vec::new();
+        let mut better: Option<(f64, Trial)> = None;
+        for (k, (c, (lo, hi))) in constants.iter().enumerate() {
+            let others: Vec<(Constant, (f64, f64))> = constants
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| *i != k)
+                .map(|(_, x)| *x)
+                .collect();
+            let mut points = Vec::with_capacity(PROFILE_POINTS);
+            for i in 0..PROFILE_POINTS {
                 let value = lo + (hi - lo) * i as f64 / (PROFILE_POINTS - 1) as f64;
                 let mut t = trial;
                 t.set(*c, value);
-                let (j, _) = minimise(segments, t, &others, 1, 60, &evaluations, &mut |_| {});
-                ProfilePoint {
+                let (j, at) =
+                    minimise(segments, t, &others, &single, 60, &evaluations, &mut |_| {});
+                if j < j_min * (1.0 - 1e-6) && better.is_none_or(|(b, _)| j < b) {
+                    better = Some((j, at));
+                }
+                points.push(ProfilePoint {
                     value,
                     j: j.min(FAILED),
-                }
-            })
-            .collect();
-        let value = trial.get(*c);
-        let (a, b) = interval(&points, value, threshold, (*lo, *hi));
-        let flat = a <= *lo + 1e-12 && b >= *hi - 1e-12;
-        estimates.push((
-            *c,
-            Estimate {
-                value,
-                lo: a,
-                hi: b,
-                identifiable: !flat,
-            },
-        ));
-        profiles.push((*c, points));
-    }
+                });
+            }
+            profiles.push((*c, points));
+        }
+        match better {
+            Some((_, from)) if evaluations.get() < MAX_EVALUATIONS => {
+                trial = minimise(
+                    segments,
+                    from,
+                    constants,
+                    &single,
+                    400,
+                    &evaluations,
+                    &mut |_| {},
+                )
+                .1;
+            }
+            _ => break (j_min, profiles),
+        }
+    };
+    let (_, result) = objective(segments, &trial, options.weighting);
+    let (runs, comparison) = result.ok_or(FitError::Start)?;
+    let effective_samples = effective_samples(segments, &runs);
+    let threshold = j_min * (1.0 + 3.84 / effective_samples.max(1.0));
+    let estimates = profiles
+        .iter()
+        .zip(constants)
+        .map(|((c, points), (_, (lo, hi)))| {
+            let value = trial.get(*c);
+            let (a, b) = interval(points, value, threshold, (*lo, *hi));
+            let flat = a <= *lo + 1e-12 && b >= *hi - 1e-12;
+            (
+                *c,
+                Estimate {
+                    value,
+                    lo: a,
+                    hi: b,
+                    identifiable: !flat,
+                },
+            )
+        })
+        .collect();
     Ok(Fit {
         trial,
         estimates,
