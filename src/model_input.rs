@@ -87,8 +87,9 @@ pub struct StrokeFit {
     pub harmonics: usize,
     /// RMS fit residuals of u, v, w [m] and θ [rad].
     pub rms: [f64; 4],
-    /// The stroke whose leg extension was borrowed, where the sensor missed this one.
-    pub borrowed_from: Option<usize>,
+    /// The leg extension is (partly) the straight's template for this skate, the stroke's own
+    /// samples being too sparse.
+    pub pooled: bool,
 }
 
 /// A straight turned into model input.
@@ -327,58 +328,27 @@ pub fn straight_input(
             problem: "no body samples in the first stroke for the initial state".into(),
         });
     }
-    first.0 = first.0.max(start);
-    let fitted: Vec<Result<(Stroke, StrokeFit), InputError>> = bounds
+    let trim = (start - first.0).max(0.0);
+    let max_gap = rec.meta.max_gap.max(0.05);
+    let samples: Vec<StrokeSamples> = bounds
         .iter()
-        .map(|&(s0, s1, side)| fit_stroke(rec, body, s0, s1, side, options))
+        .map(|&(s0, s1, side)| StrokeSamples::new(rec, body, s0, s1, side, max_gap))
         .collect();
-    // A stroke the skate sensor missed borrows the leg extension of the nearest fitted stroke
-    // of the same skate (strokes of a straight repeat); the report says so.
     let mut strokes = Vec::new();
     let mut fits = Vec::new();
-    for (k, result) in fitted.iter().enumerate() {
-        match result {
-            Ok((stroke, fit)) => {
-                strokes.push(stroke.clone());
-                fits.push(fit.clone());
-            }
-            Err(error) => {
-                let (s0, s1, side) = bounds[k];
-                let donor = (0..fitted.len())
-                    .filter(|&j| bounds[j].2 == side && fitted[j].is_ok())
-                    .min_by_key(|&j| j.abs_diff(k));
-                let Some(j) = donor else {
-                    return Err(InputError::Stroke {
-                        t0: s0,
-                        side: side.name(),
-                        problem: format!(
-                            "{error}; and no other stroke of this skate to borrow from"
-                        ),
-                    });
-                };
-                let (from, fit) = fitted[j].as_ref().expect("donor fitted");
-                let keep_shape = |s: &Series| Series {
-                    period: Some(s.period.unwrap_or(from.duration)),
-                    ..s.clone()
-                };
-                strokes.push(Stroke {
-                    side,
-                    t0: s0,
-                    duration: s1 - s0,
-                    u: keep_shape(&from.u),
-                    v: keep_shape(&from.v),
-                    w: keep_shape(&from.w),
-                    theta: keep_shape(&from.theta),
-                });
-                fits.push(StrokeFit {
-                    t0: s0,
-                    duration: s1 - s0,
-                    skate_samples: 0,
-                    borrowed_from: Some(j),
-                    ..fit.clone()
-                });
-            }
+    for s in &samples {
+        let (stroke, fit) = fit_stroke(s, &samples, body, options)?;
+        strokes.push(stroke);
+        fits.push(fit);
+    }
+    // The first stroke's series keep their shape; the plan starts at the first body sample.
+    if trim > 0.0 {
+        let s = &mut strokes[0];
+        for series in [&mut s.u, &mut s.v, &mut s.w, &mut s.theta] {
+            *series = series.shifted(trim, s.duration);
         }
+        s.t0 += trim;
+        s.duration -= trim;
     }
     // Contiguity: each stroke starts exactly where the previous ends.
     for k in 1..strokes.len() {
@@ -410,76 +380,166 @@ pub fn straight_input(
     })
 }
 
+/// The measured leg extension of one stroke: per skate sample the time into the stroke, θ
+/// from the skate velocity and u, v from the body offset; per body sample the height.
+struct StrokeSamples {
+    side: Side,
+    t0: f64,
+    duration: f64,
+    tau: Vec<f64>,
+    theta: Vec<f64>,
+    u: Vec<f64>,
+    v: Vec<f64>,
+    body_tau: Vec<f64>,
+    z: Vec<f64>,
+}
+
+impl StrokeSamples {
+    fn new(rec: &Recording, body: &Track<3>, t0: f64, t1: f64, side: Side, max_gap: f64) -> Self {
+        let own = rec
+            .igps
+            .get(&Location::skate(side))
+            .map(|s| s.window(t0, t1))
+            .unwrap_or_default();
+        let mut out = Self {
+            side,
+            t0,
+            duration: t1 - t0,
+            tau: Vec::new(),
+            theta: Vec::new(),
+            u: Vec::new(),
+            v: Vec::new(),
+            body_tau: Vec::new(),
+            z: Vec::new(),
+        };
+        for (i, &t) in own.t.iter().enumerate() {
+            let (Some((_, vel)), Some(b)) = (
+                local_fit(&own, t, VELOCITY_REACH),
+                body.interpolate(t, max_gap),
+            ) else {
+                continue;
+            };
+            let th = match side {
+                Side::Left => (-vel[0]).atan2(vel[1]),
+                Side::Right => vel[0].atan2(vel[1]),
+            };
+            let blade = Blade::new(
+                side,
+                LegExtension {
+                    theta: Jet {
+                        value: th,
+                        ..Jet::default()
+                    },
+                    ..LegExtension::default()
+                },
+            );
+            let d = glam::DVec2::new(own.v[i][0] - b[0], own.v[i][1] - b[1]);
+            out.tau.push(t - t0);
+            out.theta.push(th);
+            out.u.push(-d.dot(blade.h));
+            out.v.push(d.dot(blade.n_out));
+        }
+        let body_in = body.window(t0, t1);
+        out.body_tau = body_in.t.iter().map(|t| t - t0).collect();
+        out.z = body_in.v.iter().map(|p| p[2]).collect();
+        out
+    }
+
+    /// Whether the stroke's own samples support the full (T.1.1) series.
+    fn dense(tau: &[f64], duration: f64) -> bool {
+        harmonics_for(tau, duration) == HARMONICS
+    }
+}
+
+/// The (T.1.1) series of one coordinate for `stroke`: its own least-squares fit where its
+/// samples are dense, else the straight's template for that skate (all its strokes' samples in
+/// stroke-normalised time, fitted together and stretched to this stroke); `true` when the
+/// template was used. Strokes of a straight repeat closely, so a stroke the sensor saw only in
+/// part (iGPS skate coverage is about 67 %) takes its shape from its neighbours.
+fn coordinate(
+    stroke: &StrokeSamples,
+    all: &[StrokeSamples],
+    which: Coordinate,
+) -> Option<(Series, f64, usize, bool)> {
+    let values = |x| which.samples(x);
+    let (tau, y) = values(stroke);
+    if StrokeSamples::dense(tau, stroke.duration) {
+        let (s, rms) = fit_series(tau, y, stroke.duration, HARMONICS);
+        return Some((s, rms, HARMONICS, false));
+    }
+    let (mut s_all, mut y_all) = (Vec::new(), Vec::new());
+    for other in all.iter().filter(|o| o.side == stroke.side) {
+        let (t, v) = values(other);
+        s_all.extend(t.iter().map(|t| t / other.duration));
+        y_all.extend_from_slice(v);
+    }
+    let order = |s: &mut Vec<(f64, f64)>| s.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut pooled: Vec<(f64, f64)> = s_all.into_iter().zip(y_all).collect();
+    order(&mut pooled);
+    let (s_all, y_all): (Vec<f64>, Vec<f64>) = pooled.into_iter().unzip();
+    let pooled_harmonics = harmonics_for(&s_all, 1.0);
+    if s_all.len() >= 2 && (pooled_harmonics > harmonics_for(tau, stroke.duration) || tau.len() < 2)
+    {
+        let (t, rms) = fit_series(&s_all, &y_all, 1.0, pooled_harmonics);
+        let stretched = Series {
+            c1: t.c1 / stroke.duration,
+            period: Some(t.period.unwrap_or(1.0) * stroke.duration),
+            ..t
+        };
+        return Some((stretched, rms, pooled_harmonics, true));
+    }
+    (tau.len() >= 2).then(|| {
+        let h = harmonics_for(tau, stroke.duration);
+        let (s, rms) = fit_series(tau, y, stroke.duration, h);
+        (s, rms, h, false)
+    })
+}
+
+/// The measured coordinates of a stroke.
+#[derive(Clone, Copy)]
+enum Coordinate {
+    U,
+    V,
+    Theta,
+    Height,
+}
+
+impl Coordinate {
+    /// Sample times into the stroke and values.
+    fn samples(self, x: &StrokeSamples) -> (&[f64], &[f64]) {
+        match self {
+            Coordinate::U => (&x.tau, &x.u),
+            Coordinate::V => (&x.tau, &x.v),
+            Coordinate::Theta => (&x.tau, &x.theta),
+            Coordinate::Height => (&x.body_tau, &x.z),
+        }
+    }
+}
+
 /// Fits one stroke's u, v, w and θ.
 fn fit_stroke(
-    rec: &Recording,
+    s: &StrokeSamples,
+    all: &[StrokeSamples],
     body: &Track<3>,
-    t0: f64,
-    t1: f64,
-    side: Side,
     options: &InputOptions,
 ) -> Result<(Stroke, StrokeFit), InputError> {
-    let fail = |problem: String| InputError::Stroke {
-        t0,
-        side: side.name(),
-        problem,
+    let fail = |what: &str| InputError::Stroke {
+        t0: s.t0,
+        side: s.side.name(),
+        problem: format!(
+            "too few {what} samples in the stroke and in the other strokes of this skate"
+        ),
     };
-    let skate = rec
-        .igps
-        .get(&Location::skate(side))
-        .ok_or(InputError::Missing("iGPS skate"))?;
-    let own = skate.window(t0, t1);
-    let max_gap = rec.meta.max_gap.max(0.05);
-    let duration = t1 - t0;
-    // Per skate sample: τ, θ from the skate velocity, u and v from the body offset.
-    let (mut tau, mut theta, mut u, mut v) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for (i, &t) in own.t.iter().enumerate() {
-        let (Some((_, vel)), Some(b)) = (
-            local_fit(&own, t, VELOCITY_REACH),
-            body.interpolate(t, max_gap),
-        ) else {
-            continue;
-        };
-        let th = match side {
-            Side::Left => (-vel[0]).atan2(vel[1]),
-            Side::Right => vel[0].atan2(vel[1]),
-        };
-        let leg = LegExtension {
-            theta: Jet {
-                value: th,
-                ..Jet::default()
-            },
-            ..LegExtension::default()
-        };
-        let blade = Blade::new(side, leg);
-        let d = glam::DVec2::new(own.v[i][0] - b[0], own.v[i][1] - b[1]);
-        tau.push(t - t0);
-        theta.push(th);
-        u.push(-d.dot(blade.h));
-        v.push(d.dot(blade.n_out));
-    }
-    if tau.len() < 2 {
-        return Err(fail(format!(
-            "{} usable skate samples; at least 2 are needed",
-            tau.len()
-        )));
-    }
-    let harmonics = harmonics_for(&tau, duration);
-    let (u_series, u_rms) = fit_series(&tau, &u, duration, harmonics);
-    let (v_series, v_rms) = fit_series(&tau, &v, duration, harmonics);
-    let (theta_series, theta_rms) = fit_series(&tau, &theta, duration, harmonics);
-    let body_in = body.window(t0, t1);
-    let (w_series, w_rms) = match options.vertical {
+    let (u, u_rms, harmonics, pooled_u) =
+        coordinate(s, all, Coordinate::U).ok_or_else(|| fail("skate"))?;
+    let (v, v_rms, _, _) = coordinate(s, all, Coordinate::V).ok_or_else(|| fail("skate"))?;
+    let (theta, theta_rms, _, _) =
+        coordinate(s, all, Coordinate::Theta).ok_or_else(|| fail("skate"))?;
+    let (w, w_rms, pooled_w) = match options.vertical {
         Vertical::Measured => {
-            if body_in.len() < 2 {
-                return Err(fail(format!(
-                    "{} body samples for w; at least 2 are needed",
-                    body_in.len()
-                )));
-            }
-            let tau_b: Vec<f64> = body_in.t.iter().map(|t| t - t0).collect();
-            let z: Vec<f64> = body_in.v.iter().map(|p| p[2]).collect();
-            fit_series(&tau_b, &z, duration, harmonics_for(&tau_b, duration))
+            let (w, rms, _, pooled) =
+                coordinate(s, all, Coordinate::Height).ok_or_else(|| fail("body"))?;
+            (w, rms, pooled)
         }
         Vertical::Simulated {
             amplitude,
@@ -492,30 +552,30 @@ fn fit_stroke(
                 (!z.is_empty()).then(|| z.iter().sum::<f64>() / z.len() as f64)
             };
             let z_ave = z_ave.or_else(mean).unwrap_or(1.2);
-            let t = period.unwrap_or(duration);
+            let t = period.unwrap_or(s.duration);
             let mut w = simulated_w(amplitude, z_ave, t, t_d.unwrap_or(t / 4.0));
             w.period = period;
-            (w, 0.0)
+            (w, 0.0, false)
         }
     };
     let stroke = Stroke {
-        side,
-        t0,
-        duration,
-        u: u_series,
-        v: v_series,
-        w: w_series,
-        theta: theta_series,
+        side: s.side,
+        t0: s.t0,
+        duration: s.duration,
+        u,
+        v,
+        w,
+        theta,
     };
     let fit = StrokeFit {
-        side,
-        t0,
-        duration,
-        skate_samples: tau.len(),
-        body_samples: body_in.len(),
+        side: s.side,
+        t0: s.t0,
+        duration: s.duration,
+        skate_samples: s.tau.len(),
+        body_samples: s.body_tau.len(),
         harmonics,
         rms: [u_rms, v_rms, w_rms, theta_rms],
-        borrowed_from: None,
+        pooled: pooled_u || pooled_w,
     };
     Ok((stroke, fit))
 }

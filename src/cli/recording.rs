@@ -452,23 +452,15 @@ pub fn plan(args: PlanArgs) -> Result<(), Failure> {
         args.out.display()
     );
     for f in &input.strokes {
-        if let Some(j) = f.borrowed_from {
-            say!(
-                "  {:>5} {:7.2} s + {:.2} s: no skate samples; leg extension borrowed from stroke {j}",
-                f.side.name(),
-                f.t0,
-                f.duration
-            );
-            continue;
-        }
         say!(
-            "  {:>5} {:7.2} s + {:.2} s: {} skate / {} body samples, {} harmonics, rms u {:.1} mm, v {:.1} mm, w {:.1} mm, θ {:.2}°",
+            "  {:>5} {:7.2} s + {:.2} s: {} skate / {} body samples, {} harmonics{}, rms u {:.1} mm, v {:.1} mm, w {:.1} mm, θ {:.2}°",
             f.side.name(),
             f.t0,
             f.duration,
             f.skate_samples,
             f.body_samples,
             f.harmonics,
+            if f.pooled { " (skate template)" } else { "" },
             f.rms[0] * 1e3,
             f.rms[1] * 1e3,
             f.rms[2] * 1e3,

@@ -68,6 +68,21 @@ impl Series {
         jet
     }
 
+    /// The same function of time with its origin `delta` seconds later: `f'(τ) = f(τ + δ)`,
+    /// with the period made explicit (`duration` resolves the default).
+    pub fn shifted(&self, delta: f64, duration: f64) -> Self {
+        let period = self.period.unwrap_or(duration);
+        let mut out = self.clone();
+        out.c0 = self.c0 + self.c1 * delta;
+        out.period = Some(period);
+        for k in 0..HARMONICS {
+            let (sin, cos) = (TAU * (k + 1) as f64 * delta / period).sin_cos();
+            out.a[k] = self.a[k] * cos - self.b[k] * sin;
+            out.b[k] = self.a[k] * sin + self.b[k] * cos;
+        }
+        out
+    }
+
     /// All coefficients, for finiteness checks.
     pub(crate) fn coefficients(&self) -> impl Iterator<Item = f64> + '_ {
         [self.c0, self.c1]
@@ -98,6 +113,26 @@ mod tests {
         let accel = (f(tau + h).rate - f(tau - h).rate) / (2.0 * h);
         assert!((jet.rate - rate).abs() < 1e-8, "{} vs {rate}", jet.rate);
         assert!((jet.accel - accel).abs() < 1e-7, "{} vs {accel}", jet.accel);
+    }
+
+    #[test]
+    fn a_shifted_series_is_the_same_function_of_time() {
+        let s = Series {
+            c0: 0.2,
+            c1: 0.3,
+            a: [0.1, 0.02, 0.0, 0.01, 0.0],
+            b: [0.05, 0.0, 0.03, 0.0, 0.02],
+            period: None,
+        };
+        let shifted = s.shifted(0.17, 1.4);
+        for tau in [0.0, 0.3, 0.9] {
+            let (a, b) = (s.eval(tau + 0.17, 1.4), shifted.eval(tau, 1.23));
+            assert!(
+                (a.value - b.value).abs() < 1e-12
+                    && (a.rate - b.rate).abs() < 1e-12
+                    && (a.accel - b.accel).abs() < 1e-10
+            );
+        }
     }
 
     #[test]
