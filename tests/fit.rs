@@ -41,6 +41,26 @@ fn j_from_measured_input(rec: &Recording) -> f64 {
     Measurement::new(rec, t0, t1).compare(&run, 0.0).j
 }
 
+/// Fit k1 and μ within their default bounds, from the default constants with the true α.
+/// Constants to fit, each with its bounds.
+type Free = Vec<(Constant, (f64, f64))>;
+
+fn friction_fit() -> (Free, Trial) {
+    let constants = [Constant::K1, Constant::Mu]
+        .iter()
+        .map(|c| (*c, c.default_bounds()))
+        .collect();
+    let start = Trial {
+        params: Params {
+            alpha: truth().alpha,
+            ..Params::default()
+        },
+        shift: 0.0,
+        vertical: None,
+    };
+    (constants, start)
+}
+
 #[test]
 fn false_input_data_raise_j_monotonically() {
     // Thesis 5.5.1.3: a 140 ms sine on the skate track corrupts the input velocity (heading,
@@ -67,18 +87,7 @@ fn a_fit_recovers_the_total_resistance_of_a_steady_straight() {
     let (t0, t1) = rec.straights()[0];
     let measurement = Measurement::new(&rec, t0, t1);
     let plan = rec.plans[0].clone();
-    let constants: Vec<(Constant, (f64, f64))> = [Constant::K1, Constant::Mu]
-        .iter()
-        .map(|c| (*c, c.default_bounds()))
-        .collect();
-    let start = Trial {
-        params: Params {
-            alpha: truth().alpha,
-            ..Params::default()
-        },
-        shift: 0.0,
-        vertical: None,
-    };
+    let (constants, start) = friction_fit();
     let segments = [Segment { plan, measurement }];
     let f = fit(&segments, start, &constants, &FitOptions::default(), |_| {}).unwrap();
     let (j_truth, _) = objective(
@@ -135,18 +144,7 @@ fn laps_at_different_speeds_separate_air_from_ice_friction() {
             measurement: Measurement::new(&rec, *t0, *t1),
         })
         .collect();
-    let constants: Vec<(Constant, (f64, f64))> = [Constant::K1, Constant::Mu]
-        .iter()
-        .map(|c| (*c, c.default_bounds()))
-        .collect();
-    let start = Trial {
-        params: Params {
-            alpha: truth().alpha,
-            ..Params::default()
-        },
-        shift: 0.0,
-        vertical: None,
-    };
+    let (constants, start) = friction_fit();
     let f = fit(
         &segments,
         start,

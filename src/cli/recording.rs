@@ -176,15 +176,7 @@ pub fn import(args: ImportArgs) -> Result<(), Failure> {
     import_into(&mut rec, &files, &options).map_err(Failure::input)?;
     save(&rec, &args.out).map_err(Failure::other)?;
     for (name, r) in &rec.reports {
-        say!(
-            "{name}: {} rows, {} missing, {} duplicates ({} conflicting), {} outliers removed, {} resets",
-            r.rows,
-            r.missing,
-            r.duplicates,
-            r.conflicting_duplicates,
-            r.outliers,
-            r.resets.len()
-        );
+        say!("{name}: {r}");
     }
     for seg in &rec.unaligned {
         say!(
@@ -284,15 +276,7 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
             id.unit()
         );
         if let Some(r) = rec.reports.get(&id.path()) {
-            say!(
-                "      cleaning: {} rows, {} missing, {} duplicates ({} conflicting), {} outliers removed, {} resets",
-                r.rows,
-                r.missing,
-                r.duplicates,
-                r.conflicting_duplicates,
-                r.outliers,
-                r.resets.len()
-            );
+            say!("      cleaning: {r}");
         }
         let long: Vec<String> = gaps
             .iter()

@@ -268,6 +268,21 @@ pub struct CleaningReport {
     pub outliers: usize,
 }
 
+impl fmt::Display for CleaningReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} rows, {} missing, {} duplicates ({} conflicting), {} outliers removed, {} resets",
+            self.rows,
+            self.missing,
+            self.duplicates,
+            self.conflicting_duplicates,
+            self.outliers,
+            self.resets.len()
+        )
+    }
+}
+
 /// A piece of a stream after a timestamp reset whose place on the session clock is unknown.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UnalignedSegment {
