@@ -41,10 +41,10 @@ fn j_from_measured_input(rec: &Recording) -> f64 {
     Measurement::new(rec, t0, t1).compare(&run, 0.0).j
 }
 
-/// Fit k1 and μ within their default bounds, from the default constants with the true α.
 /// Constants to fit, each with its bounds.
 type Free = Vec<(Constant, (f64, f64))>;
 
+/// Fit k1 and μ within their default bounds, from the default constants with the true α.
 fn friction_fit() -> (Free, Trial) {
     let constants = [Constant::K1, Constant::Mu]
         .iter()
