@@ -61,6 +61,9 @@ impl Constant {
     }
 }
 
+/// A constant to fit with its (lower, upper) bounds.
+pub type Bounded = (Constant, (f64, f64));
+
 /// Everything a trial run varies.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Trial {
@@ -239,7 +242,7 @@ pub fn objective(
 fn minimise(
     segments: &[Segment],
     start: Trial,
-    free: &[(Constant, (f64, f64))],
+    free: &[Bounded],
     options: &FitOptions,
     max_eval: usize,
     evaluations: &Cell<usize>,
@@ -309,7 +312,7 @@ fn minimise(
 pub fn fit(
     segments: &[Segment],
     start: Trial,
-    constants: &[(Constant, (f64, f64))],
+    constants: &[Bounded],
     options: &FitOptions,
     mut progress: impl FnMut(usize),
 ) -> Result<Fit, FitError> {
@@ -344,7 +347,7 @@ pub fn fit(
         let mut profiles = Vec::new();
         let mut better: Option<(f64, Trial)> = None;
         for (k, (c, (lo, hi))) in constants.iter().enumerate() {
-            let others: Vec<(Constant, (f64, f64))> = constants
+            let others: Vec<Bounded> = constants
                 .iter()
                 .enumerate()
                 .filter(|(i, _)| *i != k)
@@ -475,4 +478,95 @@ fn effective_samples(segments: &[Segment], runs: &[Run]) -> f64 {
             r.len() as f64 * (1.0 - rho) / (1.0 + rho)
         })
         .sum()
+}
+
+/// One fitted segment as the `skater-fit/1` report gives it.
+#[derive(Clone, Debug, Serialize)]
+pub struct SegmentReport {
+    /// `straight`, `stroke` or `session` (several straights fitted together).
+    pub kind: &'static str,
+    pub index: usize,
+    pub t0: f64,
+    pub t1: f64,
+    pub strokes: usize,
+    /// Only the fitted constants.
+    pub constants: std::collections::BTreeMap<&'static str, Estimate>,
+    pub residuals: crate::compare::Residuals,
+    /// Residuals as percentages of the measured ranges (means for f_n), Table 23.
+    pub residuals_percent: crate::compare::Residuals,
+    #[serde(rename = "J")]
+    pub j: f64,
+    pub chi2: f64,
+    pub weighting: Weighting,
+    pub power: Power,
+    pub evaluations: usize,
+}
+
+/// Mean powers of the fitted run (5.5.3, Table 24) and their x/y/z split (5.5.4, fig. 43).
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Power {
+    pub p_h: f64,
+    pub p_h_abs: f64,
+    pub p_w: f64,
+    pub split: crate::model::summary::PowerSplit,
+}
+
+impl Power {
+    /// Sample-weighted means over `runs`.
+    pub fn of(runs: &[Run]) -> Self {
+        let n: usize = runs.iter().map(|r| r.samples.len()).sum();
+        let summaries: Vec<crate::model::Summary> =
+            runs.iter().map(crate::model::Summary::of).collect();
+        let mean = |f: fn(&crate::model::Summary) -> f64| {
+            summaries
+                .iter()
+                .zip(runs)
+                .map(|(s, r)| f(s) * r.samples.len() as f64)
+                .sum::<f64>()
+                / n.max(1) as f64
+        };
+        Self {
+            p_h: mean(|s| s.mean_p_h),
+            p_h_abs: mean(|s| s.mean_p_h_abs),
+            p_w: mean(|s| s.mean_p_w),
+            split: crate::model::summary::PowerSplit {
+                x: mean(|s| s.power_split.x),
+                y: mean(|s| s.power_split.y),
+                z: mean(|s| s.power_split.z),
+            },
+        }
+    }
+}
+
+impl Fit {
+    /// The report of this fit for a segment of `kind` number `index`.
+    pub fn report(&self, kind: &'static str, index: usize, weighting: Weighting) -> SegmentReport {
+        let t0 = self
+            .runs
+            .iter()
+            .filter_map(|r| r.samples.first())
+            .map(|s| s.t)
+            .fold(f64::INFINITY, f64::min);
+        let t1 = self
+            .runs
+            .iter()
+            .filter_map(|r| r.samples.last())
+            .map(|s| s.t)
+            .fold(f64::NEG_INFINITY, f64::max);
+        SegmentReport {
+            kind,
+            index,
+            t0,
+            t1,
+            strokes: self.runs.iter().map(|r| r.strokes.len()).sum(),
+            constants: self.estimates.iter().map(|(c, e)| (c.name(), *e)).collect(),
+            residuals: self.comparison.residuals,
+            residuals_percent: self.comparison.percent,
+            j: self.comparison.j,
+            chi2: self.comparison.chi2,
+            weighting,
+            power: Power::of(&self.runs),
+            evaluations: self.evaluations,
+        }
+    }
 }

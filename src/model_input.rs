@@ -682,3 +682,28 @@ fn local_fit(track: &Track<3>, t: f64, reach: f64) -> Option<([f64; 2], [f64; 2]
     }
     Some((p, v))
 }
+
+/// A straight's strokes as separate plans, each starting from the measured body state at its
+/// start (appendix U's per-stroke analysis), so that an error in one stroke's input does not
+/// carry into the next. Strokes without body samples around their start are left out.
+pub fn stroke_plans(rec: &Recording, plan: &StrokePlan) -> Vec<StrokePlan> {
+    let Some(body) = rec.igps.get(&Location::Body) else {
+        return Vec::new();
+    };
+    plan.strokes
+        .iter()
+        .filter_map(|s| {
+            let (p, v) = local_fit(body, s.t0, VELOCITY_REACH)?;
+            Some(StrokePlan {
+                initial: Initial {
+                    x: p[0],
+                    y: p[1],
+                    vx: v[0],
+                    vy: v[1],
+                },
+                strokes: vec![s.clone()],
+                ..plan.clone()
+            })
+        })
+        .collect()
+}

@@ -2,7 +2,7 @@
 //! constants recovers what steady-straight data determine (the total resistance).
 
 use skater::compare::Measurement;
-use skater::fit::{Constant, FitOptions, Segment, Trial, Weighting, fit, objective};
+use skater::fit::{Bounded, Constant, FitOptions, Segment, Trial, Weighting, fit, objective};
 use skater::model::example::SteadyStraight;
 use skater::model::{Params, simulate};
 use skater::model_input::{InputOptions, straight_input};
@@ -41,11 +41,8 @@ fn j_from_measured_input(rec: &Recording) -> f64 {
     Measurement::new(rec, t0, t1).compare(&run, 0.0).j
 }
 
-/// Constants to fit, each with its bounds.
-type Free = Vec<(Constant, (f64, f64))>;
-
 /// Fit k1 and μ within their default bounds, from the default constants with the true α.
-fn friction_fit() -> (Free, Trial) {
+fn friction_fit() -> (Vec<Bounded>, Trial) {
     let constants = [Constant::K1, Constant::Mu]
         .iter()
         .map(|c| (*c, c.default_bounds()))

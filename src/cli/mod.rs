@@ -8,6 +8,7 @@ macro_rules! say {
     }};
 }
 
+mod fit;
 mod recording;
 #[cfg(feature = "render")]
 mod render;
@@ -36,6 +37,8 @@ enum Command {
     Info(recording::InfoArgs),
     Export(recording::ExportArgs),
     Plan(recording::PlanArgs),
+    Fit(fit::FitArgs),
+    Whatif(fit::WhatifArgs),
     #[cfg(feature = "render")]
     Render(render::RenderArgs),
 }
@@ -74,6 +77,8 @@ pub fn main() -> ExitCode {
         Command::Info(args) => recording::info(args),
         Command::Export(args) => recording::export(args),
         Command::Plan(args) => recording::plan(args),
+        Command::Fit(args) => fit::fit_command(args),
+        Command::Whatif(args) => fit::whatif(args),
         #[cfg(feature = "render")]
         Command::Render(args) => render::render(args),
     };
