@@ -26,24 +26,34 @@ pub struct ImportArgs {
     /// Skater's mass [kg].
     #[arg(long)]
     mass: f64,
+    /// iGPS upper-body track, `t,x,y,z`.
     #[arg(long, value_name = "CSV")]
     igps_body: Option<PathBuf>,
+    /// iGPS left-skate track, `t,x,y,z`.
     #[arg(long, value_name = "CSV")]
     igps_left: Option<PathBuf>,
+    /// iGPS right-skate track, `t,x,y,z`.
     #[arg(long, value_name = "CSV")]
     igps_right: Option<PathBuf>,
+    /// LPM upper-body track, `t,x,y`.
     #[arg(long, value_name = "CSV")]
     lpm_body: Option<PathBuf>,
+    /// LPM left-skate track, `t,x,y`.
     #[arg(long, value_name = "CSV")]
     lpm_left: Option<PathBuf>,
+    /// LPM right-skate track, `t,x,y`.
     #[arg(long, value_name = "CSV")]
     lpm_right: Option<PathBuf>,
+    /// Xsens lean of the left skate, `t,roll_deg`.
     #[arg(long, value_name = "CSV")]
     lean_left: Option<PathBuf>,
+    /// Xsens lean of the right skate, `t,roll_deg`.
     #[arg(long, value_name = "CSV")]
     lean_right: Option<PathBuf>,
+    /// Instrumented left skate, `t,f_n,f_lat`.
     #[arg(long, value_name = "CSV")]
     force_left: Option<PathBuf>,
+    /// Instrumented right skate, `t,f_n,f_lat`.
     #[arg(long, value_name = "CSV")]
     force_right: Option<PathBuf>,
     /// Output recording.
@@ -58,14 +68,19 @@ pub struct ImportArgs {
     /// Longest gap [s] that consumers may bridge by interpolation.
     #[arg(long, default_value_t = 0.1)]
     max_gap: f64,
+    /// Skater's name.
     #[arg(long, default_value = "")]
     skater: String,
+    /// Session date.
     #[arg(long, default_value = "")]
     date: String,
+    /// Rink and how the coordinates lie on it.
     #[arg(long, default_value = "")]
     rink: String,
+    /// Sensor set-up.
     #[arg(long, default_value = "")]
     setup: String,
+    /// Free notes.
     #[arg(long, default_value = "")]
     notes: String,
 }
