@@ -330,10 +330,20 @@ pub fn straight_input(
     }
     let trim = (start - first.0).max(0.0);
     let max_gap = rec.meta.max_gap.max(0.05);
-    let samples: Vec<StrokeSamples> = bounds
+    let mut samples: Vec<StrokeSamples> = bounds
         .iter()
         .map(|&(s0, s1, side)| StrokeSamples::new(rec, body, s0, s1, side, max_gap))
         .collect();
+    if samples.len() > 2 {
+        let mut others: Vec<f64> = samples[..samples.len() - 1]
+            .iter()
+            .map(|s| s.duration)
+            .collect();
+        others.sort_by(f64::total_cmp);
+        let median = others[others.len() / 2];
+        let last = samples.last_mut().expect("more than two strokes");
+        last.nominal = last.duration.max(median);
+    }
     let mut strokes = Vec::new();
     let mut fits = Vec::new();
     for s in &samples {
@@ -386,6 +396,9 @@ struct StrokeSamples {
     side: Side,
     t0: f64,
     duration: f64,
+    /// The stroke's full length: its duration, except for a last stroke that the data cut
+    /// short, which takes the median of the others (its series then keep their shape).
+    nominal: f64,
     tau: Vec<f64>,
     theta: Vec<f64>,
     u: Vec<f64>,
@@ -405,6 +418,7 @@ impl StrokeSamples {
             side,
             t0,
             duration: t1 - t0,
+            nominal: t1 - t0,
             tau: Vec::new(),
             theta: Vec::new(),
             u: Vec::new(),
@@ -415,7 +429,7 @@ impl StrokeSamples {
         for (i, &t) in own.t.iter().enumerate() {
             let (Some((_, vel)), Some(b)) = (
                 local_fit(&own, t, VELOCITY_REACH),
-                body.interpolate(t, max_gap),
+                body.interpolate(t, max_gap).or_else(|| bridge(body, t)),
             ) else {
                 continue;
             };
@@ -445,6 +459,15 @@ impl StrokeSamples {
         out
     }
 
+    /// A series fitted over the nominal length, its period made explicit where the stroke
+    /// is shorter.
+    fn explicit(&self, mut s: Series) -> Series {
+        if self.nominal != self.duration {
+            s.period = Some(s.period.unwrap_or(self.nominal));
+        }
+        s
+    }
+
     /// Whether the stroke's own samples support the full (T.1.1) series.
     fn dense(tau: &[f64], duration: f64) -> bool {
         harmonics_for(tau, duration) == HARMONICS
@@ -464,33 +487,42 @@ fn coordinate(
     let values = |x| which.samples(x);
     let (tau, y) = values(stroke);
     if StrokeSamples::dense(tau, stroke.duration) {
-        let (s, rms) = fit_series(tau, y, stroke.duration, HARMONICS);
-        return Some((s, rms, HARMONICS, false));
+        let (s, rms) = fit_series(tau, y, stroke.nominal, HARMONICS);
+        return Some((stroke.explicit(s), rms, HARMONICS, false));
     }
-    let (mut s_all, mut y_all) = (Vec::new(), Vec::new());
-    for other in all.iter().filter(|o| o.side == stroke.side) {
-        let (t, v) = values(other);
-        s_all.extend(t.iter().map(|t| t / other.duration));
-        y_all.extend_from_slice(v);
+    // The same skate's strokes first; where they leave the template short of harmonics, the
+    // other skate's too (u, v, θ are mirror-symmetric by definition: outward positive).
+    let pool = |same_side_only: bool| {
+        let mut pooled: Vec<(f64, f64)> = all
+            .iter()
+            .filter(|o| !same_side_only || o.side == stroke.side)
+            .flat_map(|o| {
+                let (t, v) = values(o);
+                t.iter().map(move |t| t / o.nominal).zip(v.iter().copied())
+            })
+            .collect();
+        pooled.sort_by(|a, b| a.0.total_cmp(&b.0));
+        pooled.into_iter().unzip::<f64, f64, Vec<f64>, Vec<f64>>()
+    };
+    let (mut s_all, mut y_all) = pool(true);
+    if harmonics_for(&s_all, 1.0) < HARMONICS {
+        (s_all, y_all) = pool(false);
     }
-    let order = |s: &mut Vec<(f64, f64)>| s.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut pooled: Vec<(f64, f64)> = s_all.into_iter().zip(y_all).collect();
-    order(&mut pooled);
-    let (s_all, y_all): (Vec<f64>, Vec<f64>) = pooled.into_iter().unzip();
     let pooled_harmonics = harmonics_for(&s_all, 1.0);
     if s_all.len() >= 2 && (pooled_harmonics > harmonics_for(tau, stroke.duration) || tau.len() < 2)
     {
         let (t, rms) = fit_series(&s_all, &y_all, 1.0, pooled_harmonics);
         let stretched = Series {
-            c1: t.c1 / stroke.duration,
-            period: Some(t.period.unwrap_or(1.0) * stroke.duration),
+            c1: t.c1 / stroke.nominal,
+            period: Some(t.period.unwrap_or(1.0) * stroke.nominal),
             ..t
         };
         return Some((stretched, rms, pooled_harmonics, true));
     }
     (tau.len() >= 2).then(|| {
         let h = harmonics_for(tau, stroke.duration);
-        let (s, rms) = fit_series(tau, y, stroke.duration, h);
+        let (s, rms) = fit_series(tau, y, stroke.nominal, h);
+        let s = stroke.explicit(s);
         (s, rms, h, false)
     })
 }
@@ -609,14 +641,25 @@ fn harmonics_for(tau: &[f64], duration: f64) -> usize {
     by_count.min(by_gap).min(HARMONICS)
 }
 
-/// Least-squares fit of (T.1.1) to samples (τ, y), trying the period T and 2T and keeping
-/// the better; returns the series and its RMS residual.
+/// Least-squares fit of (T.1.1) to samples (τ, y) with period T or 2T and up to `harmonics`
+/// harmonics, the combination chosen by the Bayesian information criterion
+/// `n ln(RSS/n) + p ln n`: noise does not buy harmonics, real shape does (a coordinate that
+/// stays constant keeps two parameters, the late push its four). Returns the series and its
+/// RMS residual.
 pub fn fit_series(tau: &[f64], y: &[f64], duration: f64, harmonics: usize) -> (Series, f64) {
-    [duration, 2.0 * duration]
-        .into_iter()
-        .map(|period| fit_with_period(tau, y, duration, period, harmonics))
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .expect("two candidates")
+    let n = tau.len().max(1) as f64;
+    let scale = y.iter().map(|v| v * v).sum::<f64>() / n;
+    let bic = |rms: f64, h: usize| {
+        n * (rms * rms + 1e-24 * (1.0 + scale)).ln() + (2 + 2 * h) as f64 * n.ln()
+    };
+    (0..=harmonics)
+        .flat_map(|h| {
+            [duration, 2.0 * duration]
+                .map(|period| (h, fit_with_period(tau, y, duration, period, h)))
+        })
+        .min_by(|(ha, a), (hb, b)| bic(a.1, *ha).total_cmp(&bic(b.1, *hb)))
+        .map(|(_, fit)| fit)
+        .expect("candidates")
 }
 
 fn fit_with_period(
@@ -659,14 +702,43 @@ fn fit_with_period(
 /// Reach of the local fits that differentiate positions [s].
 const VELOCITY_REACH: f64 = 0.15;
 
+/// Longest body-sensor gap bridged to pair a skate sample with a body position [s]. The upper
+/// body moves smoothly (a sway of one stroke pair), so a local cubic through the samples on
+/// both sides holds it to a few millimetres over such a gap; the skate, which lands and lifts,
+/// is never bridged.
+pub const BODY_BRIDGE: f64 = 0.6;
+
+/// Body position at `t` inside a gap of at most `BODY_BRIDGE`, from a local cubic through the
+/// samples on both sides.
+fn bridge(body: &Track<3>, t: f64) -> Option<[f64; 3]> {
+    let i = body.t.partition_point(|&s| s < t);
+    let (before, after) = (body.t.get(i.checked_sub(1)?)?, body.t.get(i)?);
+    if after - before > BODY_BRIDGE {
+        return None;
+    }
+    let near: Vec<usize> = (i.saturating_sub(4)..(i + 4).min(body.len())).collect();
+    if near.len() < 4 {
+        return None;
+    }
+    let a = DMatrix::from_fn(near.len(), 4, |r, c| (body.t[near[r]] - t).powi(c as i32));
+    let svd = a.svd(true, true);
+    let mut p = [0.0; 3];
+    for (axis, out) in p.iter_mut().enumerate() {
+        let b = DVector::from_iterator(near.len(), near.iter().map(|&j| body.v[j][axis]));
+        *out = svd.solve(&b, 1e-12).ok()?[0];
+    }
+    Some(p)
+}
+
 /// Horizontal position and velocity at `t` from a local cubic through up to four samples on
-/// each side within `reach` seconds (a quadratic or a line where fewer are there).
+/// each side within `reach` seconds (at least four samples).
 fn local_fit(track: &Track<3>, t: f64, reach: f64) -> Option<([f64; 2], [f64; 2])> {
     let i = track.t.partition_point(|&s| s < t);
     let near: Vec<usize> = (i.saturating_sub(4)..(i + 5).min(track.len()))
         .filter(|&j| (track.t[j] - t).abs() <= reach)
         .collect();
-    if near.len() < 2 {
+    // Fewer than four samples differentiate noise rather than motion.
+    if near.len() < 4 {
         return None;
     }
     let degree = (near.len() - 1).min(3);

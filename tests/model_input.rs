@@ -181,3 +181,35 @@ fn simulated_vertical_motion_is_lowest_at_the_stroke_change() {
         assert!((w(0.5).value - 1.2 * 1.07).abs() < 1e-12);
     }
 }
+
+#[test]
+fn input_from_igps_grade_data_keeps_the_skater_on_course() {
+    // Noisy, gappy iGPS (67 % skate coverage): sparse strokes take the stroke template, the
+    // series are chosen by BIC, short body gaps are bridged. The re-simulated straight keeps
+    // the true mean speed and the measured lateral track.
+    use skater::compare::Measurement;
+    let rec = synthesize(&SynthOptions {
+        seed: 1,
+        straights: 3,
+        ..SynthOptions::default()
+    })
+    .unwrap();
+    for (k, (t0, t1)) in straights(&rec).into_iter().enumerate() {
+        let input = straight_input(&rec, t0, t1, &InputOptions::new(rec.plans[k].params)).unwrap();
+        let run = simulate(&input.plan).unwrap();
+        let truth = simulate(&rec.plans[k]).unwrap();
+        let (speed, true_speed) = (
+            skater::model::Summary::of(&run).mean_speed,
+            skater::model::Summary::of(&truth).mean_speed,
+        );
+        assert!(
+            (speed - true_speed).abs() < 0.2,
+            "straight {k}: mean speed {speed} vs {true_speed}"
+        );
+        let lateral = Measurement::new(&rec, t0, t1)
+            .compare(&run, 0.0)
+            .residuals
+            .x_b;
+        assert!(lateral < 0.05, "straight {k}: lateral residual {lateral} m");
+    }
+}
