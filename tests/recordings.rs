@@ -502,3 +502,25 @@ fn the_bundled_session_is_the_seeded_synthesis() {
         "regenerate with `skater synth --seed 1 --out recordings/sample.mcap`"
     );
 }
+
+#[test]
+fn synth_refuses_impossible_constants() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.mcap");
+    let o = out.to_str().unwrap();
+    for (args, expected) in [
+        (vec!["synth", "--out", o, "--mu=-0.1"], "--mu"),
+        (vec!["synth", "--out", o, "--alpha", "1.0"], "--alpha"),
+        (vec!["synth", "--out", o, "--mass", "0"], "--mass"),
+        (
+            vec!["synth", "--out", o, "--speed-spread", "0.9"],
+            "--speed-spread",
+        ),
+    ] {
+        let result = skater(&args);
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        assert_eq!(result.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+        assert!(!out.exists());
+    }
+}
