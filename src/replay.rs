@@ -37,10 +37,7 @@ impl Replay {
                 let plan = match recording.plans.get(k) {
                     Some(plan) => Ok(plan.clone()),
                     None => {
-                        let defaults = Params {
-                            mass: recording.meta.mass,
-                            ..Params::default()
-                        };
+                        let defaults = recording.meta.params();
                         straight_input(&recording, t0, t1, &InputOptions::new(defaults))
                             .map(|input| input.plan)
                             .map_err(|e| e.to_string())

@@ -1,6 +1,7 @@
 //! `skater fit` and `skater whatif`: the model against a recording's measurement.
 
 use super::Failure;
+use super::recording::open;
 use anyhow::{Context, anyhow};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -10,7 +11,7 @@ use skater::fit::{Bounded, Constant, FitOptions, Segment, SegmentReport, Trial, 
 use skater::model::{Params, StrokePlan, Summary, simulate};
 use skater::model_input::{InputOptions, straight_input, straights, stroke_plans};
 use skater::recording::Recording;
-use skater::recording::store::{load, save};
+use skater::recording::store::save;
 use std::path::PathBuf;
 
 /// Estimate alpha, k1, mu (and optionally the force time shift) by minimising the error
@@ -136,18 +137,8 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
             )));
         }
     };
-    let (mut rec, warnings) = load(&args.recording).map_err(Failure::input)?;
-    for w in warnings {
-        eprintln!("warning: {}: {w}", args.recording.display());
-    }
-    let params = Params {
-        mass: if rec.meta.mass > 0.0 {
-            rec.meta.mass
-        } else {
-            77.0
-        },
-        ..Params::default()
-    };
+    let mut rec = open(&args.recording)?;
+    let params = rec.meta.params();
     let all = straight_segments(&rec, params);
     let jobs: Vec<(&'static str, usize, Vec<Segment>)> = if let Some(k) = args.stroke {
         let plans: Vec<StrokePlan> = all
@@ -377,7 +368,7 @@ fn apply(params: &mut Params, change: &str) -> Result<(), Failure> {
 }
 
 pub fn whatif(args: WhatifArgs) -> Result<(), Failure> {
-    let (rec, _) = load(&args.recording).map_err(Failure::input)?;
+    let rec = open(&args.recording)?;
     let spans = straights(&rec);
     let &(t0, t1) = spans.get(args.straight).ok_or_else(|| {
         Failure::input(anyhow!(
@@ -389,15 +380,7 @@ pub fn whatif(args: WhatifArgs) -> Result<(), Failure> {
     let base = match rec.plans.get(args.straight) {
         Some(plan) => plan.clone(),
         None => {
-            let params = Params {
-                mass: if rec.meta.mass > 0.0 {
-                    rec.meta.mass
-                } else {
-                    77.0
-                },
-                ..Params::default()
-            };
-            straight_input(&rec, t0, t1, &InputOptions::new(params))
+            straight_input(&rec, t0, t1, &InputOptions::new(rec.meta.params()))
                 .map_err(Failure::input)?
                 .plan
         }

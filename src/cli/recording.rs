@@ -239,7 +239,8 @@ pub fn synth(args: SynthArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-fn open(path: &Path) -> Result<Recording, Failure> {
+/// Loads a recording; damage is a warning on stderr.
+pub(super) fn open(path: &Path) -> Result<Recording, Failure> {
     let (rec, warnings) = load(path).map_err(Failure::input)?;
     for w in warnings {
         eprintln!("warning: {}: {w}", path.display());
@@ -422,10 +423,7 @@ pub fn plan(args: PlanArgs) -> Result<(), Failure> {
             spans.len()
         )));
     };
-    let mut options = InputOptions::new(skater::model::Params {
-        mass: rec.meta.mass,
-        ..Default::default()
-    });
+    let mut options = InputOptions::new(rec.meta.params());
     options.segmentation = args.segmentation.map(|s| match s {
         SegmentationArg::Events => Segmentation::Events,
         SegmentationArg::Forces => Segmentation::Forces,

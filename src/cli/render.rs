@@ -1,10 +1,10 @@
 //! `skater render`: off-screen frames, numbered PNG sequences and GIFs of a recording.
 
 use super::Failure;
+use super::recording::open;
 use anyhow::{Context, anyhow};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use skater::recording::store::load;
 use skater::render::Offscreen;
 use skater::render::export::{save_gif, save_png};
 use skater::replay::Replay;
@@ -95,11 +95,7 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
             "--out: where to write the frame(s)"
         )));
     }
-    let (recording, warnings) = load(&args.recording).map_err(Failure::input)?;
-    for w in warnings {
-        eprintln!("warning: {}: {w}", args.recording.display());
-    }
-    let replay = Replay::new(recording);
+    let replay = Replay::new(open(&args.recording)?);
     for (k, s) in replay.straights.iter().enumerate() {
         if let Err(e) = &s.run {
             eprintln!("warning: straight {k}: no model run ({e}); showing the measurement only");

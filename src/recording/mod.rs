@@ -230,6 +230,21 @@ pub struct SessionMeta {
     pub max_gap: f64,
 }
 
+impl SessionMeta {
+    /// The default constants with this skater's mass (the default mass where none is known).
+    pub fn params(&self) -> crate::model::Params {
+        let defaults = crate::model::Params::default();
+        crate::model::Params {
+            mass: if self.mass > 0.0 {
+                self.mass
+            } else {
+                defaults.mass
+            },
+            ..defaults
+        }
+    }
+}
+
 /// A labelled moment or span of the session.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]

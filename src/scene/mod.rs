@@ -440,12 +440,7 @@ impl Scene {
         if view.skater
             && let Some(s) = sample
         {
-            let mass = if rec.meta.mass > 0.0 {
-                rec.meta.mass
-            } else {
-                77.0
-            };
-            mesh.sphere(body, body_radius(mass), palette::BODY);
+            mesh.sphere(body, body_radius(rec.meta.params().mass), palette::BODY);
             let active = s.side;
             for side in [Side::Left, Side::Right] {
                 let measured_lean = rec
