@@ -717,17 +717,24 @@ fn bridge(body: &Track<3>, t: f64) -> Option<[f64; 3]> {
         return None;
     }
     let near: Vec<usize> = (i.saturating_sub(4)..(i + 4).min(body.len())).collect();
+    cubic_at(body, &near, t).map(|fit| fit.map(|[value, _]| value))
+}
+
+/// Value and rate of each coordinate at `t` from a least-squares cubic in time through the
+/// samples `near` (at least four).
+fn cubic_at(track: &Track<3>, near: &[usize], t: f64) -> Option<[[f64; 2]; 3]> {
     if near.len() < 4 {
         return None;
     }
-    let a = DMatrix::from_fn(near.len(), 4, |r, c| (body.t[near[r]] - t).powi(c as i32));
+    let a = DMatrix::from_fn(near.len(), 4, |r, c| (track.t[near[r]] - t).powi(c as i32));
     let svd = a.svd(true, true);
-    let mut p = [0.0; 3];
-    for (axis, out) in p.iter_mut().enumerate() {
-        let b = DVector::from_iterator(near.len(), near.iter().map(|&j| body.v[j][axis]));
-        *out = svd.solve(&b, 1e-12).ok()?[0];
+    let mut out = [[0.0; 2]; 3];
+    for (axis, fit) in out.iter_mut().enumerate() {
+        let b = DVector::from_iterator(near.len(), near.iter().map(|&j| track.v[j][axis]));
+        let c = svd.solve(&b, 1e-12).ok()?;
+        *fit = [c[0], c[1]];
     }
-    Some(p)
+    Some(out)
 }
 
 /// Horizontal position and velocity at `t` from a local cubic through up to four samples on
@@ -738,21 +745,8 @@ fn local_fit(track: &Track<3>, t: f64, reach: f64) -> Option<([f64; 2], [f64; 2]
         .filter(|&j| (track.t[j] - t).abs() <= reach)
         .collect();
     // Fewer than four samples differentiate noise rather than motion.
-    if near.len() < 4 {
-        return None;
-    }
-    let degree = (near.len() - 1).min(3);
-    let a = DMatrix::from_fn(near.len(), degree + 1, |r, c| {
-        (track.t[near[r]] - t).powi(c as i32)
-    });
-    let svd = a.svd(true, true);
-    let (mut p, mut v) = ([0.0; 2], [0.0; 2]);
-    for axis in 0..2 {
-        let b = DVector::from_iterator(near.len(), near.iter().map(|&j| track.v[j][axis]));
-        let c = svd.solve(&b, 1e-12).ok()?;
-        (p[axis], v[axis]) = (c[0], c[1]);
-    }
-    Some((p, v))
+    let [x, y, _] = cubic_at(track, &near, t)?;
+    Some(([x[0], y[0]], [x[1], y[1]]))
 }
 
 /// A straight's strokes as separate plans, each starting from the measured body state at its
