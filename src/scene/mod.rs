@@ -141,7 +141,6 @@ impl Mesh {
             points,
             width,
             |_, dir| dir.cross(up).normalize_or_zero(),
-            Vec3::ZERO,
             color,
         );
     }
@@ -152,17 +151,16 @@ impl Mesh {
             points,
             width,
             |p, dir| dir.cross(eye - p).normalize_or_zero(),
-            Vec3::ZERO,
             color,
         );
     }
 
+    /// An unlit band of `width` along `points`, offset sideways by `side(point, direction)`.
     fn band(
         &mut self,
         points: &[Vec3],
         width: f32,
         side: impl Fn(Vec3, Vec3) -> Vec3,
-        normal: Vec3,
         color: Color,
     ) {
         if points.len() < 2 {
@@ -172,8 +170,8 @@ impl Mesh {
         for (k, p) in points.iter().enumerate() {
             let dir = points[(k + 1).min(points.len() - 1)] - points[k.saturating_sub(1)];
             let offset = side(*p, dir) * (0.5 * width);
-            self.push(*p - offset, normal, color);
-            self.push(*p + offset, normal, color);
+            self.push(*p - offset, Vec3::ZERO, color);
+            self.push(*p + offset, Vec3::ZERO, color);
         }
         for k in 0..points.len() as u32 - 1 {
             let (a, b, c, d) = (
