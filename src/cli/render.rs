@@ -148,12 +148,10 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
         progress.inc(1);
     }
     if let Some(gif) = &args.gif {
-        let fps = args
-            .frames
-            .as_deref()
-            .and_then(parse_frames)
-            .and_then(|t| t.get(1).map(|b| (1.0 / (b - t[0])).round() as u32))
-            .unwrap_or(10);
+        // Real time: one frame per STEP seconds.
+        let fps = times
+            .get(1)
+            .map_or(10, |b| (1.0 / (b - times[0])).round() as u32);
         save_gif(frames, fps.clamp(1, 50), gif)
             .with_context(|| format!("cannot write {}", gif.display()))
             .map_err(Failure::other)?;
