@@ -570,3 +570,41 @@ impl Fit {
         }
     }
 }
+
+/// Name of the attachment that `skater fit --save` writes into a recording.
+pub const SAVED_FIT: &str = "fit.json";
+
+/// The fitted constants (`name → value`) of the saved fit's segment that overlaps [t0, t1]
+/// the most; empty without a saved fit or without such a segment.
+pub fn saved_constants(
+    recording: &crate::recording::Recording,
+    t0: f64,
+    t1: f64,
+) -> std::collections::BTreeMap<String, f64> {
+    let report: Option<serde_json::Value> = recording
+        .attachments
+        .get(SAVED_FIT)
+        .and_then(|bytes| serde_json::from_slice(bytes).ok());
+    let overlap = |s: &serde_json::Value| {
+        let a = s["t0"].as_f64().unwrap_or(f64::NAN).max(t0);
+        let b = s["t1"].as_f64().unwrap_or(f64::NAN).min(t1);
+        if b > a { b - a } else { 0.0 }
+    };
+    report
+        .as_ref()
+        .and_then(|r| r["segments"].as_array())
+        .and_then(|segments| {
+            segments
+                .iter()
+                .filter(|s| overlap(s) > 0.0)
+                .max_by(|a, b| overlap(a).total_cmp(&overlap(b)))
+        })
+        .and_then(|s| s["constants"].as_object())
+        .map(|constants| {
+            constants
+                .iter()
+                .filter_map(|(name, c)| Some((name.clone(), c["value"].as_f64()?)))
+                .collect()
+        })
+        .unwrap_or_default()
+}

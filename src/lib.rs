@@ -2,6 +2,8 @@
 //!
 //! The model and data layers here depend on no renderer or UI.
 
+#[cfg(feature = "app")]
+pub mod app;
 pub mod compare;
 pub mod files;
 pub mod fit;

@@ -1,18 +1,78 @@
 //! A recording with the model run over each of its straights: what the scene, the app and the
 //! Rerun export replay. The model input of a straight is its attached stroke plan (synthetic
 //! truth or a saved fit) when there is one, else the appendix-T input built from measurement.
+//! [`Overrides`] change the constants or the upper-body motion and re-run one straight.
 
-use crate::model::{Params, Run, Sample, simulate};
-use crate::model_input::{InputOptions, straight_input, straights};
+use crate::model::{Params, Run, Sample, StrokePlan, simulate};
+use crate::model_input::{InputOptions, simulated_w, straight_input, straights};
 use crate::recording::Recording;
+
+/// The simulated vertical motion of the upper body (5.2.3) that replaces a plan's `w`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UpperBody {
+    /// Amplitude `a` as a fraction of the stroke's mean height.
+    pub amplitude: f64,
+    /// Period T [s]; `None` is each stroke's duration.
+    pub period: Option<f64>,
+    /// Delay t_d as a fraction of the period (0.25 puts the lowest point at the stroke change).
+    pub phase: f64,
+}
+
+impl Default for UpperBody {
+    fn default() -> Self {
+        Self {
+            amplitude: 0.07,
+            period: None,
+            phase: 0.25,
+        }
+    }
+}
+
+/// Changes applied to every straight's model input before it runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Overrides {
+    /// Constants replacing each plan's own; `None` keeps them.
+    pub params: Option<Params>,
+    /// Simulated upper-body motion replacing the plan's `w`; `None` keeps it.
+    pub upper_body: Option<UpperBody>,
+}
+
+impl Overrides {
+    /// `plan` with these changes.
+    pub fn apply(&self, plan: &StrokePlan) -> StrokePlan {
+        let mut plan = plan.clone();
+        if let Some(p) = self.params {
+            plan.params = p;
+        }
+        if let Some(body) = self.upper_body {
+            for stroke in &mut plan.strokes {
+                let z_ave = stroke.w.c0 + 0.5 * stroke.w.c1 * stroke.duration;
+                let period = body.period.unwrap_or(stroke.duration);
+                stroke.w = simulated_w(body.amplitude, z_ave, period, body.phase * period);
+                stroke.w.period = body.period;
+            }
+        }
+        plan
+    }
+}
 
 /// One straight and the model's account of it.
 #[derive(Clone, Debug)]
 pub struct StraightModel {
     pub t0: f64,
     pub t1: f64,
-    /// The simulated straight; `Err` says why there is none.
+    /// The model input as recorded or built from measurement; `Err` says why there is none.
+    pub plan: Result<StrokePlan, String>,
+    /// The simulated straight (the plan with the overrides applied); `Err` says why there is none.
     pub run: Result<Run, String>,
+}
+
+impl StraightModel {
+    /// Simulates the plan with `overrides`.
+    pub fn simulate(&self, overrides: &Overrides) -> Result<Run, String> {
+        let plan = self.plan.as_ref().map_err(Clone::clone)?;
+        simulate(&overrides.apply(plan)).map_err(|e| e.to_string())
+    }
 }
 
 /// A recording with its model runs.
@@ -25,11 +85,20 @@ pub struct Replay {
 impl Replay {
     /// Runs the model over every straight of `recording` with its own constants.
     pub fn new(recording: Recording) -> Self {
-        Self::with_params(recording, None)
+        Self::with_overrides(recording, &Overrides::default())
     }
 
     /// Runs the model with `params` replacing each plan's constants (`None` keeps them).
     pub fn with_params(recording: Recording, params: Option<Params>) -> Self {
+        let overrides = Overrides {
+            params,
+            upper_body: None,
+        };
+        Self::with_overrides(recording, &overrides)
+    }
+
+    /// Runs the model over every straight with `overrides`.
+    pub fn with_overrides(recording: Recording, overrides: &Overrides) -> Self {
         let straights = straights(&recording)
             .into_iter()
             .enumerate()
@@ -43,13 +112,14 @@ impl Replay {
                             .map_err(|e| e.to_string())
                     }
                 };
-                let run = plan.and_then(|mut plan| {
-                    if let Some(p) = params {
-                        plan.params = p;
-                    }
-                    simulate(&plan).map_err(|e| e.to_string())
-                });
-                StraightModel { t0, t1, run }
+                let mut straight = StraightModel {
+                    t0,
+                    t1,
+                    plan,
+                    run: Err(String::new()),
+                };
+                straight.run = straight.simulate(overrides);
+                straight
             })
             .collect();
         Self {
@@ -58,31 +128,47 @@ impl Replay {
         }
     }
 
+    /// Re-runs straight `k` with `overrides` and returns its previous run.
+    pub fn rerun(&mut self, k: usize, overrides: &Overrides) -> Option<Result<Run, String>> {
+        let straight = self.straights.get_mut(k)?;
+        let run = straight.simulate(overrides);
+        Some(std::mem::replace(&mut straight.run, run))
+    }
+
+    /// Index of the straight containing `t`, else of the nearest one.
+    pub fn straight_index(&self, t: f64) -> Option<usize> {
+        let distance = |s: &StraightModel| (s.t0 - t).max(t - s.t1).max(0.0);
+        (0..self.straights.len())
+            .min_by(|&a, &b| distance(&self.straights[a]).total_cmp(&distance(&self.straights[b])))
+    }
+
     /// The straight containing `t`, else the nearest one.
     pub fn straight_at(&self, t: f64) -> Option<&StraightModel> {
-        let distance = |s: &StraightModel| (s.t0 - t).max(t - s.t1).max(0.0);
-        self.straights
-            .iter()
-            .min_by(|a, b| distance(a).total_cmp(&distance(b)))
+        self.straight_index(t).map(|k| &self.straights[k])
     }
 
     /// The model sample nearest to `t` in its straight.
     pub fn sample_at(&self, t: f64) -> Option<&Sample> {
         let run = self.straight_at(t)?.run.as_ref().ok()?;
-        let s = &run.samples;
-        let i = s
-            .partition_point(|x| x.t < t)
-            .min(s.len().saturating_sub(1));
-        let best = if i > 0 && (s[i - 1].t - t).abs() <= (s[i].t - t).abs() {
-            i - 1
-        } else {
-            i
-        };
-        s.get(best)
+        nearest_sample(run, t)
     }
 
     /// First and last time of the session.
     pub fn time_range(&self) -> (f64, f64) {
         self.recording.time_range().unwrap_or((0.0, 0.0))
     }
+}
+
+/// The sample of `run` nearest to `t`.
+pub fn nearest_sample(run: &Run, t: f64) -> Option<&Sample> {
+    let s = &run.samples;
+    let i = s
+        .partition_point(|x| x.t < t)
+        .min(s.len().saturating_sub(1));
+    let best = if i > 0 && (s[i - 1].t - t).abs() <= (s[i].t - t).abs() {
+        i - 1
+    } else {
+        i
+    };
+    s.get(best)
 }

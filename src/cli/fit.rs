@@ -223,7 +223,7 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
     }
     if args.save {
         rec.attachments.insert(
-            "fit.json".into(),
+            skater::fit::SAVED_FIT.into(),
             serde_json::to_vec_pretty(&report).expect("reports serialize"),
         );
         for name in ["fit/speed", "fit/f_n", "fit/lean_deg"] {

@@ -13,6 +13,8 @@ mod recording;
 #[cfg(feature = "render")]
 mod render;
 mod simulate;
+#[cfg(feature = "app")]
+mod view;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -30,6 +32,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    #[cfg(feature = "app")]
+    View(view::ViewArgs),
     Simulate(simulate::SimulateArgs),
     ExamplePlan(simulate::ExamplePlanArgs),
     Import(Box<recording::ImportArgs>),
@@ -70,6 +74,8 @@ impl Failure {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        #[cfg(feature = "app")]
+        Command::View(args) => view::view(args),
         Command::Simulate(args) => simulate::simulate(args),
         Command::ExamplePlan(args) => simulate::example_plan(args),
         Command::Import(args) => recording::import(*args),

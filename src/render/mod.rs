@@ -330,6 +330,17 @@ fn bytemuck_bytes<T: bytemuck::Pod>(data: &[T]) -> &[u8] {
     bytemuck::cast_slice(data)
 }
 
+/// 4 where `adapter` can multisample `format` (and depth), else 1.
+pub fn supported_samples(adapter: &wgpu::Adapter, format: wgpu::TextureFormat) -> u32 {
+    let ok = |f: wgpu::TextureFormat| {
+        adapter
+            .get_texture_format_features(f)
+            .flags
+            .sample_count_supported(4)
+    };
+    if ok(format) && ok(DEPTH_FORMAT) { 4 } else { 1 }
+}
+
 /// A device for off-screen work, from any backend that is there.
 pub struct Gpu {
     pub adapter: wgpu::Adapter,
@@ -359,17 +370,6 @@ impl Gpu {
         })
     }
 
-    /// 4 where the adapter can multisample `format` (and depth), else 1.
-    pub fn sample_count(&self, format: wgpu::TextureFormat) -> u32 {
-        let ok = |f: wgpu::TextureFormat| {
-            self.adapter
-                .get_texture_format_features(f)
-                .flags
-                .sample_count_supported(4)
-        };
-        if ok(format) && ok(DEPTH_FORMAT) { 4 } else { 1 }
-    }
-
     /// A human description of the adapter, e.g. "llvmpipe (LLVM 19.1.7, 256 bits) (Gl)".
     pub fn describe(&self) -> String {
         let info = self.adapter.get_info();
@@ -377,25 +377,27 @@ impl Gpu {
     }
 }
 
-/// Renders scenes into an off-screen texture and reads them back as RGBA images.
-pub struct Offscreen {
-    pub gpu: Gpu,
-    renderer: Renderer,
-    size: [u32; 2],
-    color: wgpu::Texture,
+/// The textures one frame is drawn into: a single-sample colour texture (what is read back
+/// or shown), a multisampled one resolved into it where MSAA is on, and depth.
+pub struct FrameTextures {
+    pub color: wgpu::Texture,
     msaa: Option<wgpu::Texture>,
     depth: wgpu::Texture,
-    readback: wgpu::Buffer,
-    padded_row: u32,
+    size: [u32; 2],
 }
 
-impl Offscreen {
-    pub fn new(width: u32, height: u32) -> Result<Self, RenderError> {
-        let gpu = Gpu::headless()?;
-        let samples = gpu.sample_count(OFFSCREEN_FORMAT);
-        let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, samples);
+impl FrameTextures {
+    /// Textures of `size` for `renderer`'s format and sample count; `usage` is added to the
+    /// colour texture's (e.g. `COPY_SRC` for readback, `TEXTURE_BINDING` to show it).
+    pub fn new(
+        device: &wgpu::Device,
+        renderer: &Renderer,
+        size: [u32; 2],
+        usage: wgpu::TextureUsages,
+    ) -> Self {
+        let [width, height] = size.map(|x| x.max(1));
         let texture = |format, samples, usage| {
-            gpu.device.create_texture(&wgpu::TextureDescriptor {
+            device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("frame"),
                 size: wgpu::Extent3d {
                     width,
@@ -410,14 +412,15 @@ impl Offscreen {
                 view_formats: &[],
             })
         };
+        let samples = renderer.sample_count;
         let color = texture(
-            OFFSCREEN_FORMAT,
+            renderer.format,
             1,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | usage,
         );
         let msaa = (samples > 1).then(|| {
             texture(
-                OFFSCREEN_FORMAT,
+                renderer.format,
                 samples,
                 wgpu::TextureUsages::RENDER_ATTACHMENT,
             )
@@ -427,37 +430,27 @@ impl Offscreen {
             samples,
             wgpu::TextureUsages::RENDER_ATTACHMENT,
         );
-        let padded_row = (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: u64::from(padded_row) * u64::from(height),
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        Ok(Self {
-            gpu,
-            renderer,
-            size: [width, height],
+        Self {
             color,
             msaa,
             depth,
-            readback,
-            padded_row,
-        })
+            size: [width, height],
+        }
     }
 
     pub fn size(&self) -> [u32; 2] {
         self.size
     }
 
-    pub fn sample_count(&self) -> u32 {
-        self.renderer.sample_count()
-    }
-
-    /// Renders `scene` and returns the frame.
-    pub fn render(&mut self, scene: &Scene) -> Result<image::RgbaImage, RenderError> {
-        let [width, height] = self.size;
+    /// Records the drawing of `scene` into these textures.
+    pub fn draw(
+        &self,
+        renderer: &mut Renderer,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &Scene,
+    ) {
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());
         let (color, depth) = (view(&self.color), view(&self.depth));
         let msaa = self.msaa.as_ref().map(view);
@@ -475,13 +468,71 @@ impl Offscreen {
                 size: self.size,
             },
         };
+        renderer.draw(device, queue, encoder, &targets, scene);
+    }
+}
+
+/// Renders scenes into an off-screen texture and reads them back as RGBA images.
+pub struct Offscreen {
+    pub gpu: Gpu,
+    renderer: Renderer,
+    frame: FrameTextures,
+    readback: wgpu::Buffer,
+    padded_row: u32,
+}
+
+impl Offscreen {
+    pub fn new(width: u32, height: u32) -> Result<Self, RenderError> {
+        let gpu = Gpu::headless()?;
+        let samples = supported_samples(&gpu.adapter, OFFSCREEN_FORMAT);
+        let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, samples);
+        let frame = FrameTextures::new(
+            &gpu.device,
+            &renderer,
+            [width, height],
+            wgpu::TextureUsages::COPY_SRC,
+        );
+        let [width, height] = frame.size();
+        let padded_row = (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: u64::from(padded_row) * u64::from(height),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        Ok(Self {
+            gpu,
+            renderer,
+            frame,
+            readback,
+            padded_row,
+        })
+    }
+
+    pub fn size(&self) -> [u32; 2] {
+        self.frame.size()
+    }
+
+    pub fn sample_count(&self) -> u32 {
+        self.renderer.sample_count()
+    }
+
+    /// Renders `scene` and returns the frame.
+    pub fn render(&mut self, scene: &Scene) -> Result<image::RgbaImage, RenderError> {
+        let [width, height] = self.frame.size();
         let device = &self.gpu.device;
         let mut encoder = device.create_command_encoder(&Default::default());
-        self.renderer
-            .draw(device, &self.gpu.queue, &mut encoder, &targets, scene);
+        self.frame.draw(
+            &mut self.renderer,
+            device,
+            &self.gpu.queue,
+            &mut encoder,
+            scene,
+        );
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
-                texture: &self.color,
+                texture: &self.frame.color,
                 mip_level: 0,
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,

@@ -5,9 +5,9 @@
 pub mod camera;
 pub mod rink;
 
-use crate::model::{Sample, Side};
+use crate::model::{Run, Sample, Side};
 use crate::recording::{Location, Track};
-use crate::replay::Replay;
+use crate::replay::{Replay, nearest_sample};
 use camera::{CameraMode, CameraPose, Orbit};
 use glam::{Vec2, Vec3};
 use rink::{LANE_WIDTH, Rink};
@@ -37,6 +37,8 @@ pub mod palette {
     pub const LEAN_MODEL: Color = [0.05, 0.55, 0.20, 1.0];
     pub const LEAN_MEASURED: Color = [0.80, 0.05, 0.55, 1.0];
     pub const TEXT: Color = [0.05, 0.05, 0.08, 1.0];
+    /// The previous model run, kept faint for comparison.
+    pub const GHOST: Color = [0.05, 0.35, 0.15, 0.35];
 }
 
 /// One vertex: position, normal (zero for unlit geometry) and colour.
@@ -76,6 +78,8 @@ pub struct ViewOptions {
     pub leg_force: bool,
     pub rink_markings: bool,
     pub skater: bool,
+    /// The previous model run as a faint ghost (where one is given).
+    pub ghost: bool,
     /// Seconds of track behind the cursor; `None` shows the whole straight.
     pub trail: Option<f64>,
     /// Arrow length per newton [m/N].
@@ -94,6 +98,7 @@ impl Default for ViewOptions {
             leg_force: false,
             rink_markings: true,
             skater: true,
+            ghost: true,
             trail: Some(3.0),
             force_scale: 1.0 / 1000.0,
         }
@@ -267,6 +272,17 @@ fn blade_frame(side: Side, theta: f32) -> (Vec3, Vec3) {
 impl Scene {
     /// The scene of `replay` at time `t`.
     pub fn build(replay: &Replay, t: f64, view: &ViewOptions) -> Scene {
+        Self::build_with_ghost(replay, t, view, None)
+    }
+
+    /// The scene of `replay` at time `t`, with `ghost` (a previous run of the current
+    /// straight) drawn faintly beside the current one.
+    pub fn build_with_ghost(
+        replay: &Replay,
+        t: f64,
+        view: &ViewOptions,
+        ghost: Option<&Run>,
+    ) -> Scene {
         let rec = &replay.recording;
         let rink = Rink::default();
         let straight = replay.straight_at(t);
@@ -373,6 +389,25 @@ impl Scene {
                     let pts: Vec<Vec3> = stretch.iter().map(|s| v3(s.x_s, s.y_s, 0.006)).collect();
                     mesh.ribbon(&pts, 0.05, Vec3::Z, palette::MODEL_SKATE_TRACK);
                 }
+            }
+        }
+        if view.ghost
+            && let Some(run) = ghost
+            && let Some(st) = straight
+        {
+            let (a, b) = window(st.t0, st.t1);
+            let track: Vec<Vec3> = run
+                .samples
+                .iter()
+                .filter(|s| s.t >= a && s.t <= b)
+                .map(|s| v3(s.x_b, s.y_b, s.z_b))
+                .collect();
+            mesh.line(&track, 0.04f32.max(scale(body)), eye, palette::GHOST);
+            if view.skater
+                && let Some(s) = nearest_sample(run, t)
+            {
+                let radius = body_radius(rec.meta.params().mass);
+                mesh.sphere(v3(s.x_b, s.y_b, s.z_b), radius, palette::GHOST);
             }
         }
         let (t0, t1) = straight.map_or((t - 5.0, t + 5.0), |s| (s.t0, s.t1));

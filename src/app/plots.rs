@@ -1,0 +1,161 @@
+//! Plots of the current straight, synchronised with the timeline cursor (click to seek):
+//! speed, local normal force and lean angle measured vs model, human and friction power.
+
+use super::Units;
+use super::session::Session;
+use crate::model::{Run, Side};
+use egui::{Color32, Ui};
+use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
+
+const MODEL: Color32 = Color32::from_rgb(13, 140, 51);
+const GHOST: Color32 = Color32::from_rgba_premultiplied(13, 90, 38, 90);
+const LEFT: Color32 = Color32::from_rgb(204, 13, 140);
+const RIGHT: Color32 = Color32::from_rgb(0, 153, 178);
+
+/// One curve.
+struct Curve {
+    name: String,
+    color: Color32,
+    points: Vec<[f64; 2]>,
+}
+
+/// Draws the plots of straight `k` with the cursor at `t`; returns the time clicked.
+pub fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units) -> Option<f64> {
+    let straight = session.replay.straights.get(k)?;
+    let (t0, t1) = (straight.t0, straight.t1);
+    let run = straight.run.as_ref().ok().cloned();
+    let ghost = session.ghost_of(k).cloned();
+    let rec = session.recording();
+    let window = |tr: &crate::recording::Track<1>| tr.window(t0, t1 + 1e-6);
+    let lean: Vec<Curve> = [(Side::Left, LEFT), (Side::Right, RIGHT)]
+        .into_iter()
+        .filter_map(|(side, color)| {
+            let tr = window(rec.lean.get(&side)?);
+            Some(Curve {
+                name: format!("{} (Xsens)", side.name()),
+                color,
+                points: tr.t.iter().zip(&tr.v).map(|(t, v)| [*t, v[0]]).collect(),
+            })
+        })
+        .collect();
+    let measurement = session.measurement(k).cloned().unwrap_or_default();
+    let speed_measured: Vec<[f64; 2]> = measurement
+        .velocity
+        .t
+        .iter()
+        .zip(&measurement.velocity.v)
+        .map(|(t, v)| [*t, units.speed_value(v[0].hypot(v[1]))])
+        .collect();
+    let force: Vec<Curve> = [(0, LEFT), (1, RIGHT)]
+        .into_iter()
+        .map(|(i, color)| Curve {
+            name: format!("{} (measured)", [Side::Left, Side::Right][i].name()),
+            color,
+            points: measurement.force[i]
+                .t
+                .iter()
+                .zip(&measurement.force[i].v)
+                .map(|(t, f)| [*t, f[0]])
+                .collect(),
+        })
+        .collect();
+
+    let model = |f: fn(&crate::model::Sample) -> f64, run: &Option<Run>| -> Vec<[f64; 2]> {
+        run.iter()
+            .flat_map(|r| r.samples.iter().map(move |s| [s.t, f(s)]))
+            .collect()
+    };
+    let speed = |s: &crate::model::Sample| s.vx_b.hypot(s.vy_b);
+    let mut model_speed = model(speed, &run);
+    let mut ghost_speed = model(speed, &ghost);
+    for p in model_speed.iter_mut().chain(ghost_speed.iter_mut()) {
+        p[1] = units.speed_value(p[1]);
+    }
+
+    let height = ((ui.available_height() - 24.0) / 4.0).max(60.0);
+    let group = egui::Id::unique("plots");
+    let mut seek = None;
+    let mut plot = |ui: &mut Ui, id: &str, unit: String, curves: Vec<Curve>| {
+        let response = Plot::new(id)
+            .height(height)
+            .link_axis(group, [true, false])
+            .link_cursor(group, [true, false])
+            .legend(Legend::default())
+            .y_axis_label(unit)
+            .allow_scroll(false)
+            .include_x(t0)
+            .include_x(t1)
+            .show(ui, |plot_ui| {
+                for c in curves {
+                    plot_ui.line(
+                        Line::new(c.name, PlotPoints::from(c.points))
+                            .color(c.color)
+                            .width(1.5),
+                    );
+                }
+                plot_ui.vline(VLine::new("", t).color(Color32::DARK_GRAY));
+            });
+        if response.response.clicked()
+            && let Some(pos) = response.response.interact_pointer_pos()
+        {
+            seek = Some(response.transform.value_from_position(pos).x);
+        }
+    };
+    let mut speed_curves = vec![
+        Curve {
+            name: "model".into(),
+            color: MODEL,
+            points: model_speed,
+        },
+        Curve {
+            name: "iGPS".into(),
+            color: LEFT,
+            points: speed_measured,
+        },
+    ];
+    if !ghost_speed.is_empty() {
+        speed_curves.push(Curve {
+            name: "ghost".into(),
+            color: GHOST,
+            points: ghost_speed,
+        });
+    }
+    plot(
+        ui,
+        "speed",
+        format!("speed [{}]", units.speed_unit()),
+        speed_curves,
+    );
+    let mut curves = vec![Curve {
+        name: "model".into(),
+        color: MODEL,
+        points: model(|s| s.f_n, &run),
+    }];
+    curves.extend(force);
+    plot(ui, "normal force", "f_n [N]".into(), curves);
+    let mut curves = vec![Curve {
+        name: "model".into(),
+        color: MODEL,
+        points: model(|s| s.lean_deg, &run),
+    }];
+    curves.extend(lean);
+    plot(ui, "lean", "lean [°]".into(), curves);
+    plot(
+        ui,
+        "power",
+        "power [W]".into(),
+        vec![
+            Curve {
+                name: "P_h".into(),
+                color: MODEL,
+                points: model(|s| s.p_h, &run),
+            },
+            Curve {
+                name: "P_w".into(),
+                color: Color32::from_rgb(200, 60, 20),
+                points: model(|s| s.p_w, &run),
+            },
+        ],
+    );
+    seek
+}

@@ -1,0 +1,172 @@
+//! The open session: a replay, the model changes the user made, the previous run as a ghost,
+//! the measurement prepared for comparison, and the bookmarks, saved back into the recording.
+
+use crate::compare::{Comparison, Measurement};
+use crate::model::{Params, Run, Side};
+use crate::recording::{Event, Recording, store};
+use crate::replay::{Overrides, Replay};
+use std::path::{Path, PathBuf};
+
+/// A recording open in the viewer.
+pub struct Session {
+    /// Where it came from and where bookmarks are saved; `None` for one built in memory.
+    pub path: Option<PathBuf>,
+    pub replay: Replay,
+    /// What was wrong with the file (damage, truncation), shown once.
+    pub warnings: Vec<String>,
+    /// The changes the user made, applied to every straight.
+    pub overrides: Overrides,
+    /// The overrides each straight last ran with.
+    applied: Vec<Overrides>,
+    /// The previous run of a straight, for comparison.
+    pub ghost: Option<(usize, Run)>,
+    measurements: Vec<Option<Measurement>>,
+    /// Bookmarks changed since the last save.
+    pub unsaved: bool,
+}
+
+impl Session {
+    /// Opens and replays the recording at `path`.
+    pub fn open(path: &Path) -> Result<Self, store::StoreError> {
+        let (recording, warnings) = store::load(path)?;
+        let mut session = Self::new(recording, Some(path.to_owned()));
+        session.warnings = warnings;
+        Ok(session)
+    }
+
+    /// Replays `recording`.
+    pub fn new(recording: Recording, path: Option<PathBuf>) -> Self {
+        let replay = Replay::new(recording);
+        let n = replay.straights.len();
+        Self {
+            path,
+            replay,
+            warnings: Vec::new(),
+            overrides: Overrides::default(),
+            applied: vec![Overrides::default(); n],
+            ghost: None,
+            measurements: vec![None; n],
+            unsaved: false,
+        }
+    }
+
+    pub fn recording(&self) -> &Recording {
+        &self.replay.recording
+    }
+
+    /// The constants straight `k`'s own input carries (the recording's, before any change).
+    pub fn recorded_params(&self, k: usize) -> Params {
+        self.replay
+            .straights
+            .get(k)
+            .and_then(|s| s.plan.as_ref().ok())
+            .map_or_else(|| self.recording().meta.params(), |p| p.params)
+    }
+
+    /// Sets the overrides and re-runs straight `k` at once, keeping its previous run as the
+    /// ghost; the other straights re-run when they are shown ([`Session::refresh`]).
+    pub fn set_overrides(&mut self, k: usize, overrides: Overrides) {
+        if overrides == self.overrides && self.applied.get(k) == Some(&overrides) {
+            return;
+        }
+        self.overrides = overrides;
+        if let Some(Ok(previous)) = self.replay.rerun(k, &overrides) {
+            self.ghost = Some((k, previous));
+        }
+        if let Some(a) = self.applied.get_mut(k) {
+            *a = overrides;
+        }
+    }
+
+    /// Brings straight `k` up to date with the current overrides.
+    pub fn refresh(&mut self, k: usize) {
+        if self.applied.get(k).is_some_and(|a| *a != self.overrides) {
+            self.replay.rerun(k, &self.overrides);
+            self.applied[k] = self.overrides;
+        }
+    }
+
+    /// The previous run of straight `k`, if the last change was made there.
+    pub fn ghost_of(&self, k: usize) -> Option<&Run> {
+        self.ghost.as_ref().filter(|(g, _)| *g == k).map(|(_, r)| r)
+    }
+
+    /// The measurement of straight `k`, prepared on first use.
+    pub fn measurement(&mut self, k: usize) -> Option<&Measurement> {
+        let (t0, t1) = {
+            let s = self.replay.straights.get(k)?;
+            (s.t0, s.t1)
+        };
+        let slot = self.measurements.get_mut(k)?;
+        Some(slot.get_or_insert_with(|| Measurement::new(&self.replay.recording, t0, t1)))
+    }
+
+    /// Residuals and J of straight `k`'s current run against its measurement.
+    pub fn comparison(&mut self, k: usize) -> Option<Comparison> {
+        self.measurement(k)?;
+        let run = self.replay.straights[k].run.as_ref().ok()?;
+        self.measurements[k].as_ref().map(|m| m.compare(run, 0.0))
+    }
+
+    /// Stroke start times: the recording's stroke events, else the model's strokes.
+    pub fn stroke_starts(&self) -> Vec<(f64, Side)> {
+        let recorded = self.recording().strokes();
+        if !recorded.is_empty() {
+            return recorded;
+        }
+        let mut starts: Vec<(f64, Side)> = self
+            .replay
+            .straights
+            .iter()
+            .filter_map(|s| s.run.as_ref().ok())
+            .flat_map(|r| r.strokes.iter().map(|s| (s.t0, s.side)))
+            .collect();
+        starts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        starts
+    }
+
+    /// Bookmarks `(t, label)` in time order.
+    pub fn bookmarks(&self) -> Vec<(f64, String)> {
+        let mut marks: Vec<(f64, String)> = self
+            .recording()
+            .events
+            .iter()
+            .filter_map(|e| match e {
+                Event::Bookmark { t, label } => Some((*t, label.clone())),
+                _ => None,
+            })
+            .collect();
+        marks.sort_by(|a, b| a.0.total_cmp(&b.0));
+        marks
+    }
+
+    pub fn add_bookmark(&mut self, t: f64, label: String) {
+        self.replay
+            .recording
+            .events
+            .push(Event::Bookmark { t, label });
+        self.unsaved = true;
+    }
+
+    /// Removes the bookmark at `t` with `label`.
+    pub fn remove_bookmark(&mut self, t: f64, label: &str) {
+        let events = &mut self.replay.recording.events;
+        if let Some(i) = events.iter().position(
+            |e| matches!(e, Event::Bookmark { t: bt, label: l } if *bt == t && l == label),
+        ) {
+            events.remove(i);
+            self.unsaved = true;
+        }
+    }
+
+    /// Writes the recording with its bookmarks back to its file (atomically).
+    pub fn save(&mut self) -> Result<PathBuf, String> {
+        let path = self
+            .path
+            .clone()
+            .ok_or("this session has no file to save into")?;
+        store::save(self.recording(), &path).map_err(|e| e.to_string())?;
+        self.unsaved = false;
+        Ok(path)
+    }
+}

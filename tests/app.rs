@@ -1,0 +1,157 @@
+//! The app's UI driven through egui_kittest (no window, no GPU): the model panel, the
+//! timeline's keys, bookmarks saved into the recording, and a corrupt file.
+#![cfg(feature = "app")]
+
+use egui::{Key, Modifiers};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use skater::app::{RecentFiles, Session, Viewer};
+use std::path::{Path, PathBuf};
+
+fn bundled() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/sample.mcap")
+}
+
+fn harness(session: Session) -> Harness<'static, Viewer> {
+    let viewer = Viewer::new(session, RecentFiles::default());
+    Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(|ui, viewer: &mut Viewer| viewer.ui(ui, None), viewer)
+}
+
+/// The end-of-straight speed the panel shows [m/s].
+fn end_speed(h: &Harness<'_, Viewer>) -> f64 {
+    let node = h.get_by_label_contains("End speed");
+    let text = node.value().unwrap_or_default();
+    text.split_whitespace()
+        .nth(2)
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no speed in {text:?}"))
+}
+
+#[test]
+fn dragging_mu_up_lowers_the_end_speed_and_keeps_a_ghost() {
+    let mut h = harness(Session::open(&bundled()).unwrap());
+    h.run();
+    let before = end_speed(&h);
+    let mu_before = h.state().session().overrides.params;
+    assert!(mu_before.is_none(), "nothing changed yet");
+    let rect = h
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "ice friction μ")
+        .rect();
+    h.drag_at(rect.left_center() + egui::vec2(0.3 * rect.width(), 0.0));
+    h.run();
+    h.hover_at(rect.left_center() + egui::vec2(0.8 * rect.width(), 0.0));
+    h.run();
+    h.drop_at(rect.left_center() + egui::vec2(0.8 * rect.width(), 0.0));
+    h.run();
+    let mu = h.state().session().overrides.params.expect("μ changed").mu;
+    assert!(mu > 0.015, "the slider moved μ up to {mu}");
+    let after = end_speed(&h);
+    assert!(
+        after < before - 0.05,
+        "end speed {before} → {after} m/s with μ = {mu}"
+    );
+    assert!(
+        h.state().session().ghost.is_some(),
+        "the previous run stays as a ghost"
+    );
+    h.get_by_label_contains("change from the ghost");
+    assert!(
+        !h.state().session().replay.straights[0]
+            .run
+            .as_ref()
+            .unwrap()
+            .samples
+            .is_empty()
+    );
+}
+
+#[test]
+fn space_toggles_play_and_the_arrow_steps_one_frame() {
+    let mut h = harness(Session::open(&bundled()).unwrap());
+    h.run();
+    let t0 = h.state().timeline().t;
+    h.key_press(Key::ArrowRight);
+    h.run();
+    let t1 = h.state().timeline().t;
+    assert!((t1 - t0 - 0.01).abs() < 1e-9, "→ moved {t0} → {t1}");
+    h.key_press(Key::ArrowLeft);
+    h.run();
+    assert!((h.state().timeline().t - t0).abs() < 1e-9);
+
+    h.key_press(Key::Space);
+    h.step();
+    assert!(h.state().timeline().playing);
+    for _ in 0..5 {
+        h.step();
+    }
+    assert!(h.state().timeline().t > t0, "playing moves the cursor");
+    h.key_press(Key::Space);
+    h.step();
+    assert!(!h.state().timeline().playing);
+    let paused = h.state().timeline().t;
+    h.run();
+    assert_eq!(h.state().timeline().t, paused, "paused stays put");
+}
+
+#[test]
+fn a_bookmark_survives_save_and_reopen() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("session.mcap");
+    std::fs::copy(bundled(), &path).unwrap();
+    let mut h = harness(Session::open(&path).unwrap());
+    h.run();
+    for _ in 0..7 {
+        h.key_press(Key::ArrowRight);
+    }
+    h.run();
+    let t = h.state().timeline().t;
+    h.key_press(Key::B);
+    h.run();
+    h.get_by_label_contains("bookmark 1");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    h.run();
+    assert!(!h.state().session().unsaved);
+    let reopened = Session::open(&path).unwrap();
+    assert_eq!(reopened.bookmarks(), vec![(t, "bookmark 1".to_owned())]);
+    let h = harness(reopened);
+    h.get_by_label_contains("bookmark 1");
+}
+
+#[test]
+fn a_corrupt_file_shows_an_error_and_keeps_the_session() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.mcap");
+    std::fs::write(&bad, b"\x89MCAP0\r\n this is not a recording").unwrap();
+    let mut h = harness(Session::open(&bundled()).unwrap());
+    h.run();
+    h.key_press(Key::ArrowRight);
+    h.run();
+    let t = h.state().timeline().t;
+    h.state_mut().open(&bad);
+    h.run();
+    let message = h.state().message().expect("an error is shown").clone();
+    assert!(
+        message.error && message.text.contains("bad.mcap"),
+        "{message:?}"
+    );
+    h.get_by_label_contains("could not open the recording");
+    assert_eq!(
+        h.state().session().path.as_deref(),
+        Some(bundled().as_path())
+    );
+    assert_eq!(h.state().timeline().t, t, "the cursor stays");
+    h.get_by_label_contains("End speed");
+}
+
+#[test]
+fn f1_shows_the_shortcuts() {
+    let mut h = harness(Session::open(&bundled()).unwrap());
+    h.run();
+    assert!(h.query_by_label("Keyboard shortcuts").is_none());
+    h.key_press(Key::F1);
+    h.run();
+    h.get_by_label("Keyboard shortcuts");
+    h.get_by_label("Shift + Left / Right");
+}
