@@ -13,4 +13,6 @@ pub mod recording;
 #[cfg(feature = "render")]
 pub mod render;
 pub mod replay;
+#[cfg(feature = "rerun")]
+pub mod rerun;
 pub mod scene;

@@ -3,6 +3,8 @@
 //! plots synchronised with the cursor. [`Viewer`] is the whole UI without a window, so that
 //! tests drive it with egui_kittest; [`run`] puts it in an eframe window.
 
+#[cfg(feature = "rerun")]
+pub mod live;
 mod panel;
 mod plots;
 mod recent;
@@ -115,6 +117,8 @@ pub struct Viewer {
     viewport: Option<Viewport>,
     screenshot_tx: mpsc::Sender<Arc<egui::ColorImage>>,
     screenshot_rx: mpsc::Receiver<Arc<egui::ColorImage>>,
+    #[cfg(feature = "rerun")]
+    live: Option<live::LiveFeed>,
 }
 
 impl Viewer {
@@ -139,9 +143,56 @@ impl Viewer {
             viewport: None,
             screenshot_tx,
             screenshot_rx,
+            #[cfg(feature = "rerun")]
+            live: None,
         };
         viewer.announce_warnings();
         viewer
+    }
+
+    /// Shows what `feed` receives as it arrives.
+    #[cfg(feature = "rerun")]
+    pub fn with_live(mut self, feed: live::LiveFeed) -> Self {
+        let record = feed.record.as_ref().map_or(String::new(), |p| {
+            format!(", recording into {}", p.display())
+        });
+        self.info(format!("listening on {}{record}", feed.url));
+        self.live = Some(feed);
+        self
+    }
+
+    /// Takes the samples the live feed received and keeps the cursor at the newest one
+    /// when it was there.
+    #[cfg(feature = "rerun")]
+    fn poll_live(&mut self, ctx: &egui::Context) {
+        let Some(feed) = &self.live else {
+            return;
+        };
+        let at_end = self.timeline.t >= self.timeline.range.1 - 1e-6;
+        for update in feed.take() {
+            match update {
+                live::Update::Samples(samples) => {
+                    live::append(&mut self.session.replay.recording, &samples);
+                }
+                live::Update::Unknown(entities) => {
+                    let names: Vec<&str> = entities.keys().map(String::as_str).collect();
+                    self.info(format!(
+                        "ignoring entities that are not input paths: {}",
+                        names.join(", ")
+                    ));
+                }
+                live::Update::Error(e) => self.error(format!("live feed: {e}")),
+            }
+        }
+        if let Some(range) = self.session.recording().time_range() {
+            self.timeline.range = range;
+            if at_end {
+                self.timeline.t = range.1;
+            } else {
+                self.timeline.seek(self.timeline.t);
+            }
+        }
+        ctx.request_repaint_after(std::time::Duration::from_millis(50));
     }
 
     pub fn session(&self) -> &Session {
@@ -201,6 +252,8 @@ impl Viewer {
         self.dropped_files(&ctx);
         self.screenshots();
         self.poll_gif();
+        #[cfg(feature = "rerun")]
+        self.poll_live(&ctx);
         self.timeline
             .advance(f64::from(ctx.input(|i| i.stable_dt)).min(0.1));
         self.follow_straight();
@@ -863,11 +916,17 @@ impl eframe::App for App {
     }
 }
 
-/// Opens the app window on `session` and runs until it is closed.
-pub fn run(session: Session) -> Result<(), ViewError> {
+/// Whether a window can be opened at all (on X11 systems: `DISPLAY` is set).
+pub fn check_display() -> Result<(), ViewError> {
     if cfg!(all(unix, not(target_os = "macos"))) && std::env::var_os("DISPLAY").is_none() {
         return Err(ViewError::NoDisplay);
     }
+    Ok(())
+}
+
+/// Opens the app window on `viewer` and runs until it is closed.
+pub fn run(viewer: Viewer) -> Result<(), ViewError> {
+    check_display()?;
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("skater")
@@ -876,7 +935,6 @@ pub fn run(session: Session) -> Result<(), ViewError> {
         renderer: eframe::Renderer::Wgpu,
         ..Default::default()
     };
-    let viewer = Viewer::new(session, RecentFiles::load_default());
     eframe::run_native(
         "skater",
         options,

@@ -12,6 +12,8 @@ mod fit;
 mod recording;
 #[cfg(feature = "render")]
 mod render;
+#[cfg(feature = "rerun")]
+mod rerun;
 mod simulate;
 #[cfg(feature = "app")]
 mod view;
@@ -45,6 +47,10 @@ enum Command {
     Whatif(fit::WhatifArgs),
     #[cfg(feature = "render")]
     Render(render::RenderArgs),
+    #[cfg(feature = "rerun")]
+    Rerun(rerun::RerunArgs),
+    #[cfg(feature = "rerun")]
+    Listen(rerun::ListenArgs),
 }
 
 /// A failed command: its message and exit code (2 for bad input, 1 otherwise).
@@ -87,6 +93,10 @@ pub fn main() -> ExitCode {
         Command::Whatif(args) => fit::whatif(args),
         #[cfg(feature = "render")]
         Command::Render(args) => render::render(args),
+        #[cfg(feature = "rerun")]
+        Command::Rerun(args) => rerun::rerun(args),
+        #[cfg(feature = "rerun")]
+        Command::Listen(args) => rerun::listen(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -4,7 +4,7 @@
 
 use super::dynamics::{Blade, Forces, Mechanics};
 use super::plan::{PlanError, Side, Stroke, StrokePlan};
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use serde::{Serialize, Serializer};
 
 /// Everything the model reports at one instant (one CSV row). SI units, angles in radians
@@ -62,6 +62,18 @@ fn side_letter<S: Serializer>(side: &Side, s: S) -> Result<S::Ok, S::Error> {
 }
 
 impl Sample {
+    /// The force of the ice on the active skate in the rink frame [N]: the lateral constraint
+    /// force `λ_lat` along `n_in = -n_out` plus the normal force `λ_n` up.
+    pub fn ice_force(&self) -> DVec3 {
+        let s = match self.side {
+            Side::Left => -1.0,
+            Side::Right => 1.0,
+        };
+        let (sin, cos) = self.theta.sin_cos();
+        let n_out = DVec2::new(s * cos, -sin);
+        (-n_out * self.lambda_lat).extend(self.lambda_n)
+    }
+
     /// Evaluates every output for body state (`p_b`, `v_b`) under `blade` at time `t`.
     pub fn new(mech: &Mechanics, blade: &Blade, t: f64, p_b: DVec2, v_b: DVec2) -> Self {
         let f: Forces = mech.solve(blade, v_b);

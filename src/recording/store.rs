@@ -255,25 +255,55 @@ fn track_clouds(track: &Track<3>) -> Vec<(u64, PointCloud)> {
     out
 }
 
-/// Accumulates channels and time-stamped messages, then writes them in log-time order.
-struct Writer {
-    mcap: mcap::Writer<Cursor<Vec<u8>>>,
+/// Accumulates channels and time-stamped messages, then writes them in log-time order
+/// (or, streaming, writes each message as it comes).
+struct Writer<W: std::io::Write + Seek> {
+    mcap: mcap::Writer<W>,
     messages: Vec<(u64, u16, Vec<u8>)>,
     skater_schema: HashMap<&'static str, u16>,
+    sequence: u32,
 }
 
-impl Writer {
+impl Writer<Cursor<Vec<u8>>> {
     fn new() -> mcap::McapResult<Self> {
+        Writer::on(Cursor::new(Vec::new()))
+    }
+
+    fn finish(mut self) -> mcap::McapResult<Vec<u8>> {
+        let mut messages = std::mem::take(&mut self.messages);
+        messages.sort_by_key(|(ns, ch, _)| (*ns, *ch));
+        for (ns, channel_id, data) in &messages {
+            self.write_now(*channel_id, *ns, data)?;
+        }
+        self.mcap.finish()?;
+        Ok(self.mcap.into_inner().into_inner())
+    }
+}
+
+impl<W: std::io::Write + Seek> Writer<W> {
+    fn on(out: W) -> mcap::McapResult<Self> {
         let options = WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .chunk_size(Some(CHUNK_SIZE))
             .profile("")
             .library(concat!("skater ", env!("CARGO_PKG_VERSION")));
         Ok(Self {
-            mcap: options.create(Cursor::new(Vec::new()))?,
+            mcap: options.create(out)?,
             messages: Vec::new(),
             skater_schema: HashMap::new(),
+            sequence: 0,
         })
+    }
+
+    fn write_now(&mut self, channel_id: u16, ns: u64, data: &[u8]) -> mcap::McapResult<()> {
+        self.sequence += 1;
+        let header = MessageHeader {
+            sequence: self.sequence,
+            channel_id,
+            log_time: ns,
+            publish_time: ns,
+        };
+        self.mcap.write_to_known_channel(&header, data)
     }
 
     fn foxglove_channel<T: Encode>(
@@ -340,20 +370,120 @@ impl Writer {
         }
         Ok(())
     }
+}
 
-    fn finish(mut self) -> mcap::McapResult<Vec<u8>> {
-        self.messages.sort_by_key(|(ns, ch, _)| (*ns, *ch));
-        for (k, (ns, channel_id, data)) in self.messages.iter().enumerate() {
-            let header = MessageHeader {
-                sequence: k as u32 + 1,
-                channel_id: *channel_id,
-                log_time: *ns,
-                publish_time: *ns,
-            };
-            self.mcap.write_to_known_channel(&header, data)?;
+/// Writes a recording as its samples arrive (a live stream): each sample goes into the
+/// current chunk at once, and [`StreamWriter::flush`] closes the chunk on disk, so that a
+/// crash loses at most the samples since the last flush (the reader keeps a truncated
+/// file's intact chunks). [`StreamWriter::finish`] writes the index.
+pub struct StreamWriter {
+    writer: Writer<std::io::BufWriter<File>>,
+    channels: HashMap<StreamId, u16>,
+    path: PathBuf,
+    unflushed: usize,
+}
+
+impl StreamWriter {
+    /// Creates `path` (which must not exist yet) with the session's metadata.
+    pub fn create(path: &Path, meta: &SessionMeta) -> Result<Self, StoreError> {
+        let io = |source| StoreError::Io {
+            path: path.to_owned(),
+            source,
+        };
+        let file = File::options()
+            .write(true)
+            .create_new(true)
+            .open(path)
+            .map_err(io)?;
+        let encode = |e: mcap::McapError| StoreError::Encode(e.to_string());
+        let mut writer = Writer::on(std::io::BufWriter::new(file)).map_err(encode)?;
+        writer
+            .mcap
+            .write_metadata(&Metadata {
+                name: "session".into(),
+                metadata: meta_map(meta),
+            })
+            .map_err(encode)?;
+        Ok(Self {
+            writer,
+            channels: HashMap::new(),
+            path: path.to_owned(),
+            unflushed: 0,
+        })
+    }
+
+    /// Samples written since the last flush.
+    pub fn unflushed(&self) -> usize {
+        self.unflushed
+    }
+
+    fn channel(&mut self, id: StreamId) -> mcap::McapResult<u16> {
+        if let Some(ch) = self.channels.get(&id) {
+            return Ok(*ch);
         }
-        self.mcap.finish()?;
-        Ok(self.mcap.into_inner().into_inner())
+        let topic = format!("/{}", id.path());
+        let ch = match id {
+            StreamId::Igps(_) => self
+                .writer
+                .foxglove_channel::<FrameTransform>(&topic, &[("unit", "m"), ("dims", "3")])?,
+            StreamId::Lpm(_) => self
+                .writer
+                .foxglove_channel::<FrameTransform>(&topic, &[("unit", "m"), ("dims", "2")])?,
+            StreamId::Lean(_) => self
+                .writer
+                .skater_channel("Lean", &topic, &[("unit", "deg")])?,
+            StreamId::Force(_) => {
+                self.writer
+                    .skater_channel("SkateForce", &topic, &[("unit", "N")])?
+            }
+        };
+        self.channels.insert(id, ch);
+        Ok(ch)
+    }
+
+    /// Appends one sample of stream `id` at `t` (positions: x, y, z; LPM ignores z; lean:
+    /// roll in degrees; force: f_n, f_lat).
+    pub fn sample(&mut self, id: StreamId, t: f64, v: [f64; 3]) -> Result<(), StoreError> {
+        let result = (|| {
+            let ch = self.channel(id)?;
+            let ns = nanos(t);
+            let data = match id {
+                StreamId::Igps(_) => frame_transform(&id.path(), ns, v).encode_to_vec(),
+                StreamId::Lpm(_) => {
+                    frame_transform(&id.path(), ns, [v[0], v[1], 0.0]).encode_to_vec()
+                }
+                StreamId::Lean(_) => proto::Lean { roll_deg: v[0] }.encode_to_vec(),
+                StreamId::Force(_) => proto::SkateForce {
+                    f_n: v[0],
+                    f_lat: v[1],
+                }
+                .encode_to_vec(),
+            };
+            self.writer.write_now(ch, ns, &data)
+        })();
+        self.unflushed += 1;
+        result.map_err(|e| self.error(e))
+    }
+
+    /// Closes the current chunk and pushes it to disk.
+    pub fn flush(&mut self) -> Result<(), StoreError> {
+        // Ends the chunk and flushes the buffered file.
+        self.writer.mcap.flush().map_err(|e| self.error(e))?;
+        self.unflushed = 0;
+        Ok(())
+    }
+
+    /// Writes the summary and index and closes the file.
+    pub fn finish(mut self) -> Result<PathBuf, StoreError> {
+        self.writer.mcap.finish().map_err(|e| self.error(e))?;
+        Ok(self.path)
+    }
+
+    fn error(&self, e: mcap::McapError) -> StoreError {
+        StoreError::Damaged {
+            path: self.path.clone(),
+            detail: format!("writing failed: {e}"),
+        }
     }
 }
 

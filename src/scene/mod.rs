@@ -525,7 +525,7 @@ impl Scene {
             let active = s.side;
             let (_, n_out) = blade_frame(active, s.theta as f32);
             let skate = v3(s.x_s, s.y_s, 0.0);
-            let force = -n_out * s.lambda_lat as f32 + Vec3::Z * s.lambda_n as f32;
+            let force = s.ice_force().as_vec3();
             mesh.arrow(
                 skate,
                 force * view.force_scale,

@@ -1,0 +1,152 @@
+//! A live feed for the viewer (`skater view --listen`): a thread runs the Rerun listener,
+//! decodes what SDKs stream and, when asked, records it; the UI takes the samples each frame.
+
+use crate::recording::store::StreamWriter;
+use crate::recording::{Recording, SessionMeta, StreamId, Track};
+use crate::rerun::ingest::{Decoder, Listener, Sample};
+use std::collections::BTreeMap;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+/// Seconds of live data the viewer keeps in memory; older samples are dropped (the recording
+/// on disk keeps everything).
+pub const LIVE_WINDOW: f64 = 600.0;
+
+/// What the feed thread reports.
+pub enum Update {
+    Samples(Vec<Sample>),
+    /// Entities that are not input paths, with their rows so far.
+    Unknown(BTreeMap<String, usize>),
+    Error(String),
+}
+
+/// The receiving end of a running feed.
+pub struct LiveFeed {
+    pub url: String,
+    pub record: Option<PathBuf>,
+    updates: mpsc::Receiver<Update>,
+}
+
+impl LiveFeed {
+    /// Starts listening on `addr`, recording into `record` (a new file) when given.
+    pub fn start(addr: SocketAddr, record: Option<PathBuf>) -> Result<Self, String> {
+        let listener = Listener::start(addr).map_err(|e| e.to_string())?;
+        let mut writer = match &record {
+            Some(path) => Some(
+                StreamWriter::create(path, &SessionMeta::default()).map_err(|e| e.to_string())?,
+            ),
+            None => None,
+        };
+        let url = listener.url();
+        let (tx, updates) = mpsc::channel();
+        std::thread::spawn(move || {
+            let mut decoder = Decoder::default();
+            let mut unknown = 0;
+            let mut last_flush = Instant::now();
+            loop {
+                let msg = match listener.next(Duration::from_millis(50)) {
+                    Ok(msg) => msg,
+                    Err(e) => {
+                        let _ = tx.send(Update::Error(e.to_string()));
+                        break;
+                    }
+                };
+                let mut samples = Vec::new();
+                if let Some(msg) = msg
+                    && let Err(e) = decoder.message(&msg, &mut samples)
+                {
+                    let _ = tx.send(Update::Error(format!("undecodable message: {e}")));
+                }
+                if let Some(w) = writer.as_mut() {
+                    let written = samples
+                        .iter()
+                        .try_for_each(|s| w.sample(s.stream, s.t, s.v));
+                    let flushed =
+                        if w.unflushed() > 0 && last_flush.elapsed() > Duration::from_millis(200) {
+                            last_flush = Instant::now();
+                            w.flush()
+                        } else {
+                            Ok(())
+                        };
+                    if let Err(e) = written.and(flushed) {
+                        let _ = tx.send(Update::Error(format!("recording stopped: {e}")));
+                        writer = None;
+                    }
+                }
+                if decoder.unknown.len() != unknown {
+                    unknown = decoder.unknown.len();
+                    let _ = tx.send(Update::Unknown(decoder.unknown.clone()));
+                }
+                if !samples.is_empty() && tx.send(Update::Samples(samples)).is_err() {
+                    break;
+                }
+            }
+            if let Some(w) = writer {
+                let _ = w.finish();
+            }
+        });
+        Ok(Self {
+            url,
+            record,
+            updates,
+        })
+    }
+
+    /// The updates that arrived since the last call.
+    pub fn take(&self) -> Vec<Update> {
+        self.updates.try_iter().collect()
+    }
+}
+
+/// Appends live samples to `recording` and drops what falls out of [`LIVE_WINDOW`];
+/// returns the latest sample time.
+pub fn append(recording: &mut Recording, samples: &[Sample]) -> Option<f64> {
+    let mut latest: Option<f64> = None;
+    for s in samples {
+        latest = Some(latest.map_or(s.t, |l| l.max(s.t)));
+        match s.stream {
+            StreamId::Igps(loc) => recording.igps.entry(loc).or_default().push(s.t, s.v),
+            StreamId::Lpm(loc) => recording
+                .lpm
+                .entry(loc)
+                .or_default()
+                .push(s.t, [s.v[0], s.v[1]]),
+            StreamId::Lean(side) => recording.lean.entry(side).or_default().push(s.t, [s.v[0]]),
+            StreamId::Force(side) => recording
+                .force
+                .entry(side)
+                .or_default()
+                .push(s.t, [s.v[0], s.v[1]]),
+        }
+    }
+    if let Some(end) = latest {
+        let keep = end - LIVE_WINDOW;
+        recording
+            .igps
+            .values_mut()
+            .for_each(|t| drop_before(t, keep));
+        recording
+            .lpm
+            .values_mut()
+            .for_each(|t| drop_before(t, keep));
+        recording
+            .lean
+            .values_mut()
+            .for_each(|t| drop_before(t, keep));
+        recording
+            .force
+            .values_mut()
+            .for_each(|t| drop_before(t, keep));
+    }
+    latest
+}
+
+fn drop_before<const N: usize>(track: &mut Track<N>, t: f64) {
+    let n = track.t.partition_point(|&x| x < t);
+    if n > 0 {
+        track.t.drain(..n);
+        track.v.drain(..n);
+    }
+}

@@ -1,0 +1,142 @@
+//! `skater rerun` (a session to a Rerun viewer or `.rrd`) and `skater listen` (measured
+//! tracks streamed in by Rerun SDKs, recorded into MCAP as they arrive).
+
+use super::Failure;
+use super::recording::open;
+use anyhow::anyhow;
+use clap::Args;
+use skater::recording::{SessionMeta, StreamId, store::StreamWriter};
+use skater::replay::Replay;
+use skater::rerun::export::{Sink, export};
+use skater::rerun::ingest::{Decoder, Listener};
+use std::collections::BTreeMap;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// Log a session and its model runs to Rerun: an .rrd file, a running viewer, or a new one.
+#[derive(Args)]
+pub struct RerunArgs {
+    recording: PathBuf,
+    /// Write an .rrd file.
+    #[arg(long, conflicts_with_all = ["connect", "spawn"])]
+    save: Option<PathBuf>,
+    /// Stream to a viewer or server, e.g. rerun+http://127.0.0.1:9876/proxy.
+    #[arg(long, conflicts_with = "spawn")]
+    connect: Option<String>,
+    /// Start a `rerun` viewer (from PATH) and stream to it.
+    #[arg(long)]
+    spawn: bool,
+}
+
+pub fn rerun(args: RerunArgs) -> Result<(), Failure> {
+    let sink = match (args.save, args.connect, args.spawn) {
+        (Some(path), _, _) => Sink::Save(path),
+        (_, Some(url), _) => Sink::Connect(url),
+        (_, _, true) => Sink::Spawn,
+        _ => {
+            return Err(Failure::input(anyhow!(
+                "say where to: --save OUT.rrd, --connect URL or --spawn"
+            )));
+        }
+    };
+    let replay = Replay::new(open(&args.recording)?);
+    let logged = export(&replay, &sink).map_err(Failure::other)?;
+    say!(
+        "logged {} entities, {} rows{}",
+        logged.entities.len(),
+        logged.rows,
+        if logged.wall_clock {
+            ", with the wall-clock timeline"
+        } else {
+            " (no session date: no wall-clock timeline)"
+        }
+    );
+    if let Sink::Save(path) = sink {
+        say!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+/// Receive measured tracks from Rerun SDKs (rr.connect_grpc) and record them into MCAP.
+#[derive(Args)]
+pub struct ListenArgs {
+    /// Address to listen on (port 0: any free port).
+    #[arg(default_value = "127.0.0.1:9876")]
+    addr: SocketAddr,
+    /// The MCAP recording to write (must not exist yet).
+    #[arg(long)]
+    record: PathBuf,
+    /// Stop after this many seconds without data, once data has come [s].
+    #[arg(long)]
+    idle: Option<f64>,
+    /// The skater's mass, for the recording's metadata [kg].
+    #[arg(long, default_value_t = 0.0)]
+    mass: f64,
+}
+
+/// Longest time received samples wait before their chunk goes to disk.
+const FLUSH_EVERY: Duration = Duration::from_millis(200);
+
+pub fn listen(args: ListenArgs) -> Result<(), Failure> {
+    let meta = SessionMeta {
+        mass: args.mass,
+        setup: "streamed in through Rerun".into(),
+        ..Default::default()
+    };
+    let mut writer = StreamWriter::create(&args.record, &meta).map_err(Failure::input)?;
+    let listener = Listener::start(args.addr).map_err(Failure::input)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    listener.stop_on_signal(stop.clone());
+    say!("listening on {}", listener.url());
+    let mut decoder = Decoder::default();
+    let mut samples = Vec::new();
+    let mut counts: BTreeMap<StreamId, usize> = BTreeMap::new();
+    let mut last_data: Option<Instant> = None;
+    let mut last_flush = Instant::now();
+    let idle = args.idle.map(Duration::from_secs_f64);
+    let result: anyhow::Result<()> = (|| {
+        while !stop.load(Ordering::Relaxed) {
+            if let Some(msg) = listener.next(Duration::from_millis(50))? {
+                if let Err(e) = decoder.message(&msg, &mut samples) {
+                    eprintln!("warning: a message could not be decoded: {e}");
+                }
+                if !samples.is_empty() {
+                    last_data = Some(Instant::now());
+                }
+                for s in samples.drain(..) {
+                    writer.sample(s.stream, s.t, s.v)?;
+                    *counts.entry(s.stream).or_default() += 1;
+                }
+            }
+            if writer.unflushed() > 0 && last_flush.elapsed() >= FLUSH_EVERY {
+                writer.flush()?;
+                last_flush = Instant::now();
+            }
+            if let (Some(idle), Some(last)) = (idle, last_data)
+                && last.elapsed() >= idle
+            {
+                break;
+            }
+        }
+        Ok(())
+    })();
+    let path = writer.finish().map_err(Failure::other)?;
+    for (entity, rows) in &decoder.unknown {
+        say!("ignored {entity}: {rows} rows (not an input path)");
+    }
+    if decoder.untimed > 0 {
+        say!("ignored {} rows without a `time` timeline", decoder.untimed);
+    }
+    for (stream, n) in &counts {
+        say!("  {}: {n} samples", stream.path());
+    }
+    say!(
+        "recorded {} samples into {}",
+        counts.values().sum::<usize>(),
+        path.display()
+    );
+    result.map_err(Failure::other)
+}

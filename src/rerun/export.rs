@@ -1,0 +1,469 @@
+//! Rerun out: a session with its model runs as Rerun entities (see the module index for the
+//! paths), logged column-wise, with a default blueprint (the 3D view beside the plots).
+
+use super::{RerunError, TIMELINE, WALL_CLOCK};
+use crate::compare::{Measurement, measured_velocity};
+use crate::model::{Run, Side};
+use crate::recording::{Location, Recording, Track};
+use crate::replay::Replay;
+use crate::scene::palette;
+use crate::scene::rink::{LANE_WIDTH, Rink};
+use re_sdk::blueprint::{
+    Blueprint, BlueprintActivation, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
+};
+use re_sdk::log::TimeColumn;
+use re_sdk::{RecordingStream, RecordingStreamBuilder};
+use re_sdk_types::archetypes::{Arrows3D, LineStrips3D, Points3D, Scalars, SeriesLines};
+use std::path::PathBuf;
+
+/// Arrow length per newton [m/N], as in the 3D view.
+const FORCE_SCALE: f64 = 1.0 / 1000.0;
+
+/// Where the log goes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Sink {
+    /// An `.rrd` file, written atomically.
+    Save(PathBuf),
+    /// A running viewer or server, e.g. `rerun+http://127.0.0.1:9876/proxy`.
+    Connect(String),
+    /// A new `rerun` viewer process (from PATH).
+    Spawn,
+}
+
+/// What was logged.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Logged {
+    /// Entity paths, in the order they were logged.
+    pub entities: Vec<String>,
+    /// Rows (time points × entities) of temporal data.
+    pub rows: usize,
+    /// Whether the wall-clock timeline was logged (the session's date parsed as a start time).
+    pub wall_clock: bool,
+}
+
+/// Logs `replay` to `sink`.
+pub fn export(replay: &Replay, sink: &Sink) -> Result<Logged, RerunError> {
+    let builder = RecordingStreamBuilder::new("skater");
+    match sink {
+        Sink::Save(path) => {
+            let dir = match path.parent() {
+                Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
+                _ => PathBuf::from("."),
+            };
+            let tmp = tempfile::Builder::new()
+                .prefix(".skater-")
+                .suffix(".rrd")
+                .tempfile_in(dir)?
+                .into_temp_path();
+            let stream = builder.save(tmp.to_path_buf())?;
+            let logged = log_replay(&stream, replay)?;
+            stream
+                .flush_blocking()
+                .map_err(|e| RerunError::Other(e.to_string()))?;
+            drop(stream);
+            tmp.persist(path).map_err(|e| e.error)?;
+            Ok(logged)
+        }
+        Sink::Connect(url) => {
+            let stream = builder.connect_grpc_opts(url.clone())?;
+            let logged = log_replay(&stream, replay)?;
+            stream
+                .flush_blocking()
+                .map_err(|e| RerunError::Other(e.to_string()))?;
+            Ok(logged)
+        }
+        Sink::Spawn => {
+            let stream = builder.spawn()?;
+            let logged = log_replay(&stream, replay)?;
+            stream
+                .flush_blocking()
+                .map_err(|e| RerunError::Other(e.to_string()))?;
+            Ok(logged)
+        }
+    }
+}
+
+/// The session's start as seconds since the Unix epoch, from its `date` (RFC 3339, or a civil
+/// date-time or date taken as UTC).
+pub fn session_start(recording: &Recording) -> Option<f64> {
+    let date = recording.meta.date.trim();
+    if date.is_empty() {
+        return None;
+    }
+    let ts = date
+        .parse::<jiff::Timestamp>()
+        .ok()
+        .or_else(|| {
+            date.parse::<jiff::civil::DateTime>()
+                .ok()
+                .and_then(|d| d.to_zoned(jiff::tz::TimeZone::UTC).ok())
+                .map(|z| z.timestamp())
+        })
+        .or_else(|| {
+            date.parse::<jiff::civil::Date>()
+                .ok()
+                .and_then(|d| d.to_zoned(jiff::tz::TimeZone::UTC).ok())
+                .map(|z| z.timestamp())
+        })?;
+    Some(ts.as_millisecond() as f64 / 1000.0)
+}
+
+fn rgb(c: [f32; 4]) -> re_sdk_types::components::Color {
+    re_sdk_types::components::Color::from_rgb(
+        (c[0] * 255.0) as u8,
+        (c[1] * 255.0) as u8,
+        (c[2] * 255.0) as u8,
+    )
+}
+
+/// Column-wise logging on the session's timelines.
+struct Logger<'a> {
+    stream: &'a RecordingStream,
+    start: Option<f64>,
+    logged: Logged,
+}
+
+impl Logger<'_> {
+    fn times(&self, t: &[f64]) -> Vec<TimeColumn> {
+        let mut columns = vec![TimeColumn::new_duration_secs(TIMELINE, t.iter().copied())];
+        if let Some(start) = self.start {
+            columns.push(TimeColumn::new_timestamp_secs_since_epoch(
+                WALL_CLOCK,
+                t.iter().map(|x| start + x),
+            ));
+        }
+        columns
+    }
+
+    fn note(&mut self, path: &str) {
+        if !self.logged.entities.iter().any(|e| e == path) {
+            self.logged.entities.push(path.to_owned());
+        }
+    }
+
+    fn send(
+        &mut self,
+        path: &str,
+        t: &[f64],
+        columns: impl IntoIterator<Item = re_sdk::SerializedComponentColumn>,
+    ) -> Result<(), RerunError> {
+        if t.is_empty() {
+            return Ok(());
+        }
+        self.stream.send_columns(path, self.times(t), columns)?;
+        self.logged.rows += t.len();
+        self.note(path);
+        Ok(())
+    }
+
+    fn scalars(
+        &mut self,
+        path: &str,
+        name: &str,
+        color: [f32; 4],
+        t: &[f64],
+        values: impl IntoIterator<Item = f64>,
+    ) -> Result<(), RerunError> {
+        if t.is_empty() {
+            return Ok(());
+        }
+        self.stream.log_static(
+            path,
+            &SeriesLines::new()
+                .with_colors([rgb(color)])
+                .with_names([name])
+                .with_widths([1.5]),
+        )?;
+        let columns = Scalars::new(values).columns_of_unit_batches()?;
+        self.send(path, t, columns)
+    }
+
+    fn points(
+        &mut self,
+        path: &str,
+        t: &[f64],
+        p: &[[f64; 3]],
+        radius: f32,
+        color: [f32; 4],
+    ) -> Result<(), RerunError> {
+        if t.is_empty() {
+            return Ok(());
+        }
+        self.stream.log_static(
+            path,
+            &Points3D::update_fields()
+                .with_radii([radius])
+                .with_colors([rgb(color)]),
+        )?;
+        let positions = p.iter().map(|v| [v[0] as f32, v[1] as f32, v[2] as f32]);
+        let columns = Points3D::update_fields()
+            .with_positions(positions)
+            .columns_of_unit_batches()?;
+        self.send(path, t, columns)
+    }
+
+    fn strips(
+        &mut self,
+        path: &str,
+        strips: Vec<Vec<[f32; 3]>>,
+        color: [f32; 4],
+        radius: f32,
+    ) -> Result<(), RerunError> {
+        if strips.is_empty() {
+            return Ok(());
+        }
+        self.stream.log_static(
+            path,
+            &LineStrips3D::new(strips)
+                .with_colors([rgb(color)])
+                .with_radii([radius]),
+        )?;
+        self.note(path);
+        Ok(())
+    }
+}
+
+/// Pieces of `track` without a gap longer than 1.5 nominal periods.
+fn unbroken(track: &Track<3>) -> Vec<Vec<[f32; 3]>> {
+    let limit = track.nominal_period().map_or(f64::INFINITY, |p| 1.5 * p);
+    let mut strips: Vec<Vec<[f32; 3]>> = Vec::new();
+    for i in 0..track.len() {
+        let p = track.v[i].map(|x| x as f32);
+        match strips.last_mut() {
+            Some(s) if track.t[i] - track.t[i - 1] <= limit => s.push(p),
+            _ => strips.push(vec![p]),
+        }
+    }
+    strips.retain(|s| s.len() > 1);
+    strips
+}
+
+fn location_name(loc: Location) -> &'static str {
+    match loc {
+        Location::Body => "upper_body",
+        Location::LeftSkate => "left_skate",
+        Location::RightSkate => "right_skate",
+    }
+}
+
+/// Logs the rink, the measurement, the model runs, the plots and the blueprint.
+pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, RerunError> {
+    let rec = &replay.recording;
+    let start = session_start(rec);
+    let mut log = Logger {
+        stream,
+        start,
+        logged: Logged {
+            wall_clock: start.is_some(),
+            ..Default::default()
+        },
+    };
+    stream.log_static(
+        "/",
+        &re_sdk_types::archetypes::ViewCoordinates::RIGHT_HAND_Z_UP(),
+    )?;
+
+    // The rink.
+    let rink = Rink::default();
+    let flat = |pts: Vec<glam::Vec2>| pts.iter().map(|p| [p.x, p.y, 0.0]).collect::<Vec<_>>();
+    let lanes = [0.0, LANE_WIDTH, 2.0 * LANE_WIDTH]
+        .map(|offset| {
+            let mut contour = flat(rink.contour(offset, 48));
+            contour.push(contour[0]);
+            contour
+        })
+        .to_vec();
+    log.strips("rink/lanes", lanes, palette::LANE_LINE, 0.04)?;
+    let lines = vec![
+        flat(rink.finish_line().to_vec()),
+        flat(rink.start_line_500m().to_vec()),
+    ];
+    log.strips("rink/lines", lines, palette::FINISH, 0.05)?;
+
+    // The measurement.
+    for (loc, track) in &rec.igps {
+        let path = format!("skater/igps/{}", location_name(*loc));
+        log.points(&path, &track.t, &track.v, 0.04, palette::IGPS)?;
+        log.strips(
+            &format!("{path}/track"),
+            unbroken(track),
+            palette::IGPS,
+            0.01,
+        )?;
+    }
+    for (loc, track) in &rec.lpm {
+        let path = format!("skater/lpm/{}", location_name(*loc));
+        let flat: Track<3> = Track {
+            t: track.t.clone(),
+            v: track.v.iter().map(|p| [p[0], p[1], 0.0]).collect(),
+        };
+        log.points(&path, &flat.t, &flat.v, 0.04, palette::LPM)?;
+        log.strips(
+            &format!("{path}/track"),
+            unbroken(&flat),
+            palette::LPM,
+            0.01,
+        )?;
+    }
+    if let Some(body) = rec.igps.get(&Location::Body) {
+        let (velocity, _) = measured_velocity(body);
+        let speed = velocity.v.iter().map(|v| v[0].hypot(v[1]));
+        log.scalars(
+            "plots/speed/igps",
+            "iGPS",
+            palette::IGPS,
+            &velocity.t,
+            speed,
+        )?;
+    }
+    for (side, color) in [(Side::Left, palette::IGPS), (Side::Right, palette::LPM)] {
+        if let Some(f) = rec.force.get(&side) {
+            let path = format!("plots/f_n/{}", side.name());
+            let name = format!("{} (measured)", side.name());
+            log.scalars(&path, &name, color, &f.t, f.v.iter().map(|v| v[0]))?;
+        }
+        if let Some(l) = rec.lean.get(&side) {
+            let path = format!("plots/lean/{}", side.name());
+            let name = format!("{} (Xsens)", side.name());
+            log.scalars(&path, &name, color, &l.t, l.v.iter().map(|v| v[0]))?;
+        }
+    }
+
+    // The model, straight by straight.
+    let runs: Vec<(&Run, f64, f64)> = replay
+        .straights
+        .iter()
+        .filter_map(|s| s.run.as_ref().ok().map(|r| (r, s.t0, s.t1)))
+        .collect();
+    let samples: Vec<&crate::model::Sample> =
+        runs.iter().flat_map(|(r, _, _)| &r.samples).collect();
+    let t: Vec<f64> = samples.iter().map(|s| s.t).collect();
+    let body: Vec<[f64; 3]> = samples.iter().map(|s| [s.x_b, s.y_b, s.z_b]).collect();
+    let skate: Vec<[f64; 3]> = samples.iter().map(|s| [s.x_s, s.y_s, 0.0]).collect();
+    let radius = crate::scene::body_radius(rec.meta.params().mass);
+    log.points("skater/model/upper_body", &t, &body, radius, palette::BODY)?;
+    log.points(
+        "skater/model/skate",
+        &t,
+        &skate,
+        0.06,
+        palette::ACTIVE_SKATE,
+    )?;
+    let trajectories = runs
+        .iter()
+        .map(|(r, _, _)| {
+            r.samples
+                .iter()
+                .map(|s| [s.x_b as f32, s.y_b as f32, s.z_b as f32])
+                .collect()
+        })
+        .collect();
+    log.strips(
+        "skater/model/trajectory",
+        trajectories,
+        palette::MODEL_TRACK,
+        0.02,
+    )?;
+    for side in [Side::Left, Side::Right] {
+        let active: Vec<&&crate::model::Sample> =
+            samples.iter().filter(|s| s.side == side).collect();
+        let lengths: Vec<usize> = samples
+            .iter()
+            .map(|s| usize::from(s.side == side))
+            .collect();
+        let vectors = active
+            .iter()
+            .map(|s| (s.ice_force() * FORCE_SCALE).as_vec3().to_array());
+        let origins = active.iter().map(|s| [s.x_s as f32, s.y_s as f32, 0.0]);
+        let path = format!("skater/forces/{}", side.name());
+        stream.log_static(
+            path.as_str(),
+            &Arrows3D::update_fields().with_colors([rgb(palette::ICE_FORCE)]),
+        )?;
+        let columns = Arrows3D::update_fields()
+            .with_vectors(vectors)
+            .with_origins(origins)
+            .columns(lengths)?;
+        log.send(&path, &t, columns)?;
+    }
+    let values = |f: fn(&crate::model::Sample) -> f64| samples.iter().map(move |s| f(s));
+    log.scalars(
+        "plots/speed/model",
+        "model",
+        palette::MODEL_TRACK,
+        &t,
+        values(|s| s.vx_b.hypot(s.vy_b)),
+    )?;
+    log.scalars(
+        "plots/f_n/model",
+        "model",
+        palette::MODEL_TRACK,
+        &t,
+        values(|s| s.f_n),
+    )?;
+    log.scalars(
+        "plots/lean/model",
+        "model",
+        palette::MODEL_TRACK,
+        &t,
+        values(|s| s.lean_deg),
+    )?;
+    log.scalars(
+        "plots/power/p_h",
+        "P_h",
+        palette::MODEL_TRACK,
+        &t,
+        values(|s| s.p_h),
+    )?;
+    log.scalars(
+        "plots/power/p_w",
+        "P_w",
+        palette::ICE_FORCE,
+        &t,
+        values(|s| s.p_w),
+    )?;
+
+    // Residuals and J per straight, at its end.
+    let comparisons: Vec<(f64, crate::compare::Comparison)> = runs
+        .iter()
+        .map(|(r, t0, t1)| (*t1, Measurement::new(rec, *t0, *t1).compare(r, 0.0)))
+        .filter(|(_, c)| c.samples.iter().any(|&n| n > 0))
+        .collect();
+    let ends: Vec<f64> = comparisons.iter().map(|(t, _)| *t).collect();
+    for (k, name) in crate::compare::VARIABLES.iter().enumerate() {
+        let path = format!("plots/residuals/{name}");
+        let r = comparisons.iter().map(|(_, c)| c.residuals.to_array()[k]);
+        log.scalars(&path, name, palette::TEXT, &ends, r)?;
+    }
+    log.scalars(
+        "plots/J",
+        "J",
+        palette::TEXT,
+        &ends,
+        comparisons.iter().map(|(_, c)| c.j),
+    )?;
+
+    let plots = ["speed", "f_n", "lean", "power"].map(|p| {
+        TimeSeriesView::new(p)
+            .with_origin(format!("plots/{p}"))
+            .into()
+    });
+    let blueprint = Blueprint::new(
+        Horizontal::new([
+            Spatial3DView::new("rink")
+                .with_origin("/")
+                .with_contents(["rink/**", "skater/**"])
+                .into(),
+            Vertical::new(plots).into(),
+        ])
+        .with_column_shares([3.0, 2.0]),
+    );
+    blueprint.send(
+        stream,
+        BlueprintActivation {
+            make_active: true,
+            make_default: true,
+        },
+    )?;
+    Ok(log.logged)
+}

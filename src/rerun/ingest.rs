@@ -1,0 +1,236 @@
+//! Rerun in: an in-process Rerun gRPC server (the one the viewer runs) that stock SDKs connect
+//! to with `rr.connect_grpc("rerun+http://127.0.0.1:PORT/proxy")`, and a decoder that turns
+//! the chunks they send on the documented paths into measured samples.
+
+use super::{RerunError, TIMELINE};
+use crate::model::Side;
+use crate::recording::{Location, StreamId};
+use re_log_channel::{DataSourceMessage, LogReceiver, SmartMessagePayload};
+use re_sdk::external::re_grpc_server;
+use re_sdk::log::{Chunk, LogMsg};
+use re_sdk::time::TimeType;
+use re_sdk::{ComponentIdentifier, MemoryLimit, ServerOptions};
+use std::collections::BTreeMap;
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+/// One measured sample: positions x, y, z (LPM: z = 0), lean: roll, force: f_n, f_lat.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    pub stream: StreamId,
+    pub t: f64,
+    pub v: [f64; 3],
+}
+
+/// The stream that an entity path carries, if it is one of the documented input paths.
+pub fn stream_of(path: &str) -> Option<StreamId> {
+    let path = path.trim_start_matches('/');
+    let location = |name: &str| match name {
+        "upper_body" => Some(Location::Body),
+        "left_skate" => Some(Location::LeftSkate),
+        "right_skate" => Some(Location::RightSkate),
+        _ => None,
+    };
+    let side = |name: &str| match name {
+        "left" => Some(Side::Left),
+        "right" => Some(Side::Right),
+        _ => None,
+    };
+    let parts: Vec<&str> = path.split('/').collect();
+    match parts.as_slice() {
+        ["skater", "igps", loc] => location(loc).map(StreamId::Igps),
+        ["skater", "lpm", loc] => location(loc).map(StreamId::Lpm),
+        ["skater", "xsens", s] => side(s).map(StreamId::Lean),
+        ["skater", "skate_force", s] => side(s).map(StreamId::Force),
+        _ => None,
+    }
+}
+
+/// Turns chunks into samples and keeps count of what it ignored.
+#[derive(Clone, Debug, Default)]
+pub struct Decoder {
+    /// Entities that are not input paths, with the rows seen (listed, never fatal).
+    pub unknown: BTreeMap<String, usize>,
+    /// Rows of input paths without a `time` timeline (static data, other timelines).
+    pub untimed: usize,
+    /// Rows of input paths without the expected component.
+    pub empty: usize,
+    /// First timestamp seen, when `time` is a timestamp timeline: times count from it.
+    epoch: Option<i64>,
+}
+
+fn component(name: &'static str) -> ComponentIdentifier {
+    ComponentIdentifier::from_static_str(name)
+}
+
+impl Decoder {
+    /// Appends the samples of a log message (data chunks only) to `out`.
+    pub fn message(&mut self, msg: &LogMsg, out: &mut Vec<Sample>) -> Result<(), RerunError> {
+        if let LogMsg::ArrowMsg(_, arrow) = msg {
+            self.chunk(&Chunk::from_arrow_msg(arrow)?, out);
+        }
+        Ok(())
+    }
+
+    /// Appends the samples of `chunk` to `out`.
+    pub fn chunk(&mut self, chunk: &Chunk, out: &mut Vec<Sample>) {
+        let path = chunk.entity_path().to_string();
+        let Some(stream) = stream_of(&path) else {
+            if !path.trim_start_matches('/').starts_with("__") {
+                *self.unknown.entry(path).or_default() += chunk.num_rows();
+            }
+            return;
+        };
+        let Some(time) = chunk.timelines().get(&TIMELINE.into()) else {
+            self.untimed += chunk.num_rows();
+            return;
+        };
+        let raw = time.times_raw();
+        let seconds: Vec<f64> = match time.timeline().typ() {
+            TimeType::Sequence => {
+                self.untimed += raw.len();
+                return;
+            }
+            TimeType::TimestampNs => {
+                let epoch = *self.epoch.get_or_insert(raw.first().copied().unwrap_or(0));
+                raw.iter().map(|ns| (ns - epoch) as f64 * 1e-9).collect()
+            }
+            _ => raw.iter().map(|ns| *ns as f64 * 1e-9).collect(),
+        };
+        let before = out.len();
+        match stream {
+            StreamId::Igps(_) | StreamId::Lpm(_) => {
+                let points3 = chunk.iter_slices::<[f32; 3]>(component("Points3D:positions"));
+                for (t, batch) in seconds.iter().zip(points3) {
+                    if let Some(p) = batch.first() {
+                        let v = [p[0], p[1], p[2]].map(f64::from);
+                        out.push(Sample { stream, t: *t, v });
+                    }
+                }
+                let points2 = chunk.iter_slices::<[f32; 2]>(component("Points2D:positions"));
+                for (t, batch) in seconds.iter().zip(points2) {
+                    if let Some(p) = batch.first() {
+                        let v = [f64::from(p[0]), f64::from(p[1]), 0.0];
+                        out.push(Sample { stream, t: *t, v });
+                    }
+                }
+            }
+            StreamId::Lean(_) | StreamId::Force(_) => {
+                let scalars = chunk.iter_slices::<f64>(component("Scalars:scalars"));
+                for (t, batch) in seconds.iter().zip(scalars) {
+                    if let Some(first) = batch.first() {
+                        let second = batch.get(1).copied().unwrap_or(0.0);
+                        out.push(Sample {
+                            stream,
+                            t: *t,
+                            v: [*first, second, 0.0],
+                        });
+                    }
+                }
+            }
+        }
+        self.empty += chunk.num_rows().saturating_sub(out.len() - before);
+    }
+}
+
+/// A running Rerun gRPC server and the receiver of what SDKs send it.
+pub struct Listener {
+    /// The address SDKs connect to.
+    pub addr: SocketAddr,
+    receiver: LogReceiver,
+    shutdown: Option<re_grpc_server::shutdown::Signal>,
+    runtime: tokio::runtime::Runtime,
+}
+
+/// Memory the server may keep for viewers that connect late; older messages are dropped.
+const HISTORY_BYTES: u64 = 64 * 1024 * 1024;
+
+impl Listener {
+    /// Starts the server on `addr` (port 0 picks a free port).
+    pub fn start(addr: SocketAddr) -> Result<Self, RerunError> {
+        // Bind once here: a port in use is a clear error, and port 0 becomes a real port.
+        let addr = std::net::TcpListener::bind(addr)
+            .and_then(|l| l.local_addr())
+            .map_err(|e| RerunError::Other(format!("cannot listen on {addr}: {e}")))?;
+        let runtime = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(2)
+            .enable_all()
+            .build()?;
+        let (signal, shutdown) = re_grpc_server::shutdown::shutdown();
+        let options = ServerOptions {
+            memory_limit: MemoryLimit::from_bytes(HISTORY_BYTES),
+            ..Default::default()
+        };
+        let receiver = {
+            let _guard = runtime.enter();
+            re_grpc_server::spawn_with_recv(addr, options, shutdown).0
+        };
+        Ok(Self {
+            addr,
+            receiver,
+            shutdown: Some(signal),
+            runtime,
+        })
+    }
+
+    /// Sets `stop` on Ctrl+C or SIGTERM, so that the caller can finish its file.
+    pub fn stop_on_signal(&self, stop: Arc<AtomicBool>) {
+        self.runtime.spawn(async move {
+            #[cfg(unix)]
+            {
+                use tokio::signal::unix::{SignalKind, signal};
+                if let (Ok(mut int), Ok(mut term)) = (
+                    signal(SignalKind::interrupt()),
+                    signal(SignalKind::terminate()),
+                ) {
+                    tokio::select! {
+                        _ = int.recv() => {}
+                        _ = term.recv() => {}
+                    }
+                    stop.store(true, Ordering::Relaxed);
+                }
+            }
+            #[cfg(not(unix))]
+            if tokio::signal::ctrl_c().await.is_ok() {
+                stop.store(true, Ordering::Relaxed);
+            }
+        });
+    }
+
+    /// The URL SDKs connect to.
+    pub fn url(&self) -> String {
+        format!("rerun+http://{}/proxy", self.addr)
+    }
+
+    /// The next log message, waiting at most `timeout`; `Ok(None)` when none came.
+    pub fn next(&self, timeout: Duration) -> Result<Option<LogMsg>, RerunError> {
+        match self.receiver.recv_timeout(timeout) {
+            Ok(msg) => match msg.payload {
+                SmartMessagePayload::Msg(DataSourceMessage::LogMsg(log)) => Ok(Some(log)),
+                SmartMessagePayload::Flush { on_flush_done } => {
+                    on_flush_done();
+                    Ok(None)
+                }
+                SmartMessagePayload::Msg(_) => Ok(None),
+                SmartMessagePayload::Quit(err) => Err(RerunError::Other(match err {
+                    Some(e) => format!("the server stopped: {e}"),
+                    None => "the server stopped".into(),
+                })),
+            },
+            Err(re_log_channel::RecvTimeoutError::Timeout) => Ok(None),
+            Err(re_log_channel::RecvTimeoutError::Disconnected) => {
+                Err(RerunError::Other("the server stopped".into()))
+            }
+        }
+    }
+}
+
+impl Drop for Listener {
+    fn drop(&mut self) {
+        if let Some(signal) = self.shutdown.take() {
+            signal.stop();
+        }
+    }
+}
