@@ -34,9 +34,9 @@ impl LiveFeed {
     pub fn start(addr: SocketAddr, record: Option<PathBuf>) -> Result<Self, String> {
         let listener = Listener::start(addr).map_err(|e| e.to_string())?;
         let mut writer = match &record {
-            Some(path) => Some(
-                StreamWriter::create(path, &SessionMeta::default()).map_err(|e| e.to_string())?,
-            ),
+            Some(path) => {
+                Some(StreamWriter::create(path, &live_meta()).map_err(|e| e.to_string())?)
+            }
             None => None,
         };
         let url = listener.url();
@@ -97,6 +97,14 @@ impl LiveFeed {
     /// The updates that arrived since the last call.
     pub fn take(&self) -> Vec<Update> {
         self.updates.try_iter().collect()
+    }
+}
+
+fn live_meta() -> SessionMeta {
+    SessionMeta {
+        setup: "streamed in through Rerun (skater view --listen)".into(),
+        max_gap: 0.1,
+        ..Default::default()
     }
 }
 

@@ -119,6 +119,9 @@ pub struct Viewer {
     screenshot_rx: mpsc::Receiver<Arc<egui::ColorImage>>,
     #[cfg(feature = "rerun")]
     live: Option<live::LiveFeed>,
+    /// A "send to Rerun" running on its own thread.
+    #[cfg(feature = "rerun")]
+    rerun_job: Option<std::thread::JoinHandle<Result<String, String>>>,
 }
 
 impl Viewer {
@@ -145,6 +148,8 @@ impl Viewer {
             screenshot_rx,
             #[cfg(feature = "rerun")]
             live: None,
+            #[cfg(feature = "rerun")]
+            rerun_job: None,
         };
         viewer.announce_warnings();
         viewer
@@ -193,6 +198,62 @@ impl Viewer {
             }
         }
         ctx.request_repaint_after(std::time::Duration::from_millis(50));
+    }
+
+    /// Logs the session and its current model runs to Rerun off the UI thread.
+    #[cfg(feature = "rerun")]
+    fn send_to_rerun(&mut self, sink: crate::rerun::export::Sink) {
+        if self.rerun_job.is_some() {
+            return;
+        }
+        let replay = self.session.replay.clone();
+        self.rerun_job = Some(std::thread::spawn(move || {
+            crate::rerun::export::export(&replay, &sink)
+                .map(|logged| {
+                    let place = match &sink {
+                        crate::rerun::export::Sink::Save(path) => path.display().to_string(),
+                        crate::rerun::export::Sink::Connect(url) => url.clone(),
+                        crate::rerun::export::Sink::Spawn => "a new Rerun viewer".into(),
+                    };
+                    format!("sent {} entities to {place}", logged.entities.len())
+                })
+                .map_err(|e| e.to_string())
+        }));
+    }
+
+    #[cfg(feature = "rerun")]
+    fn poll_rerun(&mut self) {
+        if self.rerun_job.as_ref().is_some_and(|j| j.is_finished())
+            && let Some(job) = self.rerun_job.take()
+        {
+            match job.join() {
+                Ok(Ok(text)) => self.info(text),
+                Ok(Err(e)) => self.error(format!("sending to Rerun failed: {e}")),
+                Err(_) => self.error("sending to Rerun failed".into()),
+            }
+        }
+    }
+
+    #[cfg(feature = "rerun")]
+    fn rerun_menu(&mut self, ui: &mut Ui) {
+        use crate::rerun::export::Sink;
+        ui.add_enabled_ui(self.rerun_job.is_none(), |ui| {
+            ui.menu_button("Send to Rerun", |ui| {
+                if ui.button("a new viewer (rerun on PATH)").clicked() {
+                    ui.close();
+                    self.send_to_rerun(Sink::Spawn);
+                }
+                if ui.button(re_sdk::DEFAULT_CONNECT_URL).clicked() {
+                    ui.close();
+                    self.send_to_rerun(Sink::Connect(re_sdk::DEFAULT_CONNECT_URL.into()));
+                }
+                if ui.button("an .rrd file in the working directory").clicked() {
+                    ui.close();
+                    let path = self.output_path("rrd");
+                    self.send_to_rerun(Sink::Save(path));
+                }
+            });
+        });
     }
 
     pub fn session(&self) -> &Session {
@@ -253,7 +314,10 @@ impl Viewer {
         self.screenshots();
         self.poll_gif();
         #[cfg(feature = "rerun")]
-        self.poll_live(&ctx);
+        {
+            self.poll_live(&ctx);
+            self.poll_rerun();
+        }
         self.timeline
             .advance(f64::from(ctx.input(|i| i.stable_dt)).min(0.1));
         self.follow_straight();
@@ -306,7 +370,10 @@ impl Viewer {
             .frame(egui::Frame::NONE)
             .show(ui, |ui| self.viewport_ui(ui, gpu));
         self.dialogs(&ctx);
-        if self.timeline.playing || self.gif.is_some() {
+        let busy = self.gif.is_some();
+        #[cfg(feature = "rerun")]
+        let busy = busy || self.rerun_job.is_some();
+        if self.timeline.playing || busy {
             ctx.request_repaint();
         }
     }
@@ -584,6 +651,8 @@ impl Viewer {
                     ui.close();
                     self.export_gif();
                 }
+                #[cfg(feature = "rerun")]
+                self.rerun_menu(ui);
             });
             ui.menu_button("View", |ui| {
                 let v = &mut self.view;
@@ -713,6 +782,7 @@ impl Viewer {
                     );
                 }
             }
+            None if straights.is_empty() => line += "   no straights found (yet)",
             None => line += "   between straights (curve, not measured)",
         }
         if let Some(s) = self.session.replay.sample_at(t)

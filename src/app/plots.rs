@@ -3,10 +3,13 @@
 
 use super::Units;
 use super::session::Session;
+use crate::compare::Measurement;
 use crate::model::{Run, Side};
 use egui::{Color32, Ui};
 use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
 
+/// Seconds shown where there is no straight.
+const LAST_SECONDS: f64 = 10.0;
 const MODEL: Color32 = Color32::from_rgb(13, 140, 51);
 const GHOST: Color32 = Color32::from_rgba_premultiplied(13, 90, 38, 90);
 const LEFT: Color32 = Color32::from_rgb(204, 13, 140);
@@ -21,10 +24,15 @@ struct Curve {
 
 /// Draws the plots of straight `k` with the cursor at `t`; returns the time clicked.
 pub fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units) -> Option<f64> {
-    let straight = session.replay.straights.get(k)?;
-    let (t0, t1) = (straight.t0, straight.t1);
-    let run = straight.run.as_ref().ok().cloned();
-    let ghost = session.ghost_of(k).cloned();
+    let measurement = match session.measurement(k) {
+        Some(m) => m.clone(),
+        // No straight (a live feed, a recording without straights): the last seconds.
+        None => Measurement::new(session.recording(), t - LAST_SECONDS, t),
+    };
+    let straight = session.replay.straights.get(k);
+    let (t0, t1) = straight.map_or((t - LAST_SECONDS, t), |s| (s.t0, s.t1));
+    let run = straight.and_then(|s| s.run.as_ref().ok());
+    let ghost = session.ghost_of(k);
     let rec = session.recording();
     let window = |tr: &crate::recording::Track<1>| tr.window(t0, t1 + 1e-6);
     let lean: Vec<Curve> = [(Side::Left, LEFT), (Side::Right, RIGHT)]
@@ -38,7 +46,6 @@ pub fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units)
             })
         })
         .collect();
-    let measurement = session.measurement(k).cloned().unwrap_or_default();
     let speed_measured: Vec<[f64; 2]> = measurement
         .velocity
         .t
@@ -60,14 +67,14 @@ pub fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units)
         })
         .collect();
 
-    let model = |f: fn(&crate::model::Sample) -> f64, run: &Option<Run>| -> Vec<[f64; 2]> {
+    let model = |f: fn(&crate::model::Sample) -> f64, run: Option<&Run>| -> Vec<[f64; 2]> {
         run.iter()
             .flat_map(|r| r.samples.iter().map(move |s| [s.t, f(s)]))
             .collect()
     };
     let speed = |s: &crate::model::Sample| s.vx_b.hypot(s.vy_b);
-    let mut model_speed = model(speed, &run);
-    let mut ghost_speed = model(speed, &ghost);
+    let mut model_speed = model(speed, run);
+    let mut ghost_speed = model(speed, ghost);
     for p in model_speed.iter_mut().chain(ghost_speed.iter_mut()) {
         p[1] = units.speed_value(p[1]);
     }
@@ -129,14 +136,14 @@ pub fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units)
     let mut curves = vec![Curve {
         name: "model".into(),
         color: MODEL,
-        points: model(|s| s.f_n, &run),
+        points: model(|s| s.f_n, run),
     }];
     curves.extend(force);
     plot(ui, "normal force", "f_n [N]".into(), curves);
     let mut curves = vec![Curve {
         name: "model".into(),
         color: MODEL,
-        points: model(|s| s.lean_deg, &run),
+        points: model(|s| s.lean_deg, run),
     }];
     curves.extend(lean);
     plot(ui, "lean", "lean [°]".into(), curves);
@@ -148,12 +155,12 @@ pub fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units)
             Curve {
                 name: "P_h".into(),
                 color: MODEL,
-                points: model(|s| s.p_h, &run),
+                points: model(|s| s.p_h, run),
             },
             Curve {
                 name: "P_w".into(),
                 color: Color32::from_rgb(200, 60, 20),
-                points: model(|s| s.p_w, &run),
+                points: model(|s| s.p_w, run),
             },
         ],
     );

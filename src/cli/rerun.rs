@@ -84,6 +84,7 @@ pub fn listen(args: ListenArgs) -> Result<(), Failure> {
     let meta = SessionMeta {
         mass: args.mass,
         setup: "streamed in through Rerun".into(),
+        max_gap: 0.1,
         ..Default::default()
     };
     let mut writer = StreamWriter::create(&args.record, &meta).map_err(Failure::input)?;

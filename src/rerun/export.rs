@@ -61,6 +61,12 @@ pub fn export(replay: &Replay, sink: &Sink) -> Result<Logged, RerunError> {
                 .flush_blocking()
                 .map_err(|e| RerunError::Other(e.to_string()))?;
             drop(stream);
+            // Temporary files are private (0600); the result gets the usual permissions.
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::PermissionsExt;
+                std::fs::set_permissions(&tmp, std::fs::Permissions::from_mode(0o644))?;
+            }
             tmp.persist(path).map_err(|e| e.error)?;
             Ok(logged)
         }

@@ -66,9 +66,12 @@ fn component(name: &'static str) -> ComponentIdentifier {
 }
 
 impl Decoder {
-    /// Appends the samples of a log message (data chunks only) to `out`.
+    /// Appends the samples of a log message (data chunks of recordings; blueprints are the
+    /// sender's layout, not data) to `out`.
     pub fn message(&mut self, msg: &LogMsg, out: &mut Vec<Sample>) -> Result<(), RerunError> {
-        if let LogMsg::ArrowMsg(_, arrow) = msg {
+        if let LogMsg::ArrowMsg(store, arrow) = msg
+            && store.kind() == re_sdk::StoreKind::Recording
+        {
             self.chunk(&Chunk::from_arrow_msg(arrow)?, out);
         }
         Ok(())
