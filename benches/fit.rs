@@ -1,8 +1,9 @@
-//! Fitting speed: α, k1 and μ on one straight of the bundled session, profiles included.
+//! Fitting speed: α, k1 and μ on one straight of the bundled session (goal ≤ 0.5 s), with
+//! intervals from the curvature of J and, the thorough way, from profiles.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use skater::compare::Measurement;
-use skater::fit::{Bounded, Constant, FitOptions, Segment, Trial, fit};
+use skater::fit::{Bounded, Constant, FitOptions, Intervals, Segment, Trial, fit};
 use skater::model::Params;
 use skater::recording::store::load;
 use std::path::Path;
@@ -26,9 +27,18 @@ fn fitting(c: &mut Criterion) {
     };
     let mut group = c.benchmark_group("fit");
     group.sample_size(10);
-    group.bench_function("straight_alpha_k1_mu", |b| {
-        b.iter(|| fit(&segments, start, &free, &FitOptions::default(), |_| {}).expect("fits"))
-    });
+    for (name, intervals) in [
+        ("straight_alpha_k1_mu", Intervals::Curvature),
+        ("straight_alpha_k1_mu_profiles", Intervals::Profile),
+    ] {
+        let options = FitOptions {
+            intervals,
+            ..FitOptions::default()
+        };
+        group.bench_function(name, |b| {
+            b.iter(|| fit(&segments, start, &free, &options, |_| {}).expect("fits"))
+        });
+    }
     group.finish();
 }
 

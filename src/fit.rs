@@ -146,8 +146,12 @@ pub struct Segment {
 pub struct Fit {
     pub trial: Trial,
     pub estimates: Vec<(Constant, Estimate)>,
-    /// J against each fitted constant, the others re-optimised at every point.
+    /// J against each fitted constant, the others re-optimised at every point (only with
+    /// [`Intervals::Profile`]).
     pub profiles: Vec<(Constant, Vec<ProfilePoint>)>,
+    /// Sensitivity curves (fig. 40): J against each fitted constant, the others fixed at the
+    /// optimum.
+    pub sensitivity: Vec<(Constant, Vec<ProfilePoint>)>,
     pub comparison: Comparison,
     pub runs: Vec<Run>,
     pub evaluations: usize,
@@ -185,12 +189,26 @@ pub enum Weighting {
     Precision,
 }
 
+/// How the intervals are found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Intervals {
+    /// From the curvature of J at the optimum (its Hessian by central differences, a few
+    /// dozen model runs): the quadratic approximation of the profiles.
+    Curvature,
+    /// From profiles: J along each constant's range with the others re-fitted at every point
+    /// (thousands of model runs); exact where J is not quadratic, and a lower point found on
+    /// the way restarts the fit from there.
+    Profile,
+}
+
 /// How to fit.
 #[derive(Clone, Copy, Debug)]
 pub struct FitOptions {
     /// Starting points of the minimisation.
     pub starts: usize,
     pub weighting: Weighting,
+    pub intervals: Intervals,
 }
 
 impl Default for FitOptions {
@@ -198,6 +216,7 @@ impl Default for FitOptions {
         Self {
             starts: 3,
             weighting: Weighting::Precision,
+            intervals: Intervals::Profile,
         }
     }
 }
@@ -304,11 +323,11 @@ fn minimise(
     best
 }
 
-/// Fits `constants` within their bounds to the segments from `starts` starting points, then
-/// profiles each one: J along its range with the other constants re-optimised at each point.
-/// The interval is where the profile stays below `J_min (1 + 3.84 / N_eff)` (a 95 % profile
-/// interval when J is a normalised sum of squares of `N_eff` independent errors); a constant
-/// whose interval spans its whole range is not identifiable from these data.
+/// Fits `constants` within their bounds to the segments from `starts` starting points and
+/// finds a 95 % interval for each: where J stays below `J_min (1 + 3.84 / N_eff)` (a profile
+/// interval when J is a normalised sum of squares of `N_eff` independent errors), from the
+/// curvature of J or from profiles ([`Intervals`]). A constant whose interval spans its whole
+/// range is not identifiable from these data. Also gives the sensitivity curves (fig. 40).
 pub fn fit(
     segments: &[Segment],
     start: Trial,
@@ -336,14 +355,96 @@ pub fn fit(
         &evaluations,
         &mut progress,
     );
-    // Profiles re-fit the other constants at each point; where one finds a lower J than the
-    // optimum (a narrow valley the minimiser left early), start again from there.
     let single = FitOptions {
         starts: 1,
         ..*options
     };
-    let (j_min, profiles) = loop {
-        let (j_min, _) = objective(segments, &trial, options.weighting);
+    let profiles = match options.intervals {
+        Intervals::Profile => {
+            let (profiles, refined) = profile(segments, trial, constants, &single, &evaluations);
+            trial = refined;
+            profiles
+        }
+        Intervals::Curvature => Vec::new(),
+    };
+    let (j_min, result) = objective(segments, &trial, options.weighting);
+    let (runs, comparison) = result.ok_or(FitError::Start)?;
+    let effective_samples = effective_samples(segments, &runs);
+    let threshold = j_min * (1.0 + 3.84 / effective_samples.max(1.0));
+    let sensitivity = constants
+        .iter()
+        .map(|(c, (lo, hi))| {
+            let points = (0..PROFILE_POINTS)
+                .map(|i| {
+                    let value = lo + (hi - lo) * i as f64 / (PROFILE_POINTS - 1) as f64;
+                    let mut t = trial;
+                    t.set(*c, value);
+                    evaluations.set(evaluations.get() + 1);
+                    let j = objective(segments, &t, options.weighting).0;
+                    ProfilePoint {
+                        value,
+                        j: j.min(FAILED),
+                    }
+                })
+                .collect();
+            (*c, points)
+        })
+        .collect();
+    let bounds: Vec<(f64, f64)> = constants.iter().map(|(_, b)| *b).collect();
+    let ranges: Vec<(f64, f64)> = match options.intervals {
+        Intervals::Profile => profiles
+            .iter()
+            .zip(&bounds)
+            .map(|((c, points), b)| interval(points, trial.get(*c), (j_min, threshold), *b))
+            .collect(),
+        Intervals::Curvature => curvature_intervals(
+            segments,
+            &trial,
+            constants,
+            options.weighting,
+            threshold - j_min,
+            &evaluations,
+        ),
+    };
+    let estimates = constants
+        .iter()
+        .zip(ranges)
+        .map(|((c, (lo, hi)), (a, b))| {
+            let flat = a <= *lo + 1e-12 && b >= *hi - 1e-12;
+            (
+                *c,
+                Estimate {
+                    value: trial.get(*c),
+                    lo: a,
+                    hi: b,
+                    identifiable: !flat,
+                },
+            )
+        })
+        .collect();
+    Ok(Fit {
+        trial,
+        estimates,
+        profiles,
+        sensitivity,
+        comparison,
+        runs,
+        evaluations: evaluations.get(),
+        effective_samples,
+    })
+}
+
+/// Profiles of J for each constant (the others re-fitted at every point), and the optimum,
+/// restarted from any profile point lower than it (a narrow valley the minimiser left early).
+fn profile(
+    segments: &[Segment],
+    mut trial: Trial,
+    constants: &[Bounded],
+    single: &FitOptions,
+    evaluations: &Cell<usize>,
+) -> (Vec<(Constant, Vec<ProfilePoint>)>, Trial) {
+    loop {
+        let (j_min, _) = objective(segments, &trial, single.weighting);
         let mut profiles = Vec::new();
         let mut better: Option<(f64, Trial)> = None;
         for (k, (c, (lo, hi))) in constants.iter().enumerate() {
@@ -358,8 +459,7 @@ pub fn fit(
                 let value = lo + (hi - lo) * i as f64 / (PROFILE_POINTS - 1) as f64;
                 let mut t = trial;
                 t.set(*c, value);
-                let (j, at) =
-                    minimise(segments, t, &others, &single, 60, &evaluations, &mut |_| {});
+                let (j, at) = minimise(segments, t, &others, single, 60, evaluations, &mut |_| {});
                 if j < j_min * (1.0 - 1e-6) && better.is_none_or(|(b, _)| j < b) {
                     better = Some((j, at));
                 }
@@ -376,57 +476,116 @@ pub fn fit(
                     segments,
                     from,
                     constants,
-                    &single,
+                    single,
                     400,
-                    &evaluations,
+                    evaluations,
                     &mut |_| {},
                 )
                 .1;
             }
-            _ => break (j_min, profiles),
+            _ => return (profiles, trial),
         }
-    };
-    let (_, result) = objective(segments, &trial, options.weighting);
-    let (runs, comparison) = result.ok_or(FitError::Start)?;
-    let effective_samples = effective_samples(segments, &runs);
-    let threshold = j_min * (1.0 + 3.84 / effective_samples.max(1.0));
-    let estimates = profiles
-        .iter()
-        .zip(constants)
-        .map(|((c, points), (_, (lo, hi)))| {
-            let value = trial.get(*c);
-            let (a, b) = interval(points, value, threshold, (*lo, *hi));
-            let flat = a <= *lo + 1e-12 && b >= *hi - 1e-12;
-            (
-                *c,
-                Estimate {
-                    value,
-                    lo: a,
-                    hi: b,
-                    identifiable: !flat,
-                },
-            )
-        })
-        .collect();
-    Ok(Fit {
-        trial,
-        estimates,
-        profiles,
-        comparison,
-        runs,
-        evaluations: evaluations.get(),
-        effective_samples,
-    })
+    }
 }
 
-/// Where the profile stays under `threshold` around `value`, by linear interpolation between
-/// profile points; a side that never crosses reaches the bound.
-fn interval(points: &[ProfilePoint], value: f64, threshold: f64, bounds: (f64, f64)) -> (f64, f64) {
-    let crossing = |p: &ProfilePoint, q: &ProfilePoint| {
-        if (q.j - p.j).abs() < f64::EPSILON {
-            q.value
+/// Intervals from the curvature of J at `trial`: with H the Hessian of J in the constants
+/// (central differences on a step of 2 % of each range, kept inside the bounds), a constant's
+/// profile near the optimum is `J_min + (x - x̂)² / (2 (H⁻¹)_kk)`, which reaches `J_min + dj` at
+/// `x̂ ± sqrt(2 dj (H⁻¹)_kk)`. Where H is not positive definite (J flat or falling in some
+/// direction) the constants with a share in that direction get their whole range.
+fn curvature_intervals(
+    segments: &[Segment],
+    trial: &Trial,
+    constants: &[Bounded],
+    weighting: Weighting,
+    dj: f64,
+    evaluations: &Cell<usize>,
+) -> Vec<(f64, f64)> {
+    let n = constants.len();
+    let steps: Vec<f64> = constants
+        .iter()
+        .map(|(_, (lo, hi))| 0.02 * (hi - lo))
+        .collect();
+    // The stencil's centre, moved inside the bounds where the optimum sits on one.
+    let centre: Vec<f64> = constants
+        .iter()
+        .zip(&steps)
+        .map(|((c, (lo, hi)), h)| trial.get(*c).clamp(lo + h, hi - h))
+        .collect();
+    let j_at = |offsets: &[(usize, f64)]| {
+        let mut t = *trial;
+        for (k, (c, _)) in constants.iter().enumerate() {
+            t.set(*c, centre[k]);
+        }
+        for (k, d) in offsets {
+            t.set(constants[*k].0, centre[*k] + d * steps[*k]);
+        }
+        evaluations.set(evaluations.get() + 1);
+        objective(segments, &t, weighting).0
+    };
+    let j0 = j_at(&[]);
+    let mut h = nalgebra::DMatrix::<f64>::zeros(n, n);
+    for i in 0..n {
+        let (plus, minus) = (j_at(&[(i, 1.0)]), j_at(&[(i, -1.0)]));
+        h[(i, i)] = (plus - 2.0 * j0 + minus) / (steps[i] * steps[i]);
+        for k in 0..i {
+            let pp = j_at(&[(i, 1.0), (k, 1.0)]);
+            let pm = j_at(&[(i, 1.0), (k, -1.0)]);
+            let mp = j_at(&[(i, -1.0), (k, 1.0)]);
+            let mm = j_at(&[(i, -1.0), (k, -1.0)]);
+            h[(i, k)] = (pp - pm - mp + mm) / (4.0 * steps[i] * steps[k]);
+            h[(k, i)] = h[(i, k)];
+        }
+    }
+    // Var(x_k) = Σ_i V_ki² / λ_i over the eigenpairs of H; a direction whose curvature is
+    // not clearly positive is flat, and a constant with a share in it is not determined.
+    let eigen = nalgebra::SymmetricEigen::new(h);
+    let largest = eigen.eigenvalues.iter().fold(0.0f64, |a, &l| a.max(l));
+    let usable = j0 < FAILED && largest.is_finite() && largest > 0.0;
+    constants
+        .iter()
+        .enumerate()
+        .map(|(k, (c, (lo, hi)))| {
+            let value = trial.get(*c);
+            let mut variance = 0.0;
+            for (i, &lambda) in eigen.eigenvalues.iter().enumerate() {
+                let share = eigen.eigenvectors[(k, i)].powi(2);
+                if lambda > 1e-9 * largest {
+                    variance += share / lambda;
+                } else if share > 1e-4 {
+                    variance = f64::INFINITY;
+                }
+            }
+            if usable && variance.is_finite() {
+                let half = (2.0 * dj * variance).sqrt();
+                ((value - half).max(*lo), (value + half).min(*hi))
+            } else {
+                (*lo, *hi)
+            }
+        })
+        .collect()
+}
+
+/// Where the profile stays under `threshold` around `value` (the optimum, J = `j_min`), by
+/// interpolation between profile points; a side that never crosses reaches the bound.
+fn interval(
+    points: &[ProfilePoint],
+    value: f64,
+    (j_min, threshold): (f64, f64),
+    bounds: (f64, f64),
+) -> (f64, f64) {
+    let step = (bounds.1 - bounds.0) / (points.len().max(2) - 1) as f64;
+    // Between the grid points next to the optimum the profile is a parabola through the
+    // optimum (a straight line there would put the crossing far too close); further out,
+    // linear interpolation.
+    let crossing = |inside: &ProfilePoint, outside: &ProfilePoint| {
+        if (inside.value - value).abs() <= 1.01 * step && outside.j > j_min {
+            value + (outside.value - value) * ((threshold - j_min) / (outside.j - j_min)).sqrt()
+        } else if (outside.j - inside.j).abs() < f64::EPSILON {
+            outside.value
         } else {
-            p.value + (threshold - p.j) / (q.j - p.j) * (q.value - p.value)
+            inside.value
+                + (threshold - inside.j) / (outside.j - inside.j) * (outside.value - inside.value)
         }
     };
     let i = points
@@ -435,7 +594,7 @@ fn interval(points: &[ProfilePoint], value: f64, threshold: f64, bounds: (f64, f
     let mut lo = bounds.0;
     for k in (0..i).rev() {
         if points[k].j > threshold {
-            lo = crossing(&points[k], &points[k + 1]).clamp(bounds.0, value);
+            lo = crossing(&points[k + 1], &points[k]).clamp(bounds.0, value);
             break;
         }
     }
@@ -498,6 +657,7 @@ pub struct SegmentReport {
     pub j: f64,
     pub chi2: f64,
     pub weighting: Weighting,
+    pub intervals: Intervals,
     pub power: Power,
     pub evaluations: usize,
 }
@@ -540,7 +700,7 @@ impl Power {
 
 impl Fit {
     /// The report of this fit for a segment of `kind` number `index`.
-    pub fn report(&self, kind: &'static str, index: usize, weighting: Weighting) -> SegmentReport {
+    pub fn report(&self, kind: &'static str, index: usize, options: &FitOptions) -> SegmentReport {
         let t0 = self
             .runs
             .iter()
@@ -564,7 +724,8 @@ impl Fit {
             residuals_percent: self.comparison.percent,
             j: self.comparison.j,
             chi2: self.comparison.chi2,
-            weighting,
+            weighting: options.weighting,
+            intervals: options.intervals,
             power: Power::of(&self.runs),
             evaluations: self.evaluations,
         }

@@ -2,7 +2,9 @@
 //! constants recovers what steady-straight data determine (the total resistance).
 
 use skater::compare::Measurement;
-use skater::fit::{Bounded, Constant, FitOptions, Segment, Trial, Weighting, fit, objective};
+use skater::fit::{
+    Bounded, Constant, FitOptions, Intervals, Segment, Trial, Weighting, fit, objective,
+};
 use skater::model::example::SteadyStraight;
 use skater::model::{Params, simulate};
 use skater::model_input::{InputOptions, straight_input};
@@ -170,4 +172,33 @@ fn laps_at_different_speeds_separate_air_from_ice_friction() {
             c.name()
         );
     }
+    // From the same optimum, the curvature of J gives intervals like the profiles'.
+    let quick = fit(
+        &segments,
+        f.trial,
+        &constants,
+        &FitOptions {
+            starts: 1,
+            intervals: Intervals::Curvature,
+            ..FitOptions::default()
+        },
+        |_| {},
+    )
+    .unwrap();
+    assert!(quick.profiles.is_empty() && quick.evaluations < f.evaluations / 5);
+    for ((c, p), (_, q)) in f.estimates.iter().zip(&quick.estimates) {
+        let (wp, wq) = (p.hi - p.lo, q.hi - q.lo);
+        assert!(
+            q.identifiable && wq > wp / 3.0 && wq < wp * 3.0,
+            "{}: profile {p:?}, curvature {q:?}",
+            c.name()
+        );
+    }
+    assert_eq!(quick.sensitivity.len(), 2);
+    assert!(
+        quick
+            .sensitivity
+            .iter()
+            .all(|(_, points)| points.len() == 21)
+    );
 }

@@ -7,7 +7,9 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use skater::compare::Measurement;
 use skater::files::write_atomic;
-use skater::fit::{Bounded, Constant, FitOptions, Segment, SegmentReport, Trial, Weighting, fit};
+use skater::fit::{
+    Bounded, Constant, FitOptions, Intervals, Segment, SegmentReport, Trial, Weighting, fit,
+};
 use skater::model::{Params, StrokePlan, Summary, simulate};
 use skater::model_input::{InputOptions, straight_input, straights, stroke_plans};
 use skater::recording::Recording;
@@ -40,16 +42,27 @@ pub struct FitArgs {
     /// What is minimised: `precision` (each variable scaled by its noise) or `equal` (J, 5.2.2).
     #[arg(long, default_value = "precision")]
     weighting: String,
+    /// How the 95 % intervals are found: `profile` (J with the other constants re-fitted along
+    /// each range; thorough, thousands of model runs) or `curvature` (the Hessian of J at the
+    /// optimum; a few dozen runs, the quadratic approximation).
+    #[arg(long, value_enum, default_value_t = IntervalsArg::Profile)]
+    intervals: IntervalsArg,
     /// Write the skater-fit/1 report.
     #[arg(long)]
     json: Option<PathBuf>,
-    /// Write the sensitivity curves (J against each constant) as CSV.
+    /// Write the sensitivity curves (fig. 40: J against each constant, the others fixed) as CSV.
     #[arg(long)]
     sensitivity: Option<PathBuf>,
     /// Store the fit in the recording: the report as attachment `fit.json`, the fitted model's
     /// speed, f_n and lean as derived series.
     #[arg(long)]
     save: bool,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum IntervalsArg {
+    Curvature,
+    Profile,
 }
 
 fn constants(args: &FitArgs) -> Result<Vec<Bounded>, Failure> {
@@ -176,6 +189,10 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
     let options = FitOptions {
         starts: args.starts.into(),
         weighting,
+        intervals: match args.intervals {
+            IntervalsArg::Curvature => Intervals::Curvature,
+            IntervalsArg::Profile => Intervals::Profile,
+        },
     };
     let progress = ProgressBar::new((jobs.len() * options.starts) as u64);
     progress.set_style(
@@ -193,9 +210,9 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
         progress.set_message(format!("{kind} {index}"));
         let f = fit(segments, start, &free, &options, |_| progress.inc(1))
             .map_err(|e| Failure::input(anyhow!("{kind} {index}: {e}")))?;
-        curves.push((*kind, *index, f.profiles.clone()));
+        curves.push((*kind, *index, f.sensitivity.clone()));
         fitted_runs.extend(f.runs.clone());
-        reports.push(f.report(kind, *index, weighting));
+        reports.push(f.report(kind, *index, &options));
     }
     progress.finish_and_clear();
     print_tables(&reports);
@@ -264,7 +281,11 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
 }
 
 fn print_tables(reports: &[SegmentReport]) {
-    say!("Fitted constants (Table 18): value [95 % profile interval]");
+    let method = match reports.first().map(|r| r.intervals) {
+        Some(Intervals::Profile) => "profile",
+        _ => "curvature",
+    };
+    say!("Fitted constants (Table 18): value [95 % interval, {method}]");
     for r in reports {
         let cells: Vec<String> = r
             .constants
