@@ -217,14 +217,42 @@ pub struct Measurement {
     pub noise: [f64; 5],
 }
 
+/// Which body positions the model is compared with.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Positions {
+    /// iGPS (3D, ~30 Hz, millimetres).
+    #[default]
+    Igps,
+    /// LPM (2D, 100 Hz, smoothed, ~130 mm error): the thesis found it too coarse.
+    Lpm,
+}
+
 impl Measurement {
     /// The iGPS body track (position, velocity) and both force skates within [t0, t1].
     pub fn new(rec: &Recording, t0: f64, t1: f64) -> Self {
-        let position = rec
-            .igps
-            .get(&Location::Body)
-            .map(|b| b.window(t0, t1 + 1e-6))
-            .unwrap_or_default();
+        Self::with_positions(rec, t0, t1, Positions::Igps)
+    }
+
+    /// The body track from `positions` (position, velocity) and both force skates.
+    pub fn with_positions(rec: &Recording, t0: f64, t1: f64, positions: Positions) -> Self {
+        let position = match positions {
+            Positions::Igps => rec
+                .igps
+                .get(&Location::Body)
+                .map(|b| b.window(t0, t1 + 1e-6))
+                .unwrap_or_default(),
+            Positions::Lpm => rec
+                .lpm
+                .get(&Location::Body)
+                .map(|b| {
+                    let w = b.window(t0, t1 + 1e-6);
+                    Track {
+                        t: w.t,
+                        v: w.v.iter().map(|p| [p[0], p[1], 0.0]).collect(),
+                    }
+                })
+                .unwrap_or_default(),
+        };
         let (velocity, gain) = measured_velocity(&position);
         let force = [crate::model::Side::Left, crate::model::Side::Right].map(|s| {
             rec.force

@@ -1,7 +1,7 @@
 //! Model versus measurement: J responds to false input data, and a fit of the friction
 //! constants recovers what steady-straight data determine (the total resistance).
 
-use skater::compare::Measurement;
+use skater::compare::{Measurement, Positions};
 use skater::fit::{
     Bounded, Constant, FitOptions, Intervals, Segment, Trial, Weighting, fit, objective,
 };
@@ -201,4 +201,77 @@ fn laps_at_different_speeds_separate_air_from_ice_friction() {
             .iter()
             .all(|(_, points)| points.len() == 21)
     );
+}
+
+#[test]
+fn lpm_grade_positions_give_honest_intervals() {
+    // The same two laps as above, compared with the LPM body track (2D, smoothed, ~130 mm
+    // error, 170 mm bias) instead of iGPS: the intervals must widen to contain the truth, and
+    // a constant the data cannot pin down is flagged rather than given a precise number.
+    let recipe = SteadyStraight {
+        params: truth(),
+        ..SteadyStraight::default()
+    };
+    let rec = synthesize(&SynthOptions {
+        seed: 5,
+        straights: 2,
+        recipe,
+        noise: true,
+        speed_spread: 0.08,
+    })
+    .unwrap();
+    let segments = |positions| -> Vec<Segment> {
+        rec.straights()
+            .iter()
+            .zip(&rec.plans)
+            .map(|((t0, t1), plan)| Segment {
+                plan: plan.clone(),
+                measurement: Measurement::with_positions(&rec, *t0, *t1, positions),
+            })
+            .collect()
+    };
+    let (constants, start) = friction_fit();
+    let options = FitOptions {
+        starts: 2,
+        ..FitOptions::default()
+    };
+    let igps = fit(
+        &segments(Positions::Igps),
+        start,
+        &constants,
+        &options,
+        |_| {},
+    )
+    .unwrap();
+    let lpm = fit(
+        &segments(Positions::Lpm),
+        start,
+        &constants,
+        &options,
+        |_| {},
+    )
+    .unwrap();
+    for ((c, fine), (_, coarse)) in igps.estimates.iter().zip(&lpm.estimates) {
+        let t = match c {
+            Constant::K1 => truth().k1,
+            _ => truth().mu,
+        };
+        assert!(
+            coarse.lo <= t && t <= coarse.hi,
+            "{}: LPM interval {coarse:?} misses the truth {t}",
+            c.name()
+        );
+        assert!(
+            coarse.hi - coarse.lo > 3.0 * (fine.hi - fine.lo),
+            "{}: LPM {coarse:?} is not wider than iGPS {fine:?}",
+            c.name()
+        );
+        let (lo, hi) = c.default_bounds();
+        assert_eq!(
+            coarse.identifiable,
+            !(coarse.lo <= lo && coarse.hi >= hi),
+            "the flag is set exactly where J is flat over the range"
+        );
+    }
+    eprintln!("iGPS {:?}\nLPM  {:?}", igps.estimates, lpm.estimates);
 }

@@ -5,7 +5,7 @@ use super::recording::open;
 use anyhow::{Context, anyhow};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use skater::compare::Measurement;
+use skater::compare::{Measurement, Positions};
 use skater::files::write_atomic;
 use skater::fit::{
     Bounded, Constant, FitOptions, Intervals, Segment, SegmentReport, Trial, Weighting, fit,
@@ -47,6 +47,10 @@ pub struct FitArgs {
     /// optimum; a few dozen runs, the quadratic approximation).
     #[arg(long, value_enum, default_value_t = IntervalsArg::Profile)]
     intervals: IntervalsArg,
+    /// Body positions to compare with: `igps`, or `lpm` (2D, smoothed, ~130 mm: the intervals
+    /// show how little it determines).
+    #[arg(long, value_enum, default_value_t = PositionsArg::Igps)]
+    positions: PositionsArg,
     /// Write the skater-fit/1 report.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -57,6 +61,12 @@ pub struct FitArgs {
     /// speed, f_n and lean as derived series.
     #[arg(long)]
     save: bool,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum PositionsArg {
+    Igps,
+    Lpm,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -112,7 +122,11 @@ fn constants(args: &FitArgs) -> Result<Vec<Bounded>, Failure> {
 }
 
 /// Model input and measurement of every straight (those without input are skipped, said so).
-fn straight_segments(rec: &Recording, params: Params) -> Vec<(usize, Segment)> {
+fn straight_segments(
+    rec: &Recording,
+    params: Params,
+    positions: Positions,
+) -> Vec<(usize, Segment)> {
     straights(rec)
         .into_iter()
         .enumerate()
@@ -122,7 +136,7 @@ fn straight_segments(rec: &Recording, params: Params) -> Vec<(usize, Segment)> {
                     k,
                     Segment {
                         plan: input.plan,
-                        measurement: Measurement::new(rec, t0, t1),
+                        measurement: Measurement::with_positions(rec, t0, t1, positions),
                     },
                 )),
                 Err(e) => {
@@ -134,8 +148,9 @@ fn straight_segments(rec: &Recording, params: Params) -> Vec<(usize, Segment)> {
         .collect()
 }
 
-fn segment_of(rec: &Recording, plan: StrokePlan) -> Segment {
-    let measurement = Measurement::new(rec, plan.t_start(), plan.t_end() - 1e-6);
+fn segment_of(rec: &Recording, plan: StrokePlan, positions: Positions) -> Segment {
+    let measurement =
+        Measurement::with_positions(rec, plan.t_start(), plan.t_end() - 1e-6, positions);
     Segment { plan, measurement }
 }
 
@@ -152,7 +167,11 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
     };
     let mut rec = open(&args.recording)?;
     let params = rec.meta.params();
-    let all = straight_segments(&rec, params);
+    let positions = match args.positions {
+        PositionsArg::Igps => Positions::Igps,
+        PositionsArg::Lpm => Positions::Lpm,
+    };
+    let all = straight_segments(&rec, params, positions);
     let jobs: Vec<(&'static str, usize, Vec<Segment>)> = if let Some(k) = args.stroke {
         let plans: Vec<StrokePlan> = all
             .iter()
@@ -164,7 +183,7 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
                 "--stroke {k}: the recording has {n} strokes with model input"
             ))
         })?;
-        vec![("stroke", k, vec![segment_of(&rec, plan)])]
+        vec![("stroke", k, vec![segment_of(&rec, plan, positions)])]
     } else if let Some(k) = args.straight {
         let n = all.len();
         let (_, s) = all.into_iter().find(|(i, _)| *i == k).ok_or_else(|| {
