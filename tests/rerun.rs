@@ -172,3 +172,22 @@ fn the_session_exports_to_rrd_atomically_with_the_documented_entities() {
     assert!(export(&replay, &Sink::Save(unwritable.clone())).is_err());
     assert!(!unwritable.exists());
 }
+
+#[test]
+fn a_dated_session_gets_the_wall_clock_timeline() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/sample.mcap");
+    let mut rec = skater::recording::store::load(&path).unwrap().0;
+    rec.meta.date = "2013-03-14T10:30:00Z".into();
+    assert_eq!(
+        skater::rerun::export::session_start(&rec),
+        Some(1_363_257_000.0)
+    );
+    rec.meta.date = "2013-03-14".into();
+    assert_eq!(
+        skater::rerun::export::session_start(&rec),
+        Some(1_363_219_200.0)
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let logged = export(&Replay::new(rec), &Sink::Save(dir.path().join("dated.rrd"))).unwrap();
+    assert!(logged.wall_clock);
+}
