@@ -174,6 +174,10 @@ pub enum FitError {
 const FAILED: f64 = 1e6;
 /// Points per profile.
 const PROFILE_POINTS: usize = 21;
+/// COBYLA's first trust-region radius, in bounds-scaled coordinates: for the search, and for
+/// the final descent from the best point.
+const WIDE_STEP: f64 = 0.15;
+const FINE_STEP: f64 = 0.02;
 /// Model runs after which a fit stops looking for a better optimum.
 const MAX_EVALUATIONS: usize = 20_000;
 
@@ -257,13 +261,14 @@ pub fn objective(
 }
 
 /// Minimises J over `free` constants (others as in `start`) with COBYLA from `starts`
-/// starting points (the first at `start`), in coordinates scaled to [0, 1].
+/// starting points (the first at `start`), in coordinates scaled to [0, 1], with at most
+/// `max_eval` runs per start and a first trust region of `rho_begin`.
 fn minimise(
     segments: &[Segment],
     start: Trial,
     free: &[Bounded],
     options: &FitOptions,
-    max_eval: usize,
+    (max_eval, rho_begin): (usize, f64),
     evaluations: &Cell<usize>,
     progress: &mut dyn FnMut(usize),
 ) -> (f64, Trial) {
@@ -310,7 +315,7 @@ fn minimise(
             &no_constraints,
             (),
             max_eval,
-            cobyla::RhoBeg::All(0.15),
+            cobyla::RhoBeg::All(rho_begin),
             Some(tolerances),
         ) {
             Ok((_, x, j)) | Err((_, x, j)) => (x, j),
@@ -346,12 +351,12 @@ pub fn fit(
         return Err(FitError::NoMeasurement);
     }
     let evaluations = Cell::new(1usize);
-    let (_, mut trial) = minimise(
+    let (_, best) = minimise(
         segments,
         start,
         constants,
         options,
-        400,
+        (400, WIDE_STEP),
         &evaluations,
         &mut progress,
     );
@@ -359,6 +364,17 @@ pub fn fit(
         starts: 1,
         ..*options
     };
+    // COBYLA stops early in the narrow valleys of J; a second pass from the best point with a
+    // small trust region finishes the descent.
+    let (_, mut trial) = minimise(
+        segments,
+        best,
+        constants,
+        &single,
+        (200, FINE_STEP),
+        &evaluations,
+        &mut |_| {},
+    );
     let profiles = match options.intervals {
         Intervals::Profile => {
             let (profiles, refined) = profile(segments, trial, constants, &single, &evaluations);
@@ -459,7 +475,15 @@ fn profile(
                 let value = lo + (hi - lo) * i as f64 / (PROFILE_POINTS - 1) as f64;
                 let mut t = trial;
                 t.set(*c, value);
-                let (j, at) = minimise(segments, t, &others, single, 60, evaluations, &mut |_| {});
+                let (j, at) = minimise(
+                    segments,
+                    t,
+                    &others,
+                    single,
+                    (60, WIDE_STEP),
+                    evaluations,
+                    &mut |_| {},
+                );
                 if j < j_min * (1.0 - 1e-6) && better.is_none_or(|(b, _)| j < b) {
                     better = Some((j, at));
                 }
@@ -477,7 +501,7 @@ fn profile(
                     from,
                     constants,
                     single,
-                    400,
+                    (400, WIDE_STEP),
                     evaluations,
                     &mut |_| {},
                 )
