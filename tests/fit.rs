@@ -43,6 +43,34 @@ fn j_from_measured_input(rec: &Recording) -> f64 {
     Measurement::new(rec, t0, t1).compare(&run, 0.0).j
 }
 
+/// Two noisy laps at speeds ±8 % apart, with their true stroke plans.
+fn two_laps() -> Recording {
+    let recipe = SteadyStraight {
+        params: truth(),
+        ..SteadyStraight::default()
+    };
+    synthesize(&SynthOptions {
+        seed: 5,
+        straights: 2,
+        recipe,
+        noise: true,
+        speed_spread: 0.08,
+    })
+    .unwrap()
+}
+
+/// Each straight of `rec` with its true plan, compared with the body track from `positions`.
+fn lap_segments(rec: &Recording, positions: Positions) -> Vec<Segment> {
+    rec.straights()
+        .iter()
+        .zip(&rec.plans)
+        .map(|((t0, t1), plan)| Segment {
+            plan: plan.clone(),
+            measurement: Measurement::with_positions(rec, *t0, *t1, positions),
+        })
+        .collect()
+}
+
 /// Fit k1 and μ within their default bounds, from the default constants with the true α.
 fn friction_fit() -> (Vec<Bounded>, Trial) {
     let constants = [Constant::K1, Constant::Mu]
@@ -122,27 +150,8 @@ fn laps_at_different_speeds_separate_air_from_ice_friction() {
     // Two laps at different speeds, the true input, precision weighting: k1 (∝ v²) and μ
     // (constant) come apart, and the profile intervals (other constants re-fitted at every
     // point) contain the truth.
-    let recipe = SteadyStraight {
-        params: truth(),
-        ..SteadyStraight::default()
-    };
-    let rec = synthesize(&SynthOptions {
-        seed: 5,
-        straights: 2,
-        recipe,
-        noise: true,
-        speed_spread: 0.08,
-    })
-    .unwrap();
-    let segments: Vec<Segment> = rec
-        .straights()
-        .iter()
-        .zip(&rec.plans)
-        .map(|((t0, t1), plan)| Segment {
-            plan: plan.clone(),
-            measurement: Measurement::new(&rec, *t0, *t1),
-        })
-        .collect();
+    let rec = two_laps();
+    let segments = lap_segments(&rec, Positions::Igps);
     let (constants, start) = friction_fit();
     let f = fit(
         &segments,
@@ -208,35 +217,14 @@ fn lpm_grade_positions_give_honest_intervals() {
     // The same two laps as above, compared with the LPM body track (2D, smoothed, ~130 mm
     // error, 170 mm bias) instead of iGPS: the intervals must widen to contain the truth, and
     // a constant the data cannot pin down is flagged rather than given a precise number.
-    let recipe = SteadyStraight {
-        params: truth(),
-        ..SteadyStraight::default()
-    };
-    let rec = synthesize(&SynthOptions {
-        seed: 5,
-        straights: 2,
-        recipe,
-        noise: true,
-        speed_spread: 0.08,
-    })
-    .unwrap();
-    let segments = |positions| -> Vec<Segment> {
-        rec.straights()
-            .iter()
-            .zip(&rec.plans)
-            .map(|((t0, t1), plan)| Segment {
-                plan: plan.clone(),
-                measurement: Measurement::with_positions(&rec, *t0, *t1, positions),
-            })
-            .collect()
-    };
+    let rec = two_laps();
     let (constants, start) = friction_fit();
     let options = FitOptions {
         starts: 2,
         ..FitOptions::default()
     };
     let igps = fit(
-        &segments(Positions::Igps),
+        &lap_segments(&rec, Positions::Igps),
         start,
         &constants,
         &options,
@@ -244,7 +232,7 @@ fn lpm_grade_positions_give_honest_intervals() {
     )
     .unwrap();
     let lpm = fit(
-        &segments(Positions::Lpm),
+        &lap_segments(&rec, Positions::Lpm),
         start,
         &constants,
         &options,

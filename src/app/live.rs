@@ -2,7 +2,7 @@
 //! decodes what SDKs stream and, when asked, records it; the UI takes the samples each frame.
 
 use crate::recording::store::StreamWriter;
-use crate::recording::{Recording, SessionMeta, StreamId, Track};
+use crate::recording::{Recording, SessionMeta, StreamId};
 use crate::rerun::ingest::{Decoder, Listener, Sample};
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
@@ -130,31 +130,38 @@ pub fn append(recording: &mut Recording, samples: &[Sample]) -> Option<f64> {
         }
     }
     if let Some(end) = latest {
-        let keep = end - LIVE_WINDOW;
-        recording
-            .igps
-            .values_mut()
-            .for_each(|t| drop_before(t, keep));
-        recording
-            .lpm
-            .values_mut()
-            .for_each(|t| drop_before(t, keep));
-        recording
-            .lean
-            .values_mut()
-            .for_each(|t| drop_before(t, keep));
-        recording
-            .force
-            .values_mut()
-            .for_each(|t| drop_before(t, keep));
+        recording.drop_before(end - LIVE_WINDOW);
     }
     latest
 }
 
-fn drop_before<const N: usize>(track: &mut Track<N>, t: f64) {
-    let n = track.t.partition_point(|&x| x < t);
-    if n > 0 {
-        track.t.drain(..n);
-        track.v.drain(..n);
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Side;
+    use crate::recording::Location;
+
+    #[test]
+    fn live_samples_go_into_their_tracks_and_old_ones_leave() {
+        let mut rec = Recording::default();
+        let body = StreamId::Igps(Location::Body);
+        let samples: Vec<Sample> = (0..=700)
+            .map(|i| Sample {
+                stream: body,
+                t: f64::from(i),
+                v: [0.0, f64::from(i), 1.1],
+            })
+            .collect();
+        let lean = Sample {
+            stream: StreamId::Lean(Side::Left),
+            t: 650.0,
+            v: [12.0, 0.0, 0.0],
+        };
+        assert_eq!(append(&mut rec, &samples), Some(700.0));
+        assert_eq!(append(&mut rec, &[lean]), Some(650.0));
+        let track = &rec.igps[&Location::Body];
+        assert_eq!(track.t.first(), Some(&100.0), "only the last {LIVE_WINDOW} s stay");
+        assert_eq!(track.len(), 601);
+        assert_eq!(rec.lean[&Side::Left].v, vec![[12.0]]);
     }
 }

@@ -133,20 +133,26 @@ pub fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units)
         format!("speed [{}]", units.speed_unit()),
         speed_curves,
     );
-    let mut curves = vec![Curve {
-        name: "model".into(),
-        color: MODEL,
-        points: model(|s| s.f_n, run),
-    }];
-    curves.extend(force);
-    plot(ui, "normal force", "f_n [N]".into(), curves);
-    let mut curves = vec![Curve {
-        name: "model".into(),
-        color: MODEL,
-        points: model(|s| s.lean_deg, run),
-    }];
-    curves.extend(lean);
-    plot(ui, "lean", "lean [°]".into(), curves);
+    let with_model = |f: fn(&crate::model::Sample) -> f64, measured: Vec<Curve>| {
+        let curve = Curve {
+            name: "model".into(),
+            color: MODEL,
+            points: model(f, run),
+        };
+        std::iter::once(curve).chain(measured).collect()
+    };
+    plot(
+        ui,
+        "normal force",
+        "f_n [N]".into(),
+        with_model(|s| s.f_n, force),
+    );
+    plot(
+        ui,
+        "lean",
+        "lean [°]".into(),
+        with_model(|s| s.lean_deg, lean),
+    );
     plot(
         ui,
         "power",

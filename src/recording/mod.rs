@@ -143,6 +143,13 @@ impl<const N: usize> Track<N> {
         self.v.push(v);
     }
 
+    /// Drops the samples before `t`.
+    pub fn drop_before(&mut self, t: f64) {
+        let n = self.t.partition_point(|&x| x < t);
+        self.t.drain(..n);
+        self.v.drain(..n);
+    }
+
     /// Median sample interval [s]: the sensor's nominal period.
     pub fn nominal_period(&self) -> Option<f64> {
         let mut dt: Vec<f64> = self.t.windows(2).map(|w| w[1] - w[0]).collect();
@@ -379,6 +386,14 @@ impl Recording {
             .filter(|(_, t)| !t.is_empty())
             .map(|(_, t)| (t[0], t[t.len() - 1]))
             .reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)))
+    }
+
+    /// Drops the measured samples before `t` (a live view keeping a bounded window).
+    pub fn drop_before(&mut self, t: f64) {
+        self.igps.values_mut().for_each(|tr| tr.drop_before(t));
+        self.lpm.values_mut().for_each(|tr| tr.drop_before(t));
+        self.lean.values_mut().for_each(|tr| tr.drop_before(t));
+        self.force.values_mut().for_each(|tr| tr.drop_before(t));
     }
 
     /// Stroke events in time order.
