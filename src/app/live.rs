@@ -160,7 +160,11 @@ mod tests {
         assert_eq!(append(&mut rec, &samples), Some(700.0));
         assert_eq!(append(&mut rec, &[lean]), Some(650.0));
         let track = &rec.igps[&Location::Body];
-        assert_eq!(track.t.first(), Some(&100.0), "only the last {LIVE_WINDOW} s stay");
+        assert_eq!(
+            track.t.first(),
+            Some(&100.0),
+            "only the last {LIVE_WINDOW} s stay"
+        );
         assert_eq!(track.len(), 601);
         assert_eq!(rec.lean[&Side::Left].v, vec![[12.0]]);
     }
