@@ -155,3 +155,32 @@ fn f1_shows_the_shortcuts() {
     h.get_by_label("Keyboard shortcuts");
     h.get_by_label("Shift + Left / Right");
 }
+
+#[test]
+fn closing_with_unsaved_bookmarks_asks_first() {
+    let mut h = harness(Session::open(&bundled()).unwrap());
+    h.run();
+    h.key_press(Key::B);
+    h.run();
+    // The window's close button.
+    h.input_mut()
+        .viewports
+        .entry(egui::ViewportId::ROOT)
+        .or_default()
+        .events
+        .push(egui::ViewportEvent::Close);
+    h.step();
+    let commands = |h: &Harness<'_, Viewer>| {
+        h.output()
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .map(|v| v.commands.clone())
+            .unwrap_or_default()
+    };
+    assert!(commands(&h).contains(&egui::ViewportCommand::CancelClose));
+    h.run();
+    h.get_by_label("Save the bookmarks of this session before closing?");
+    h.get_by_label("Discard").click();
+    h.step();
+    assert!(commands(&h).contains(&egui::ViewportCommand::Close));
+}

@@ -109,8 +109,8 @@ pub struct Viewer {
     help: bool,
     recent: RecentFiles,
     open_path: String,
-    /// A file to open once the user has decided about unsaved bookmarks.
-    pending_open: Option<PathBuf>,
+    /// What waits for the user's decision about unsaved bookmarks.
+    pending: Option<Pending>,
     new_bookmark: String,
     gif: Option<GifJob>,
     camera: SmoothCamera,
@@ -139,7 +139,7 @@ impl Viewer {
             help: false,
             recent,
             open_path: String::new(),
-            pending_open: None,
+            pending: None,
             new_bookmark: String::new(),
             gif: None,
             camera: SmoothCamera::default(),
@@ -270,11 +270,11 @@ impl Viewer {
 
     /// Opens `path`; on failure the current session stays and the error is shown.
     pub fn open(&mut self, path: &Path) {
-        if self.session.unsaved && self.pending_open.is_none() {
-            self.pending_open = Some(path.to_owned());
+        if self.session.unsaved && self.pending.is_none() {
+            self.pending = Some(Pending::Open(path.to_owned()));
             return;
         }
-        self.pending_open = None;
+        self.pending = None;
         match Session::open(path) {
             Ok(session) => {
                 self.timeline = new_timeline(&session);
@@ -309,6 +309,7 @@ impl Viewer {
     /// One frame of the UI; `gpu` draws the 3D view where there is one.
     pub fn ui(&mut self, ui: &mut Ui, gpu: Option<&egui_wgpu::RenderState>) {
         let ctx = ui.ctx().clone();
+        self.guard_close(&ctx);
         self.shortcuts(&ctx);
         self.dropped_files(&ctx);
         self.screenshots();
@@ -861,33 +862,57 @@ impl Viewer {
                     });
                 });
         }
-        if let Some(path) = self.pending_open.clone() {
+        if let Some(pending) = self.pending.clone() {
+            let question = match &pending {
+                Pending::Open(path) => format!(
+                    "Save the bookmarks of this session before opening {}?",
+                    path.display()
+                ),
+                Pending::Close => "Save the bookmarks of this session before closing?".into(),
+            };
             egui::Window::new("Unsaved bookmarks")
                 .collapsible(false)
                 .resizable(false)
                 .show(ctx, |ui| {
-                    ui.label(format!(
-                        "Save the bookmarks of this session before opening {}?",
-                        path.display()
-                    ));
+                    ui.label(question);
                     ui.horizontal(|ui| {
-                        if ui.button("Save").clicked() {
+                        let save = ui.button("Save").clicked();
+                        if save {
                             self.save();
-                            if !self.session.unsaved {
-                                self.open(&path);
+                        }
+                        let discard = ui.button("Discard").clicked();
+                        if (save && !self.session.unsaved) || discard {
+                            self.session.unsaved = false;
+                            match &pending {
+                                Pending::Open(path) => self.open(path),
+                                Pending::Close => {
+                                    self.pending = None;
+                                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                                }
                             }
                         }
-                        if ui.button("Discard").clicked() {
-                            self.session.unsaved = false;
-                            self.open(&path);
-                        }
                         if ui.button("Cancel").clicked() {
-                            self.pending_open = None;
+                            self.pending = None;
                         }
                     });
                 });
         }
     }
+
+    /// Holds a window close while bookmarks are unsaved, and asks.
+    fn guard_close(&mut self, ctx: &egui::Context) {
+        if ctx.input(|i| i.viewport().close_requested()) && self.session.unsaved {
+            ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.pending = Some(Pending::Close);
+        }
+    }
+}
+
+/// An action held back until the user decides about unsaved bookmarks.
+#[derive(Clone, Debug, PartialEq)]
+enum Pending {
+    Open(PathBuf),
+    Close,
 }
 
 fn new_timeline(session: &Session) -> Timeline {
