@@ -356,6 +356,35 @@ impl<W: std::io::Write + Seek> Writer<W> {
         self.messages.push((ns, channel, message.encode_to_vec()));
     }
 
+    /// The channel of measured stream `id`: topic `/<path>`, its schema and unit.
+    fn stream_channel(&mut self, id: StreamId) -> mcap::McapResult<u16> {
+        let topic = format!("/{}", id.path());
+        match id {
+            StreamId::Igps(_) => {
+                self.foxglove_channel::<FrameTransform>(&topic, &[("unit", "m"), ("dims", "3")])
+            }
+            StreamId::Lpm(_) => {
+                self.foxglove_channel::<FrameTransform>(&topic, &[("unit", "m"), ("dims", "2")])
+            }
+            StreamId::Lean(_) => self.skater_channel("Lean", &topic, &[("unit", "deg")]),
+            StreamId::Force(_) => self.skater_channel("SkateForce", &topic, &[("unit", "N")]),
+        }
+    }
+
+    /// Queues the samples of measured stream `id` on a new channel.
+    fn stream(
+        &mut self,
+        id: StreamId,
+        samples: impl IntoIterator<Item = (f64, [f64; 3])>,
+    ) -> mcap::McapResult<()> {
+        let ch = self.stream_channel(id)?;
+        for (t, v) in samples {
+            let ns = nanos(t);
+            self.messages.push((ns, ch, sample_message(id, ns, v)));
+        }
+        Ok(())
+    }
+
     fn positions(
         &mut self,
         topic: &str,
@@ -369,6 +398,21 @@ impl<W: std::io::Write + Seek> Writer<W> {
             self.push(ch, ns, &frame_transform(child, ns, *p));
         }
         Ok(())
+    }
+}
+
+/// One sample of measured stream `id` as its message: positions x, y, z (LPM drops z), lean
+/// roll in degrees, force f_n and f_lat.
+fn sample_message(id: StreamId, ns: u64, v: [f64; 3]) -> Vec<u8> {
+    match id {
+        StreamId::Igps(_) => frame_transform(&id.path(), ns, v).encode_to_vec(),
+        StreamId::Lpm(_) => frame_transform(&id.path(), ns, [v[0], v[1], 0.0]).encode_to_vec(),
+        StreamId::Lean(_) => proto::Lean { roll_deg: v[0] }.encode_to_vec(),
+        StreamId::Force(_) => proto::SkateForce {
+            f_n: v[0],
+            f_lat: v[1],
+        }
+        .encode_to_vec(),
     }
 }
 
@@ -417,49 +461,20 @@ impl StreamWriter {
         self.unflushed
     }
 
-    fn channel(&mut self, id: StreamId) -> mcap::McapResult<u16> {
-        if let Some(ch) = self.channels.get(&id) {
-            return Ok(*ch);
-        }
-        let topic = format!("/{}", id.path());
-        let ch = match id {
-            StreamId::Igps(_) => self
-                .writer
-                .foxglove_channel::<FrameTransform>(&topic, &[("unit", "m"), ("dims", "3")])?,
-            StreamId::Lpm(_) => self
-                .writer
-                .foxglove_channel::<FrameTransform>(&topic, &[("unit", "m"), ("dims", "2")])?,
-            StreamId::Lean(_) => self
-                .writer
-                .skater_channel("Lean", &topic, &[("unit", "deg")])?,
-            StreamId::Force(_) => {
-                self.writer
-                    .skater_channel("SkateForce", &topic, &[("unit", "N")])?
-            }
-        };
-        self.channels.insert(id, ch);
-        Ok(ch)
-    }
-
     /// Appends one sample of stream `id` at `t` (positions: x, y, z; LPM ignores z; lean:
     /// roll in degrees; force: f_n, f_lat).
     pub fn sample(&mut self, id: StreamId, t: f64, v: [f64; 3]) -> Result<(), StoreError> {
         let result = (|| {
-            let ch = self.channel(id)?;
-            let ns = nanos(t);
-            let data = match id {
-                StreamId::Igps(_) => frame_transform(&id.path(), ns, v).encode_to_vec(),
-                StreamId::Lpm(_) => {
-                    frame_transform(&id.path(), ns, [v[0], v[1], 0.0]).encode_to_vec()
+            let ch = match self.channels.get(&id) {
+                Some(ch) => *ch,
+                None => {
+                    let ch = self.writer.stream_channel(id)?;
+                    self.channels.insert(id, ch);
+                    ch
                 }
-                StreamId::Lean(_) => proto::Lean { roll_deg: v[0] }.encode_to_vec(),
-                StreamId::Force(_) => proto::SkateForce {
-                    f_n: v[0],
-                    f_lat: v[1],
-                }
-                .encode_to_vec(),
             };
-            self.writer.write_now(ch, ns, &data)
+            let ns = nanos(t);
+            self.writer.write_now(ch, ns, &sample_message(id, ns, v))
         })();
         self.unflushed += 1;
         result.map_err(|e| self.error(e))
@@ -565,61 +580,34 @@ fn encode_mcap(rec: &Recording) -> mcap::McapResult<Vec<u8>> {
     }
 
     for (loc, track) in &rec.igps {
-        let path = StreamId::Igps(*loc).path();
-        w.positions(
-            &format!("/{path}"),
-            &path,
-            track,
-            &[("unit", "m"), ("dims", "3")],
-        )?;
-        let ch = w.foxglove_channel::<PointCloud>(&format!("/{path}/track"), &[("unit", "m")])?;
+        let id = StreamId::Igps(*loc);
+        w.stream(id, track.t.iter().copied().zip(track.v.iter().copied()))?;
+        let topic = format!("/{}/track", id.path());
+        let ch = w.foxglove_channel::<PointCloud>(&topic, &[("unit", "m")])?;
         for (ns, cloud) in track_clouds(track) {
             w.push(ch, ns, &cloud);
         }
     }
     for (loc, track) in &rec.lpm {
-        let path = StreamId::Lpm(*loc).path();
+        let id = StreamId::Lpm(*loc);
         let flat = Track {
             t: track.t.clone(),
             v: track.v.iter().map(|p| [p[0], p[1], 0.0]).collect(),
         };
-        w.positions(
-            &format!("/{path}"),
-            &path,
-            &flat,
-            &[("unit", "m"), ("dims", "2")],
-        )?;
-        let ch = w.foxglove_channel::<PointCloud>(&format!("/{path}/track"), &[("unit", "m")])?;
+        w.stream(id, flat.t.iter().copied().zip(flat.v.iter().copied()))?;
+        let topic = format!("/{}/track", id.path());
+        let ch = w.foxglove_channel::<PointCloud>(&topic, &[("unit", "m")])?;
         for (ns, cloud) in track_clouds(&flat) {
             w.push(ch, ns, &cloud);
         }
     }
     for (side, track) in &rec.lean {
-        let ch = w.skater_channel(
-            "Lean",
-            &format!("/{}", StreamId::Lean(*side).path()),
-            &[("unit", "deg")],
-        )?;
-        for (t, v) in track.t.iter().zip(&track.v) {
-            w.push(ch, nanos(*t), &proto::Lean { roll_deg: v[0] });
-        }
+        let samples = track.v.iter().map(|v| [v[0], 0.0, 0.0]);
+        w.stream(StreamId::Lean(*side), track.t.iter().copied().zip(samples))?;
     }
     for (side, track) in &rec.force {
-        let ch = w.skater_channel(
-            "SkateForce",
-            &format!("/{}", StreamId::Force(*side).path()),
-            &[("unit", "N")],
-        )?;
-        for (t, v) in track.t.iter().zip(&track.v) {
-            w.push(
-                ch,
-                nanos(*t),
-                &proto::SkateForce {
-                    f_n: v[0],
-                    f_lat: v[1],
-                },
-            );
-        }
+        let samples = track.v.iter().map(|v| [v[0], v[1], 0.0]);
+        w.stream(StreamId::Force(*side), track.t.iter().copied().zip(samples))?;
     }
     for (name, track) in &rec.derived {
         let ch = w.skater_channel("Scalar", &format!("/derived/{name}"), &[])?;
