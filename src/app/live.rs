@@ -1,14 +1,13 @@
 //! A live feed for the viewer (`skater view --listen`): a thread runs the Rerun listener,
 //! decodes what SDKs stream and, when asked, records it; the UI takes the samples each frame.
 
-use crate::recording::store::StreamWriter;
 use crate::recording::{Recording, SessionMeta, StreamId};
-use crate::rerun::ingest::{Decoder, Listener, Sample};
+use crate::rerun::ingest::{Decoder, Listener, Recorder, Sample};
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::sync::mpsc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// Seconds of live data the viewer keeps in memory; older samples are dropped (the recording
 /// on disk keeps everything).
@@ -33,10 +32,8 @@ impl LiveFeed {
     /// Starts listening on `addr`, recording into `record` (a new file) when given.
     pub fn start(addr: SocketAddr, record: Option<PathBuf>) -> Result<Self, String> {
         let listener = Listener::start(addr).map_err(|e| e.to_string())?;
-        let mut writer = match &record {
-            Some(path) => {
-                Some(StreamWriter::create(path, &live_meta()).map_err(|e| e.to_string())?)
-            }
+        let mut recorder = match &record {
+            Some(path) => Some(Recorder::create(path, &live_meta()).map_err(|e| e.to_string())?),
             None => None,
         };
         let url = listener.url();
@@ -44,7 +41,6 @@ impl LiveFeed {
         std::thread::spawn(move || {
             let mut decoder = Decoder::default();
             let mut unknown = 0;
-            let mut last_flush = Instant::now();
             loop {
                 let msg = match listener.next(Duration::from_millis(50)) {
                     Ok(msg) => msg,
@@ -59,21 +55,9 @@ impl LiveFeed {
                 {
                     let _ = tx.send(Update::Error(format!("undecodable message: {e}")));
                 }
-                if let Some(w) = writer.as_mut() {
-                    let written = samples
-                        .iter()
-                        .try_for_each(|s| w.sample(s.stream, s.t, s.v));
-                    let flushed =
-                        if w.unflushed() > 0 && last_flush.elapsed() > Duration::from_millis(200) {
-                            last_flush = Instant::now();
-                            w.flush()
-                        } else {
-                            Ok(())
-                        };
-                    if let Err(e) = written.and(flushed) {
-                        let _ = tx.send(Update::Error(format!("recording stopped: {e}")));
-                        writer = None;
-                    }
+                if let Some(Err(e)) = recorder.as_mut().map(|r| r.append(&samples)) {
+                    let _ = tx.send(Update::Error(format!("recording stopped: {e}")));
+                    recorder = None;
                 }
                 if decoder.unknown.len() != unknown {
                     unknown = decoder.unknown.len();
@@ -83,8 +67,8 @@ impl LiveFeed {
                     break;
                 }
             }
-            if let Some(w) = writer {
-                let _ = w.finish();
+            if let Some(r) = recorder {
+                let _ = r.finish();
             }
         });
         Ok(Self {

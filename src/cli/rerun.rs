@@ -5,10 +5,10 @@ use super::Failure;
 use super::recording::open;
 use anyhow::anyhow;
 use clap::Args;
-use skater::recording::{SessionMeta, StreamId, store::StreamWriter};
+use skater::recording::{SessionMeta, StreamId};
 use skater::replay::Replay;
 use skater::rerun::export::{Sink, export};
-use skater::rerun::ingest::{Decoder, Listener};
+use skater::rerun::ingest::{Decoder, Listener, Recorder};
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -77,9 +77,6 @@ pub struct ListenArgs {
     mass: f64,
 }
 
-/// Longest time received samples wait before their chunk goes to disk.
-const FLUSH_EVERY: Duration = Duration::from_millis(200);
-
 pub fn listen(args: ListenArgs) -> Result<(), Failure> {
     let meta = SessionMeta {
         mass: args.mass,
@@ -87,7 +84,7 @@ pub fn listen(args: ListenArgs) -> Result<(), Failure> {
         max_gap: 0.1,
         ..Default::default()
     };
-    let mut writer = StreamWriter::create(&args.record, &meta).map_err(Failure::input)?;
+    let mut recorder = Recorder::create(&args.record, &meta).map_err(Failure::input)?;
     let listener = Listener::start(args.addr).map_err(Failure::input)?;
     let stop = Arc::new(AtomicBool::new(false));
     listener.stop_on_signal(stop.clone());
@@ -96,7 +93,6 @@ pub fn listen(args: ListenArgs) -> Result<(), Failure> {
     let mut samples = Vec::new();
     let mut counts: BTreeMap<StreamId, usize> = BTreeMap::new();
     let mut last_data: Option<Instant> = None;
-    let mut last_flush = Instant::now();
     let idle = args.idle.map(Duration::from_secs_f64);
     let result: anyhow::Result<()> = (|| {
         while !stop.load(Ordering::Relaxed) {
@@ -107,15 +103,12 @@ pub fn listen(args: ListenArgs) -> Result<(), Failure> {
                 if !samples.is_empty() {
                     last_data = Some(Instant::now());
                 }
-                for s in samples.drain(..) {
-                    writer.sample(s.stream, s.t, s.v)?;
+                for s in &samples {
                     *counts.entry(s.stream).or_default() += 1;
                 }
             }
-            if writer.unflushed() > 0 && last_flush.elapsed() >= FLUSH_EVERY {
-                writer.flush()?;
-                last_flush = Instant::now();
-            }
+            recorder.append(&samples)?;
+            samples.clear();
             if let (Some(idle), Some(last)) = (idle, last_data)
                 && last.elapsed() >= idle
             {
@@ -124,7 +117,7 @@ pub fn listen(args: ListenArgs) -> Result<(), Failure> {
         }
         Ok(())
     })();
-    let path = writer.finish().map_err(Failure::other)?;
+    let path = recorder.finish().map_err(Failure::other)?;
     for (entity, rows) in &decoder.unknown {
         say!("ignored {entity}: {rows} rows (not an input path)");
     }

@@ -1,7 +1,7 @@
 //! Rerun out: a session with its model runs as Rerun entities (see the module index for the
 //! paths), logged column-wise, with a default blueprint (the 3D view beside the plots).
 
-use super::{RerunError, TIMELINE, WALL_CLOCK};
+use super::{RerunError, TIMELINE, WALL_CLOCK, entity_name};
 use crate::compare::{Measurement, measured_velocity};
 use crate::model::{Run, Side};
 use crate::recording::{Location, Recording, Track};
@@ -244,14 +244,6 @@ fn unbroken(track: &Track<3>) -> Vec<Vec<[f32; 3]>> {
     strips
 }
 
-fn location_name(loc: Location) -> &'static str {
-    match loc {
-        Location::Body => "upper_body",
-        Location::LeftSkate => "left_skate",
-        Location::RightSkate => "right_skate",
-    }
-}
-
 /// Logs the rink, the measurement, the model runs, the plots and the blueprint.
 pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, RerunError> {
     let rec = &replay.recording;
@@ -288,7 +280,7 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
 
     // The measurement.
     for (loc, track) in &rec.igps {
-        let path = format!("skater/igps/{}", location_name(*loc));
+        let path = format!("skater/igps/{}", entity_name(*loc));
         log.points(&path, &track.t, &track.v, 0.04, palette::IGPS)?;
         log.strips(
             &format!("{path}/track"),
@@ -298,7 +290,7 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
         )?;
     }
     for (loc, track) in &rec.lpm {
-        let path = format!("skater/lpm/{}", location_name(*loc));
+        let path = format!("skater/lpm/{}", entity_name(*loc));
         let flat: Track<3> = Track {
             t: track.t.clone(),
             v: track.v.iter().map(|p| [p[0], p[1], 0.0]).collect(),

@@ -2,8 +2,10 @@
 //! to with `rr.connect_grpc("rerun+http://127.0.0.1:PORT/proxy")`, and a decoder that turns
 //! the chunks they send on the documented paths into measured samples.
 
-use super::{RerunError, TIMELINE};
+use super::{RerunError, TIMELINE, entity_name};
 use crate::model::Side;
+use crate::recording::SessionMeta;
+use crate::recording::store::{StoreError, StreamWriter};
 use crate::recording::{Location, StreamId};
 use re_log_channel::{DataSourceMessage, LogReceiver, SmartMessagePayload};
 use re_sdk::external::re_grpc_server;
@@ -12,9 +14,10 @@ use re_sdk::time::TimeType;
 use re_sdk::{ComponentIdentifier, MemoryLimit, ServerOptions};
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// One measured sample: positions x, y, z (LPM: z = 0), lean: roll, force: f_n, f_lat.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,16 +30,11 @@ pub struct Sample {
 /// The stream that an entity path carries, if it is one of the documented input paths.
 pub fn stream_of(path: &str) -> Option<StreamId> {
     let path = path.trim_start_matches('/');
-    let location = |name: &str| match name {
-        "upper_body" => Some(Location::Body),
-        "left_skate" => Some(Location::LeftSkate),
-        "right_skate" => Some(Location::RightSkate),
-        _ => None,
-    };
-    let side = |name: &str| match name {
-        "left" => Some(Side::Left),
-        "right" => Some(Side::Right),
-        _ => None,
+    let location = |name: &str| Location::ALL.into_iter().find(|l| entity_name(*l) == name);
+    let side = |name: &str| {
+        [Side::Left, Side::Right]
+            .into_iter()
+            .find(|s| s.name() == name)
     };
     let parts: Vec<&str> = path.split('/').collect();
     match parts.as_slice() {
@@ -135,6 +133,43 @@ impl Decoder {
             }
         }
         self.empty += chunk.num_rows().saturating_sub(out.len() - before);
+    }
+}
+
+/// Longest time received samples wait before their chunk goes to disk.
+pub const FLUSH_EVERY: Duration = Duration::from_millis(200);
+
+/// Received samples appended to a new recording as they arrive; the current chunk goes to
+/// disk at least every [`FLUSH_EVERY`], so that a crash loses at most that much.
+pub struct Recorder {
+    writer: StreamWriter,
+    last_flush: Instant,
+}
+
+impl Recorder {
+    /// Creates `path` (which must not exist yet).
+    pub fn create(path: &Path, meta: &SessionMeta) -> Result<Self, StoreError> {
+        Ok(Self {
+            writer: StreamWriter::create(path, meta)?,
+            last_flush: Instant::now(),
+        })
+    }
+
+    /// Appends `samples` (none is fine: it still flushes what is due).
+    pub fn append(&mut self, samples: &[Sample]) -> Result<(), StoreError> {
+        for s in samples {
+            self.writer.sample(s.stream, s.t, s.v)?;
+        }
+        if self.writer.unflushed() > 0 && self.last_flush.elapsed() >= FLUSH_EVERY {
+            self.writer.flush()?;
+            self.last_flush = Instant::now();
+        }
+        Ok(())
+    }
+
+    /// Writes the index and closes the file.
+    pub fn finish(self) -> Result<PathBuf, StoreError> {
+        self.writer.finish()
     }
 }
 

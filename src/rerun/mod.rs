@@ -20,10 +20,22 @@
 pub mod export;
 pub mod ingest;
 
+use crate::recording::Location;
+
 /// Name of the timeline everything is logged on.
 pub const TIMELINE: &str = "time";
 /// Name of the wall-clock timeline (where the session has a start time).
 pub const WALL_CLOCK: &str = "wall_clock";
+
+/// The entity-path part of a sensor location (`upper_body`, `left_skate`, `right_skate`), in
+/// and out alike.
+pub fn entity_name(location: Location) -> &'static str {
+    match location {
+        Location::Body => "upper_body",
+        Location::LeftSkate => "left_skate",
+        Location::RightSkate => "right_skate",
+    }
+}
 
 /// Why Rerun output or input failed.
 #[derive(Debug, thiserror::Error)]
