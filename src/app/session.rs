@@ -127,17 +127,7 @@ impl Session {
 
     /// Bookmarks `(t, label)` in time order.
     pub fn bookmarks(&self) -> Vec<(f64, String)> {
-        let mut marks: Vec<(f64, String)> = self
-            .recording()
-            .events
-            .iter()
-            .filter_map(|e| match e {
-                Event::Bookmark { t, label } => Some((*t, label.clone())),
-                _ => None,
-            })
-            .collect();
-        marks.sort_by(|a, b| a.0.total_cmp(&b.0));
-        marks
+        self.recording().bookmarks()
     }
 
     pub fn add_bookmark(&mut self, t: f64, label: String) {

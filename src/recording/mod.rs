@@ -396,31 +396,34 @@ impl Recording {
         self.force.values_mut().for_each(|tr| tr.drop_before(t));
     }
 
-    /// Stroke events in time order.
+    /// Stroke events `(t, side)` in time order.
     pub fn strokes(&self) -> Vec<(f64, Side)> {
-        let mut s: Vec<(f64, Side)> = self
-            .events
-            .iter()
-            .filter_map(|e| match e {
-                Event::Stroke { t, side } => Some((*t, *side)),
-                _ => None,
-            })
-            .collect();
-        s.sort_by(|a, b| a.0.total_cmp(&b.0));
-        s
+        self.events_of(|e| match e {
+            Event::Stroke { t, side } => Some((*t, *side)),
+            _ => None,
+        })
     }
 
-    /// Straight events in time order.
+    /// Bookmarks `(t, label)` in time order.
+    pub fn bookmarks(&self) -> Vec<(f64, String)> {
+        self.events_of(|e| match e {
+            Event::Bookmark { t, label } => Some((*t, label.clone())),
+            _ => None,
+        })
+    }
+
+    /// Straight events `(t0, t1)` in time order.
     pub fn straights(&self) -> Vec<(f64, f64)> {
-        let mut s: Vec<(f64, f64)> = self
-            .events
-            .iter()
-            .filter_map(|e| match e {
-                Event::Straight { t, t1 } => Some((*t, *t1)),
-                _ => None,
-            })
-            .collect();
-        s.sort_by(|a, b| a.0.total_cmp(&b.0));
-        s
+        self.events_of(|e| match e {
+            Event::Straight { t, t1 } => Some((*t, *t1)),
+            _ => None,
+        })
+    }
+
+    /// The events `pick` takes, in time order.
+    fn events_of<T>(&self, pick: impl Fn(&Event) -> Option<(f64, T)>) -> Vec<(f64, T)> {
+        let mut out: Vec<(f64, T)> = self.events.iter().filter_map(pick).collect();
+        out.sort_by(|a, b| a.0.total_cmp(&b.0));
+        out
     }
 }
