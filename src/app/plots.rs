@@ -24,11 +24,14 @@ struct Curve {
 
 /// Draws the plots of straight `k` with the cursor at `t`; returns the time clicked.
 pub fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units) -> Option<f64> {
-    let measurement = match session.measurement(k) {
-        Some(m) => m.clone(),
+    let (speed_measured, force) = session
+        .measurement(k)
+        .map(|m| measured_curves(m, units))
         // No straight (a live feed, a recording without straights): the last seconds.
-        None => Measurement::new(session.recording(), t - LAST_SECONDS, t),
-    };
+        .unwrap_or_else(|| {
+            let m = Measurement::new(session.recording(), t - LAST_SECONDS, t);
+            measured_curves(&m, units)
+        });
     let straight = session.replay.straights.get(k);
     let (t0, t1) = straight.map_or((t - LAST_SECONDS, t), |s| (s.t0, s.t1));
     let run = straight.and_then(|s| s.run.as_ref().ok());
@@ -44,26 +47,6 @@ pub fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units)
                 color,
                 points: tr.t.iter().zip(&tr.v).map(|(t, v)| [*t, v[0]]).collect(),
             })
-        })
-        .collect();
-    let speed_measured: Vec<[f64; 2]> = measurement
-        .velocity
-        .t
-        .iter()
-        .zip(&measurement.velocity.v)
-        .map(|(t, v)| [*t, units.speed_value(v[0].hypot(v[1]))])
-        .collect();
-    let force: Vec<Curve> = [(0, LEFT), (1, RIGHT)]
-        .into_iter()
-        .map(|(i, color)| Curve {
-            name: format!("{} (measured)", [Side::Left, Side::Right][i].name()),
-            color,
-            points: measurement.force[i]
-                .t
-                .iter()
-                .zip(&measurement.force[i].v)
-                .map(|(t, f)| [*t, f[0]])
-                .collect(),
         })
         .collect();
 
@@ -171,4 +154,25 @@ pub fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units)
         ],
     );
     seek
+}
+
+/// The measured speed and the measured normal force of each skate.
+fn measured_curves(m: &Measurement, units: Units) -> (Vec<[f64; 2]>, Vec<Curve>) {
+    let speed = m
+        .velocity
+        .t
+        .iter()
+        .zip(&m.velocity.v)
+        .map(|(t, v)| [*t, units.speed_value(v[0].hypot(v[1]))])
+        .collect();
+    let force = [(Side::Left, LEFT), (Side::Right, RIGHT)]
+        .into_iter()
+        .zip(&m.force)
+        .map(|((side, color), f)| Curve {
+            name: format!("{} (measured)", side.name()),
+            color,
+            points: f.t.iter().zip(&f.v).map(|(t, f)| [*t, f[0]]).collect(),
+        })
+        .collect();
+    (speed, force)
 }
