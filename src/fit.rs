@@ -149,9 +149,6 @@ pub struct Fit {
     /// J against each fitted constant, the others re-optimised at every point (only with
     /// [`Intervals::Profile`]).
     pub profiles: Vec<(Constant, Vec<ProfilePoint>)>,
-    /// Sensitivity curves (fig. 40): J against each fitted constant, the others fixed at the
-    /// optimum.
-    pub sensitivity: Vec<(Constant, Vec<ProfilePoint>)>,
     pub comparison: Comparison,
     pub runs: Vec<Run>,
     pub evaluations: usize,
@@ -332,7 +329,7 @@ fn minimise(
 /// finds a 95 % interval for each: where J stays below `J_min (1 + 3.84 / N_eff)` (a profile
 /// interval when J is a normalised sum of squares of `N_eff` independent errors), from the
 /// curvature of J or from profiles ([`Intervals`]). A constant whose interval spans its whole
-/// range is not identifiable from these data. Also gives the sensitivity curves (fig. 40).
+/// range is not identifiable from these data.
 pub fn fit(
     segments: &[Segment],
     start: Trial,
@@ -387,25 +384,6 @@ pub fn fit(
     let (runs, comparison) = result.ok_or(FitError::Start)?;
     let effective_samples = effective_samples(segments, &runs);
     let threshold = j_min * (1.0 + 3.84 / effective_samples.max(1.0));
-    let sensitivity = constants
-        .iter()
-        .map(|(c, (lo, hi))| {
-            let points = (0..PROFILE_POINTS)
-                .map(|i| {
-                    let value = lo + (hi - lo) * i as f64 / (PROFILE_POINTS - 1) as f64;
-                    let mut t = trial;
-                    t.set(*c, value);
-                    evaluations.set(evaluations.get() + 1);
-                    let j = objective(segments, &t, options.weighting).0;
-                    ProfilePoint {
-                        value,
-                        j: j.min(FAILED),
-                    }
-                })
-                .collect();
-            (*c, points)
-        })
-        .collect();
     let bounds: Vec<(f64, f64)> = constants.iter().map(|(_, b)| *b).collect();
     let ranges: Vec<(f64, f64)> = match options.intervals {
         Intervals::Profile => profiles
@@ -442,12 +420,39 @@ pub fn fit(
         trial,
         estimates,
         profiles,
-        sensitivity,
         comparison,
         runs,
         evaluations: evaluations.get(),
         effective_samples,
     })
+}
+
+/// Sensitivity curves (fig. 40): J along each constant's range, the others fixed as in
+/// `trial` (the optimum of a fit).
+pub fn sensitivity(
+    segments: &[Segment],
+    trial: &Trial,
+    constants: &[Bounded],
+    weighting: Weighting,
+) -> Vec<(Constant, Vec<ProfilePoint>)> {
+    constants
+        .iter()
+        .map(|(c, (lo, hi))| {
+            let points = (0..PROFILE_POINTS)
+                .map(|i| {
+                    let value = lo + (hi - lo) * i as f64 / (PROFILE_POINTS - 1) as f64;
+                    let mut t = *trial;
+                    t.set(*c, value);
+                    let j = objective(segments, &t, weighting).0;
+                    ProfilePoint {
+                        value,
+                        j: j.min(FAILED),
+                    }
+                })
+                .collect();
+            (*c, points)
+        })
+        .collect()
 }
 
 /// Profiles of J for each constant (the others re-fitted at every point), and the optimum,

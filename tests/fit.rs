@@ -4,6 +4,7 @@
 use skater::compare::{Measurement, Positions};
 use skater::fit::{
     Bounded, Constant, FitOptions, Intervals, Segment, Trial, Weighting, fit, objective,
+    sensitivity,
 };
 use skater::model::example::SteadyStraight;
 use skater::model::{Params, simulate};
@@ -203,13 +204,9 @@ fn laps_at_different_speeds_separate_air_from_ice_friction() {
             c.name()
         );
     }
-    assert_eq!(quick.sensitivity.len(), 2);
-    assert!(
-        quick
-            .sensitivity
-            .iter()
-            .all(|(_, points)| points.len() == 21)
-    );
+    let curves = sensitivity(&segments, &quick.trial, &constants, Weighting::Precision);
+    assert_eq!(curves.len(), 2);
+    assert!(curves.iter().all(|(_, points)| points.len() == 21));
 }
 
 #[test]

@@ -9,6 +9,7 @@ use skater::compare::{Measurement, Positions};
 use skater::files::write_atomic;
 use skater::fit::{
     Bounded, Constant, FitOptions, Intervals, Segment, SegmentReport, Trial, Weighting, fit,
+    sensitivity,
 };
 use skater::model::{Params, StrokePlan, Summary, simulate};
 use skater::model_input::{InputOptions, straight_input, straights, stroke_plans};
@@ -229,7 +230,10 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
         progress.set_message(format!("{kind} {index}"));
         let f = fit(segments, start, &free, &options, |_| progress.inc(1))
             .map_err(|e| Failure::input(anyhow!("{kind} {index}: {e}")))?;
-        curves.push((*kind, *index, f.sensitivity.clone()));
+        if args.sensitivity.is_some() {
+            let curves_of_fit = sensitivity(segments, &f.trial, &free, weighting);
+            curves.push((*kind, *index, curves_of_fit));
+        }
         fitted_runs.extend(f.runs.clone());
         reports.push(f.report(kind, *index, &options));
     }
