@@ -93,7 +93,8 @@ const GIF_SIZE: [u32; 2] = [640, 360];
 struct GifJob {
     done: Arc<AtomicUsize>,
     total: usize,
-    handle: std::thread::JoinHandle<Result<PathBuf, String>>,
+    /// What to say when it is done, or why it failed.
+    handle: std::thread::JoinHandle<Result<String, String>>,
 }
 
 /// The whole UI of the app, with or without a GPU behind the 3D view.
@@ -226,11 +227,7 @@ impl Viewer {
         if self.rerun_job.as_ref().is_some_and(|j| j.is_finished())
             && let Some(job) = self.rerun_job.take()
         {
-            match job.join() {
-                Ok(Ok(text)) => self.info(text),
-                Ok(Err(e)) => self.error(format!("sending to Rerun failed: {e}")),
-                Err(_) => self.error("sending to Rerun failed".into()),
-            }
+            self.job_ended(job.join(), "sending to Rerun");
         }
     }
 
@@ -583,7 +580,7 @@ impl Viewer {
                 counter.store(i + 1, Ordering::Relaxed);
             }
             export::save_gif(frames, GIF_FPS, &path).map_err(|e| e.to_string())?;
-            Ok(path)
+            Ok(format!("GIF saved to {}", path.display()))
         });
         self.gif = Some(GifJob {
             done,
@@ -596,11 +593,16 @@ impl Viewer {
         if self.gif.as_ref().is_some_and(|j| j.handle.is_finished())
             && let Some(job) = self.gif.take()
         {
-            match job.handle.join() {
-                Ok(Ok(path)) => self.info(format!("GIF saved to {}", path.display())),
-                Ok(Err(e)) => self.error(format!("GIF export failed: {e}")),
-                Err(_) => self.error("GIF export failed".into()),
-            }
+            self.job_ended(job.handle.join(), "GIF export");
+        }
+    }
+
+    /// Shows how a job on its own thread ended: its message, or why `what` failed.
+    fn job_ended(&mut self, outcome: std::thread::Result<Result<String, String>>, what: &str) {
+        match outcome {
+            Ok(Ok(text)) => self.info(text),
+            Ok(Err(e)) => self.error(format!("{what} failed: {e}")),
+            Err(_) => self.error(format!("{what} failed")),
         }
     }
 
