@@ -21,6 +21,8 @@ pub struct Session {
     /// The previous run of a straight, for comparison.
     pub ghost: Option<(usize, Run)>,
     measurements: Vec<Option<Measurement>>,
+    /// Each straight's comparison of its current run, computed on first use after a run.
+    comparisons: Vec<Option<Comparison>>,
     /// Bookmarks changed since the last save.
     pub unsaved: bool,
 }
@@ -46,6 +48,7 @@ impl Session {
             applied: vec![Overrides::default(); n],
             ghost: None,
             measurements: vec![None; n],
+            comparisons: vec![None; n],
             unsaved: false,
         }
     }
@@ -70,20 +73,24 @@ impl Session {
             return;
         }
         self.overrides = overrides;
-        if let Some(Ok(previous)) = self.replay.rerun(k, &overrides) {
+        if let Some(Ok(previous)) = self.rerun(k) {
             self.ghost = Some((k, previous));
-        }
-        if let Some(a) = self.applied.get_mut(k) {
-            *a = overrides;
         }
     }
 
     /// Brings straight `k` up to date with the current overrides.
     pub fn refresh(&mut self, k: usize) {
         if self.applied.get(k).is_some_and(|a| *a != self.overrides) {
-            self.replay.rerun(k, &self.overrides);
-            self.applied[k] = self.overrides;
+            self.rerun(k);
         }
+    }
+
+    /// Re-runs straight `k` with the current overrides; returns its previous run.
+    fn rerun(&mut self, k: usize) -> Option<Result<Run, String>> {
+        let previous = self.replay.rerun(k, &self.overrides)?;
+        self.applied[k] = self.overrides;
+        self.comparisons[k] = None;
+        Some(previous)
     }
 
     /// The previous run of straight `k`, if the last change was made there.
@@ -103,9 +110,14 @@ impl Session {
 
     /// Residuals and J of straight `k`'s current run against its measurement.
     pub fn comparison(&mut self, k: usize) -> Option<Comparison> {
+        if let Some(Some(c)) = self.comparisons.get(k) {
+            return Some(c.clone());
+        }
         self.measurement(k)?;
         let run = self.replay.straights[k].run.as_ref().ok()?;
-        self.measurements[k].as_ref().map(|m| m.compare(run, 0.0))
+        let c = self.measurements[k].as_ref()?.compare(run, 0.0);
+        self.comparisons[k] = Some(c.clone());
+        Some(c)
     }
 
     /// Stroke start times: the recording's stroke events, else the model's strokes.
