@@ -121,29 +121,79 @@ impl Pairs {
     }
 }
 
-/// The model sample interpolated at `t` (`None` outside the run).
+impl Pairs {
+    /// Factors `s_j` that turn these pairs' differences into least-squares residuals:
+    /// `Σ_j Σ_i (s_j (ŷ_ij - y_ij))²` is J (`precision` false) or the precision-weighted
+    /// error (`precision` true), as [`Pairs::score`] computes them.
+    pub fn residual_scales(
+        &self,
+        weights: &[f64; 5],
+        sigma: &[f64; 5],
+        precision: bool,
+    ) -> [f64; 5] {
+        let count = |j: usize| self.values[j].len() as f64;
+        let rms = |j: usize| {
+            (self.values[j].iter().map(|(_, y)| y * y).sum::<f64>() / count(j).max(1.0)).sqrt()
+        };
+        let used: Vec<usize> = (0..5)
+            .filter(|&j| {
+                count(j) > 0.0
+                    && if precision {
+                        sigma[j] > 0.0
+                    } else {
+                        rms(j) > 0.0
+                    }
+            })
+            .collect();
+        let total_weight: f64 = used.iter().map(|&j| weights[j]).sum();
+        let mut scales = [0.0; 5];
+        for &j in &used {
+            scales[j] = if precision {
+                1.0 / (sigma[j] * (used.len() as f64 * count(j)).sqrt())
+            } else {
+                (weights[j] / (total_weight * count(j))).sqrt() / rms(j)
+            };
+        }
+        scales
+    }
+}
+
+/// The model sample interpolated at `t` (`None` outside the run). Between the last sample of
+/// a stroke and the first of the next, the skate on the ice (and its force) is the old one
+/// before the stroke change and the new one from it on; a time on a sample is that sample.
 fn model_at(run: &Run, t: f64) -> Option<Sample> {
     let s = &run.samples;
-    let i = s.partition_point(|x| x.t < t);
-    if i == 0 {
-        return ((s.first()?.t - t).abs() < 1e-9).then(|| s[0]);
-    }
+    let i = s.partition_point(|x| x.t < t - 1e-9);
     let b = s.get(i)?;
+    if (b.t - t).abs() <= 1e-9 {
+        return Some(*b);
+    }
+    if i == 0 {
+        return None;
+    }
     let a = &s[i - 1];
     let f = (t - a.t) / (b.t - a.t);
     let lerp = |p: f64, q: f64| p + f * (q - p);
+    let on_ice = if a.side == b.side {
+        Sample {
+            f_n: lerp(a.f_n, b.f_n),
+            ..*a
+        }
+    } else {
+        let change = run
+            .strokes
+            .iter()
+            .find(|k| k.first_sample == i)
+            .map_or(b.t, |k| k.t0);
+        if t < change - 1e-9 { *a } else { *b }
+    };
     Some(Sample {
         t,
         x_b: lerp(a.x_b, b.x_b),
         y_b: lerp(a.y_b, b.y_b),
         vx_b: lerp(a.vx_b, b.vx_b),
         vy_b: lerp(a.vy_b, b.vy_b),
-        f_n: if a.side == b.side {
-            lerp(a.f_n, b.f_n)
-        } else {
-            a.f_n
-        },
-        ..*a
+        ..on_ice
     })
 }
 
@@ -323,6 +373,32 @@ impl Measurement {
         pairs
     }
 
+    /// Model minus measurement times `scales` at every measured sample, one value per sample
+    /// and variable in a fixed order (zero where the model has no value: outside the run, or
+    /// the other skate on the ice), so that their squares sum as [`Pairs::residual_scales`]
+    /// says.
+    pub fn weighted_residuals(&self, run: &Run, shift: f64, scales: &[f64; 5], out: &mut Vec<f64>) {
+        for (t, p) in self.position.t.iter().zip(&self.position.v) {
+            match model_at(run, *t) {
+                Some(m) => out.extend([scales[0] * (m.x_b - p[0]), scales[1] * (m.y_b - p[1])]),
+                None => out.extend([0.0, 0.0]),
+            }
+        }
+        for (t, v) in self.velocity.t.iter().zip(&self.velocity.v) {
+            match model_at(run, *t) {
+                Some(m) => out.extend([scales[2] * (m.vx_b - v[0]), scales[3] * (m.vy_b - v[1])]),
+                None => out.extend([0.0, 0.0]),
+            }
+        }
+        for (k, track) in self.force.iter().enumerate() {
+            for (t, f) in track.t.iter().zip(&track.v) {
+                let on_ice = model_at(run, t + shift)
+                    .filter(|m| (m.side == crate::model::Side::Left) == (k == 0));
+                out.push(on_ice.map_or(0.0, |m| scales[4] * (m.f_n - f[0])));
+            }
+        }
+    }
+
     pub fn compare(&self, run: &Run, shift: f64) -> Comparison {
         self.pairs(run, shift).score(&WEIGHTS, &self.noise)
     }
@@ -331,6 +407,80 @@ impl Measurement {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::example::SteadyStraight;
+    use crate::model::{Side, simulate};
+
+    #[test]
+    fn a_force_sample_on_a_stroke_change_belongs_to_the_new_skate() {
+        // A plan starting 5 ms into its first stroke puts the model's samples 5 ms off the
+        // stroke changes (1.4 s, 2.8 s, …): a force sample exactly on a change, or between it
+        // and the next model sample, is the new skate's; one just before it the old skate's.
+        let mut plan = SteadyStraight::default().plan();
+        let first = &mut plan.strokes[0];
+        for series in [&mut first.u, &mut first.v, &mut first.w, &mut first.theta] {
+            *series = series.shifted(0.005, first.duration);
+        }
+        first.t0 += 0.005;
+        first.duration -= 0.005;
+        let run = simulate(&plan).unwrap();
+        let new_skate = run.samples.iter().find(|s| s.t > 1.4).unwrap();
+        assert_eq!(new_skate.side, Side::Right);
+        let track = |t: &[f64]| Track {
+            t: t.to_vec(),
+            v: vec![[0.0, 0.0]; t.len()],
+        };
+        let measurement = Measurement {
+            force: [track(&[1.399, 1.4]), track(&[1.399, 1.4, 1.402])],
+            ..Measurement::default()
+        };
+        let forces = &measurement.pairs(&run, 0.0).values[4];
+        assert_eq!(
+            forces.len(),
+            3,
+            "left at 1.399, right at 1.4 and 1.402: {forces:?}"
+        );
+        let old_skate = run.samples.iter().rev().find(|s| s.t < 1.4).unwrap();
+        assert_eq!(forces[0].0, old_skate.f_n);
+        assert_eq!(forces[1].0, new_skate.f_n);
+        assert_eq!(forces[2].0, new_skate.f_n);
+    }
+
+    #[test]
+    fn weighted_residuals_square_to_the_score() {
+        let run = simulate(&SteadyStraight::default().plan()).unwrap();
+        let times: Vec<f64> = (0..50).map(|i| 0.013 + 0.16 * i as f64).collect();
+        let shifted = |dx: f64| Track {
+            t: times.clone(),
+            v: times
+                .iter()
+                .map(|&t| {
+                    let m = model_at(&run, t).unwrap();
+                    [m.x_b + dx * t.sin(), m.y_b - dx, 1.0]
+                })
+                .collect(),
+        };
+        let position = shifted(0.01);
+        let (velocity, _) = measured_velocity(&position);
+        let measurement = Measurement {
+            position,
+            velocity,
+            noise: [0.002, 0.003, 0.05, 0.05, 40.0],
+            ..Measurement::default()
+        };
+        let pairs = measurement.pairs(&run, 0.0);
+        for precision in [false, true] {
+            let scales = pairs.residual_scales(&WEIGHTS, &measurement.noise, precision);
+            let mut rows = Vec::new();
+            measurement.weighted_residuals(&run, 0.0, &scales, &mut rows);
+            let sum: f64 = rows.iter().map(|r| r * r).sum();
+            let score = pairs.score(&WEIGHTS, &measurement.noise);
+            let expected = if precision { score.chi2 } else { score.j };
+            assert!(
+                (sum / expected - 1.0).abs() < 1e-9,
+                "precision {precision}: {sum} vs {expected}"
+            );
+        }
+    }
 
     #[test]
     fn residuals_and_j_by_hand() {

@@ -1,10 +1,14 @@
 //! Estimating the constants that cannot be measured (thesis 5.3, appendix U): bounded
-//! minimisation of the net error J with COBYLA from several starts, an interval for each
-//! constant from its profile of J, and what-if runs.
+//! least-squares minimisation of the net error J (Levenberg–Marquardt) from several starts,
+//! with each segment's start fitted alongside, and an interval for each constant from its
+//! profile of J or the curvature at the optimum.
 
 use crate::compare::{Comparison, Measurement, Pairs, WEIGHTS};
 use crate::model::{Params, Run, StrokePlan, simulate};
 use crate::model_input::simulated_w;
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use nalgebra::storage::Owned;
+use nalgebra::{DMatrix, DVector, Dyn};
 use serde::Serialize;
 use std::cell::Cell;
 
@@ -145,10 +149,12 @@ pub struct Segment {
 #[derive(Clone, Debug)]
 pub struct Fit {
     pub trial: Trial,
+    /// Each segment's fitted start (zero with [`Start::Measured`]).
+    pub starts: Vec<StartOffset>,
     pub estimates: Vec<(Constant, Estimate)>,
     /// J against each fitted constant, the others re-optimised at every point (only with
     /// [`Intervals::Profile`]).
-    pub profiles: Vec<(Constant, Vec<ProfilePoint>)>,
+    pub profiles: Profiles,
     pub comparison: Comparison,
     pub runs: Vec<Run>,
     pub evaluations: usize,
@@ -171,12 +177,12 @@ pub enum FitError {
 const FAILED: f64 = 1e6;
 /// Points per profile.
 const PROFILE_POINTS: usize = 21;
-/// COBYLA's first trust-region radius, in bounds-scaled coordinates: for the search, and for
-/// the final descent from the best point.
-const WIDE_STEP: f64 = 0.15;
-const FINE_STEP: f64 = 0.02;
 /// Model runs after which a fit stops looking for a better optimum.
 const MAX_EVALUATIONS: usize = 20_000;
+/// Forward-difference steps of the Jacobian: in the bounds-mapped coordinate of a constant
+/// [rad], and for the start offsets [m, m/s].
+const CONSTANT_STEP: f64 = 1e-4;
+const START_STEP: f64 = 1e-4;
 
 /// What the fit minimises.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -194,13 +200,26 @@ pub enum Weighting {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Intervals {
-    /// From the curvature of J at the optimum (its Hessian by central differences, a few
-    /// dozen model runs): the quadratic approximation of the profiles.
+    /// From the curvature of J at the optimum (Gauss–Newton: `2 JᵀJ` of the residuals, with
+    /// the segments' start offsets profiled out): the quadratic approximation of the profiles.
     Curvature,
-    /// From profiles: J along each constant's range with the others re-fitted at every point
-    /// (thousands of model runs); exact where J is not quadratic, and a lower point found on
+    /// From profiles: J along each constant's range with the others (and the start offsets)
+    /// re-fitted at every point; exact where J is not quadratic, and a lower point found on
     /// the way restarts the fit from there.
     Profile,
+}
+
+/// Where each segment's simulation starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Start {
+    /// At the plan's initial state, measured at the segment's first body sample.
+    Measured,
+    /// At the plan's initial position and speed plus offsets fitted with the constants. The
+    /// measured start speed comes from a one-sided local fit at the segment's first sample
+    /// (iGPS-grade data: errors of 0.1 m/s and more), and an error there grows linearly in
+    /// the position over the whole segment, which the fit would otherwise put on the friction.
+    Fitted,
 }
 
 /// How to fit.
@@ -210,6 +229,7 @@ pub struct FitOptions {
     pub starts: usize,
     pub weighting: Weighting,
     pub intervals: Intervals,
+    pub start: Start,
 }
 
 impl Default for FitOptions {
@@ -218,8 +238,63 @@ impl Default for FitOptions {
             starts: 3,
             weighting: Weighting::Precision,
             intervals: Intervals::Profile,
+            start: Start::Fitted,
         }
     }
+}
+
+/// A segment's fitted start: offsets from the plan's initial position [m] and speed [m/s]
+/// (along the initial velocity).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct StartOffset {
+    pub x: f64,
+    pub y: f64,
+    pub speed: f64,
+}
+
+impl StartOffset {
+    /// This offset with component `axis` (x, y, speed) moved by `step`.
+    fn nudged(mut self, axis: usize, step: f64) -> Self {
+        match axis {
+            0 => self.x += step,
+            1 => self.y += step,
+            _ => self.speed += step,
+        }
+        self
+    }
+
+    /// `plan` with its initial state moved by this offset.
+    pub fn apply(&self, mut plan: StrokePlan) -> StrokePlan {
+        let i = &mut plan.initial;
+        let speed = i.vx.hypot(i.vy);
+        let (ux, uy) = if speed > 0.0 {
+            (i.vx / speed, i.vy / speed)
+        } else {
+            (0.0, 1.0)
+        };
+        i.x += self.x;
+        i.y += self.y;
+        i.vx += self.speed * ux;
+        i.vy += self.speed * uy;
+        plan
+    }
+}
+
+/// Segments whose plans start where `starts` say.
+pub fn started(segments: &[Segment], starts: &[StartOffset]) -> Vec<Segment> {
+    segments
+        .iter()
+        .zip(
+            starts
+                .iter()
+                .copied()
+                .chain(std::iter::repeat(StartOffset::default())),
+        )
+        .map(|(s, offset)| Segment {
+            plan: offset.apply(s.plan.clone()),
+            measurement: s.measurement.clone(),
+        })
+        .collect()
 }
 
 /// The minimised error of one trial over all segments (their pairs pooled), with the runs;
@@ -230,7 +305,6 @@ pub fn objective(
     weighting: Weighting,
 ) -> (f64, Option<(Vec<Run>, Comparison)>) {
     let mut pairs = Pairs::default();
-    let mut noise = [0.0; 5];
     let mut runs = Vec::with_capacity(segments.len());
     for s in segments {
         let Ok(run) = simulate(&trial.plan(&s.plan)) else {
@@ -240,12 +314,9 @@ pub fn objective(
         for (all, part) in pairs.values.iter_mut().zip(p.values) {
             all.extend(part);
         }
-        for (n, sigma) in noise.iter_mut().zip(s.measurement.noise) {
-            *n += sigma / segments.len() as f64;
-        }
         runs.push(run);
     }
-    let c = pairs.score(&WEIGHTS, &noise);
+    let c = pairs.score(&WEIGHTS, &pooled_noise(segments));
     let value = match weighting {
         Weighting::Equal => c.j,
         Weighting::Precision => c.chi2,
@@ -257,70 +328,252 @@ pub fn objective(
     }
 }
 
-/// Minimises J over `free` constants (others as in `start`) with COBYLA from `starts`
-/// starting points (the first at `start`), in coordinates scaled to [0, 1], with at most
-/// `max_eval` runs per start and a first trust region of `rho_begin`.
+/// The segments' noise levels, averaged.
+fn pooled_noise(segments: &[Segment]) -> [f64; 5] {
+    let mut noise = [0.0; 5];
+    for s in segments {
+        for (n, sigma) in noise.iter_mut().zip(s.measurement.noise) {
+            *n += sigma / segments.len() as f64;
+        }
+    }
+    noise
+}
+
+/// J as a sum of squares for Levenberg–Marquardt: the residuals of all segments (scaled so
+/// that their squares sum to J at the start, see [`Pairs::residual_scales`]) as functions of
+/// the free constants and, with [`Start::Fitted`], three start offsets per segment.
+///
+/// A constant lives in `x = asin(2 (c - lo)/(hi - lo) - 1)`, so that any `x` maps into its
+/// bounds (the usual transformation for bounded least squares, as in MINUIT).
+struct Problem<'a> {
+    segments: &'a [Segment],
+    base: Trial,
+    free: &'a [Bounded],
+    fit_start: bool,
+    scales: [f64; 5],
+    evaluations: &'a Cell<usize>,
+    x: DVector<f64>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl<'a> Problem<'a> {
+    fn new(
+        segments: &'a [Segment],
+        base: Trial,
+        free: &'a [Bounded],
+        weighting: Weighting,
+        fit_start: bool,
+        evaluations: &'a Cell<usize>,
+    ) -> Self {
+        let mut pairs = Pairs::default();
+        for s in segments {
+            if let Ok(run) = simulate(&base.plan(&s.plan)) {
+                for (all, part) in pairs
+                    .values
+                    .iter_mut()
+                    .zip(s.measurement.pairs(&run, base.shift).values)
+                {
+                    all.extend(part);
+                }
+            }
+        }
+        let scales = pairs.residual_scales(
+            &WEIGHTS,
+            &pooled_noise(segments),
+            weighting == Weighting::Precision,
+        );
+        Self {
+            segments,
+            base,
+            free,
+            fit_start,
+            scales,
+            evaluations,
+            x: DVector::zeros(0),
+            rows: Vec::new(),
+        }
+    }
+
+    fn encode(&self, trial: &Trial, starts: &[StartOffset]) -> DVector<f64> {
+        let mut x: Vec<f64> = self
+            .free
+            .iter()
+            .map(|(c, (lo, hi))| {
+                let inside = 1e-3 * (hi - lo);
+                let v = trial.get(*c).clamp(lo + inside, hi - inside);
+                (2.0 * (v - lo) / (hi - lo) - 1.0).asin()
+            })
+            .collect();
+        if self.fit_start {
+            for s in starts {
+                x.extend([s.x, s.y, s.speed]);
+            }
+        }
+        DVector::from_vec(x)
+    }
+
+    fn decode(&self, x: &DVector<f64>) -> (Trial, Vec<StartOffset>) {
+        let mut trial = self.base;
+        for ((c, (lo, hi)), xi) in self.free.iter().zip(x.iter()) {
+            trial.set(*c, lo + (hi - lo) * 0.5 * (1.0 + xi.sin()));
+        }
+        let n = self.free.len();
+        let starts = (0..self.segments.len())
+            .map(|k| {
+                if self.fit_start {
+                    let o = n + 3 * k;
+                    StartOffset {
+                        x: x[o],
+                        y: x[o + 1],
+                        speed: x[o + 2],
+                    }
+                } else {
+                    StartOffset::default()
+                }
+            })
+            .collect();
+        (trial, starts)
+    }
+
+    /// The scaled residuals of segment `k`; a run that fails gives rows whose squares sum
+    /// to `FAILED`.
+    fn segment_rows(&self, k: usize, trial: &Trial, start: &StartOffset) -> Vec<f64> {
+        self.evaluations.set(self.evaluations.get() + 1);
+        let s = &self.segments[k];
+        let mut out = Vec::new();
+        match simulate(&start.apply(trial.plan(&s.plan))) {
+            Ok(run) => s
+                .measurement
+                .weighted_residuals(&run, trial.shift, &self.scales, &mut out),
+            Err(_) => {
+                s.measurement.weighted_residuals(
+                    &Run {
+                        samples: Vec::new(),
+                        strokes: Vec::new(),
+                    },
+                    0.0,
+                    &self.scales,
+                    &mut out,
+                );
+                let fill = (FAILED / out.len().max(1) as f64).sqrt();
+                out.iter_mut().for_each(|r| *r = fill);
+            }
+        }
+        out
+    }
+}
+
+impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
+
+    fn set_params(&mut self, x: &DVector<f64>) {
+        self.x = x.clone();
+        let (trial, starts) = self.decode(x);
+        self.rows = (0..self.segments.len())
+            .map(|k| self.segment_rows(k, &trial, &starts[k]))
+            .collect();
+    }
+
+    fn params(&self) -> DVector<f64> {
+        self.x.clone()
+    }
+
+    fn residuals(&self) -> Option<DVector<f64>> {
+        Some(DVector::from_iterator(
+            self.rows.iter().map(Vec::len).sum(),
+            self.rows.iter().flatten().copied(),
+        ))
+    }
+
+    /// Forward differences; a start offset moves only its own segment's rows.
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        let m: usize = self.rows.iter().map(Vec::len).sum();
+        let mut jac = DMatrix::zeros(m, self.x.len());
+        let mut first_row = Vec::with_capacity(self.rows.len());
+        let mut row = 0;
+        for r in &self.rows {
+            first_row.push(row);
+            row += r.len();
+        }
+        let mut column = |col: usize, k: usize, moved: &[f64], step: f64| {
+            for (i, (a, b)) in moved.iter().zip(&self.rows[k]).enumerate() {
+                jac[(first_row[k] + i, col)] = (a - b) / step;
+            }
+        };
+        for col in 0..self.free.len() {
+            let mut x = self.x.clone();
+            x[col] += CONSTANT_STEP;
+            let (trial, starts) = self.decode(&x);
+            for (k, start) in starts.iter().enumerate() {
+                let moved = self.segment_rows(k, &trial, start);
+                column(col, k, &moved, CONSTANT_STEP);
+            }
+        }
+        if self.fit_start {
+            let (trial, starts) = self.decode(&self.x);
+            for (k, start) in starts.iter().enumerate() {
+                for axis in 0..3 {
+                    let moved = self.segment_rows(k, &trial, &start.nudged(axis, START_STEP));
+                    column(self.free.len() + 3 * k + axis, k, &moved, START_STEP);
+                }
+            }
+        }
+        Some(jac)
+    }
+}
+
+/// Minimises J over `free` constants (others as in `start`) and, per `options.start`, the
+/// segments' start offsets, by Levenberg–Marquardt from `options.starts` starting points (the
+/// first at `start` and `offsets`, the others spread over the bounds). Returns J, the trial
+/// and the offsets.
 fn minimise(
     segments: &[Segment],
-    start: Trial,
+    (start, offsets): (Trial, &[StartOffset]),
     free: &[Bounded],
     options: &FitOptions,
-    (max_eval, rho_begin): (usize, f64),
     evaluations: &Cell<usize>,
     progress: &mut dyn FnMut(usize),
-) -> (f64, Trial) {
-    let to_trial = |x: &[f64]| {
-        let mut t = start;
-        for ((c, (lo, hi)), xi) in free.iter().zip(x) {
-            t.set(*c, lo + xi.clamp(0.0, 1.0) * (hi - lo));
-        }
-        t
-    };
+) -> (f64, Trial, Vec<StartOffset>) {
+    let fit_start = options.start == Start::Fitted;
+    let mut problem = Problem::new(
+        segments,
+        start,
+        free,
+        options.weighting,
+        fit_start,
+        evaluations,
+    );
     let n = free.len();
-    if n == 0 {
-        evaluations.set(evaluations.get() + 1);
-        return (objective(segments, &start, options.weighting).0, start);
-    }
-    let first: Vec<f64> = free
-        .iter()
-        .map(|(c, (lo, hi))| ((start.get(*c) - lo) / (hi - lo)).clamp(0.0, 1.0))
-        .collect();
-    let mut best = (f64::INFINITY, start);
+    let mut best = (f64::INFINITY, start, offsets.to_vec());
     for k in 0..options.starts.max(1) {
-        // The first start is the given constants; the others spread over the bounds.
-        let x0: Vec<f64> = if k == 0 {
-            first.clone()
+        let mut first = start;
+        if k > 0 {
+            for (i, (c, (lo, hi))) in free.iter().enumerate() {
+                let spread = ((k * (i + 2) * 37 % 97) as f64 / 97.0) * 0.8 + 0.1;
+                first.set(*c, lo + spread * (hi - lo));
+            }
+        }
+        let x0 = problem.encode(&first, offsets);
+        problem.set_params(&x0);
+        let solved = if n > 0 || fit_start {
+            let (solved, _) = LevenbergMarquardt::new()
+                .with_ftol(1e-8)
+                .with_xtol(1e-8)
+                .with_patience(20)
+                .minimize(problem);
+            solved
         } else {
-            (0..n)
-                .map(|i| ((k * (i + 2) * 37 % 97) as f64 / 97.0) * 0.8 + 0.1)
-                .collect()
+            problem
         };
-        let cost = |x: &[f64], _: &mut ()| {
-            evaluations.set(evaluations.get() + 1);
-            objective(segments, &to_trial(x), options.weighting).0
-        };
-        let no_constraints: Vec<&dyn cobyla::Func<()>> = Vec::new();
-        let tolerances = cobyla::StopTols {
-            ftol_rel: 1e-7,
-            xtol_abs: vec![1e-4; n],
-            ..Default::default()
-        };
-        let (x, j) = match cobyla::minimize(
-            cost,
-            &x0,
-            &vec![(0.0, 1.0); n],
-            &no_constraints,
-            (),
-            max_eval,
-            cobyla::RhoBeg::All(rho_begin),
-            Some(tolerances),
-        ) {
-            Ok((_, x, j)) | Err((_, x, j)) => (x, j),
-        };
+        let (trial, starts) = solved.decode(&solved.x);
+        let j = objective(&started(segments, &starts), &trial, options.weighting).0;
         progress(k + 1);
         if j < best.0 {
-            best = (j, to_trial(&x));
+            best = (j, trial, starts);
         }
+        problem = solved;
     }
     best
 }
@@ -348,12 +601,12 @@ pub fn fit(
         return Err(FitError::NoMeasurement);
     }
     let evaluations = Cell::new(1usize);
-    let (_, best) = minimise(
+    let none = vec![StartOffset::default(); segments.len()];
+    let (_, mut trial, mut starts) = minimise(
         segments,
-        start,
+        (start, &none),
         constants,
         options,
-        (400, WIDE_STEP),
         &evaluations,
         &mut progress,
     );
@@ -361,28 +614,19 @@ pub fn fit(
         starts: 1,
         ..*options
     };
-    // COBYLA stops early in the narrow valleys of J; a second pass from the best point with a
-    // small trust region finishes the descent.
-    let (_, mut trial) = minimise(
-        segments,
-        best,
-        constants,
-        &single,
-        (200, FINE_STEP),
-        &evaluations,
-        &mut |_| {},
-    );
     let profiles = match options.intervals {
         Intervals::Profile => {
-            let (profiles, refined) = profile(segments, trial, constants, &single, &evaluations);
-            trial = refined;
+            let (profiles, refined, refined_starts) =
+                profile(segments, (trial, starts), constants, &single, &evaluations);
+            (trial, starts) = (refined, refined_starts);
             profiles
         }
         Intervals::Curvature => Vec::new(),
     };
-    let (j_min, result) = objective(segments, &trial, options.weighting);
+    let fitted = started(segments, &starts);
+    let (j_min, result) = objective(&fitted, &trial, options.weighting);
     let (runs, comparison) = result.ok_or(FitError::Start)?;
-    let effective_samples = effective_samples(segments, &runs);
+    let effective_samples = effective_samples(&fitted, &runs);
     let threshold = j_min * (1.0 + 3.84 / effective_samples.max(1.0));
     let bounds: Vec<(f64, f64)> = constants.iter().map(|(_, b)| *b).collect();
     let ranges: Vec<(f64, f64)> = match options.intervals {
@@ -393,9 +637,9 @@ pub fn fit(
             .collect(),
         Intervals::Curvature => curvature_intervals(
             segments,
-            &trial,
+            (&trial, &starts),
             constants,
-            options.weighting,
+            options,
             threshold - j_min,
             &evaluations,
         ),
@@ -418,6 +662,7 @@ pub fn fit(
         .collect();
     Ok(Fit {
         trial,
+        starts,
         estimates,
         profiles,
         comparison,
@@ -428,7 +673,7 @@ pub fn fit(
 }
 
 /// Sensitivity curves (fig. 40): J along each constant's range, the others fixed as in
-/// `trial` (the optimum of a fit).
+/// `trial` (the optimum of a fit; give the segments its fitted starts, see [`started`]).
 pub fn sensitivity(
     segments: &[Segment],
     trial: &Trial,
@@ -455,19 +700,23 @@ pub fn sensitivity(
         .collect()
 }
 
-/// Profiles of J for each constant (the others re-fitted at every point), and the optimum,
-/// restarted from any profile point lower than it (a narrow valley the minimiser left early).
+/// J along each fitted constant's range.
+pub type Profiles = Vec<(Constant, Vec<ProfilePoint>)>;
+
+/// Profiles of J for each constant (the others and the start offsets re-fitted at every
+/// point), and the optimum, restarted from any profile point lower than it (a valley the
+/// minimiser left early).
 fn profile(
     segments: &[Segment],
-    mut trial: Trial,
+    (mut trial, mut starts): (Trial, Vec<StartOffset>),
     constants: &[Bounded],
     single: &FitOptions,
     evaluations: &Cell<usize>,
-) -> (Vec<(Constant, Vec<ProfilePoint>)>, Trial) {
+) -> (Profiles, Trial, Vec<StartOffset>) {
     loop {
-        let (j_min, _) = objective(segments, &trial, single.weighting);
+        let (j_min, _) = objective(&started(segments, &starts), &trial, single.weighting);
         let mut profiles = Vec::new();
-        let mut better: Option<(f64, Trial)> = None;
+        let mut better: Option<(f64, Trial, Vec<StartOffset>)> = None;
         for (k, (c, (lo, hi))) in constants.iter().enumerate() {
             let others: Vec<Bounded> = constants
                 .iter()
@@ -480,17 +729,16 @@ fn profile(
                 let value = lo + (hi - lo) * i as f64 / (PROFILE_POINTS - 1) as f64;
                 let mut t = trial;
                 t.set(*c, value);
-                let (j, at) = minimise(
+                let (j, at, at_starts) = minimise(
                     segments,
-                    t,
+                    (t, &starts),
                     &others,
                     single,
-                    (60, WIDE_STEP),
                     evaluations,
                     &mut |_| {},
                 );
-                if j < j_min * (1.0 - 1e-6) && better.is_none_or(|(b, _)| j < b) {
-                    better = Some((j, at));
+                if j < j_min * (1.0 - 1e-6) && better.as_ref().is_none_or(|b| j < b.0) {
+                    better = Some((j, at, at_starts));
                 }
                 points.push(ProfilePoint {
                     value,
@@ -500,77 +748,73 @@ fn profile(
             profiles.push((*c, points));
         }
         match better {
-            Some((_, from)) if evaluations.get() < MAX_EVALUATIONS => {
-                trial = minimise(
+            Some((_, from, from_starts)) if evaluations.get() < MAX_EVALUATIONS => {
+                let (_, t, s) = minimise(
                     segments,
-                    from,
+                    (from, &from_starts),
                     constants,
                     single,
-                    (400, WIDE_STEP),
                     evaluations,
                     &mut |_| {},
-                )
-                .1;
+                );
+                (trial, starts) = (t, s);
             }
-            _ => return (profiles, trial),
+            _ => return (profiles, trial, starts),
         }
     }
 }
 
-/// Intervals from the curvature of J at `trial`: with H the Hessian of J in the constants
-/// (central differences on a step of 2 % of each range, kept inside the bounds), a constant's
-/// profile near the optimum is `J_min + (x - x̂)² / (2 (H⁻¹)_kk)`, which reaches `J_min + dj` at
-/// `x̂ ± sqrt(2 dj (H⁻¹)_kk)`. Where H is not positive definite (J flat or falling in some
+/// Intervals from the curvature of J at the optimum: with `r` the residuals of [`Problem`]
+/// and `G = 2 JᵀJ` their Gauss–Newton Hessian in the constants and the start offsets, the
+/// offsets are profiled out (`H = G_cc - G_cs G_ss⁻¹ G_sc`, the curvature of the profile in
+/// the constants); a constant's profile is then `J_min + (x - x̂)² / (2 (H⁻¹)_kk)`, which
+/// reaches `J_min + dj` at `x̂ ± sqrt(2 dj (H⁻¹)_kk)`. Where H is singular (J flat in some
 /// direction) the constants with a share in that direction get their whole range.
 fn curvature_intervals(
     segments: &[Segment],
-    trial: &Trial,
+    (trial, starts): (&Trial, &[StartOffset]),
     constants: &[Bounded],
-    weighting: Weighting,
+    options: &FitOptions,
     dj: f64,
     evaluations: &Cell<usize>,
 ) -> Vec<(f64, f64)> {
     let n = constants.len();
-    let steps: Vec<f64> = constants
-        .iter()
-        .map(|(_, (lo, hi))| 0.02 * (hi - lo))
-        .collect();
-    // The stencil's centre, moved inside the bounds where the optimum sits on one.
-    let centre: Vec<f64> = constants
-        .iter()
-        .zip(&steps)
-        .map(|((c, (lo, hi)), h)| trial.get(*c).clamp(lo + h, hi - h))
-        .collect();
-    let j_at = |offsets: &[(usize, f64)]| {
-        let mut t = *trial;
-        for (k, (c, _)) in constants.iter().enumerate() {
-            t.set(*c, centre[k]);
-        }
-        for (k, d) in offsets {
-            t.set(constants[*k].0, centre[*k] + d * steps[*k]);
-        }
-        evaluations.set(evaluations.get() + 1);
-        objective(segments, &t, weighting).0
+    let fit_start = options.start == Start::Fitted;
+    let mut problem = Problem::new(
+        segments,
+        *trial,
+        constants,
+        options.weighting,
+        fit_start,
+        evaluations,
+    );
+    let x = problem.encode(trial, starts);
+    problem.set_params(&x);
+    let Some(mut jac) = problem.jacobian() else {
+        return constants.iter().map(|(_, b)| *b).collect();
     };
-    let j0 = j_at(&[]);
-    let mut h = nalgebra::DMatrix::<f64>::zeros(n, n);
-    for i in 0..n {
-        let (plus, minus) = (j_at(&[(i, 1.0)]), j_at(&[(i, -1.0)]));
-        h[(i, i)] = (plus - 2.0 * j0 + minus) / (steps[i] * steps[i]);
-        for k in 0..i {
-            let pp = j_at(&[(i, 1.0), (k, 1.0)]);
-            let pm = j_at(&[(i, 1.0), (k, -1.0)]);
-            let mp = j_at(&[(i, -1.0), (k, 1.0)]);
-            let mm = j_at(&[(i, -1.0), (k, -1.0)]);
-            h[(i, k)] = (pp - pm - mp + mm) / (4.0 * steps[i] * steps[k]);
-            h[(k, i)] = h[(i, k)];
-        }
+    // From the bounds-mapped coordinates back to the constants: dc/dx = (hi - lo) cos(x)/2.
+    for (col, (_, (lo, hi))) in constants.iter().enumerate() {
+        let slope = 0.5 * (hi - lo) * x[col].cos();
+        jac.column_mut(col).unscale_mut(slope);
     }
+    let g = 2.0 * jac.transpose() * &jac;
+    let columns = g.ncols();
+    let h = if columns > n {
+        let gcs = g.view((0, n), (n, columns - n)).into_owned();
+        let gss = g.view((n, n), (columns - n, columns - n)).into_owned();
+        let inverse = gss
+            .pseudo_inverse(1e-12)
+            .unwrap_or_else(|_| DMatrix::zeros(columns - n, columns - n));
+        g.view((0, 0), (n, n)).into_owned() - &gcs * inverse * gcs.transpose()
+    } else {
+        g
+    };
     // Var(x_k) = Σ_i V_ki² / λ_i over the eigenpairs of H; a direction whose curvature is
     // not clearly positive is flat, and a constant with a share in it is not determined.
     let eigen = nalgebra::SymmetricEigen::new(h);
     let largest = eigen.eigenvalues.iter().fold(0.0f64, |a, &l| a.max(l));
-    let usable = j0 < FAILED && largest.is_finite() && largest > 0.0;
+    let usable = largest.is_finite() && largest > 0.0;
     constants
         .iter()
         .enumerate()

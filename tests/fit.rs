@@ -3,7 +3,7 @@
 
 use skater::compare::{Measurement, Positions};
 use skater::fit::{
-    Bounded, Constant, FitOptions, Intervals, Segment, Trial, Weighting, fit, objective,
+    Bounded, Constant, FitOptions, Intervals, Segment, Start, Trial, Weighting, fit, objective,
     sensitivity,
 };
 use skater::model::example::SteadyStraight;
@@ -259,4 +259,98 @@ fn lpm_grade_positions_give_honest_intervals() {
         );
     }
     eprintln!("iGPS {:?}\nLPM  {:?}", igps.estimates, lpm.estimates);
+}
+
+#[test]
+fn alpha_k1_and_mu_come_back_when_the_start_is_fitted() {
+    // Four noisy laps at speeds ±8 % apart with their true leg extension, but each started
+    // 0.15 m/s too fast and 5 cm off (what a one-sided estimate at a straight's first sample
+    // gives): fitting the starts alongside, α, k1 and μ come back within the issue's
+    // tolerances (α 0.05, k1 5 %, μ 0.001) for several seeds, their intervals contain the
+    // truth; taking the start as measured biases them.
+    let constants: Vec<Bounded> = [Constant::Alpha, Constant::K1, Constant::Mu]
+        .iter()
+        .map(|c| (*c, c.default_bounds()))
+        .collect();
+    let start = Trial {
+        params: Params::default(),
+        shift: 0.0,
+        vertical: None,
+    };
+    let options = |start| FitOptions {
+        starts: 2,
+        intervals: Intervals::Curvature,
+        start,
+        ..FitOptions::default()
+    };
+    for seed in [1, 2, 3] {
+        let recipe = SteadyStraight {
+            params: truth(),
+            ..SteadyStraight::default()
+        };
+        let rec = synthesize(&SynthOptions {
+            seed,
+            straights: 4,
+            recipe,
+            noise: true,
+            speed_spread: 0.08,
+        })
+        .unwrap();
+        let mut segments = lap_segments(&rec, Positions::Igps);
+        for s in &mut segments {
+            let i = &mut s.plan.initial;
+            let speed = i.vx.hypot(i.vy);
+            (i.vx, i.vy) = (i.vx * (speed + 0.15) / speed, i.vy * (speed + 0.15) / speed);
+            i.x += 0.05;
+        }
+        let fitted = fit(
+            &segments,
+            start,
+            &constants,
+            &options(Start::Fitted),
+            |_| {},
+        )
+        .unwrap();
+        let measured = fit(
+            &segments,
+            start,
+            &constants,
+            &options(Start::Measured),
+            |_| {},
+        )
+        .unwrap();
+        let truth_of = |c: &Constant| match c {
+            Constant::Alpha => (truth().alpha, 0.05),
+            Constant::K1 => (truth().k1, 0.05 * truth().k1),
+            _ => (truth().mu, 0.001),
+        };
+        for (c, e) in &fitted.estimates {
+            let (t, tolerance) = truth_of(c);
+            assert!(
+                (e.value - t).abs() < tolerance && e.lo <= t && t <= e.hi,
+                "seed {seed}, {}: {e:?} vs truth {t}",
+                c.name()
+            );
+        }
+        for s in &fitted.starts {
+            assert!(
+                (s.speed + 0.15).abs() < 0.02 && (s.x + 0.05).abs() < 0.02,
+                "seed {seed}: start offset {s:?}"
+            );
+        }
+        let off = |f: &skater::fit::Fit| {
+            f.estimates
+                .iter()
+                .map(|(c, e)| {
+                    let (t, tolerance) = truth_of(c);
+                    (e.value - t).abs() / tolerance
+                })
+                .fold(0.0, f64::max)
+        };
+        assert!(
+            off(&measured) > 1.0,
+            "seed {seed}: with the start as measured the fit should miss: {:?}",
+            measured.estimates
+        );
+    }
 }

@@ -8,8 +8,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use skater::compare::{Measurement, Positions};
 use skater::files::write_atomic;
 use skater::fit::{
-    Bounded, Constant, FitOptions, Intervals, Segment, SegmentReport, Trial, Weighting, fit,
-    sensitivity,
+    Bounded, Constant, FitOptions, Intervals, Segment, SegmentReport, Start, Trial, Weighting, fit,
+    sensitivity, started,
 };
 use skater::model::{Params, StrokePlan, Summary, simulate};
 use skater::model_input::{InputOptions, straight_input, straights, stroke_plans};
@@ -48,6 +48,10 @@ pub struct FitArgs {
     /// optimum; a few dozen runs, the quadratic approximation).
     #[arg(long, value_enum, default_value_t = IntervalsArg::Profile)]
     intervals: IntervalsArg,
+    /// Where each segment's run starts: `fitted` (the measured start position and speed plus
+    /// offsets fitted with the constants) or `measured` (as measured at its first sample).
+    #[arg(long, value_enum, default_value_t = StartArg::Fitted)]
+    start: StartArg,
     /// Body positions to compare with: `igps`, or `lpm` (2D, smoothed, ~130 mm: the intervals
     /// show how little it determines).
     #[arg(long, value_enum, default_value_t = PositionsArg::Igps)]
@@ -68,6 +72,12 @@ pub struct FitArgs {
 enum PositionsArg {
     Igps,
     Lpm,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum StartArg {
+    Fitted,
+    Measured,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -213,6 +223,10 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
             IntervalsArg::Curvature => Intervals::Curvature,
             IntervalsArg::Profile => Intervals::Profile,
         },
+        start: match args.start {
+            StartArg::Fitted => Start::Fitted,
+            StartArg::Measured => Start::Measured,
+        },
     };
     let progress = ProgressBar::new((jobs.len() * options.starts) as u64);
     progress.set_style(
@@ -231,7 +245,8 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
         let f = fit(segments, start, &free, &options, |_| progress.inc(1))
             .map_err(|e| Failure::input(anyhow!("{kind} {index}: {e}")))?;
         if args.sensitivity.is_some() {
-            let curves_of_fit = sensitivity(segments, &f.trial, &free, weighting);
+            let curves_of_fit =
+                sensitivity(&started(segments, &f.starts), &f.trial, &free, weighting);
             curves.push((*kind, *index, curves_of_fit));
         }
         fitted_runs.extend(f.runs.clone());
