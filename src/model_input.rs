@@ -1,10 +1,11 @@
 //! Measurement → model input (thesis appendix T and 5.2.3): stroke segmentation, straights,
-//! skate heading from skate velocity, u and v from the body–skate offset, w measured or
+//! skate heading from skate velocity (as the chords between consecutive samples, then fitted),
+//! u and v from the body–skate offset along and across that heading, w measured or
 //! simulated, and a per-stroke least-squares fit of the (T.1.1) series, giving a stroke plan.
 
 use crate::model::plan::{FORMAT, Initial, Params, Stroke, StrokePlan};
 use crate::model::series::{HARMONICS, Series};
-use crate::model::{Side, dynamics::Blade, plan::LegExtension, series::Jet};
+use crate::model::{Side, dynamics::Blade, plan::LegExtension};
 use crate::recording::{Location, Recording, Track};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
@@ -344,10 +345,18 @@ pub fn straight_input(
         let last = samples.last_mut().expect("more than two strokes");
         last.nominal = last.duration.max(median);
     }
+    // The heading first; then u and v along and across it.
+    let headings = samples
+        .iter()
+        .map(|s| coordinate(s, &samples, Coordinate::Theta).ok_or_else(|| too_few(s, "skate")))
+        .collect::<Result<Vec<_>, _>>()?;
+    for (s, heading) in samples.iter_mut().zip(&headings) {
+        s.project(&heading.0);
+    }
     let mut strokes = Vec::new();
     let mut fits = Vec::new();
-    for s in &samples {
-        let (stroke, fit) = fit_stroke(s, &samples, body, options)?;
+    for (s, heading) in samples.iter().zip(headings) {
+        let (stroke, fit) = fit_stroke(s, &samples, heading, body, options)?;
         strokes.push(stroke);
         fits.push(fit);
     }
@@ -390,8 +399,9 @@ pub fn straight_input(
     })
 }
 
-/// The measured leg extension of one stroke: per skate sample the time into the stroke, θ
-/// from the skate velocity and u, v from the body offset; per body sample the height.
+/// The measured leg extension of one stroke: the skate heading θ from the chords between
+/// consecutive skate samples, per skate sample its offset from the body (u and v once θ is
+/// fitted, [`StrokeSamples::project`]), per body sample the height.
 struct StrokeSamples {
     side: Side,
     t0: f64,
@@ -400,12 +410,19 @@ struct StrokeSamples {
     /// short, which takes the median of the others (its series then keep their shape).
     nominal: f64,
     tau: Vec<f64>,
-    theta: Vec<f64>,
+    /// Horizontal skate-minus-body offsets at `tau`.
+    offset: Vec<glam::DVec2>,
     u: Vec<f64>,
     v: Vec<f64>,
+    /// Chord midpoints and headings.
+    theta_tau: Vec<f64>,
+    theta: Vec<f64>,
     body_tau: Vec<f64>,
     z: Vec<f64>,
 }
+
+/// Longest time between two skate samples whose chord gives a heading [s]: two iGPS periods.
+const CHORD_SPAN: f64 = 0.07;
 
 impl StrokeSamples {
     fn new(rec: &Recording, body: &Track<3>, t0: f64, t1: f64, side: Side, max_gap: f64) -> Self {
@@ -420,43 +437,63 @@ impl StrokeSamples {
             duration: t1 - t0,
             nominal: t1 - t0,
             tau: Vec::new(),
-            theta: Vec::new(),
+            offset: Vec::new(),
             u: Vec::new(),
             v: Vec::new(),
+            theta_tau: Vec::new(),
+            theta: Vec::new(),
             body_tau: Vec::new(),
             z: Vec::new(),
         };
-        for (i, &t) in own.t.iter().enumerate() {
-            let (Some((_, vel)), Some(b)) = (
-                local_fit(&own, t, VELOCITY_REACH),
-                body.interpolate(t, max_gap).or_else(|| bridge(body, t)),
-            ) else {
+        // The blade cannot slip sideways, so the skate moves along its heading: the chord
+        // between two close samples points along the mean heading between them. Unlike a
+        // local derivative it needs no samples beyond the stroke's ends, where the skate lifts
+        // (a one-sided fit there turned 1.5 mm of noise into heading errors of 0.01–0.05 rad).
+        for (t, p) in own.t.windows(2).zip(own.v.windows(2)) {
+            let ((ta, tb), (pa, pb)) = ((t[0], t[1]), (p[0], p[1]));
+            if tb - ta > CHORD_SPAN {
+                continue;
+            }
+            let (dx, dy) = (pb[0] - pa[0], pb[1] - pa[1]);
+            out.theta_tau.push(0.5 * (ta + tb) - t0);
+            out.theta.push(match side {
+                Side::Left => (-dx).atan2(dy),
+                Side::Right => dx.atan2(dy),
+            });
+        }
+        for (t, p) in own.t.iter().zip(&own.v) {
+            let Some(b) = body.interpolate(*t, max_gap).or_else(|| bridge(body, *t)) else {
                 continue;
             };
-            let th = match side {
-                Side::Left => (-vel[0]).atan2(vel[1]),
-                Side::Right => vel[0].atan2(vel[1]),
-            };
-            let blade = Blade::new(
-                side,
-                LegExtension {
-                    theta: Jet {
-                        value: th,
-                        ..Jet::default()
-                    },
-                    ..LegExtension::default()
-                },
-            );
-            let d = glam::DVec2::new(own.v[i][0] - b[0], own.v[i][1] - b[1]);
             out.tau.push(t - t0);
-            out.theta.push(th);
-            out.u.push(-d.dot(blade.h));
-            out.v.push(d.dot(blade.n_out));
+            out.offset.push(glam::DVec2::new(p[0] - b[0], p[1] - b[1]));
         }
         let body_in = body.window(t0, t1);
         out.body_tau = body_in.t.iter().map(|t| t - t0).collect();
         out.z = body_in.v.iter().map(|p| p[2]).collect();
         out
+    }
+
+    /// u and v of every skate sample: its offset from the body behind and outside the blade
+    /// of the fitted heading `theta` (smooth; a per-sample heading's noise would leak into u
+    /// as v δθ, and through the skate mass into the body's motion).
+    fn project(&mut self, theta: &Series) {
+        let duration = self.duration;
+        (self.u, self.v) = self
+            .tau
+            .iter()
+            .zip(&self.offset)
+            .map(|(&tau, d)| {
+                let blade = Blade::new(
+                    self.side,
+                    LegExtension {
+                        theta: theta.eval(tau, duration),
+                        ..LegExtension::default()
+                    },
+                );
+                (-d.dot(blade.h), d.dot(blade.n_out))
+            })
+            .unzip();
     }
 
     /// A series fitted over the nominal length, its period made explicit where the stroke
@@ -542,31 +579,34 @@ impl Coordinate {
         match self {
             Coordinate::U => (&x.tau, &x.u),
             Coordinate::V => (&x.tau, &x.v),
-            Coordinate::Theta => (&x.tau, &x.theta),
+            Coordinate::Theta => (&x.theta_tau, &x.theta),
             Coordinate::Height => (&x.body_tau, &x.z),
         }
     }
 }
 
-/// Fits one stroke's u, v, w and θ.
-fn fit_stroke(
-    s: &StrokeSamples,
-    all: &[StrokeSamples],
-    body: &Track<3>,
-    options: &InputOptions,
-) -> Result<(Stroke, StrokeFit), InputError> {
-    let fail = |what: &str| InputError::Stroke {
+fn too_few(s: &StrokeSamples, what: &str) -> InputError {
+    InputError::Stroke {
         t0: s.t0,
         side: s.side.name(),
         problem: format!(
             "too few {what} samples in the stroke and in the other strokes of this skate"
         ),
-    };
+    }
+}
+
+/// Fits one stroke's u, v and w, given its fitted heading θ.
+fn fit_stroke(
+    s: &StrokeSamples,
+    all: &[StrokeSamples],
+    (theta, theta_rms, _, _): (Series, f64, usize, bool),
+    body: &Track<3>,
+    options: &InputOptions,
+) -> Result<(Stroke, StrokeFit), InputError> {
+    let fail = |what| too_few(s, what);
     let (u, u_rms, harmonics, pooled_u) =
         coordinate(s, all, Coordinate::U).ok_or_else(|| fail("skate"))?;
     let (v, v_rms, _, _) = coordinate(s, all, Coordinate::V).ok_or_else(|| fail("skate"))?;
-    let (theta, theta_rms, _, _) =
-        coordinate(s, all, Coordinate::Theta).ok_or_else(|| fail("skate"))?;
     let (w, w_rms, pooled_w) = match options.vertical {
         Vertical::Measured => {
             let (w, rms, _, pooled) =

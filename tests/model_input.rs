@@ -213,3 +213,33 @@ fn input_from_igps_grade_data_keeps_the_skater_on_course() {
         assert!(lateral < 0.05, "straight {k}: lateral residual {lateral} m");
     }
 }
+
+#[test]
+fn the_heading_holds_up_to_the_stroke_ends_on_noisy_data() {
+    // What the stroke change turns into speed depends on the blade headings right at the
+    // ends of the strokes, where the skate lifts and there are samples on one side only.
+    // Headings from the chords between consecutive samples stay within a few milliradians of
+    // the truth there (a local fit of the skate velocity was off by up to 0.075 rad).
+    for seed in [1, 2, 3] {
+        let rec = synthesize(&SynthOptions {
+            seed,
+            straights: 4,
+            speed_spread: 0.08,
+            ..SynthOptions::default()
+        })
+        .unwrap();
+        for (k, (t0, t1)) in straights(&rec).into_iter().enumerate() {
+            let input =
+                straight_input(&rec, t0, t1, &InputOptions::new(rec.plans[k].params)).unwrap();
+            for (fitted, truth) in input.plan.strokes.iter().zip(&rec.plans[k].strokes) {
+                for t in [fitted.t0 + 1e-9, fitted.t1() - 1e-9] {
+                    let error = fitted.leg_at(t).theta.value - truth.leg_at(t).theta.value;
+                    assert!(
+                        error.abs() < 0.004,
+                        "seed {seed}, straight {k}, t = {t:.2}: heading off by {error} rad"
+                    );
+                }
+            }
+        }
+    }
+}
