@@ -3,8 +3,9 @@
 //!
 //! App. J.1 applies the rule to the distance between two sensors, which should be constant.
 //! A moving sensor's position is not, so here the z-scores are taken of each sample's residual
-//! from a leave-one-out local quadratic through its six nearest neighbours in time: smooth
-//! motion leaves residuals at noise level, a spike stands out.
+//! from leave-one-out local quadratics through its nearest neighbours in time (both sides, and
+//! each side alone): smooth motion leaves residuals at noise level, a spike stands out from
+//! all of them, and a sample next to a kink of the motion fits the side that does not cross it.
 
 use super::{CleaningReport, Track};
 use glam::{DMat3, DVec3};
@@ -104,30 +105,44 @@ pub fn remove_outliers<const N: usize>(track: &mut Track<N>) -> usize {
         let residuals: Vec<Option<Residual<N>>> = (0..track.len())
             .map(|i| residual(track, i, period))
             .collect();
-        // Mean and spread come from the interpolated residuals; extrapolated ones (next to a
-        // gap) are judged against them but do not widen them.
+        // Centre and spread come from the interpolated residuals (the first prediction);
+        // extrapolated ones (next to a gap) are judged against them but do not widen them.
         let pooled: Vec<&[f64; N]> = residuals
             .iter()
             .flatten()
             .filter(|r| r.interpolated)
-            .map(|r| &r.value)
+            .map(|r| &r.predictions[0])
             .collect();
         if pooled.len() < 3 {
             break;
         }
-        // Largest |z| over the coordinates of each judged sample.
-        let mut z = vec![0.0f64; track.len()];
+        // Robustly (median, and 1.4826 × the median absolute deviation): the few large
+        // residuals at kinks of the motion would otherwise widen the spread until a
+        // reflection, judged by a one-sided prediction, passes.
+        let mut mean = [0.0; N];
+        let mut sd = [0.0; N];
         for k in 0..N {
-            let n = pooled.len() as f64;
-            let mean = pooled.iter().map(|r| r[k]).sum::<f64>() / n;
-            let sd = (pooled.iter().map(|r| (r[k] - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-            let sd = sd.max(RESOLUTION);
-            for (zi, r) in z.iter_mut().zip(&residuals) {
-                if let Some(r) = r {
-                    *zi = zi.max(((r.value[k] - mean) / sd).abs());
-                }
-            }
+            let mut values: Vec<f64> = pooled.iter().map(|r| r[k]).collect();
+            mean[k] = median(&mut values);
+            let mut deviations: Vec<f64> = values.iter().map(|v| (v - mean[k]).abs()).collect();
+            sd[k] = (1.4826 * median(&mut deviations)).max(RESOLUTION);
         }
+        // A sample's |z|: the largest over its coordinates, for the prediction that fits it best.
+        let z: Vec<f64> = residuals
+            .iter()
+            .map(|r| {
+                r.as_ref().map_or(0.0, |r| {
+                    r.predictions
+                        .iter()
+                        .map(|p| {
+                            (0..N)
+                                .map(|k| ((p[k] - mean[k]) / sd[k]).abs())
+                                .fold(0.0, f64::max)
+                        })
+                        .fold(f64::INFINITY, f64::min)
+                })
+            })
+            .collect();
         // A spike also disturbs its neighbours' predictions: remove only the worst sample of
         // each neighbourhood per pass; the next pass judges the rest again.
         let keep: Vec<bool> = (0..track.len())
@@ -147,43 +162,69 @@ pub fn remove_outliers<const N: usize>(track: &mut Track<N>) -> usize {
     before - track.len()
 }
 
-/// A sample's deviation from its neighbours' prediction.
+/// A sample's deviations from its neighbours' predictions.
 struct Residual<const N: usize> {
-    value: [f64; N],
+    /// Per prediction: the sample minus the prediction, divided by the standard deviation of
+    /// that difference in units of the noise (`sqrt(1 + var(prediction))`), so that
+    /// predictions from few or far neighbours count as what they are.
+    predictions: Vec<[f64; N]>,
     /// Neighbours on both sides (else extrapolated from one side).
     interpolated: bool,
 }
 
-/// Sample `i` minus its prediction from a quadratic through up to `NEIGHBOURS` samples on
-/// each side within `NEIGHBOURS + 1` nominal periods: interpolated with neighbours on both
-/// sides, extrapolated from three on one side next to a gap, `None` (not judged) otherwise.
+/// Sample `i` against quadratics through up to `NEIGHBOURS` samples within `NEIGHBOURS + 1`
+/// nominal periods: from both sides (where there are neighbours on both sides), and from each
+/// side alone (where it has three). A spike misses all of them; a sample next to a kink of the
+/// motion (a skate landing or lifting, the body's push switching sides) is predicted well from
+/// the side that does not cross the kink, so it is kept. `None` (not judged) without any.
 fn residual<const N: usize>(track: &Track<N>, i: usize, period: f64) -> Option<Residual<N>> {
     let t0 = track.t[i];
     let reach = (NEIGHBOURS + 1) as f64 * period;
     let lo = i.saturating_sub(NEIGHBOURS);
     let hi = (i + NEIGHBOURS).min(track.len() - 1);
     let near = |j: &usize| *j != i && (track.t[*j] - t0).abs() <= reach;
-    let left = (lo..i).filter(near).count();
-    let right = (i + 1..=hi).filter(near).count();
-    let interpolated = left > 0 && right > 0 && left + right >= 4;
-    if !interpolated && left.max(right) < NEIGHBOURS {
-        return None;
+    let left: Vec<usize> = (lo..i).filter(near).collect();
+    let right: Vec<usize> = (i + 1..=hi).filter(near).collect();
+    let interpolated = !left.is_empty() && !right.is_empty() && left.len() + right.len() >= 4;
+    let mut sets: Vec<Vec<usize>> = Vec::new();
+    if interpolated {
+        sets.push(left.iter().chain(&right).copied().collect());
     }
-    let mut normal = DMat3::ZERO;
-    let mut rhs = [DVec3::ZERO; N];
-    for j in (lo..=hi).filter(near) {
-        let tau = (track.t[j] - t0) / period;
-        let basis = DVec3::new(1.0, tau, tau * tau);
-        normal += outer(basis);
-        for (r, v) in rhs.iter_mut().zip(track.v[j]) {
-            *r += basis * v;
+    for side in [&left, &right] {
+        if side.len() >= NEIGHBOURS {
+            sets.push(side.clone());
         }
     }
-    let inverse = normal.inverse();
-    Some(Residual {
-        value: std::array::from_fn(|k| track.v[i][k] - (inverse * rhs[k]).x),
+    let predictions: Vec<[f64; N]> = sets
+        .iter()
+        .filter_map(|set| {
+            let mut normal = DMat3::ZERO;
+            let mut rhs = [DVec3::ZERO; N];
+            for &j in set {
+                let tau = (track.t[j] - t0) / period;
+                let basis = DVec3::new(1.0, tau, tau * tau);
+                normal += outer(basis);
+                for (r, v) in rhs.iter_mut().zip(track.v[j]) {
+                    *r += basis * v;
+                }
+            }
+            let inverse = normal.inverse();
+            // The prediction at τ = 0 is the constant coefficient: its variance is (AᵀA)⁻¹₀₀.
+            let spread = (1.0 + inverse.x_axis.x).sqrt();
+            spread
+                .is_finite()
+                .then(|| std::array::from_fn(|k| (track.v[i][k] - (inverse * rhs[k]).x) / spread))
+        })
+        .collect();
+    (!predictions.is_empty()).then_some(Residual {
+        predictions,
         interpolated,
     })
+}
+
+fn median(values: &mut [f64]) -> f64 {
+    let mid = values.len() / 2;
+    *values.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
 fn outer(b: DVec3) -> DMat3 {
@@ -241,5 +282,21 @@ mod tests {
         assert!(!track.t.contains(&(150.0 / 30.0)));
         // The rule itself flags ~0.1 % of clean samples per pass and coordinate.
         assert!(removed <= 1 + 3, "removed {removed} of 300");
+    }
+
+    #[test]
+    fn samples_at_a_kink_of_the_motion_are_kept() {
+        // A skate landing: its lateral velocity jumps by 1 m/s at t = 5 s. The samples next to
+        // the kink miss a quadratic through both sides by ~1 cm, but each fits its own side.
+        let mut track = Track::<2>::default();
+        for i in 0..300 {
+            let t = i as f64 / 30.0;
+            let wobble = 1e-3 * ((i * 7919) % 13) as f64 / 13.0;
+            track.push(t, [8.7 * t, (t - 5.0).max(0.0) + wobble]);
+        }
+        track.v[200][1] += 0.05;
+        let removed = remove_outliers(&mut track);
+        assert!(!track.t.contains(&(200.0 / 30.0)), "the spike goes");
+        assert_eq!(removed, 1, "only the spike: {:?}", &track.t[145..155]);
     }
 }
