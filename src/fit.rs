@@ -581,7 +581,8 @@ fn minimise(
 /// Fits `constants` within their bounds to the segments from `starts` starting points and
 /// finds a 95 % interval for each: where J stays below `J_min (1 + 3.84 / N_eff)` (a profile
 /// interval when J is a normalised sum of squares of `N_eff` independent errors), from the
-/// curvature of J or from profiles ([`Intervals`]). A constant whose interval spans its whole
+/// curvature of J or from profiles ([`Intervals`]), widened to the leave-one-segment-out
+/// spread where there are three segments or more. A constant whose interval spans its whole
 /// range is not identifiable from these data.
 pub fn fit(
     segments: &[Segment],
@@ -644,15 +645,22 @@ pub fn fit(
             &evaluations,
         ),
     };
+    let spreads = leave_one_out(segments, (trial, &starts), constants, options, &evaluations);
     let estimates = constants
         .iter()
         .zip(ranges)
-        .map(|((c, (lo, hi)), (a, b))| {
+        .zip(spreads)
+        .map(|(((c, (lo, hi)), (a, b)), spread)| {
+            let value = trial.get(*c);
+            let (a, b) = (
+                a.min(value - spread).max(*lo),
+                b.max(value + spread).min(*hi),
+            );
             let flat = a <= *lo + 1e-12 && b >= *hi - 1e-12;
             (
                 *c,
                 Estimate {
-                    value: trial.get(*c),
+                    value,
                     lo: a,
                     hi: b,
                     identifiable: !flat,
@@ -670,6 +678,81 @@ pub fn fit(
         evaluations: evaluations.get(),
         effective_samples,
     })
+}
+
+/// Fewest segments for the leave-one-out check of the intervals.
+const LEAVE_ONE_OUT: usize = 3;
+
+/// Half-widths of 95 % jackknife intervals: the constants re-fitted without each segment in
+/// turn (from the optimum), `t₀.₉₇₅,ₙ₋₁ sqrt((n-1)/n Σ (θ_i - θ̄)²)`. The intervals from J
+/// assume that only measurement noise separates model and data; where the model input itself
+/// is off (built from sparse, noisy skate samples), that error differs from straight to
+/// straight and shows up here. Zero with fewer than `LEAVE_ONE_OUT` segments.
+fn leave_one_out(
+    segments: &[Segment],
+    (trial, starts): (Trial, &[StartOffset]),
+    constants: &[Bounded],
+    options: &FitOptions,
+    evaluations: &Cell<usize>,
+) -> Vec<f64> {
+    let n = segments.len();
+    if n < LEAVE_ONE_OUT || constants.is_empty() {
+        return vec![0.0; constants.len()];
+    }
+    let single = FitOptions {
+        starts: 1,
+        ..*options
+    };
+    // From the optimum, moved off the bounds, where the bounds mapping leaves the minimiser
+    // no slope to leave them by.
+    let mut from = trial;
+    for (c, (lo, hi)) in constants {
+        let inside = 0.05 * (hi - lo);
+        from.set(*c, trial.get(*c).clamp(lo + inside, hi - inside));
+    }
+    let estimates: Vec<Vec<f64>> = (0..n)
+        .map(|k| {
+            let rest: Vec<Segment> = segments
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| *i != k)
+                .map(|(_, s)| s.clone())
+                .collect();
+            let rest_starts: Vec<StartOffset> = starts
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| *i != k)
+                .map(|(_, s)| *s)
+                .collect();
+            let (_, t, _) = minimise(
+                &rest,
+                (from, &rest_starts),
+                constants,
+                &single,
+                evaluations,
+                &mut |_| {},
+            );
+            constants.iter().map(|(c, _)| t.get(*c)).collect()
+        })
+        .collect();
+    (0..constants.len())
+        .map(|c| {
+            let values: Vec<f64> = estimates.iter().map(|e| e[c]).collect();
+            let mean = values.iter().sum::<f64>() / n as f64;
+            let variance =
+                (n - 1) as f64 / n as f64 * values.iter().map(|v| (v - mean).powi(2)).sum::<f64>();
+            student_t975(n - 1) * variance.sqrt()
+        })
+        .collect()
+}
+
+/// The 97.5 % quantile of Student's t with `dof` degrees of freedom.
+fn student_t975(dof: usize) -> f64 {
+    const TABLE: [f64; 10] = [12.71, 4.30, 3.18, 2.78, 2.57, 2.45, 2.36, 2.31, 2.26, 2.23];
+    TABLE
+        .get(dof.saturating_sub(1))
+        .copied()
+        .unwrap_or(1.96 + 2.4 / dof as f64)
 }
 
 /// Sensitivity curves (fig. 40): J along each constant's range, the others fixed as in

@@ -354,3 +354,78 @@ fn alpha_k1_and_mu_come_back_when_the_start_is_fitted() {
         );
     }
 }
+
+#[test]
+fn intervals_stay_honest_when_the_model_input_is_built_from_measurement() {
+    // Four laps at ±8 %, the leg extension built from the noisy iGPS data (appendix T): its
+    // error at the stroke ends is systematic and differs from straight to straight, so the
+    // intervals from J alone (measurement noise only) can miss the truth; with the spread of
+    // the leave-one-straight-out fits they contain it. With the true input the same intervals
+    // stay narrow.
+    let constants: Vec<Bounded> = [Constant::K1, Constant::Mu]
+        .iter()
+        .map(|c| (*c, c.default_bounds()))
+        .collect();
+    let start = Trial {
+        params: Params {
+            alpha: truth().alpha,
+            ..Params::default()
+        },
+        shift: 0.0,
+        vertical: None,
+    };
+    let options = FitOptions {
+        starts: 1,
+        intervals: Intervals::Curvature,
+        ..FitOptions::default()
+    };
+    for seed in [1, 2] {
+        let rec = synthesize(&SynthOptions {
+            seed,
+            straights: 4,
+            recipe: SteadyStraight {
+                params: truth(),
+                ..SteadyStraight::default()
+            },
+            noise: true,
+            speed_spread: 0.08,
+        })
+        .unwrap();
+        let measured: Vec<Segment> = rec
+            .straights()
+            .iter()
+            .map(|&(t0, t1)| Segment {
+                plan: straight_input(&rec, t0, t1, &InputOptions::new(truth()))
+                    .unwrap()
+                    .plan,
+                measurement: Measurement::new(&rec, t0, t1),
+            })
+            .collect();
+        let f = fit(&measured, start, &constants, &options, |_| {}).unwrap();
+        for (c, e) in &f.estimates {
+            let t = if *c == Constant::K1 {
+                truth().k1
+            } else {
+                truth().mu
+            };
+            assert!(
+                e.lo <= t && t <= e.hi,
+                "seed {seed}, {}: {e:?} misses the truth {t}",
+                c.name()
+            );
+        }
+        let exact = fit(
+            &lap_segments(&rec, Positions::Igps),
+            start,
+            &constants,
+            &options,
+            |_| {},
+        )
+        .unwrap();
+        let k1 = &exact.estimates[0].1;
+        assert!(
+            k1.identifiable && k1.hi - k1.lo < 0.03 && k1.lo <= 0.3 && 0.3 <= k1.hi,
+            "seed {seed}, true input: {k1:?}"
+        );
+    }
+}
