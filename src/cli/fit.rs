@@ -44,8 +44,9 @@ pub struct FitArgs {
     #[arg(long, default_value = "precision")]
     weighting: String,
     /// How the 95 % intervals are found: `profile` (J with the other constants re-fitted along
-    /// each range; thorough, thousands of model runs) or `curvature` (the Hessian of J at the
-    /// optimum; a few dozen runs, the quadratic approximation).
+    /// each range; thorough, thousands of model runs) or `curvature` (the Gauss–Newton
+    /// curvature of J at the optimum; a few dozen runs, the quadratic approximation). With
+    /// three straights or more both are widened to the leave-one-straight-out spread.
     #[arg(long, value_enum, default_value_t = IntervalsArg::Profile)]
     intervals: IntervalsArg,
     /// Where each segment's run starts: `fitted` (the measured start position and speed plus
