@@ -70,8 +70,6 @@ impl Pairs {
         let mut residuals = [0.0; 5];
         let mut percent = [0.0; 5];
         let mut samples = [0; 5];
-        let (mut weighted, mut weight) = (0.0, 0.0);
-        let (mut chi2, mut variables) = (0.0, 0);
         for j in 0..5 {
             let v = &self.values[j];
             samples[j] = v.len();
@@ -80,7 +78,6 @@ impl Pairs {
             }
             let n = v.len() as f64;
             residuals[j] = v.iter().map(|(m, y)| (m - y).abs()).sum::<f64>() / n;
-            let rms = (v.iter().map(|(_, y)| y * y).sum::<f64>() / n).sqrt();
             let lo = v.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
             let hi = v.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
             let scale = if j == 4 {
@@ -93,38 +90,32 @@ impl Pairs {
             } else {
                 0.0
             };
-            if rms > 0.0 {
-                weighted +=
-                    weights[j] * v.iter().map(|(m, y)| ((m - y) / rms).powi(2)).sum::<f64>() / n;
-                weight += weights[j];
-            }
-            if sigma[j] > 0.0 {
-                chi2 += v
-                    .iter()
-                    .map(|(m, y)| ((m - y) / sigma[j]).powi(2))
-                    .sum::<f64>()
-                    / n;
-                variables += 1;
-            }
         }
+        let sum_of_squares = |scales: [f64; 5]| -> f64 {
+            (0..5)
+                .map(|j| {
+                    let s = scales[j];
+                    self.values[j]
+                        .iter()
+                        .map(|(m, y)| (s * (m - y)).powi(2))
+                        .sum::<f64>()
+                })
+                .sum()
+        };
         Comparison {
             residuals: Residuals::from_array(residuals),
             percent: Residuals::from_array(percent),
             samples,
-            j: if weight > 0.0 { weighted / weight } else { 0.0 },
-            chi2: if variables > 0 {
-                chi2 / variables as f64
-            } else {
-                0.0
-            },
+            j: sum_of_squares(self.residual_scales(weights, sigma, false)),
+            chi2: sum_of_squares(self.residual_scales(weights, sigma, true)),
         }
     }
-}
 
-impl Pairs {
     /// Factors `s_j` that turn these pairs' differences into least-squares residuals:
-    /// `Σ_j Σ_i (s_j (ŷ_ij - y_ij))²` is J (`precision` false) or the precision-weighted
-    /// error (`precision` true), as [`Pairs::score`] computes them.
+    /// `Σ_j Σ_i (s_j (ŷ_ij - y_ij))²` is J (`precision` false: each variable scaled by its
+    /// RMS, weighted by `weights`) or the precision-weighted error (`precision` true: the mean
+    /// over variables of `mean(((ŷ - y)/σ_j)²)`); variables without samples, or without RMS or
+    /// σ, drop out.
     pub fn residual_scales(
         &self,
         weights: &[f64; 5],
@@ -344,59 +335,45 @@ impl Measurement {
         }
     }
 
-    /// Pairs of model and measured values; the force data are compared `shift` seconds later
-    /// on the model clock (the time shift between position and force data, 5.3.2.2).
-    pub fn pairs(&self, run: &Run, shift: f64) -> Pairs {
-        let mut pairs = Pairs::default();
+    /// Every measured sample in a fixed order, as `(variable, (model, measured))`, the model
+    /// value `None` where there is none (outside the run, or the other skate on the ice); the
+    /// force data are compared `shift` seconds later on the model clock (the time shift between
+    /// position and force data, 5.3.2.2).
+    fn visit(&self, run: &Run, shift: f64, mut f: impl FnMut(usize, Option<(f64, f64)>)) {
         for (t, p) in self.position.t.iter().zip(&self.position.v) {
-            if let Some(m) = model_at(run, *t) {
-                pairs.values[0].push((m.x_b, p[0]));
-                pairs.values[1].push((m.y_b, p[1]));
-            }
+            let m = model_at(run, *t);
+            f(0, m.map(|m| (m.x_b, p[0])));
+            f(1, m.map(|m| (m.y_b, p[1])));
         }
         for (t, v) in self.velocity.t.iter().zip(&self.velocity.v) {
-            if let Some(m) = model_at(run, *t) {
-                pairs.values[2].push((m.vx_b, v[0]));
-                pairs.values[3].push((m.vy_b, v[1]));
-            }
+            let m = model_at(run, *t);
+            f(2, m.map(|m| (m.vx_b, v[0])));
+            f(3, m.map(|m| (m.vy_b, v[1])));
         }
         for (k, track) in self.force.iter().enumerate() {
-            for (t, f) in track.t.iter().zip(&track.v) {
+            for (t, force) in track.t.iter().zip(&track.v) {
                 // The local normal force of the skate the model has on the ice.
-                if let Some(m) = model_at(run, t + shift)
-                    .filter(|m| (m.side == crate::model::Side::Left) == (k == 0))
-                {
-                    pairs.values[4].push((m.f_n, f[0]));
-                }
+                let on_ice = model_at(run, t + shift)
+                    .filter(|m| (m.side == crate::model::Side::Left) == (k == 0));
+                f(4, on_ice.map(|m| (m.f_n, force[0])));
             }
         }
+    }
+
+    /// Pairs of model and measured values, where the model has one.
+    pub fn pairs(&self, run: &Run, shift: f64) -> Pairs {
+        let mut pairs = Pairs::default();
+        self.visit(run, shift, |j, pair| pairs.values[j].extend(pair));
         pairs
     }
 
     /// Model minus measurement times `scales` at every measured sample, one value per sample
-    /// and variable in a fixed order (zero where the model has no value: outside the run, or
-    /// the other skate on the ice), so that their squares sum as [`Pairs::residual_scales`]
-    /// says.
+    /// and variable in a fixed order (zero where the model has no value), so that their squares
+    /// sum as [`Pairs::residual_scales`] says.
     pub fn weighted_residuals(&self, run: &Run, shift: f64, scales: &[f64; 5], out: &mut Vec<f64>) {
-        for (t, p) in self.position.t.iter().zip(&self.position.v) {
-            match model_at(run, *t) {
-                Some(m) => out.extend([scales[0] * (m.x_b - p[0]), scales[1] * (m.y_b - p[1])]),
-                None => out.extend([0.0, 0.0]),
-            }
-        }
-        for (t, v) in self.velocity.t.iter().zip(&self.velocity.v) {
-            match model_at(run, *t) {
-                Some(m) => out.extend([scales[2] * (m.vx_b - v[0]), scales[3] * (m.vy_b - v[1])]),
-                None => out.extend([0.0, 0.0]),
-            }
-        }
-        for (k, track) in self.force.iter().enumerate() {
-            for (t, f) in track.t.iter().zip(&track.v) {
-                let on_ice = model_at(run, t + shift)
-                    .filter(|m| (m.side == crate::model::Side::Left) == (k == 0));
-                out.push(on_ice.map_or(0.0, |m| scales[4] * (m.f_n - f[0])));
-            }
-        }
+        self.visit(run, shift, |j, pair| {
+            out.push(pair.map_or(0.0, |(m, y)| scales[j] * (m - y)));
+        });
     }
 
     pub fn compare(&self, run: &Run, shift: f64) -> Comparison {
@@ -509,5 +486,9 @@ mod tests {
             (jx + jf) / 2.0
         );
         assert_eq!(c.samples, [3, 0, 0, 0, 2]);
+        // Precision-weighted: the mean over x (σ 1) and f_n (σ 10) of mean(((ŷ - y)/σ)²).
+        let p = pairs.score(&WEIGHTS, &[1.0, 0.0, 0.0, 0.0, 10.0]);
+        let chi2 = (2.0 / 3.0 + (1.0 + 4.0) / 2.0) / 2.0;
+        assert!((p.chi2 - chi2).abs() < 1e-12, "χ² {} vs {chi2}", p.chi2);
     }
 }
