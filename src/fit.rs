@@ -304,18 +304,10 @@ pub fn objective(
     trial: &Trial,
     weighting: Weighting,
 ) -> (f64, Option<(Vec<Run>, Comparison)>) {
-    let mut pairs = Pairs::default();
-    let mut runs = Vec::with_capacity(segments.len());
-    for s in segments {
-        let Ok(run) = simulate(&trial.plan(&s.plan)) else {
-            return (FAILED, None);
-        };
-        let p = s.measurement.pairs(&run, trial.shift);
-        for (all, part) in pairs.values.iter_mut().zip(p.values) {
-            all.extend(part);
-        }
-        runs.push(run);
-    }
+    let (pairs, runs) = pooled_pairs(segments, trial);
+    let Some(runs) = runs.into_iter().collect::<Option<Vec<Run>>>() else {
+        return (FAILED, None);
+    };
     let c = pairs.score(&WEIGHTS, &pooled_noise(segments));
     let value = match weighting {
         Weighting::Equal => c.j,
@@ -326,6 +318,24 @@ pub fn objective(
     } else {
         (FAILED, None)
     }
+}
+
+/// Each segment run with the trial (`None` where the model does not run) and the pairs of all
+/// that ran, pooled.
+fn pooled_pairs(segments: &[Segment], trial: &Trial) -> (Pairs, Vec<Option<Run>>) {
+    let mut pairs = Pairs::default();
+    let runs = segments
+        .iter()
+        .map(|s| {
+            let run = simulate(&trial.plan(&s.plan)).ok()?;
+            let p = s.measurement.pairs(&run, trial.shift);
+            for (all, part) in pairs.values.iter_mut().zip(p.values) {
+                all.extend(part);
+            }
+            Some(run)
+        })
+        .collect();
+    (pairs, runs)
 }
 
 /// The segments' noise levels, averaged.
@@ -365,19 +375,7 @@ impl<'a> Problem<'a> {
         fit_start: bool,
         evaluations: &'a Cell<usize>,
     ) -> Self {
-        let mut pairs = Pairs::default();
-        for s in segments {
-            if let Ok(run) = simulate(&base.plan(&s.plan)) {
-                for (all, part) in pairs
-                    .values
-                    .iter_mut()
-                    .zip(s.measurement.pairs(&run, base.shift).values)
-                {
-                    all.extend(part);
-                }
-            }
-        }
-        let scales = pairs.residual_scales(
+        let scales = pooled_pairs(segments, &base).0.residual_scales(
             &WEIGHTS,
             &pooled_noise(segments),
             weighting == Weighting::Precision,
