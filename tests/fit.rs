@@ -362,18 +362,7 @@ fn intervals_stay_honest_when_the_model_input_is_built_from_measurement() {
     // intervals from J alone (measurement noise only) can miss the truth; with the spread of
     // the leave-one-straight-out fits they contain it. With the true input the same intervals
     // stay narrow.
-    let constants: Vec<Bounded> = [Constant::K1, Constant::Mu]
-        .iter()
-        .map(|c| (*c, c.default_bounds()))
-        .collect();
-    let start = Trial {
-        params: Params {
-            alpha: truth().alpha,
-            ..Params::default()
-        },
-        shift: 0.0,
-        vertical: None,
-    };
+    let (constants, start) = friction_fit();
     let options = FitOptions {
         starts: 1,
         intervals: Intervals::Curvature,
