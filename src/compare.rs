@@ -240,12 +240,8 @@ pub fn noise_level(t: &[f64], x: impl Fn(usize) -> f64) -> f64 {
             Some((x(i) - w0 * x(i - 1) - w1 * x(i + 1)) / (1.0 + w0 * w0 + w1 * w1).sqrt())
         })
         .collect();
-    if d.is_empty() {
-        return 0.0;
-    }
-    let mid = d.len() / 2;
-    d.select_nth_unstable_by(mid, |a, b| a.abs().total_cmp(&b.abs()));
-    1.4826 * d[mid].abs()
+    d.iter_mut().for_each(|x| *x = x.abs());
+    1.4826 * crate::recording::median(&mut d).unwrap_or(0.0)
 }
 
 /// What a straight's measurement offers for comparison, prepared once.

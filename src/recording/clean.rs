@@ -7,7 +7,7 @@
 //! each side alone): smooth motion leaves residuals at noise level, a spike stands out from
 //! all of them, and a sample next to a kink of the motion fits the side that does not cross it.
 
-use super::{CleaningReport, Track};
+use super::{CleaningReport, Track, median};
 use glam::{DMat3, DVec3};
 
 /// |z| above which a sample is an outlier (p < 0.001, Field 2005).
@@ -123,9 +123,9 @@ pub fn remove_outliers<const N: usize>(track: &mut Track<N>) -> usize {
         let mut sd = [0.0; N];
         for k in 0..N {
             let mut values: Vec<f64> = pooled.iter().map(|r| r[k]).collect();
-            mean[k] = median(&mut values);
+            mean[k] = median(&mut values).unwrap_or(0.0);
             let mut deviations: Vec<f64> = values.iter().map(|v| (v - mean[k]).abs()).collect();
-            sd[k] = (1.4826 * median(&mut deviations)).max(RESOLUTION);
+            sd[k] = (1.4826 * median(&mut deviations).unwrap_or(0.0)).max(RESOLUTION);
         }
         // A sample's |z|: the largest over its coordinates, for the prediction that fits it best.
         let z: Vec<f64> = residuals
@@ -220,11 +220,6 @@ fn residual<const N: usize>(track: &Track<N>, i: usize, period: f64) -> Option<R
         predictions,
         interpolated,
     })
-}
-
-fn median(values: &mut [f64]) -> f64 {
-    let mid = values.len() / 2;
-    *values.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
 fn outer(b: DVec3) -> DMat3 {

@@ -152,12 +152,7 @@ impl<const N: usize> Track<N> {
 
     /// Median sample interval [s]: the sensor's nominal period.
     pub fn nominal_period(&self) -> Option<f64> {
-        let mut dt: Vec<f64> = self.t.windows(2).map(|w| w[1] - w[0]).collect();
-        if dt.is_empty() {
-            return None;
-        }
-        let mid = dt.len() / 2;
-        Some(*dt.select_nth_unstable_by(mid, f64::total_cmp).1)
+        median(&mut self.t.windows(2).map(|w| w[1] - w[0]).collect::<Vec<_>>())
     }
 
     /// Share of [t0, t1] covered by samples: samples in it times the nominal period, over
@@ -426,4 +421,10 @@ impl Recording {
         out.sort_by(|a, b| a.0.total_cmp(&b.0));
         out
     }
+}
+
+/// The median (the upper one of an even count), reordering `values`; `None` when empty.
+pub(crate) fn median(values: &mut [f64]) -> Option<f64> {
+    let mid = values.len() / 2;
+    (!values.is_empty()).then(|| *values.select_nth_unstable_by(mid, f64::total_cmp).1)
 }
