@@ -4,7 +4,7 @@
 //! measurement times.
 
 use crate::model::{Run, Sample};
-use crate::recording::{Location, Recording, Track};
+use crate::recording::{Location, Recording, Track, noise_level};
 use serde::Serialize;
 
 /// The compared variables, in the order of [`Residuals`].
@@ -224,24 +224,6 @@ pub fn measured_velocity(track: &Track<3>) -> (Track<2>, Vec<f64>) {
         }
     }
     (out, gain)
-}
-
-/// White-noise level of a sampled signal: from the second differences `x_i - (interpolated
-/// neighbours)` of consecutive samples, robustly (median absolute deviation), so that the
-/// signal's own smooth motion and its few jumps do not count.
-pub fn noise_level(t: &[f64], x: impl Fn(usize) -> f64) -> f64 {
-    let mut d: Vec<f64> = (1..t.len().saturating_sub(1))
-        .filter_map(|i| {
-            let (h0, h1) = (t[i] - t[i - 1], t[i + 1] - t[i]);
-            if h0 <= 0.0 || h1 <= 0.0 || h0.max(h1) > 2.0 * h0.min(h1) {
-                return None;
-            }
-            let (w0, w1) = (h1 / (h0 + h1), h0 / (h0 + h1));
-            Some((x(i) - w0 * x(i - 1) - w1 * x(i + 1)) / (1.0 + w0 * w0 + w1 * w1).sqrt())
-        })
-        .collect();
-    d.iter_mut().for_each(|x| *x = x.abs());
-    1.4826 * crate::recording::median(&mut d).unwrap_or(0.0)
 }
 
 /// What a straight's measurement offers for comparison, prepared once.

@@ -1,12 +1,14 @@
 //! Measurement → model input (thesis appendix T and 5.2.3): stroke segmentation, straights,
 //! skate heading from skate velocity (as the chords between consecutive samples, then fitted),
-//! u and v from the body–skate offset along and across that heading, w measured or
-//! simulated, and a per-stroke least-squares fit of the (T.1.1) series, giving a stroke plan.
+//! u and v from the body–skate offset along and across that heading, the rate of v also from
+//! the body's velocity (no-slip constraint), w measured or simulated, and a per-stroke
+//! weighted least-squares fit of the (T.1.1) series, held to the straight's template of that
+//! skate where the stroke's own samples are sparse, giving a stroke plan.
 
 use crate::model::plan::{FORMAT, Initial, Params, Stroke, StrokePlan};
 use crate::model::series::{HARMONICS, Series};
 use crate::model::{Side, dynamics::Blade, plan::LegExtension};
-use crate::recording::{Location, Recording, Track};
+use crate::recording::{Location, Recording, Track, noise_level};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 use std::f64::consts::TAU;
@@ -84,12 +86,12 @@ pub struct StrokeFit {
     /// Skate samples used for u, v and θ; body samples for w.
     pub skate_samples: usize,
     pub body_samples: usize,
-    /// Harmonics used (fewer than 5 where samples are scarce).
+    /// Harmonics of u's series (as many as the shape needs, at most 5).
     pub harmonics: usize,
     /// RMS fit residuals of u, v, w [m] and θ [rad].
     pub rms: [f64; 4],
-    /// The leg extension is (partly) the straight's template for this skate, the stroke's own
-    /// samples being too sparse.
+    /// The stroke's own samples were too sparse for the full series: where they are missing,
+    /// the leg extension is the straight's template for this skate.
     pub pooled: bool,
 }
 
@@ -331,9 +333,10 @@ pub fn straight_input(
     }
     let trim = (start - first.0).max(0.0);
     let max_gap = rec.meta.max_gap.max(0.05);
+    let noise = Noise::of(rec, body);
     let mut samples: Vec<StrokeSamples> = bounds
         .iter()
-        .map(|&(s0, s1, side)| StrokeSamples::new(rec, body, s0, s1, side, max_gap))
+        .map(|&(s0, s1, side)| StrokeSamples::new(rec, body, (s0, s1), side, max_gap, noise))
         .collect();
     if samples.len() > 2 {
         let mut others: Vec<f64> = samples[..samples.len() - 1]
@@ -345,18 +348,26 @@ pub fn straight_input(
         let last = samples.last_mut().expect("more than two strokes");
         last.nominal = last.duration.max(median);
     }
-    // The heading first; then u and v along and across it.
-    let headings = samples
-        .iter()
-        .map(|s| coordinate(s, &samples, Coordinate::Theta).ok_or_else(|| too_few(s, "skate")))
-        .collect::<Result<Vec<_>, _>>()?;
+    // The heading first; then u and v along and across it, v also from its rate, which the
+    // no-slip constraint ties to the body's velocity.
+    let fitted = |samples: &[StrokeSamples], which| {
+        samples
+            .iter()
+            .map(|s| coordinate(s, samples, which).ok_or_else(|| too_few(s, "skate")))
+            .collect::<Result<Vec<_>, _>>()
+    };
+    let headings = fitted(&samples, Coordinate::Theta)?;
     for (s, heading) in samples.iter_mut().zip(&headings) {
         s.project(&heading.0);
     }
+    let us = fitted(&samples, Coordinate::U)?;
+    for ((s, heading), u) in samples.iter_mut().zip(&headings).zip(&us) {
+        s.constrain_rates(&heading.0, &u.0);
+    }
     let mut strokes = Vec::new();
     let mut fits = Vec::new();
-    for (s, heading) in samples.iter().zip(headings) {
-        let (stroke, fit) = fit_stroke(s, &samples, heading, body, options)?;
+    for ((s, heading), u) in samples.iter().zip(headings).zip(us) {
+        let (stroke, fit) = fit_stroke(s, &samples, heading, u, body, options)?;
         strokes.push(stroke);
         fits.push(fit);
     }
@@ -416,16 +427,75 @@ struct StrokeSamples {
     v: Vec<f64>,
     /// Chord midpoints and headings.
     theta_tau: Vec<f64>,
+    theta_sigma: Vec<f64>,
     theta: Vec<f64>,
     body_tau: Vec<f64>,
     z: Vec<f64>,
+    noise: Noise,
+    /// Body velocities inside the stroke (local cubics that stay inside it) and their
+    /// standard deviations.
+    rate_tau: Vec<f64>,
+    body_velocity: Vec<glam::DVec2>,
+    rate_sigma: Vec<f64>,
+    /// The rate of v at `rate_tau` that the no-slip constraint gives
+    /// ([`StrokeSamples::constrain_rates`]).
+    v_rate: Vec<f64>,
 }
+
+/// Position noise of the iGPS sensors [m], estimated from the data.
+#[derive(Clone, Copy, Debug)]
+struct Noise {
+    body: f64,
+    skate: f64,
+    /// Of a skate-minus-body offset.
+    offset: f64,
+}
+
+impl Noise {
+    fn of(rec: &Recording, body: &Track<3>) -> Self {
+        let horizontal = |track: &Track<3>| {
+            let level = |axis: usize| noise_level(&track.t, |i| track.v[i][axis]);
+            (0.5 * (level(0).powi(2) + level(1).powi(2))).sqrt()
+        };
+        let skates: Vec<f64> = [Location::LeftSkate, Location::RightSkate]
+            .iter()
+            .filter_map(|l| rec.igps.get(l))
+            .map(horizontal)
+            .collect();
+        let skate = (skates.iter().map(|s| s * s).sum::<f64>() / skates.len().max(1) as f64)
+            .sqrt()
+            .max(NOISE_FLOOR);
+        let body = horizontal(body).max(NOISE_FLOOR);
+        Self {
+            body,
+            skate,
+            offset: body.hypot(skate),
+        }
+    }
+}
+
+/// Least position noise assumed [m], so that exact (synthetic) data keep finite weights.
+const NOISE_FLOOR: f64 = 1e-4;
+/// Reach of the local cubics that give the body velocity for the rate of v [s].
+const RATE_REACH: f64 = 0.15;
+/// Fewest body samples for such a cubic.
+const RATE_SAMPLES: usize = 6;
+/// Least standard deviation of a rate of v so found [m/s]: what a cubic misses of the motion
+/// over its reach, and the heading's error times the speed.
+const RATE_FLOOR: f64 = 0.03;
 
 /// Longest time between two skate samples whose chord gives a heading [s]: two iGPS periods.
 const CHORD_SPAN: f64 = 0.07;
 
 impl StrokeSamples {
-    fn new(rec: &Recording, body: &Track<3>, t0: f64, t1: f64, side: Side, max_gap: f64) -> Self {
+    fn new(
+        rec: &Recording,
+        body: &Track<3>,
+        (t0, t1): (f64, f64),
+        side: Side,
+        max_gap: f64,
+        noise: Noise,
+    ) -> Self {
         let own = rec
             .igps
             .get(&Location::skate(side))
@@ -441,9 +511,15 @@ impl StrokeSamples {
             u: Vec::new(),
             v: Vec::new(),
             theta_tau: Vec::new(),
+            theta_sigma: Vec::new(),
             theta: Vec::new(),
             body_tau: Vec::new(),
             z: Vec::new(),
+            noise,
+            rate_tau: Vec::new(),
+            body_velocity: Vec::new(),
+            rate_sigma: Vec::new(),
+            v_rate: Vec::new(),
         };
         // The blade cannot slip sideways, so the skate moves along its heading: the chord
         // between two close samples points along the mean heading between them. Unlike a
@@ -460,6 +536,9 @@ impl StrokeSamples {
                 Side::Left => (-dx).atan2(dy),
                 Side::Right => dx.atan2(dy),
             });
+            // Both ends' noise across a chord of length |Δp|.
+            out.theta_sigma
+                .push(std::f64::consts::SQRT_2 * noise.skate / dx.hypot(dy).max(1e-9));
         }
         for (t, p) in own.t.iter().zip(&own.v) {
             let Some(b) = body.interpolate(*t, max_gap).or_else(|| bridge(body, *t)) else {
@@ -471,7 +550,50 @@ impl StrokeSamples {
         let body_in = body.window(t0, t1);
         out.body_tau = body_in.t.iter().map(|t| t - t0).collect();
         out.z = body_in.v.iter().map(|p| p[2]).collect();
+        // The body accelerates smoothly within a stroke but not across a change, so its
+        // velocity comes from cubics through this stroke's samples only. Neighbouring
+        // estimates share samples: each one's noise variance counts once per sample it uses.
+        for &t in &body_in.t {
+            let (lo, hi) = (
+                body_in.t.partition_point(|&s| s < t - RATE_REACH),
+                body_in.t.partition_point(|&s| s <= t + RATE_REACH),
+            );
+            let near: Vec<usize> = (lo..hi).collect();
+            if near.len() < RATE_SAMPLES {
+                continue;
+            }
+            let Some(([x, y, _], gain)) = cubic_at(&body_in, &near, t) else {
+                continue;
+            };
+            out.rate_tau.push(t - t0);
+            out.body_velocity.push(glam::DVec2::new(x[1], y[1]));
+            let sigma = noise.body * gain * (near.len() as f64).sqrt();
+            out.rate_sigma.push(sigma.hypot(RATE_FLOOR));
+        }
         out
+    }
+
+    /// The rate of v at the body-velocity samples from the no-slip constraint
+    /// `n_out·(v_B + ṙ) = 0`, that is `v̇ = u θ̇ - n_out·v_B` (spec, Constraints), with the
+    /// fitted heading and u.
+    fn constrain_rates(&mut self, theta: &Series, u: &Series) {
+        let duration = self.duration;
+        self.v_rate = self
+            .rate_tau
+            .iter()
+            .zip(&self.body_velocity)
+            .map(|(&tau, velocity)| {
+                let (theta, u) = (theta.eval(tau, duration), u.eval(tau, duration));
+                let blade = Blade::new(
+                    self.side,
+                    LegExtension {
+                        theta,
+                        ..LegExtension::default()
+                    },
+                );
+                u.value * theta.rate - blade.n_out.dot(*velocity)
+            })
+            .collect();
     }
 
     /// u and v of every skate sample: its offset from the body behind and outside the blade
@@ -504,64 +626,136 @@ impl StrokeSamples {
         }
         s
     }
-
-    /// Whether the stroke's own samples support the full (T.1.1) series.
-    fn dense(tau: &[f64], duration: f64) -> bool {
-        harmonics_for(tau, duration) == HARMONICS
-    }
 }
 
-/// The (T.1.1) series of one coordinate for `stroke`: its own least-squares fit where its
-/// samples are dense, else the straight's template for that skate (all its strokes' samples in
-/// stroke-normalised time, fitted together and stretched to this stroke); `true` when the
-/// template was used. Strokes of a straight repeat closely, so a stroke the sensor saw only in
-/// part (iGPS skate coverage is about 67 %) takes its shape from its neighbours.
+/// The (T.1.1) series of one coordinate for `stroke`: a least-squares fit to its own rows and
+/// to the straight's template for that skate (all its strokes' rows in stroke-normalised time,
+/// fitted together and stretched to this stroke), the template weighted by how much the
+/// strokes are seen to differ from it. Strokes of a straight repeat closely, so where the
+/// sensor missed part of a stroke (iGPS skate coverage is about 67 %) its shape comes from its
+/// neighbours, and where it saw the stroke, from its own samples. Also returns the RMS of the
+/// value rows' residuals, the harmonics and whether the stroke's own rows were too sparse for
+/// the full series (the template filled in).
 fn coordinate(
     stroke: &StrokeSamples,
     all: &[StrokeSamples],
     which: Coordinate,
 ) -> Option<(Series, f64, usize, bool)> {
-    let values = |x| which.samples(x);
-    let (tau, y) = values(stroke);
-    if StrokeSamples::dense(tau, stroke.duration) {
-        let (s, rms) = fit_series(tau, y, stroke.nominal, HARMONICS);
-        return Some((stroke.explicit(s), rms, HARMONICS, false));
-    }
-    // The same skate's strokes first; where they leave the template short of harmonics, the
-    // other skate's too (u, v, θ are mirror-symmetric by definition: outward positive).
-    let pool = |same_side_only: bool| {
-        let mut pooled: Vec<(f64, f64)> = all
-            .iter()
-            .filter(|o| !same_side_only || o.side == stroke.side)
-            .flat_map(|o| {
-                let (t, v) = values(o);
-                t.iter().map(move |t| t / o.nominal).zip(v.iter().copied())
-            })
-            .collect();
-        pooled.sort_by(|a, b| a.0.total_cmp(&b.0));
-        pooled.into_iter().unzip::<f64, f64, Vec<f64>, Vec<f64>>()
+    let rows = which.rows(stroke);
+    let own = harmonics_for(&rows, stroke.duration);
+    let Some(template) = template(stroke, all, which) else {
+        return (rows.values.len() >= 2).then(|| {
+            let (s, rms, h) = fit_series(&rows, stroke.nominal, own);
+            (stroke.explicit(s), rms, h, false)
+        });
     };
-    let (mut s_all, mut y_all) = pool(true);
-    if harmonics_for(&s_all, 1.0) < HARMONICS {
-        (s_all, y_all) = pool(false);
+    let mut combined = template.prior(stroke.nominal);
+    combined.values.extend(&rows.values);
+    combined.rates.extend(&rows.rates);
+    let (s, _, h) = fit_series(&combined, stroke.nominal, HARMONICS);
+    let rms = (rows.values.iter())
+        .map(|[t, y, _]| (s.eval(*t, stroke.nominal).value - y).powi(2))
+        .sum::<f64>()
+        / rows.values.len().max(1) as f64;
+    Some((stroke.explicit(s), rms.sqrt(), h, own < HARMONICS))
+}
+
+/// A coordinate's shape over the straight's strokes of one skate, in stroke-normalised time,
+/// and the spread of the strokes about it.
+struct Template {
+    series: Series,
+    /// Between-stroke standard deviations of values and rates (per unit normalised time).
+    spread: [f64; 2],
+}
+
+/// Points per stroke at which the template enters a stroke's fit.
+const TEMPLATE_POINTS: usize = 29;
+/// Least between-stroke spread assumed: values [m or rad], rates per normalised time.
+const SPREAD_FLOOR: [f64; 2] = [1e-3, 1e-2];
+
+/// The template of `which` for `stroke`'s skate: its strokes' rows pooled, or both skates'
+/// where one skate's leave it short of harmonics (u, v, θ are mirror-symmetric by definition:
+/// outward positive). `None` with fewer than two value rows.
+fn template(stroke: &StrokeSamples, all: &[StrokeSamples], which: Coordinate) -> Option<Template> {
+    let members = |same_side_only: bool| -> Vec<Rows> {
+        (all.iter())
+            .filter(|o| !same_side_only || o.side == stroke.side)
+            .map(|o| which.rows(o).normalised(o.nominal))
+            .collect()
+    };
+    let pool = |members: &[Rows]| {
+        let mut pooled = Rows::default();
+        for r in members {
+            pooled.values.extend(&r.values);
+            pooled.rates.extend(&r.rates);
+        }
+        pooled
+    };
+    let mut strokes = members(true);
+    if harmonics_for(&pool(&strokes), 1.0) < HARMONICS {
+        strokes = members(false);
     }
-    let pooled_harmonics = harmonics_for(&s_all, 1.0);
-    if s_all.len() >= 2 && (pooled_harmonics > harmonics_for(tau, stroke.duration) || tau.len() < 2)
-    {
-        let (t, rms) = fit_series(&s_all, &y_all, 1.0, pooled_harmonics);
-        let stretched = Series {
-            c1: t.c1 / stroke.nominal,
-            period: Some(t.period.unwrap_or(1.0) * stroke.nominal),
-            ..t
-        };
-        return Some((stretched, rms, pooled_harmonics, true));
+    let pooled = pool(&strokes);
+    if pooled.values.len() < 2 {
+        return None;
     }
-    (tau.len() >= 2).then(|| {
-        let h = harmonics_for(tau, stroke.duration);
-        let (s, rms) = fit_series(tau, y, stroke.nominal, h);
-        let s = stroke.explicit(s);
-        (s, rms, h, false)
+    let (series, _, _) = fit_series(&pooled, 1.0, harmonics_for(&pooled, 1.0));
+    // Random-effects spread: what the rows scatter about the template beyond their noise.
+    let spread = |rows: &[[f64; 3]], rate: bool, floor: f64| {
+        let (mut excess, mut n) = (0.0, 0usize);
+        for [t, y, sigma] in rows {
+            let jet = series.eval(*t, 1.0);
+            let fitted = if rate { jet.rate } else { jet.value };
+            excess += (y - fitted).powi(2) - sigma * sigma;
+            n += 1;
+        }
+        (excess / n.max(1) as f64).max(floor * floor).sqrt()
+    };
+    Some(Template {
+        spread: [
+            spread(&pooled.values, false, SPREAD_FLOOR[0]),
+            spread(&pooled.rates, true, SPREAD_FLOOR[1]),
+        ],
+        series,
     })
+}
+
+impl Template {
+    /// The template as prior rows for a stroke of length `nominal`: values and rates at
+    /// evenly spaced points, with the between-stroke spread as their standard deviations.
+    fn prior(&self, nominal: f64) -> Rows {
+        let mut rows = Rows::default();
+        for k in 0..TEMPLATE_POINTS {
+            let s = k as f64 / (TEMPLATE_POINTS - 1) as f64;
+            let jet = self.series.eval(s, 1.0);
+            rows.values.push([s * nominal, jet.value, self.spread[0]]);
+            rows.rates
+                .push([s * nominal, jet.rate / nominal, self.spread[1] / nominal]);
+        }
+        rows
+    }
+}
+
+/// Least-squares rows of one coordinate's series: values and rates, each `[τ, y, σ]`.
+#[derive(Default)]
+struct Rows {
+    values: Vec<[f64; 3]>,
+    rates: Vec<[f64; 3]>,
+}
+
+impl Rows {
+    /// The same rows in stroke-normalised time `τ / nominal`.
+    fn normalised(mut self, nominal: f64) -> Self {
+        for [tau, _, _] in &mut self.values {
+            *tau /= nominal;
+        }
+        for [tau, rate, sigma] in &mut self.rates {
+            *tau /= nominal;
+            *rate *= nominal;
+            *sigma *= nominal;
+        }
+        self
+    }
 }
 
 /// The measured coordinates of a stroke.
@@ -574,13 +768,32 @@ enum Coordinate {
 }
 
 impl Coordinate {
-    /// Sample times into the stroke and values.
-    fn samples(self, x: &StrokeSamples) -> (&[f64], &[f64]) {
+    /// The stroke's rows for this coordinate, times into the stroke.
+    fn rows(self, x: &StrokeSamples) -> Rows {
+        let values = |tau: &[f64], y: &[f64], sigma: f64| -> Vec<[f64; 3]> {
+            tau.iter().zip(y).map(|(&t, &y)| [t, y, sigma]).collect()
+        };
         match self {
-            Coordinate::U => (&x.tau, &x.u),
-            Coordinate::V => (&x.tau, &x.v),
-            Coordinate::Theta => (&x.theta_tau, &x.theta),
-            Coordinate::Height => (&x.body_tau, &x.z),
+            Coordinate::U => Rows {
+                values: values(&x.tau, &x.u, x.noise.offset),
+                rates: Vec::new(),
+            },
+            Coordinate::V => Rows {
+                values: values(&x.tau, &x.v, x.noise.offset),
+                rates: (x.rate_tau.iter().zip(&x.v_rate).zip(&x.rate_sigma))
+                    .map(|((&t, &rate), &sigma)| [t, rate, sigma])
+                    .collect(),
+            },
+            Coordinate::Theta => Rows {
+                values: (x.theta_tau.iter().zip(&x.theta).zip(&x.theta_sigma))
+                    .map(|((&t, &y), &sigma)| [t, y, sigma])
+                    .collect(),
+                rates: Vec::new(),
+            },
+            Coordinate::Height => Rows {
+                values: values(&x.body_tau, &x.z, x.noise.body),
+                rates: Vec::new(),
+            },
         }
     }
 }
@@ -595,17 +808,16 @@ fn too_few(s: &StrokeSamples, what: &str) -> InputError {
     }
 }
 
-/// Fits one stroke's u, v and w, given its fitted heading θ.
+/// Fits one stroke's v and w, given its fitted heading θ and u.
 fn fit_stroke(
     s: &StrokeSamples,
     all: &[StrokeSamples],
     (theta, theta_rms, _, _): (Series, f64, usize, bool),
+    (u, u_rms, harmonics, pooled_u): (Series, f64, usize, bool),
     body: &Track<3>,
     options: &InputOptions,
 ) -> Result<(Stroke, StrokeFit), InputError> {
     let fail = |what| too_few(s, what);
-    let (u, u_rms, harmonics, pooled_u) =
-        coordinate(s, all, Coordinate::U).ok_or_else(|| fail("skate"))?;
     let (v, v_rms, _, _) = coordinate(s, all, Coordinate::V).ok_or_else(|| fail("skate"))?;
     let (w, w_rms, pooled_w) = match options.vertical {
         Vertical::Measured => {
@@ -664,65 +876,83 @@ pub fn simulated_w(amplitude: f64, z_ave: f64, period: f64, t_d: f64) -> Series 
     w
 }
 
-/// Harmonics that samples at `tau` over a stroke of `duration` support: at most 5, with
-/// 1.5 samples per parameter, and no harmonic whose half period fits inside the largest
-/// stretch without samples (which would let the fit swing freely there).
-fn harmonics_for(tau: &[f64], duration: f64) -> usize {
-    let by_count = (tau.len() * 2 / 3).saturating_sub(2) / 2;
-    let edges = std::iter::once(0.0)
-        .chain(tau.iter().copied())
-        .chain(std::iter::once(duration));
-    let stretch = edges
-        .collect::<Vec<_>>()
-        .windows(2)
-        .map(|w| w[1] - w[0])
-        .fold(0.0, f64::max);
+/// Harmonics that `rows` over a stroke of `duration` support: at most 5, with 1.5 rows per
+/// parameter, and no harmonic whose half period fits inside the largest stretch without rows
+/// (which would let the fit swing freely there).
+fn harmonics_for(rows: &Rows, duration: f64) -> usize {
+    let count = rows.values.len() + rows.rates.len();
+    let by_count = (count * 2 / 3).saturating_sub(2) / 2;
+    let mut edges: Vec<f64> = [0.0, duration]
+        .into_iter()
+        .chain(rows.values.iter().chain(&rows.rates).map(|r| r[0]))
+        .collect();
+    edges.sort_by(f64::total_cmp);
+    let stretch = edges.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
     let by_gap = (duration / (2.0 * stretch.max(1e-9))).floor() as usize;
     by_count.min(by_gap).min(HARMONICS)
 }
 
-/// Least-squares fit of (T.1.1) to samples (τ, y) with period T or 2T and up to `harmonics`
+/// Weighted least-squares fit of (T.1.1) to `rows` with period T or 2T and up to `harmonics`
 /// harmonics, the combination chosen by the Bayesian information criterion
-/// `n ln(RSS/n) + p ln n`: noise does not buy harmonics, real shape does (a coordinate that
-/// stays constant keeps two parameters, the late push its four). Returns the series and its
-/// RMS residual.
-pub fn fit_series(tau: &[f64], y: &[f64], duration: f64, harmonics: usize) -> (Series, f64) {
-    let n = tau.len().max(1) as f64;
-    let scale = y.iter().map(|v| v * v).sum::<f64>() / n;
-    let bic = |rms: f64, h: usize| {
-        n * (rms * rms + 1e-24 * (1.0 + scale)).ln() + (2 + 2 * h) as f64 * n.ln()
+/// `n ln(χ²/n) + p ln n`: noise does not buy harmonics, real shape does (a coordinate that
+/// stays constant keeps two parameters, the late push its four). Returns the series, the RMS
+/// residual of its value rows and its harmonics.
+fn fit_series(rows: &Rows, duration: f64, harmonics: usize) -> (Series, f64, usize) {
+    let n = (rows.values.len() + rows.rates.len()).max(1) as f64;
+    let scale = rows
+        .values
+        .iter()
+        .map(|[_, y, s]| (y / s).powi(2))
+        .sum::<f64>()
+        / n;
+    let bic = |chi2: f64, h: usize| {
+        n * (chi2 / n + 1e-24 * (1.0 + scale)).ln() + (2 + 2 * h) as f64 * n.ln()
     };
     (0..=harmonics)
         .flat_map(|h| {
-            [duration, 2.0 * duration]
-                .map(|period| (h, fit_with_period(tau, y, duration, period, h)))
+            [duration, 2.0 * duration].map(|period| (h, fit_with_period(rows, duration, period, h)))
         })
-        .min_by(|(ha, a), (hb, b)| bic(a.1, *ha).total_cmp(&bic(b.1, *hb)))
-        .map(|(_, fit)| fit)
+        .min_by(|(ha, a), (hb, b)| bic(a.2, *ha).total_cmp(&bic(b.2, *hb)))
+        .map(|(h, (series, rms, _))| (series, rms, h))
         .expect("candidates")
 }
 
+/// The fit with one period and number of harmonics: the series, the RMS residual of the value
+/// rows and the weighted residual sum of squares χ².
 fn fit_with_period(
-    tau: &[f64],
-    y: &[f64],
+    rows: &Rows,
     duration: f64,
     period: f64,
     harmonics: usize,
-) -> (Series, f64) {
+) -> (Series, f64, f64) {
     let cols = 2 + 2 * harmonics;
-    let a = DMatrix::from_fn(tau.len(), cols, |i, j| {
-        let t = tau[i];
-        match j {
-            0 => 1.0,
-            1 => t,
+    // Basis functions of (T.1.1) and their time derivatives.
+    let basis = |t: f64, j: usize, rate: bool| -> f64 {
+        match (j, rate) {
+            (0, false) => 1.0,
+            (0, true) => 0.0,
+            (1, false) => t,
+            (1, true) => 1.0,
             _ => {
-                let k = ((j - 2) / 2 + 1) as f64;
-                let x = TAU * k * t / period;
-                if (j - 2) % 2 == 0 { x.sin() } else { x.cos() }
+                let w = TAU * ((j - 2) / 2 + 1) as f64 / period;
+                let (sin, cos) = (w * t).sin_cos();
+                match ((j - 2).is_multiple_of(2), rate) {
+                    (true, false) => sin,
+                    (true, true) => w * cos,
+                    (false, false) => cos,
+                    (false, true) => -w * sin,
+                }
             }
         }
+    };
+    let all: Vec<([f64; 3], bool)> = (rows.values.iter().map(|r| (*r, false)))
+        .chain(rows.rates.iter().map(|r| (*r, true)))
+        .collect();
+    let a = DMatrix::from_fn(all.len(), cols, |i, j| {
+        let ([t, _, sigma], rate) = all[i];
+        basis(t, j, rate) / sigma
     });
-    let b = DVector::from_column_slice(y);
+    let b = DVector::from_iterator(all.len(), all.iter().map(|([_, y, s], _)| y / s));
     let coef = a
         .clone()
         .svd(true, true)
@@ -735,8 +965,14 @@ fn fit_with_period(
         s.b[k] = coef[3 + 2 * k];
     }
     s.period = (period != duration).then_some(period);
-    let residual = &a * &coef - b;
-    (s, (residual.norm_squared() / tau.len() as f64).sqrt())
+    let chi2 = (&a * &coef - b).norm_squared();
+    let values = rows.values.len();
+    let rss: f64 = rows
+        .values
+        .iter()
+        .map(|[t, y, _]| (s.eval(*t, duration).value - y).powi(2))
+        .sum();
+    (s, (rss / values.max(1) as f64).sqrt(), chi2)
 }
 
 /// Reach of the local fits that differentiate positions [s].
@@ -757,12 +993,12 @@ fn bridge(body: &Track<3>, t: f64) -> Option<[f64; 3]> {
         return None;
     }
     let near: Vec<usize> = (i.saturating_sub(4)..(i + 4).min(body.len())).collect();
-    cubic_at(body, &near, t).map(|fit| fit.map(|[value, _]| value))
+    cubic_at(body, &near, t).map(|(fit, _)| fit.map(|[value, _]| value))
 }
 
 /// Value and rate of each coordinate at `t` from a least-squares cubic in time through the
-/// samples `near` (at least four).
-fn cubic_at(track: &Track<3>, near: &[usize], t: f64) -> Option<[[f64; 2]; 3]> {
+/// samples `near` (at least four), and the rate's standard deviation per unit position noise.
+fn cubic_at(track: &Track<3>, near: &[usize], t: f64) -> Option<([[f64; 2]; 3], f64)> {
     if near.len() < 4 {
         return None;
     }
@@ -774,7 +1010,13 @@ fn cubic_at(track: &Track<3>, near: &[usize], t: f64) -> Option<[[f64; 2]; 3]> {
         let c = svd.solve(&b, 1e-12).ok()?;
         *fit = [c[0], c[1]];
     }
-    Some(out)
+    // var(rate) / σ² = [(AᵀA)⁻¹]₁₁ = Σ_k V₁ₖ² / s_k².
+    let v_t = svd.v_t.as_ref()?;
+    let gain = (0..4)
+        .map(|k| (v_t[(k, 1)] / svd.singular_values[k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    Some((out, gain))
 }
 
 /// Horizontal position and velocity at `t` from a local cubic through up to four samples on
@@ -785,7 +1027,7 @@ fn local_fit(track: &Track<3>, t: f64, reach: f64) -> Option<([f64; 2], [f64; 2]
         .filter(|&j| (track.t[j] - t).abs() <= reach)
         .collect();
     // Fewer than four samples differentiate noise rather than motion.
-    let [x, y, _] = cubic_at(track, &near, t)?;
+    let ([x, y, _], _) = cubic_at(track, &near, t)?;
     Some(([x[0], y[0]], [x[1], y[1]]))
 }
 

@@ -91,20 +91,28 @@ fn friction_fit() -> (Vec<Bounded>, Trial) {
 
 #[test]
 fn false_input_data_raise_j_monotonically() {
-    // Thesis 5.5.1.3: a 140 ms sine on the skate track corrupts the input velocity (heading,
-    // u, v); the fit of the input must not absorb it, so J has to grow with its amplitude.
+    // Thesis 5.5.1.3: `A cos(2πt/T)`, T = 140 ms, added to the skates' velocity in x and y
+    // (their positions get its integral) corrupts the input (heading, u, v); the fit of the
+    // input must not absorb it, so J has to grow with the amplitude A [m/s].
     let clean = session(1, false);
     let mut last = j_from_measured_input(&clean);
-    for amplitude in [0.005, 0.01, 0.02, 0.04] {
+    let period = 0.14;
+    for amplitude in [0.2, 0.4, 0.8, 1.6] {
         let mut rec = clean.clone();
         for loc in [Location::LeftSkate, Location::RightSkate] {
             let track = rec.igps.get_mut(&loc).unwrap();
             for (t, p) in track.t.iter().zip(track.v.iter_mut()) {
-                p[0] += amplitude * (std::f64::consts::TAU * t / 0.14).sin();
+                let shift = amplitude * period / std::f64::consts::TAU
+                    * (std::f64::consts::TAU * t / period).sin();
+                p[0] += shift;
+                p[1] += shift;
             }
         }
         let j = j_from_measured_input(&rec);
-        assert!(j > last, "amplitude {amplitude} m: J {j} not above {last}");
+        assert!(
+            j > last,
+            "amplitude {amplitude} m/s: J {j} not above {last}"
+        );
         last = j;
     }
 }
@@ -359,16 +367,18 @@ fn alpha_k1_and_mu_come_back_when_the_start_is_fitted() {
 fn intervals_stay_honest_when_the_model_input_is_built_from_measurement() {
     // Four laps at ±8 %, the leg extension built from the noisy iGPS data (appendix T): its
     // error at the stroke ends is systematic and differs from straight to straight, so the
-    // intervals from J alone (measurement noise only) can miss the truth; with the spread of
-    // the leave-one-straight-out fits they contain it. With the true input the same intervals
-    // stay narrow.
+    // intervals from J alone (measurement noise only) can miss the truth; widened to the
+    // spread of the leave-one-straight-out fits they cover it as 95 % intervals should: of
+    // ten (five seeds, k1 and μ) at least nine, and a miss by no more than a fifth of the
+    // interval's width. With the true input the same intervals stay narrow.
     let (constants, start) = friction_fit();
     let options = FitOptions {
         starts: 1,
         intervals: Intervals::Curvature,
         ..FitOptions::default()
     };
-    for seed in [1, 2] {
+    let mut misses = Vec::new();
+    for seed in 1..=5 {
         let rec = synthesize(&SynthOptions {
             seed,
             straights: 4,
@@ -397,11 +407,10 @@ fn intervals_stay_honest_when_the_model_input_is_built_from_measurement() {
             } else {
                 truth().mu
             };
-            assert!(
-                e.lo <= t && t <= e.hi,
-                "seed {seed}, {}: {e:?} misses the truth {t}",
-                c.name()
-            );
+            let outside = (e.lo - t).max(t - e.hi);
+            if outside > 0.0 {
+                misses.push((seed, c.name(), *e, outside / (e.hi - e.lo)));
+            }
         }
         let exact = fit(
             &lap_segments(&rec, Positions::Igps),
@@ -417,4 +426,8 @@ fn intervals_stay_honest_when_the_model_input_is_built_from_measurement() {
             "seed {seed}, true input: {k1:?}"
         );
     }
+    assert!(
+        misses.len() <= 1 && misses.iter().all(|m| m.3 < 0.2),
+        "intervals missing the truth (seed, constant, estimate, miss / width): {misses:?}"
+    );
 }

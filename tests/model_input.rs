@@ -243,3 +243,38 @@ fn the_heading_holds_up_to_the_stroke_ends_on_noisy_data() {
         }
     }
 }
+
+#[test]
+fn the_rate_of_the_lateral_extension_holds_up_at_the_stroke_ends() {
+    // At a stroke change the body keeps the velocity the old blade allowed, and the new blade
+    // takes what it allows: the speed after the change moves by about 2 sin θ ≈ 0.3 times
+    // any error in v̇ at the two ends. The skate sensor often misses those ends; the body's
+    // velocity (which the no-slip constraint ties to v̇) and the straight's other strokes
+    // fill them in. RMS over 72 strokes 0.054 m/s, worst 0.24 (skate samples alone: 0.106
+    // and 0.56).
+    let mut errors = Vec::new();
+    for seed in [1, 2, 3] {
+        let rec = synthesize(&SynthOptions {
+            seed,
+            straights: 4,
+            speed_spread: 0.08,
+            ..SynthOptions::default()
+        })
+        .unwrap();
+        for (k, (t0, t1)) in straights(&rec).into_iter().enumerate() {
+            let input =
+                straight_input(&rec, t0, t1, &InputOptions::new(rec.plans[k].params)).unwrap();
+            for (fitted, truth) in input.plan.strokes.iter().zip(&rec.plans[k].strokes) {
+                for t in [fitted.t0 + 1e-9, fitted.t1() - 1e-9] {
+                    errors.push(fitted.leg_at(t).v.rate - truth.leg_at(t).v.rate);
+                }
+            }
+        }
+    }
+    let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
+    let worst = errors.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+    assert!(
+        rms < 0.07 && worst < 0.35,
+        "v̇ at the ends: RMS {rms}, worst {worst} m/s"
+    );
+}

@@ -428,3 +428,21 @@ pub(crate) fn median(values: &mut [f64]) -> Option<f64> {
     let mid = values.len() / 2;
     (!values.is_empty()).then(|| *values.select_nth_unstable_by(mid, f64::total_cmp).1)
 }
+
+/// White-noise level of a sampled signal: from the second differences `x_i - (interpolated
+/// neighbours)` of consecutive samples, robustly (median absolute deviation), so that the
+/// signal's own smooth motion and its few jumps do not count.
+pub fn noise_level(t: &[f64], x: impl Fn(usize) -> f64) -> f64 {
+    let mut d: Vec<f64> = (1..t.len().saturating_sub(1))
+        .filter_map(|i| {
+            let (h0, h1) = (t[i] - t[i - 1], t[i + 1] - t[i]);
+            if h0 <= 0.0 || h1 <= 0.0 || h0.max(h1) > 2.0 * h0.min(h1) {
+                return None;
+            }
+            let (w0, w1) = (h1 / (h0 + h1), h0 / (h0 + h1));
+            Some((x(i) - w0 * x(i - 1) - w1 * x(i + 1)) / (1.0 + w0 * w0 + w1 * w1).sqrt())
+        })
+        .collect();
+    d.iter_mut().for_each(|x| *x = x.abs());
+    1.4826 * median(&mut d).unwrap_or(0.0)
+}
