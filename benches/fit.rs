@@ -1,10 +1,13 @@
 //! Fitting speed: α, k1 and μ on one straight of the bundled session (goal ≤ 0.5 s), with
-//! intervals from the curvature of J and, the thorough way, from profiles.
+//! intervals from the curvature of J and, the thorough way, from profiles; and building a
+//! straight's model input from its measurement (appendix T), which every fit of measured
+//! input starts with.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use skater::compare::Measurement;
 use skater::fit::{Bounded, Constant, FitOptions, Intervals, Segment, Trial, fit};
 use skater::model::Params;
+use skater::model_input::{InputOptions, straight_input};
 use skater::recording::store::load;
 use std::path::Path;
 
@@ -39,6 +42,12 @@ fn fitting(c: &mut Criterion) {
             b.iter(|| fit(&segments, start, &free, &options, |_| {}).expect("fits"))
         });
     }
+    group.finish();
+    let options = InputOptions::new(Params::default());
+    let mut group = c.benchmark_group("model_input");
+    group.bench_function("straight", |b| {
+        b.iter(|| straight_input(&rec, t0, t1, &options).expect("model input"))
+    });
     group.finish();
 }
 

@@ -350,27 +350,40 @@ pub fn straight_input(
     }
     // The heading first; then u and v along and across it, v also from its rate, which the
     // no-slip constraint ties to the body's velocity.
-    let fitted = |samples: &[StrokeSamples], which| {
-        samples
-            .iter()
-            .map(|s| coordinate(s, samples, which).ok_or_else(|| too_few(s, "skate")))
-            .collect::<Result<Vec<_>, _>>()
-    };
-    let headings = fitted(&samples, Coordinate::Theta)?;
+    let headings = fitted(&samples, Coordinate::Theta, "skate")?;
     for (s, heading) in samples.iter_mut().zip(&headings) {
         s.project(&heading.0);
     }
-    let us = fitted(&samples, Coordinate::U)?;
+    let us = fitted(&samples, Coordinate::U, "skate")?;
     for ((s, heading), u) in samples.iter_mut().zip(&headings).zip(&us) {
         s.constrain_rates(&heading.0, &u.0);
     }
-    let mut strokes = Vec::new();
-    let mut fits = Vec::new();
-    for ((s, heading), u) in samples.iter().zip(headings).zip(us) {
-        let (stroke, fit) = fit_stroke(s, &samples, heading, u, body, options)?;
-        strokes.push(stroke);
-        fits.push(fit);
-    }
+    let vs = fitted(&samples, Coordinate::V, "skate")?;
+    let ws = match options.vertical {
+        Vertical::Measured => fitted(&samples, Coordinate::Height, "body")?,
+        Vertical::Simulated {
+            amplitude,
+            z_ave,
+            period,
+            t_d,
+        } => {
+            let z: Vec<f64> = body.v.iter().map(|p| p[2]).collect();
+            let mean = (!z.is_empty()).then(|| z.iter().sum::<f64>() / z.len() as f64);
+            let z_ave = z_ave.or(mean).unwrap_or(1.2);
+            (samples.iter())
+                .map(|s| {
+                    let t = period.unwrap_or(s.duration);
+                    let mut w = simulated_w(amplitude, z_ave, t, t_d.unwrap_or(t / 4.0));
+                    w.period = period;
+                    (w, 0.0, 1, false)
+                })
+                .collect()
+        }
+    };
+    let (mut strokes, fits): (Vec<Stroke>, Vec<StrokeFit>) = (samples.iter())
+        .zip(headings.into_iter().zip(us).zip(vs).zip(ws))
+        .map(|(s, (((theta, u), v), w))| fit_stroke(s, [theta, u, v, w]))
+        .unzip();
     // The first stroke's series keep their shape; the plan starts at the first body sample.
     if trim > 0.0 {
         let s = &mut strokes[0];
@@ -638,12 +651,12 @@ impl StrokeSamples {
 /// the full series (the template filled in).
 fn coordinate(
     stroke: &StrokeSamples,
-    all: &[StrokeSamples],
+    template: Option<&Template>,
     which: Coordinate,
-) -> Option<(Series, f64, usize, bool)> {
+) -> Option<Fitted> {
     let rows = which.rows(stroke);
     let own = harmonics_for(&rows, stroke.duration);
-    let Some(template) = template(stroke, all, which) else {
+    let Some(template) = template else {
         return (rows.values.len() >= 2).then(|| {
             let (s, rms, h) = fit_series(&rows, stroke.nominal, own);
             (stroke.explicit(s), rms, h, false)
@@ -673,13 +686,13 @@ const TEMPLATE_POINTS: usize = 29;
 /// Least between-stroke spread assumed: values [m or rad], rates per normalised time.
 const SPREAD_FLOOR: [f64; 2] = [1e-3, 1e-2];
 
-/// The template of `which` for `stroke`'s skate: its strokes' rows pooled, or both skates'
+/// The template of `which` for `side`'s strokes: their rows pooled, or both skates'
 /// where one skate's leave it short of harmonics (u, v, θ are mirror-symmetric by definition:
 /// outward positive). `None` with fewer than two value rows.
-fn template(stroke: &StrokeSamples, all: &[StrokeSamples], which: Coordinate) -> Option<Template> {
+fn template(side: Side, all: &[StrokeSamples], which: Coordinate) -> Option<Template> {
     let members = |same_side_only: bool| -> Vec<Rows> {
         (all.iter())
-            .filter(|o| !same_side_only || o.side == stroke.side)
+            .filter(|o| !same_side_only || o.side == side)
             .map(|o| which.rows(o).normalised(o.nominal))
             .collect()
     };
@@ -758,6 +771,22 @@ impl Rows {
     }
 }
 
+/// Coordinate `which` of every stroke, each with its skate's template; `sensor` names the
+/// samples a stroke lacks when it cannot be fitted.
+fn fitted(
+    samples: &[StrokeSamples],
+    which: Coordinate,
+    sensor: &str,
+) -> Result<Vec<Fitted>, InputError> {
+    let templates = [Side::Left, Side::Right].map(|side| template(side, samples, which));
+    (samples.iter())
+        .map(|s| {
+            let template = templates[usize::from(s.side == Side::Right)].as_ref();
+            coordinate(s, template, which).ok_or_else(|| too_few(s, sensor))
+        })
+        .collect()
+}
+
 /// The measured coordinates of a stroke.
 #[derive(Clone, Copy)]
 enum Coordinate {
@@ -808,40 +837,20 @@ fn too_few(s: &StrokeSamples, what: &str) -> InputError {
     }
 }
 
-/// Fits one stroke's v and w, given its fitted heading θ and u.
+/// A fitted coordinate: its series, the RMS residual of its values, its harmonics and whether
+/// the template filled in for sparse samples ([`coordinate`]).
+type Fitted = (Series, f64, usize, bool);
+
+/// One stroke's input from its fitted θ, u, v and w.
 fn fit_stroke(
     s: &StrokeSamples,
-    all: &[StrokeSamples],
-    (theta, theta_rms, _, _): (Series, f64, usize, bool),
-    (u, u_rms, harmonics, pooled_u): (Series, f64, usize, bool),
-    body: &Track<3>,
-    options: &InputOptions,
-) -> Result<(Stroke, StrokeFit), InputError> {
-    let fail = |what| too_few(s, what);
-    let (v, v_rms, _, _) = coordinate(s, all, Coordinate::V).ok_or_else(|| fail("skate"))?;
-    let (w, w_rms, pooled_w) = match options.vertical {
-        Vertical::Measured => {
-            let (w, rms, _, pooled) =
-                coordinate(s, all, Coordinate::Height).ok_or_else(|| fail("body"))?;
-            (w, rms, pooled)
-        }
-        Vertical::Simulated {
-            amplitude,
-            z_ave,
-            period,
-            t_d,
-        } => {
-            let mean = || {
-                let z: Vec<f64> = body.v.iter().map(|p| p[2]).collect();
-                (!z.is_empty()).then(|| z.iter().sum::<f64>() / z.len() as f64)
-            };
-            let z_ave = z_ave.or_else(mean).unwrap_or(1.2);
-            let t = period.unwrap_or(s.duration);
-            let mut w = simulated_w(amplitude, z_ave, t, t_d.unwrap_or(t / 4.0));
-            w.period = period;
-            (w, 0.0, false)
-        }
-    };
+    [
+        (theta, theta_rms, _, _),
+        (u, u_rms, harmonics, pooled_u),
+        (v, v_rms, _, _),
+        (w, w_rms, _, pooled_w),
+    ]: [Fitted; 4],
+) -> (Stroke, StrokeFit) {
     let stroke = Stroke {
         side: s.side,
         t0: s.t0,
@@ -861,7 +870,7 @@ fn fit_stroke(
         rms: [u_rms, v_rms, w_rms, theta_rms],
         pooled: pooled_u || pooled_w,
     };
-    Ok((stroke, fit))
+    (stroke, fit)
 }
 
 /// The simulated vertical motion (5.2.3) as a (T.1.1) series with period `period`:
