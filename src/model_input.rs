@@ -450,6 +450,8 @@ struct StrokeSamples {
     rate_tau: Vec<f64>,
     body_velocity: Vec<glam::DVec2>,
     rate_sigma: Vec<f64>,
+    /// One over the body samples each rate's cubic uses.
+    rate_share: Vec<f64>,
     /// The rate of v at `rate_tau` that the no-slip constraint gives
     /// ([`StrokeSamples::constrain_rates`]).
     v_rate: Vec<f64>,
@@ -532,6 +534,7 @@ impl StrokeSamples {
             rate_tau: Vec::new(),
             body_velocity: Vec::new(),
             rate_sigma: Vec::new(),
+            rate_share: Vec::new(),
             v_rate: Vec::new(),
         };
         // The blade cannot slip sideways, so the skate moves along its heading: the chord
@@ -582,6 +585,7 @@ impl StrokeSamples {
             out.body_velocity.push(glam::DVec2::new(x[1], y[1]));
             let sigma = noise.body * gain * (near.len() as f64).sqrt();
             out.rate_sigma.push(sigma.hypot(RATE_FLOOR));
+            out.rate_share.push(1.0 / near.len() as f64);
         }
         out
     }
@@ -663,8 +667,7 @@ fn coordinate(
         });
     };
     let mut combined = template.prior(stroke.nominal);
-    combined.values.extend(&rows.values);
-    combined.rates.extend(&rows.rates);
+    combined.extend(&rows);
     let (s, _, h) = fit_series(&combined, stroke.nominal, HARMONICS);
     let rms = (rows.values.iter())
         .map(|[t, y, _]| (s.eval(*t, stroke.nominal).value - y).powi(2))
@@ -699,8 +702,7 @@ fn template(side: Side, all: &[StrokeSamples], which: Coordinate) -> Option<Temp
     let pool = |members: &[Rows]| {
         let mut pooled = Rows::default();
         for r in members {
-            pooled.values.extend(&r.values);
-            pooled.rates.extend(&r.rates);
+            pooled.extend(r);
         }
         pooled
     };
@@ -754,9 +756,19 @@ impl Template {
 struct Rows {
     values: Vec<[f64; 3]>,
     rates: Vec<[f64; 3]>,
+    /// How many independent observations the rows hold: a rate from a local fit shares its
+    /// samples with its neighbours' and counts as one over the samples it uses; a template's
+    /// prior rows restate other strokes' rows and count nothing.
+    independent: f64,
 }
 
 impl Rows {
+    fn extend(&mut self, other: &Rows) {
+        self.values.extend(&other.values);
+        self.rates.extend(&other.rates);
+        self.independent += other.independent;
+    }
+
     /// The same rows in stroke-normalised time `τ / nominal`.
     fn normalised(mut self, nominal: f64) -> Self {
         for [tau, _, _] in &mut self.values {
@@ -799,30 +811,33 @@ enum Coordinate {
 impl Coordinate {
     /// The stroke's rows for this coordinate, times into the stroke.
     fn rows(self, x: &StrokeSamples) -> Rows {
-        let values = |tau: &[f64], y: &[f64], sigma: f64| -> Vec<[f64; 3]> {
-            tau.iter().zip(y).map(|(&t, &y)| [t, y, sigma]).collect()
+        let values = |tau: &[f64], y: &[f64], sigma: &dyn Fn(usize) -> f64| -> Vec<[f64; 3]> {
+            (tau.iter().zip(y).enumerate())
+                .map(|(i, (&t, &y))| [t, y, sigma(i)])
+                .collect()
         };
-        match self {
-            Coordinate::U => Rows {
-                values: values(&x.tau, &x.u, x.noise.offset),
-                rates: Vec::new(),
-            },
-            Coordinate::V => Rows {
-                values: values(&x.tau, &x.v, x.noise.offset),
-                rates: (x.rate_tau.iter().zip(&x.v_rate).zip(&x.rate_sigma))
-                    .map(|((&t, &rate), &sigma)| [t, rate, sigma])
-                    .collect(),
-            },
-            Coordinate::Theta => Rows {
-                values: (x.theta_tau.iter().zip(&x.theta).zip(&x.theta_sigma))
-                    .map(|((&t, &y), &sigma)| [t, y, sigma])
-                    .collect(),
-                rates: Vec::new(),
-            },
-            Coordinate::Height => Rows {
-                values: values(&x.body_tau, &x.z, x.noise.body),
-                rates: Vec::new(),
-            },
+        let (values, rates, shares) = match self {
+            Coordinate::U => (values(&x.tau, &x.u, &|_| x.noise.offset), Vec::new(), 0.0),
+            Coordinate::V => (
+                values(&x.tau, &x.v, &|_| x.noise.offset),
+                values(&x.rate_tau, &x.v_rate, &|i| x.rate_sigma[i]),
+                x.rate_share.iter().sum(),
+            ),
+            Coordinate::Theta => (
+                values(&x.theta_tau, &x.theta, &|i| x.theta_sigma[i]),
+                Vec::new(),
+                0.0,
+            ),
+            Coordinate::Height => (
+                values(&x.body_tau, &x.z, &|_| x.noise.body),
+                Vec::new(),
+                0.0,
+            ),
+        };
+        Rows {
+            independent: values.len() as f64 + shares,
+            values,
+            rates,
         }
     }
 }
@@ -903,11 +918,13 @@ fn harmonics_for(rows: &Rows, duration: f64) -> usize {
 
 /// Weighted least-squares fit of (T.1.1) to `rows` with period T or 2T and up to `harmonics`
 /// harmonics, the combination chosen by the Bayesian information criterion
-/// `n ln(χ²/n) + p ln n`: noise does not buy harmonics, real shape does (a coordinate that
-/// stays constant keeps two parameters, the late push its four). Returns the series, the RMS
-/// residual of its value rows and its harmonics.
+/// `m ln(χ²/n) + p ln m` over the `n` rows, `m` of them independent: noise does not buy
+/// harmonics, real shape does (a coordinate that stays constant keeps two parameters, the late
+/// push its four). Returns the series, the RMS residual of its value rows and its harmonics.
 fn fit_series(rows: &Rows, duration: f64, harmonics: usize) -> (Series, f64, usize) {
     let n = (rows.values.len() + rows.rates.len()).max(1) as f64;
+    let m = rows.independent.max(1.0);
+    // Exact fits (noise-free data) tie instead of racing on rounding.
     let scale = rows
         .values
         .iter()
@@ -915,7 +932,7 @@ fn fit_series(rows: &Rows, duration: f64, harmonics: usize) -> (Series, f64, usi
         .sum::<f64>()
         / n;
     let bic = |chi2: f64, h: usize| {
-        n * (chi2 / n + 1e-24 * (1.0 + scale)).ln() + (2 + 2 * h) as f64 * n.ln()
+        m * (chi2 / n + 1e-24 * (1.0 + scale)).ln() + (2 + 2 * h) as f64 * m.ln()
     };
     (0..=harmonics)
         .flat_map(|h| {

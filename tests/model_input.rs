@@ -250,7 +250,7 @@ fn the_rate_of_the_lateral_extension_holds_up_at_the_stroke_ends() {
     // takes what it allows: the speed after the change moves by about 2 sin θ ≈ 0.3 times
     // any error in v̇ at the two ends. The skate sensor often misses those ends; the body's
     // velocity (which the no-slip constraint ties to v̇) and the straight's other strokes
-    // fill them in. RMS over 72 strokes 0.054 m/s, worst 0.24 (skate samples alone: 0.106
+    // fill them in. RMS over 72 strokes 0.038 m/s, worst 0.18 (skate samples alone: 0.106
     // and 0.56).
     let mut errors = Vec::new();
     for seed in [1, 2, 3] {
@@ -274,7 +274,7 @@ fn the_rate_of_the_lateral_extension_holds_up_at_the_stroke_ends() {
     let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
     let worst = errors.iter().fold(0.0f64, |m, e| m.max(e.abs()));
     assert!(
-        rms < 0.07 && worst < 0.35,
+        rms < 0.05 && worst < 0.25,
         "v̇ at the ends: RMS {rms}, worst {worst} m/s"
     );
 }
