@@ -744,6 +744,69 @@ fn leave_one_out(
         .collect()
 }
 
+/// Widens `fitted`'s intervals to how far the constants move when the model input is built
+/// again from the measurement with its noise added once more: `replicates` holds one set of
+/// plans per replicate (one per segment, in order), each refitted from the optimum against the
+/// same measurement. Half-widths `t₀.₉₇₅,B sqrt(Σ (θ_b - θ̂)² / B)`: added noise of the
+/// measurement's own level moves the input, and through it the fit, about as much as the
+/// noise already in it did. The intervals from J and the leave-one-out spread assume the
+/// input exact or its errors different from straight to straight; built from sparse skate
+/// samples, its errors at the stroke ends can be shared by all straights and pull every
+/// straight the same way, so only this shows them.
+pub fn widen_to_input_spread(
+    fitted: &mut Fit,
+    segments: &[Segment],
+    constants: &[Bounded],
+    options: &FitOptions,
+    replicates: &[Vec<StrokePlan>],
+) {
+    if replicates.is_empty() {
+        return;
+    }
+    let single = FitOptions {
+        starts: 1,
+        ..*options
+    };
+    let evaluations = Cell::new(0);
+    let mut from = fitted.trial;
+    for (c, (lo, hi)) in constants {
+        let inside = 0.05 * (hi - lo);
+        from.set(*c, fitted.trial.get(*c).clamp(lo + inside, hi - inside));
+    }
+    let mut squares = vec![0.0; constants.len()];
+    for plans in replicates {
+        let again: Vec<Segment> = segments
+            .iter()
+            .zip(plans)
+            .map(|(s, plan)| Segment {
+                plan: plan.clone(),
+                measurement: s.measurement.clone(),
+            })
+            .collect();
+        let (_, t, _) = minimise(
+            &again,
+            (from, &fitted.starts),
+            constants,
+            &single,
+            &evaluations,
+            &mut |_| {},
+        );
+        for (square, (c, _)) in squares.iter_mut().zip(constants) {
+            *square += (t.get(*c) - fitted.trial.get(*c)).powi(2);
+        }
+    }
+    let t = student_t975(replicates.len());
+    for ((_, e), ((_, (lo, hi)), square)) in
+        (fitted.estimates.iter_mut()).zip(constants.iter().zip(squares))
+    {
+        let half = t * (square / replicates.len() as f64).sqrt();
+        e.lo = e.lo.min(e.value - half).max(*lo);
+        e.hi = e.hi.max(e.value + half).min(*hi);
+        e.identifiable = !(e.lo <= lo + 1e-12 && e.hi >= hi - 1e-12);
+    }
+    fitted.evaluations += evaluations.get();
+}
+
 /// The 97.5 % quantile of Student's t with `dof` degrees of freedom.
 fn student_t975(dof: usize) -> f64 {
     const TABLE: [f64; 10] = [12.71, 4.30, 3.18, 2.78, 2.57, 2.45, 2.36, 2.31, 2.26, 2.23];

@@ -4,11 +4,11 @@
 use skater::compare::{Measurement, Positions};
 use skater::fit::{
     Bounded, Constant, FitOptions, Intervals, Segment, Start, Trial, Weighting, fit, objective,
-    sensitivity,
+    sensitivity, widen_to_input_spread,
 };
 use skater::model::example::SteadyStraight;
-use skater::model::{Params, simulate};
-use skater::model_input::{InputOptions, straight_input};
+use skater::model::{Params, StrokePlan, simulate};
+use skater::model_input::{InputOptions, noise_again, straight_input};
 use skater::recording::synth::{SynthOptions, synthesize};
 use skater::recording::{Location, Recording};
 
@@ -429,5 +429,84 @@ fn intervals_stay_honest_when_the_model_input_is_built_from_measurement() {
     assert!(
         misses.len() <= 1 && misses.iter().all(|m| m.3 < 0.2),
         "intervals missing the truth (seed, constant, estimate, miss / width): {misses:?}"
+    );
+}
+
+#[test]
+fn the_input_rebuilt_with_its_noise_again_shows_a_bias_all_straights_share() {
+    // Seed 2: the leg extension built from measurement is off at the stroke ends in the same
+    // way on all four straights, so every straight, and every leave-one-out fit, agrees on
+    // constants away from the truth (α, k1 and μ fitted: k1 0.174 [0.165, 0.183], μ 0.0169
+    // [0.0159, 0.0180]). Refitting with the input rebuilt from the data with their noise
+    // added once more shows how loosely the input, and with it the constants, is determined:
+    // widened to that spread (k1 [0.10, 0.53], μ and α their whole ranges) the intervals
+    // contain the truth and say that these data do not separate the constants.
+    let constants: Vec<Bounded> = [Constant::Alpha, Constant::K1, Constant::Mu]
+        .iter()
+        .map(|c| (*c, c.default_bounds()))
+        .collect();
+    let start = Trial {
+        params: Params {
+            alpha: truth().alpha,
+            ..Params::default()
+        },
+        shift: 0.0,
+        vertical: None,
+    };
+    let options = FitOptions {
+        starts: 1,
+        intervals: Intervals::Curvature,
+        ..FitOptions::default()
+    };
+    let truth_of = |c: &Constant| match c {
+        Constant::Alpha => truth().alpha,
+        Constant::K1 => truth().k1,
+        _ => truth().mu,
+    };
+    let rec = synthesize(&SynthOptions {
+        seed: 2,
+        straights: 4,
+        recipe: SteadyStraight {
+            params: truth(),
+            ..SteadyStraight::default()
+        },
+        noise: true,
+        speed_spread: 0.08,
+    })
+    .unwrap();
+    let plans = |rec: &Recording| -> Vec<StrokePlan> {
+        rec.straights()
+            .iter()
+            .map(|&(t0, t1)| {
+                straight_input(rec, t0, t1, &InputOptions::new(truth()))
+                    .unwrap()
+                    .plan
+            })
+            .collect()
+    };
+    let segments: Vec<Segment> = (rec.straights().iter().zip(plans(&rec)))
+        .map(|(&(t0, t1), plan)| Segment {
+            plan,
+            measurement: Measurement::new(&rec, t0, t1),
+        })
+        .collect();
+    let mut f = fit(&segments, start, &constants, &options, |_| {}).unwrap();
+    let narrow_misses = (f.estimates.iter())
+        .filter(|(c, e)| !(e.lo..=e.hi).contains(&truth_of(c)))
+        .count();
+    let replicates: Vec<Vec<StrokePlan>> =
+        (0..6).map(|b| plans(&noise_again(&rec, 100 + b))).collect();
+    widen_to_input_spread(&mut f, &segments, &constants, &options, &replicates);
+    for (c, e) in &f.estimates {
+        assert!(
+            e.lo <= truth_of(c) && truth_of(c) <= e.hi,
+            "{}: {e:?} misses the truth {}",
+            c.name(),
+            truth_of(c)
+        );
+    }
+    assert!(
+        narrow_misses > 0,
+        "without the input's spread some interval should miss the truth"
     );
 }

@@ -9,12 +9,13 @@ use skater::compare::{Measurement, Positions};
 use skater::files::write_atomic;
 use skater::fit::{
     Bounded, Constant, FitOptions, Intervals, Segment, SegmentReport, Start, Trial, Weighting, fit,
-    sensitivity, started,
+    sensitivity, started, widen_to_input_spread,
 };
 use skater::model::{Params, StrokePlan, Summary, simulate};
-use skater::model_input::{InputOptions, straight_input, straights, stroke_plans};
+use skater::model_input::{InputOptions, noise_again, straight_input, straights, stroke_plans};
 use skater::recording::Recording;
 use skater::recording::store::save;
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 /// Estimate alpha, k1, mu (and optionally the force time shift) by minimising the error
@@ -46,13 +47,19 @@ pub struct FitArgs {
     /// How the 95 % intervals are found: `profile` (J with the other constants re-fitted along
     /// each range; thorough, thousands of model runs) or `curvature` (the Gauss–Newton
     /// curvature of J at the optimum; a few dozen runs, the quadratic approximation). With
-    /// three straights or more both are widened to the leave-one-straight-out spread.
+    /// three straights or more both are widened to the leave-one-straight-out spread, and to
+    /// the input replicates' (see --input-replicates).
     #[arg(long, value_enum, default_value_t = IntervalsArg::Profile)]
     intervals: IntervalsArg,
     /// Where each segment's run starts: `fitted` (the measured start position and speed plus
     /// offsets fitted with the constants) or `measured` (as measured at its first sample).
     #[arg(long, value_enum, default_value_t = StartArg::Fitted)]
     start: StartArg,
+    /// Replicates of the model input, built again from the measurement with its noise added
+    /// once more; the constants refitted with each widen the intervals to the input's own
+    /// uncertainty (0: off; per-stroke fits have none).
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u16).range(0..=100))]
+    input_replicates: u16,
     /// Body positions to compare with: `igps`, or `lpm` (2D, smoothed, ~130 mm: the intervals
     /// show how little it determines).
     #[arg(long, value_enum, default_value_t = PositionsArg::Igps)]
@@ -160,6 +167,27 @@ fn straight_segments(
         .collect()
 }
 
+/// `count` replicates of every straight's model input (by straight index), built from the
+/// recording with its iGPS noise added once more.
+fn input_replicates(
+    rec: &Recording,
+    params: Params,
+    count: usize,
+) -> Vec<BTreeMap<usize, StrokePlan>> {
+    let spans = straights(rec);
+    (0..count as u64)
+        .map(|seed| {
+            let again = noise_again(rec, seed);
+            (spans.iter().enumerate())
+                .filter_map(|(k, &(t0, t1))| {
+                    let input = straight_input(&again, t0, t1, &InputOptions::new(params));
+                    Some((k, input.ok()?.plan))
+                })
+                .collect()
+        })
+        .collect()
+}
+
 fn segment_of(rec: &Recording, plan: StrokePlan, positions: Positions) -> Segment {
     let measurement =
         Measurement::with_positions(rec, plan.t_start(), plan.t_end() - 1e-6, positions);
@@ -184,7 +212,9 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
         PositionsArg::Lpm => Positions::Lpm,
     };
     let all = straight_segments(&rec, params, positions);
-    let jobs: Vec<(&'static str, usize, Vec<Segment>)> = if let Some(k) = args.stroke {
+    // Per job: its kind, index, segments and the straights they come from.
+    type Job = (&'static str, usize, Vec<Segment>, Vec<usize>);
+    let jobs: Vec<Job> = if let Some(k) = args.stroke {
         let plans: Vec<StrokePlan> = all
             .iter()
             .flat_map(|(_, s)| stroke_plans(&rec, &s.plan))
@@ -195,7 +225,12 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
                 "--stroke {k}: the recording has {n} strokes with model input"
             ))
         })?;
-        vec![("stroke", k, vec![segment_of(&rec, plan, positions)])]
+        vec![(
+            "stroke",
+            k,
+            vec![segment_of(&rec, plan, positions)],
+            Vec::new(),
+        )]
     } else if let Some(k) = args.straight {
         let n = all.len();
         let (_, s) = all.into_iter().find(|(i, _)| *i == k).ok_or_else(|| {
@@ -203,15 +238,16 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
                 "--straight {k}: no such straight with model input ({n} have one)"
             ))
         })?;
-        vec![("straight", k, vec![s])]
+        vec![("straight", k, vec![s], vec![k])]
     } else if args.joint {
-        vec![("session", 0, all.into_iter().map(|(_, s)| s).collect())]
+        let (straights, segments) = all.into_iter().unzip();
+        vec![("session", 0, segments, straights)]
     } else {
         all.into_iter()
-            .map(|(k, s)| ("straight", k, vec![s]))
+            .map(|(k, s)| ("straight", k, vec![s], vec![k]))
             .collect()
     };
-    if jobs.is_empty() || jobs.iter().any(|(_, _, s)| s.is_empty()) {
+    if jobs.is_empty() || jobs.iter().any(|(_, _, s, _)| s.is_empty()) {
         return Err(Failure::input(anyhow!(
             "{}: nothing to fit (no straight with model input)",
             args.recording.display()
@@ -241,10 +277,15 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
     let mut reports = Vec::new();
     let mut curves = Vec::new();
     let mut fitted_runs = Vec::new();
-    for (kind, index, segments) in &jobs {
+    let again = input_replicates(&rec, params, args.input_replicates.into());
+    for (kind, index, segments, straights) in &jobs {
         progress.set_message(format!("{kind} {index}"));
-        let f = fit(segments, start, &free, &options, |_| progress.inc(1))
+        let mut f = fit(segments, start, &free, &options, |_| progress.inc(1))
             .map_err(|e| Failure::input(anyhow!("{kind} {index}: {e}")))?;
+        let replicates: Vec<Vec<StrokePlan>> = (again.iter())
+            .filter_map(|plans| straights.iter().map(|k| plans.get(k).cloned()).collect())
+            .collect();
+        widen_to_input_spread(&mut f, segments, &free, &options, &replicates);
         if args.sensitivity.is_some() {
             let curves_of_fit =
                 sensitivity(&started(segments, &f.starts), &f.trial, &free, weighting);
