@@ -44,20 +44,36 @@ fn j_from_measured_input(rec: &Recording) -> f64 {
     Measurement::new(rec, t0, t1).compare(&run, 0.0).j
 }
 
-/// Two noisy laps at speeds ±8 % apart, with their true stroke plans.
-fn two_laps() -> Recording {
-    let recipe = SteadyStraight {
-        params: truth(),
-        ..SteadyStraight::default()
-    };
+/// `straights` noisy laps at speeds ±8 % apart, with their true stroke plans.
+fn noisy_laps(seed: u64, straights: usize) -> Recording {
     synthesize(&SynthOptions {
-        seed: 5,
-        straights: 2,
-        recipe,
+        seed,
+        straights,
+        recipe: SteadyStraight {
+            params: truth(),
+            ..SteadyStraight::default()
+        },
         noise: true,
         speed_spread: 0.08,
     })
     .unwrap()
+}
+
+/// α, k1 and μ, each within its default bounds.
+fn three_constants() -> Vec<Bounded> {
+    [Constant::Alpha, Constant::K1, Constant::Mu]
+        .iter()
+        .map(|c| (*c, c.default_bounds()))
+        .collect()
+}
+
+/// The true value of a fitted constant and the tolerance for it.
+fn truth_of(c: &Constant) -> (f64, f64) {
+    match c {
+        Constant::Alpha => (truth().alpha, 0.05),
+        Constant::K1 => (truth().k1, 0.05 * truth().k1),
+        _ => (truth().mu, 0.001),
+    }
 }
 
 /// Each straight of `rec` with its true plan, compared with the body track from `positions`.
@@ -159,7 +175,7 @@ fn laps_at_different_speeds_separate_air_from_ice_friction() {
     // Two laps at different speeds, the true input, precision weighting: k1 (∝ v²) and μ
     // (constant) come apart, and the profile intervals (other constants re-fitted at every
     // point) contain the truth.
-    let rec = two_laps();
+    let rec = noisy_laps(5, 2);
     let segments = lap_segments(&rec, Positions::Igps);
     let (constants, start) = friction_fit();
     let f = fit(
@@ -222,7 +238,7 @@ fn lpm_grade_positions_give_honest_intervals() {
     // The same two laps as above, compared with the LPM body track (2D, smoothed, ~130 mm
     // error, 170 mm bias) instead of iGPS: the intervals must widen to contain the truth, and
     // a constant the data cannot pin down is flagged rather than given a precise number.
-    let rec = two_laps();
+    let rec = noisy_laps(5, 2);
     let (constants, start) = friction_fit();
     let options = FitOptions {
         starts: 2,
@@ -276,10 +292,7 @@ fn alpha_k1_and_mu_come_back_when_the_start_is_fitted() {
     // gives): fitting the starts alongside, α, k1 and μ come back within the issue's
     // tolerances (α 0.05, k1 5 %, μ 0.001) for several seeds, their intervals contain the
     // truth; taking the start as measured biases them.
-    let constants: Vec<Bounded> = [Constant::Alpha, Constant::K1, Constant::Mu]
-        .iter()
-        .map(|c| (*c, c.default_bounds()))
-        .collect();
+    let constants = three_constants();
     let start = Trial {
         params: Params::default(),
         shift: 0.0,
@@ -292,18 +305,7 @@ fn alpha_k1_and_mu_come_back_when_the_start_is_fitted() {
         ..FitOptions::default()
     };
     for seed in [1, 2, 3] {
-        let recipe = SteadyStraight {
-            params: truth(),
-            ..SteadyStraight::default()
-        };
-        let rec = synthesize(&SynthOptions {
-            seed,
-            straights: 4,
-            recipe,
-            noise: true,
-            speed_spread: 0.08,
-        })
-        .unwrap();
+        let rec = noisy_laps(seed, 4);
         let mut segments = lap_segments(&rec, Positions::Igps);
         for s in &mut segments {
             let i = &mut s.plan.initial;
@@ -327,11 +329,6 @@ fn alpha_k1_and_mu_come_back_when_the_start_is_fitted() {
             |_| {},
         )
         .unwrap();
-        let truth_of = |c: &Constant| match c {
-            Constant::Alpha => (truth().alpha, 0.05),
-            Constant::K1 => (truth().k1, 0.05 * truth().k1),
-            _ => (truth().mu, 0.001),
-        };
         for (c, e) in &fitted.estimates {
             let (t, tolerance) = truth_of(c);
             assert!(
@@ -379,17 +376,7 @@ fn intervals_stay_honest_when_the_model_input_is_built_from_measurement() {
     };
     let mut misses = Vec::new();
     for seed in 1..=5 {
-        let rec = synthesize(&SynthOptions {
-            seed,
-            straights: 4,
-            recipe: SteadyStraight {
-                params: truth(),
-                ..SteadyStraight::default()
-            },
-            noise: true,
-            speed_spread: 0.08,
-        })
-        .unwrap();
+        let rec = noisy_laps(seed, 4);
         let measured: Vec<Segment> = rec
             .straights()
             .iter()
@@ -402,11 +389,7 @@ fn intervals_stay_honest_when_the_model_input_is_built_from_measurement() {
             .collect();
         let f = fit(&measured, start, &constants, &options, |_| {}).unwrap();
         for (c, e) in &f.estimates {
-            let t = if *c == Constant::K1 {
-                truth().k1
-            } else {
-                truth().mu
-            };
+            let t = truth_of(c).0;
             let outside = (e.lo - t).max(t - e.hi);
             if outside > 0.0 {
                 misses.push((seed, c.name(), *e, outside / (e.hi - e.lo)));
@@ -441,39 +424,14 @@ fn the_input_rebuilt_with_its_noise_again_shows_a_bias_all_straights_share() {
     // added once more shows how loosely the input, and with it the constants, is determined:
     // widened to that spread (k1 [0.10, 0.53], μ and α their whole ranges) the intervals
     // contain the truth and say that these data do not separate the constants.
-    let constants: Vec<Bounded> = [Constant::Alpha, Constant::K1, Constant::Mu]
-        .iter()
-        .map(|c| (*c, c.default_bounds()))
-        .collect();
-    let start = Trial {
-        params: Params {
-            alpha: truth().alpha,
-            ..Params::default()
-        },
-        shift: 0.0,
-        vertical: None,
-    };
+    let constants = three_constants();
+    let (_, start) = friction_fit();
     let options = FitOptions {
         starts: 1,
         intervals: Intervals::Curvature,
         ..FitOptions::default()
     };
-    let truth_of = |c: &Constant| match c {
-        Constant::Alpha => truth().alpha,
-        Constant::K1 => truth().k1,
-        _ => truth().mu,
-    };
-    let rec = synthesize(&SynthOptions {
-        seed: 2,
-        straights: 4,
-        recipe: SteadyStraight {
-            params: truth(),
-            ..SteadyStraight::default()
-        },
-        noise: true,
-        speed_spread: 0.08,
-    })
-    .unwrap();
+    let rec = noisy_laps(2, 4);
     let plans = |rec: &Recording| -> Vec<StrokePlan> {
         rec.straights()
             .iter()
@@ -492,17 +450,17 @@ fn the_input_rebuilt_with_its_noise_again_shows_a_bias_all_straights_share() {
         .collect();
     let mut f = fit(&segments, start, &constants, &options, |_| {}).unwrap();
     let narrow_misses = (f.estimates.iter())
-        .filter(|(c, e)| !(e.lo..=e.hi).contains(&truth_of(c)))
+        .filter(|(c, e)| !(e.lo..=e.hi).contains(&truth_of(c).0))
         .count();
     let replicates: Vec<Vec<StrokePlan>> =
         (0..6).map(|b| plans(&noise_again(&rec, 100 + b))).collect();
     widen_to_input_spread(&mut f, &segments, &constants, &options, &replicates);
     for (c, e) in &f.estimates {
+        let t = truth_of(c).0;
         assert!(
-            e.lo <= truth_of(c) && truth_of(c) <= e.hi,
-            "{}: {e:?} misses the truth {}",
-            c.name(),
-            truth_of(c)
+            e.lo <= t && t <= e.hi,
+            "{}: {e:?} misses the truth {t}",
+            c.name()
         );
     }
     assert!(

@@ -1,6 +1,7 @@
 //! Appendix T on synthetic data: the leg extension recovered from noise-free synthetic
 //! positions reproduces the generating plan, and re-simulating it reproduces the body track.
 
+use skater::model::plan::Stroke;
 use skater::model::{Side, simulate};
 use skater::model_input::{InputOptions, Segmentation, straight_input, straights, stroke_starts};
 use skater::recording::synth::{SynthOptions, synthesize};
@@ -220,28 +221,13 @@ fn the_heading_holds_up_to_the_stroke_ends_on_noisy_data() {
     // ends of the strokes, where the skate lifts and there are samples on one side only.
     // Headings from the chords between consecutive samples stay within a few milliradians of
     // the truth there (a local fit of the skate velocity was off by up to 0.075 rad).
-    for seed in [1, 2, 3] {
-        let rec = synthesize(&SynthOptions {
-            seed,
-            straights: 4,
-            speed_spread: 0.08,
-            ..SynthOptions::default()
-        })
-        .unwrap();
-        for (k, (t0, t1)) in straights(&rec).into_iter().enumerate() {
-            let input =
-                straight_input(&rec, t0, t1, &InputOptions::new(rec.plans[k].params)).unwrap();
-            for (fitted, truth) in input.plan.strokes.iter().zip(&rec.plans[k].strokes) {
-                for t in [fitted.t0 + 1e-9, fitted.t1() - 1e-9] {
-                    let error = fitted.leg_at(t).theta.value - truth.leg_at(t).theta.value;
-                    assert!(
-                        error.abs() < 0.004,
-                        "seed {seed}, straight {k}, t = {t:.2}: heading off by {error} rad"
-                    );
-                }
-            }
-        }
-    }
+    at_stroke_ends(|seed, k, t, fitted, truth| {
+        let error = fitted.leg_at(t).theta.value - truth.leg_at(t).theta.value;
+        assert!(
+            error.abs() < 0.004,
+            "seed {seed}, straight {k}, t = {t:.2}: heading off by {error} rad"
+        );
+    });
 }
 
 #[test]
@@ -253,6 +239,20 @@ fn the_rate_of_the_lateral_extension_holds_up_at_the_stroke_ends() {
     // fill them in. RMS over 72 strokes 0.038 m/s, worst 0.18 (skate samples alone: 0.106
     // and 0.56).
     let mut errors = Vec::new();
+    at_stroke_ends(|_, _, t, fitted, truth| {
+        errors.push(fitted.leg_at(t).v.rate - truth.leg_at(t).v.rate)
+    });
+    let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
+    let worst = errors.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+    assert!(
+        rms < 0.05 && worst < 0.25,
+        "v̇ at the ends: RMS {rms}, worst {worst} m/s"
+    );
+}
+
+/// Calls `check(seed, straight, t, fitted, truth)` at both ends of every stroke of the input
+/// built from three seeds of four noisy laps at ±8 %, with the stroke that generated it.
+fn at_stroke_ends(mut check: impl FnMut(u64, usize, f64, &Stroke, &Stroke)) {
     for seed in [1, 2, 3] {
         let rec = synthesize(&SynthOptions {
             seed,
@@ -266,15 +266,9 @@ fn the_rate_of_the_lateral_extension_holds_up_at_the_stroke_ends() {
                 straight_input(&rec, t0, t1, &InputOptions::new(rec.plans[k].params)).unwrap();
             for (fitted, truth) in input.plan.strokes.iter().zip(&rec.plans[k].strokes) {
                 for t in [fitted.t0 + 1e-9, fitted.t1() - 1e-9] {
-                    errors.push(fitted.leg_at(t).v.rate - truth.leg_at(t).v.rate);
+                    check(seed, k, t, fitted, truth);
                 }
             }
         }
     }
-    let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
-    let worst = errors.iter().fold(0.0f64, |m, e| m.max(e.abs()));
-    assert!(
-        rms < 0.05 && worst < 0.25,
-        "v̇ at the ends: RMS {rms}, worst {worst} m/s"
-    );
 }
