@@ -131,6 +131,23 @@ pub struct Estimate {
     pub identifiable: bool,
 }
 
+impl Estimate {
+    /// The interval widened to at least `half` either side of the value, within `bounds`;
+    /// not identifiable where it then spans them.
+    fn widened(self, half: f64, (lo, hi): (f64, f64)) -> Self {
+        let (a, b) = (
+            self.lo.min(self.value - half).max(lo),
+            self.hi.max(self.value + half).min(hi),
+        );
+        Self {
+            lo: a,
+            hi: b,
+            identifiable: !(a <= lo + 1e-12 && b >= hi - 1e-12),
+            ..self
+        }
+    }
+}
+
 /// One point of a sensitivity curve (fig. 40).
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct ProfilePoint {
@@ -648,22 +665,14 @@ pub fn fit(
         .iter()
         .zip(ranges)
         .zip(spreads)
-        .map(|(((c, (lo, hi)), (a, b)), spread)| {
-            let value = trial.get(*c);
-            let (a, b) = (
-                a.min(value - spread).max(*lo),
-                b.max(value + spread).min(*hi),
-            );
-            let flat = a <= *lo + 1e-12 && b >= *hi - 1e-12;
-            (
-                *c,
-                Estimate {
-                    value,
-                    lo: a,
-                    hi: b,
-                    identifiable: !flat,
-                },
-            )
+        .map(|(((c, bounds), (lo, hi)), spread)| {
+            let estimate = Estimate {
+                value: trial.get(*c),
+                lo,
+                hi,
+                identifiable: true,
+            };
+            (*c, estimate.widened(spread, *bounds))
         })
         .collect();
     Ok(Fit {
@@ -676,6 +685,35 @@ pub fn fit(
         evaluations: evaluations.get(),
         effective_samples,
     })
+}
+
+/// The constants re-fitted to `segments` in one descent from `trial` moved off the bounds
+/// (where the bounds mapping leaves the minimiser no slope to leave them by).
+fn refit(
+    segments: &[Segment],
+    (trial, starts): (Trial, &[StartOffset]),
+    constants: &[Bounded],
+    options: &FitOptions,
+    evaluations: &Cell<usize>,
+) -> Vec<f64> {
+    let mut from = trial;
+    for (c, (lo, hi)) in constants {
+        let inside = 0.05 * (hi - lo);
+        from.set(*c, trial.get(*c).clamp(lo + inside, hi - inside));
+    }
+    let single = FitOptions {
+        starts: 1,
+        ..*options
+    };
+    let (_, t, _) = minimise(
+        segments,
+        (from, starts),
+        constants,
+        &single,
+        evaluations,
+        &mut |_| {},
+    );
+    constants.iter().map(|(c, _)| t.get(*c)).collect()
 }
 
 /// Fewest segments for the leave-one-out check of the intervals.
@@ -697,17 +735,6 @@ fn leave_one_out(
     if n < LEAVE_ONE_OUT || constants.is_empty() {
         return vec![0.0; constants.len()];
     }
-    let single = FitOptions {
-        starts: 1,
-        ..*options
-    };
-    // From the optimum, moved off the bounds, where the bounds mapping leaves the minimiser
-    // no slope to leave them by.
-    let mut from = trial;
-    for (c, (lo, hi)) in constants {
-        let inside = 0.05 * (hi - lo);
-        from.set(*c, trial.get(*c).clamp(lo + inside, hi - inside));
-    }
     let estimates: Vec<Vec<f64>> = (0..n)
         .map(|k| {
             let rest: Vec<Segment> = segments
@@ -722,15 +749,13 @@ fn leave_one_out(
                 .filter(|(i, _)| *i != k)
                 .map(|(_, s)| *s)
                 .collect();
-            let (_, t, _) = minimise(
+            refit(
                 &rest,
-                (from, &rest_starts),
+                (trial, &rest_starts),
                 constants,
-                &single,
+                options,
                 evaluations,
-                &mut |_| {},
-            );
-            constants.iter().map(|(c, _)| t.get(*c)).collect()
+            )
         })
         .collect();
     (0..constants.len())
@@ -763,16 +788,7 @@ pub fn widen_to_input_spread(
     if replicates.is_empty() {
         return;
     }
-    let single = FitOptions {
-        starts: 1,
-        ..*options
-    };
     let evaluations = Cell::new(0);
-    let mut from = fitted.trial;
-    for (c, (lo, hi)) in constants {
-        let inside = 0.05 * (hi - lo);
-        from.set(*c, fitted.trial.get(*c).clamp(lo + inside, hi - inside));
-    }
     let mut squares = vec![0.0; constants.len()];
     for plans in replicates {
         let again: Vec<Segment> = segments
@@ -783,26 +799,22 @@ pub fn widen_to_input_spread(
                 measurement: s.measurement.clone(),
             })
             .collect();
-        let (_, t, _) = minimise(
+        let values = refit(
             &again,
-            (from, &fitted.starts),
+            (fitted.trial, &fitted.starts),
             constants,
-            &single,
+            options,
             &evaluations,
-            &mut |_| {},
         );
-        for (square, (c, _)) in squares.iter_mut().zip(constants) {
-            *square += (t.get(*c) - fitted.trial.get(*c)).powi(2);
+        for ((square, (c, _)), value) in squares.iter_mut().zip(constants).zip(values) {
+            *square += (value - fitted.trial.get(*c)).powi(2);
         }
     }
     let t = student_t975(replicates.len());
-    for ((_, e), ((_, (lo, hi)), square)) in
+    for ((_, e), ((_, bounds), square)) in
         (fitted.estimates.iter_mut()).zip(constants.iter().zip(squares))
     {
-        let half = t * (square / replicates.len() as f64).sqrt();
-        e.lo = e.lo.min(e.value - half).max(*lo);
-        e.hi = e.hi.max(e.value + half).min(*hi);
-        e.identifiable = !(e.lo <= lo + 1e-12 && e.hi >= hi - 1e-12);
+        *e = e.widened(t * (square / replicates.len() as f64).sqrt(), *bounds);
     }
     fitted.evaluations += evaluations.get();
 }
