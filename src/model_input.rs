@@ -367,9 +367,11 @@ pub fn straight_input(
             period,
             t_d,
         } => {
-            let z: Vec<f64> = body.v.iter().map(|p| p[2]).collect();
-            let mean = (!z.is_empty()).then(|| z.iter().sum::<f64>() / z.len() as f64);
-            let z_ave = z_ave.or(mean).unwrap_or(1.2);
+            let mean = || {
+                (!body.is_empty())
+                    .then(|| body.v.iter().map(|p| p[2]).sum::<f64>() / body.len() as f64)
+            };
+            let z_ave = z_ave.or_else(mean).unwrap_or(1.2);
             (samples.iter())
                 .map(|s| {
                     let t = period.unwrap_or(s.duration);
@@ -600,15 +602,8 @@ impl StrokeSamples {
             .iter()
             .zip(&self.body_velocity)
             .map(|(&tau, velocity)| {
-                let (theta, u) = (theta.eval(tau, duration), u.eval(tau, duration));
-                let blade = Blade::new(
-                    self.side,
-                    LegExtension {
-                        theta,
-                        ..LegExtension::default()
-                    },
-                );
-                u.value * theta.rate - blade.n_out.dot(*velocity)
+                let (blade, u) = (self.blade(theta, tau), u.eval(tau, duration));
+                u.value * blade.leg.theta.rate - blade.n_out.dot(*velocity)
             })
             .collect();
     }
@@ -617,22 +612,24 @@ impl StrokeSamples {
     /// of the fitted heading `theta` (smooth; a per-sample heading's noise would leak into u
     /// as v δθ, and through the skate mass into the body's motion).
     fn project(&mut self, theta: &Series) {
-        let duration = self.duration;
-        (self.u, self.v) = self
-            .tau
-            .iter()
-            .zip(&self.offset)
+        (self.u, self.v) = (self.tau.iter().zip(&self.offset))
             .map(|(&tau, d)| {
-                let blade = Blade::new(
-                    self.side,
-                    LegExtension {
-                        theta: theta.eval(tau, duration),
-                        ..LegExtension::default()
-                    },
-                );
+                let blade = self.blade(theta, tau);
                 (-d.dot(blade.h), d.dot(blade.n_out))
             })
             .unzip();
+    }
+
+    /// The blade frame at `tau` into the stroke under the fitted heading `theta`.
+    fn blade(&self, theta: &Series, tau: f64) -> Blade {
+        let theta = theta.eval(tau, self.duration);
+        Blade::new(
+            self.side,
+            LegExtension {
+                theta,
+                ..LegExtension::default()
+            },
+        )
     }
 
     /// A series fitted over the nominal length, its period made explicit where the stroke
@@ -660,20 +657,22 @@ fn coordinate(
 ) -> Option<Fitted> {
     let rows = which.rows(stroke);
     let own = harmonics_for(&rows, stroke.duration);
-    let Some(template) = template else {
-        return (rows.values.len() >= 2).then(|| {
-            let (s, rms, h) = fit_series(&rows, stroke.nominal, own);
-            (stroke.explicit(s), rms, h, false)
-        });
+    let (s, h) = match template {
+        None if rows.values.len() < 2 => return None,
+        None => fit_series(&rows, stroke.nominal, own),
+        Some(template) => {
+            let mut combined = template.prior(stroke.nominal);
+            combined.extend(&rows);
+            fit_series(&combined, stroke.nominal, HARMONICS)
+        }
     };
-    let mut combined = template.prior(stroke.nominal);
-    combined.extend(&rows);
-    let (s, _, h) = fit_series(&combined, stroke.nominal, HARMONICS);
-    let rms = (rows.values.iter())
-        .map(|[t, y, _]| (s.eval(*t, stroke.nominal).value - y).powi(2))
-        .sum::<f64>()
-        / rows.values.len().max(1) as f64;
-    Some((stroke.explicit(s), rms.sqrt(), h, own < HARMONICS))
+    let rms = rows.value_rms(&s, stroke.nominal);
+    Some((
+        stroke.explicit(s),
+        rms,
+        h,
+        template.is_some() && own < HARMONICS,
+    ))
 }
 
 /// A coordinate's shape over the straight's strokes of one skate, in stroke-normalised time,
@@ -693,28 +692,21 @@ const SPREAD_FLOOR: [f64; 2] = [1e-3, 1e-2];
 /// where one skate's leave it short of harmonics (u, v, θ are mirror-symmetric by definition:
 /// outward positive). `None` with fewer than two value rows.
 fn template(side: Side, all: &[StrokeSamples], which: Coordinate) -> Option<Template> {
-    let members = |same_side_only: bool| -> Vec<Rows> {
-        (all.iter())
-            .filter(|o| !same_side_only || o.side == side)
-            .map(|o| which.rows(o).normalised(o.nominal))
-            .collect()
-    };
-    let pool = |members: &[Rows]| {
+    let pool = |same_side_only: bool| {
         let mut pooled = Rows::default();
-        for r in members {
-            pooled.extend(r);
+        for o in all.iter().filter(|o| !same_side_only || o.side == side) {
+            pooled.extend(&which.rows(o).normalised(o.nominal));
         }
         pooled
     };
-    let mut strokes = members(true);
-    if harmonics_for(&pool(&strokes), 1.0) < HARMONICS {
-        strokes = members(false);
+    let mut pooled = pool(true);
+    if harmonics_for(&pooled, 1.0) < HARMONICS {
+        pooled = pool(false);
     }
-    let pooled = pool(&strokes);
     if pooled.values.len() < 2 {
         return None;
     }
-    let (series, _, _) = fit_series(&pooled, 1.0, harmonics_for(&pooled, 1.0));
+    let (series, _) = fit_series(&pooled, 1.0, harmonics_for(&pooled, 1.0));
     // Random-effects spread: what the rows scatter about the template beyond their noise.
     let spread = |rows: &[[f64; 3]], rate: bool, floor: f64| {
         let (mut excess, mut n) = (0.0, 0usize);
@@ -767,6 +759,14 @@ impl Rows {
         self.values.extend(&other.values);
         self.rates.extend(&other.rates);
         self.independent += other.independent;
+    }
+
+    /// RMS residual of the value rows about `series` over a stroke of `duration`.
+    fn value_rms(&self, series: &Series, duration: f64) -> f64 {
+        let rss: f64 = (self.values.iter())
+            .map(|[t, y, _]| (series.eval(*t, duration).value - y).powi(2))
+            .sum();
+        (rss / self.values.len().max(1) as f64).sqrt()
     }
 
     /// The same rows in stroke-normalised time `τ / nominal`.
@@ -920,8 +920,8 @@ fn harmonics_for(rows: &Rows, duration: f64) -> usize {
 /// harmonics, the combination chosen by the Bayesian information criterion
 /// `m ln(χ²/n) + p ln m` over the `n` rows, `m` of them independent: noise does not buy
 /// harmonics, real shape does (a coordinate that stays constant keeps two parameters, the late
-/// push its four). Returns the series, the RMS residual of its value rows and its harmonics.
-fn fit_series(rows: &Rows, duration: f64, harmonics: usize) -> (Series, f64, usize) {
+/// push its four). Returns the series and its harmonics.
+fn fit_series(rows: &Rows, duration: f64, harmonics: usize) -> (Series, usize) {
     let n = (rows.values.len() + rows.rates.len()).max(1) as f64;
     let m = rows.independent.max(1.0);
     // Exact fits (noise-free data) tie instead of racing on rounding.
@@ -938,19 +938,14 @@ fn fit_series(rows: &Rows, duration: f64, harmonics: usize) -> (Series, f64, usi
         .flat_map(|h| {
             [duration, 2.0 * duration].map(|period| (h, fit_with_period(rows, duration, period, h)))
         })
-        .min_by(|(ha, a), (hb, b)| bic(a.2, *ha).total_cmp(&bic(b.2, *hb)))
-        .map(|(h, (series, rms, _))| (series, rms, h))
+        .min_by(|(ha, a), (hb, b)| bic(a.1, *ha).total_cmp(&bic(b.1, *hb)))
+        .map(|(h, (series, _))| (series, h))
         .expect("candidates")
 }
 
-/// The fit with one period and number of harmonics: the series, the RMS residual of the value
-/// rows and the weighted residual sum of squares χ².
-fn fit_with_period(
-    rows: &Rows,
-    duration: f64,
-    period: f64,
-    harmonics: usize,
-) -> (Series, f64, f64) {
+/// The fit with one period and number of harmonics: the series and its weighted residual sum
+/// of squares χ².
+fn fit_with_period(rows: &Rows, duration: f64, period: f64, harmonics: usize) -> (Series, f64) {
     let cols = 2 + 2 * harmonics;
     // Basis functions of (T.1.1) and their time derivatives.
     let basis = |t: f64, j: usize, rate: bool| -> f64 {
@@ -991,14 +986,7 @@ fn fit_with_period(
         s.b[k] = coef[3 + 2 * k];
     }
     s.period = (period != duration).then_some(period);
-    let chi2 = (&a * &coef - b).norm_squared();
-    let values = rows.values.len();
-    let rss: f64 = rows
-        .values
-        .iter()
-        .map(|[t, y, _]| (s.eval(*t, duration).value - y).powi(2))
-        .sum();
-    (s, (rss / values.max(1) as f64).sqrt(), chi2)
+    (s, (&a * &coef - b).norm_squared())
 }
 
 /// The recording with white noise of each iGPS track's own level (per axis, estimated from
