@@ -15,7 +15,7 @@ use skater::model::{Params, StrokePlan, Summary, simulate};
 use skater::model_input::{InputOptions, noise_again, straight_input, straights, stroke_plans};
 use skater::recording::Recording;
 use skater::recording::store::save;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 
 /// Estimate alpha, k1, mu (and optionally the force time shift) by minimising the error
@@ -167,18 +167,23 @@ fn straight_segments(
         .collect()
 }
 
-/// `count` replicates of every straight's model input (by straight index), built from the
-/// recording with its iGPS noise added once more.
+/// `count` replicates of the model input of the straights `wanted` (by straight index), built
+/// from the recording with its iGPS noise added once more; none where no straight is wanted.
 fn input_replicates(
     rec: &Recording,
     params: Params,
     count: usize,
+    wanted: &BTreeSet<usize>,
 ) -> Vec<BTreeMap<usize, StrokePlan>> {
+    if wanted.is_empty() {
+        return Vec::new();
+    }
     let spans = straights(rec);
     (0..count as u64)
         .map(|seed| {
             let again = noise_again(rec, seed);
             (spans.iter().enumerate())
+                .filter(|(k, _)| wanted.contains(k))
                 .filter_map(|(k, &(t0, t1))| {
                     let input = straight_input(&again, t0, t1, &InputOptions::new(params));
                     Some((k, input.ok()?.plan))
@@ -277,7 +282,8 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
     let mut reports = Vec::new();
     let mut curves = Vec::new();
     let mut fitted_runs = Vec::new();
-    let again = input_replicates(&rec, params, args.input_replicates.into());
+    let wanted: BTreeSet<usize> = jobs.iter().flat_map(|job| job.3.iter().copied()).collect();
+    let again = input_replicates(&rec, params, args.input_replicates.into(), &wanted);
     for (kind, index, segments, straights) in &jobs {
         progress.set_message(format!("{kind} {index}"));
         let mut f = fit(segments, start, &free, &options, |_| progress.inc(1))
