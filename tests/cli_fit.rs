@@ -93,6 +93,46 @@ fn fit_writes_the_report_and_saves_into_the_recording() {
 }
 
 #[test]
+fn fit_of_all_strokes_pools_them_in_one_segment() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = sample_copy(dir.path());
+    let json = dir.path().join("fit.json");
+    let out = skater(&[
+        "fit",
+        &rec,
+        "--strokes",
+        "--fit",
+        "k1,mu",
+        "--starts",
+        "1",
+        "--intervals",
+        "curvature",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let segments = report["segments"].as_array().unwrap();
+    assert_eq!(segments.len(), 1);
+    let pooled = &segments[0];
+    assert_eq!(pooled["kind"], "strokes");
+    // The sample's three straights hold 18 strokes; a stroke without body samples around its
+    // start has no measured state to start from and is left out.
+    let strokes = pooled["strokes"].as_u64().unwrap();
+    assert!((12..=18).contains(&strokes), "{strokes} strokes");
+    for name in ["k1", "mu"] {
+        let c = &pooled["constants"][name];
+        assert!(c["lo"].as_f64().unwrap() <= c["value"].as_f64().unwrap());
+        assert!(c["value"].as_f64().unwrap() <= c["hi"].as_f64().unwrap());
+    }
+}
+
+#[test]
 fn whatif_reports_the_difference_at_the_end_of_the_straight() {
     let dir = tempfile::tempdir().unwrap();
     let rec = sample_copy(dir.path());

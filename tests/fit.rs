@@ -3,12 +3,12 @@
 
 use skater::compare::{Measurement, Positions};
 use skater::fit::{
-    Bounded, Constant, FitOptions, Intervals, Segment, Start, Trial, Weighting, fit, objective,
-    sensitivity, widen_to_input_spread,
+    Bounded, Constant, Estimate, FitOptions, Intervals, Segment, Start, Trial, Weighting, fit,
+    objective, sensitivity, widen_to_input_spread,
 };
 use skater::model::example::SteadyStraight;
 use skater::model::{Params, StrokePlan, simulate};
-use skater::model_input::{InputOptions, noise_again, straight_input};
+use skater::model_input::{InputOptions, noise_again, straight_input, stroke_plans};
 use skater::recording::synth::{SynthOptions, synthesize};
 use skater::recording::{Location, Recording};
 
@@ -467,4 +467,63 @@ fn the_input_rebuilt_with_its_noise_again_shows_a_bias_all_straights_share() {
         narrow_misses > 0,
         "without the input's spread some interval should miss the truth"
     );
+}
+
+#[test]
+fn pooled_strokes_do_not_carry_the_input_errors_at_the_stroke_changes() {
+    // Seed 2, where the input built from measurement is off at the stroke ends alike on all
+    // four straights (whole straights: k1 and μ far off, see above). Each stroke run from the
+    // measured state at its start keeps such an error inside its stroke: the pooled strokes
+    // give the same constants with the measured input as with the true one.
+    let rec = noisy_laps(2, 4);
+    let (constants, start) = friction_fit();
+    let options = FitOptions {
+        starts: 1,
+        intervals: Intervals::Curvature,
+        ..FitOptions::default()
+    };
+    let pooled = |plans: Vec<StrokePlan>| -> Vec<Segment> {
+        (plans.iter())
+            .flat_map(|plan| stroke_plans(&rec, plan))
+            .map(|plan| Segment {
+                measurement: Measurement::new(&rec, plan.t_start(), plan.t_end() - 1e-6),
+                plan,
+            })
+            .collect()
+    };
+    let measured = pooled(
+        (rec.straights().iter())
+            .map(|&(t0, t1)| {
+                (straight_input(&rec, t0, t1, &InputOptions::new(truth())).unwrap()).plan
+            })
+            .collect(),
+    );
+    let exact = pooled(rec.plans.clone());
+    assert!(measured.len() >= 16 && measured.len() == exact.len());
+    let [from_measured, from_truth] = [measured, exact].map(|segments| {
+        fit(&segments, start, &constants, &options, |_| {})
+            .unwrap()
+            .estimates
+    });
+    // Both lie on the same k1–μ ridge (seed 2: k1 0.339 and 0.329, μ 0.0028 and 0.0036, each
+    // ±0.09 and ±0.005): the strokes' insides fix the total resistance, the laps' speeds
+    // the split, and the measured input moves neither by a tenth of its interval.
+    let resistance = |e: &[(Constant, Estimate)]| {
+        let (k1, mu) = (e[0].1.value, e[1].1.value);
+        k1 * 8.6f64.powi(2) + mu * truth().mass * truth().g
+    };
+    let moved = resistance(&from_measured) - resistance(&from_truth);
+    assert!(
+        moved.abs() < 0.3,
+        "resistance at 8.6 m/s moved by {moved} N"
+    );
+    for ((c, m), (_, t)) in from_measured.iter().zip(&from_truth) {
+        assert!(
+            (m.value - t.value).abs() < 0.1 * (t.hi - t.lo),
+            "{}: {m:?} with the measured input, {t:?} with the true one",
+            c.name()
+        );
+        let truth = truth_of(c).0;
+        assert!(m.lo <= truth && truth <= m.hi, "{}: {m:?}", c.name());
+    }
 }

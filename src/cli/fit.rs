@@ -32,6 +32,12 @@ pub struct FitArgs {
     /// Fit all straights together (their laps' different speeds separate k1 from mu).
     #[arg(long, conflicts_with_all = ["straight", "stroke"])]
     joint: bool,
+    /// Fit all strokes together, each from the measured state at its start (appendix U,
+    /// pooled): an error of the input at a stroke change then stays in that stroke, where in
+    /// a whole straight it carries on as a change of speed that looks like friction; less
+    /// precise, since only the strokes' insides inform the constants.
+    #[arg(long, conflicts_with_all = ["straight", "stroke", "joint"])]
+    strokes: bool,
     /// Constants to fit: alpha, k1, mu, shift.
     #[arg(long, value_delimiter = ',', default_value = "alpha,k1,mu")]
     fit: Vec<String>,
@@ -219,11 +225,18 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
     let all = straight_segments(&rec, params, positions);
     // Per job: its kind, index, segments and the straights they come from.
     type Job = (&'static str, usize, Vec<Segment>, Vec<usize>);
-    let jobs: Vec<Job> = if let Some(k) = args.stroke {
-        let plans: Vec<StrokePlan> = all
-            .iter()
+    let plans = || -> Vec<StrokePlan> {
+        (all.iter())
             .flat_map(|(_, s)| stroke_plans(&rec, &s.plan))
+            .collect()
+    };
+    let jobs: Vec<Job> = if args.strokes {
+        let segments = (plans().into_iter())
+            .map(|plan| segment_of(&rec, plan, positions))
             .collect();
+        vec![("strokes", 0, segments, Vec::new())]
+    } else if let Some(k) = args.stroke {
+        let plans = plans();
         let n = plans.len();
         let plan = plans.into_iter().nth(k).ok_or_else(|| {
             Failure::input(anyhow!(
