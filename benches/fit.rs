@@ -1,13 +1,13 @@
 //! Fitting speed: α, k1 and μ on one straight of the bundled session (goal ≤ 0.5 s), with
 //! intervals from the curvature of J and, the thorough way, from profiles; and building a
-//! straight's model input from its measurement (appendix T), which every fit of measured
-//! input starts with.
+//! straight's model input from its measurement (appendix T), alone and with the session's
+//! other straights (what `skater fit` does), which every fit of measured input starts with.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use skater::compare::Measurement;
 use skater::fit::{Bounded, Constant, FitOptions, Intervals, Segment, Trial, fit};
 use skater::model::Params;
-use skater::model_input::{InputOptions, straight_input};
+use skater::model_input::{InputOptions, session_input, straight_input};
 use skater::recording::store::load;
 use std::path::Path;
 
@@ -47,6 +47,10 @@ fn fitting(c: &mut Criterion) {
     let mut group = c.benchmark_group("model_input");
     group.bench_function("straight", |b| {
         b.iter(|| straight_input(&rec, t0, t1, &options).expect("model input"))
+    });
+    let spans = rec.straights();
+    group.bench_function("session", |b| {
+        b.iter(|| session_input(&rec, &spans, &options))
     });
     group.finish();
 }

@@ -2,8 +2,8 @@
 //! skate heading from skate velocity (as the chords between consecutive samples, then fitted),
 //! u and v from the body–skate offset along and across that heading, the rate of v also from
 //! the body's velocity (no-slip constraint), w measured or simulated, and a per-stroke
-//! weighted least-squares fit of the (T.1.1) series, held to the straight's template of that
-//! skate where the stroke's own samples are sparse, giving a stroke plan.
+//! weighted least-squares fit of the (T.1.1) series, held to the template of that skate over
+//! the session's straights where the stroke's own samples are sparse, giving a stroke plan.
 
 use crate::model::plan::{FORMAT, Initial, Params, Stroke, StrokePlan};
 use crate::model::series::{HARMONICS, Series};
@@ -91,7 +91,7 @@ pub struct StrokeFit {
     /// RMS fit residuals of u, v, w [m] and θ [rad].
     pub rms: [f64; 4],
     /// The stroke's own samples were too sparse for the full series: where they are missing,
-    /// the leg extension is the straight's template for this skate.
+    /// the leg extension is the template for this skate.
     pub pooled: bool,
 }
 
@@ -281,148 +281,226 @@ fn merge_short(mut runs: Vec<(f64, Side)>) -> Vec<(f64, Side)> {
     runs
 }
 
-/// Builds the model input of straight [t0, t1].
+/// Builds the model input of straight [t0, t1], its strokes held to templates of this
+/// straight's strokes ([`session_input`] of the one straight).
 pub fn straight_input(
     rec: &Recording,
     t0: f64,
     t1: f64,
     options: &InputOptions,
 ) -> Result<StraightInput, InputError> {
-    let body = rec
-        .igps
-        .get(&Location::Body)
-        .filter(|b| !b.is_empty())
-        .ok_or(InputError::Missing("iGPS body"))?;
-    let how = options
-        .segmentation
-        .unwrap_or(if !rec.strokes().is_empty() {
-            Segmentation::Events
-        } else if rec.force.len() == 2 {
-            Segmentation::Forces
-        } else {
-            Segmentation::Kinematics
-        });
-    let starts = stroke_starts(rec, t0, t1, how)?;
-    let end = body
-        .window(t0, t1 + TIME_TOLERANCE)
-        .t
-        .last()
-        .copied()
-        .unwrap_or(t1);
-    let mut bounds: Vec<(f64, f64, Side)> = starts
+    session_input(rec, &[(t0, t1)], options)
+        .pop()
+        .expect("one result per span")
+}
+
+/// Builds the model input of the straights `spans` of one session, each stroke held to the
+/// template of its skate over the strokes of all of them. The rate of v at the stroke ends,
+/// which a stroke change turns into speed, is where the sensors see least; a template pooled
+/// over the session has less error there, and the same on every straight: a resistance error
+/// alike at all speeds, which μ absorbs, where errors differing from straight to straight
+/// mimic a speed dependence and bias k1 (measured: v̇ at the ends 0.010 m/s RMS against
+/// 0.035 with each straight's own templates). A straight's v enters the template through a
+/// gain and an offset of its own ([`map_onto_template`]): a faster straight pushes off faster
+/// (the rate of v at take-off moves the body onto the next blade, `v̇ ≈ 2 v_y sin θ`).
+/// One result per span.
+pub fn session_input(
+    rec: &Recording,
+    spans: &[(f64, f64)],
+    options: &InputOptions,
+) -> Vec<Result<StraightInput, InputError>> {
+    let mut straights: Vec<Result<Prepared, InputError>> = spans
         .iter()
-        .enumerate()
-        .map(|(k, (t, side))| (*t, starts.get(k + 1).map_or(end, |n| n.0), *side))
-        .filter(|(a, b, _)| b - a > 1e-9)
+        .map(|&(t0, t1)| Prepared::new(rec, t0, t1, options))
         .collect();
-    // The simulation starts from the measured body state: where the body sensor missed the
-    // first stroke's start, the plan starts at its first body sample.
-    let Some(first) = bounds.first_mut() else {
-        return Err(InputError::NoStrokes { t0, t1 });
-    };
-    let start = body.t[body
-        .t
-        .partition_point(|&t| t < first.0 - TIME_TOLERANCE)
-        .min(body.len() - 1)];
-    if start >= first.1 {
-        return Err(InputError::Stroke {
-            t0: first.0,
-            side: first.2.name(),
-            problem: "no body samples in the first stroke for the initial state".into(),
-        });
-    }
-    let trim = (start - first.0).max(0.0);
-    let max_gap = rec.meta.max_gap.max(0.05);
-    let noise = Noise::of(rec, body);
-    let mut samples: Vec<StrokeSamples> = bounds
-        .iter()
-        .map(|&(s0, s1, side)| StrokeSamples::new(rec, body, (s0, s1), side, max_gap, noise))
-        .collect();
-    if samples.len() > 2 {
-        let mut others: Vec<f64> = samples[..samples.len() - 1]
-            .iter()
-            .map(|s| s.duration)
-            .collect();
-        others.sort_by(f64::total_cmp);
-        let median = others[others.len() / 2];
-        let last = samples.last_mut().expect("more than two strokes");
-        last.nominal = last.duration.max(median);
-    }
     // The heading first; then u and v along and across it, v also from its rate, which the
     // no-slip constraint ties to the body's velocity.
-    let headings = fitted(&samples, Coordinate::Theta, "skate")?;
-    for (s, heading) in samples.iter_mut().zip(&headings) {
-        s.project(&heading.0);
+    let headings = session_fitted(&straights, Coordinate::Theta, "skate");
+    for (p, headings) in straights.iter_mut().flatten().zip(&headings) {
+        for (s, heading) in p.samples.iter_mut().zip(headings.iter().flatten()) {
+            s.project(&heading.0);
+        }
     }
-    let us = fitted(&samples, Coordinate::U, "skate")?;
-    for ((s, heading), u) in samples.iter_mut().zip(&headings).zip(&us) {
-        s.constrain_rates(&heading.0, &u.0);
+    let us = session_fitted(&straights, Coordinate::U, "skate");
+    for ((p, headings), us) in straights.iter_mut().flatten().zip(&headings).zip(&us) {
+        let fitted = headings.iter().flatten().zip(us.iter().flatten());
+        for (s, (heading, u)) in p.samples.iter_mut().zip(fitted) {
+            s.constrain_rates(&heading.0, &u.0);
+        }
     }
-    let vs = fitted(&samples, Coordinate::V, "skate")?;
+    map_onto_template(&mut straights);
+    let vs = session_fitted(&straights, Coordinate::V, "skate");
     let ws = match options.vertical {
-        Vertical::Measured => fitted(&samples, Coordinate::Height, "body")?,
-        Vertical::Simulated {
+        Vertical::Measured => session_fitted(&straights, Coordinate::Height, "body"),
+        Vertical::Simulated { .. } => (straights.iter().flatten())
+            .map(|p| Ok(p.simulated_w(rec, options)))
+            .collect(),
+    };
+    let mut fitted = headings.into_iter().zip(us).zip(vs).zip(ws);
+    (straights.into_iter())
+        .map(|p| {
+            let p = p?;
+            let (((theta, u), v), w) = fitted.next().expect("one fit per prepared straight");
+            p.finish(rec, options, [theta, u, v, w])
+        })
+        .collect()
+}
+
+/// A straight's strokes with their samples, before their series are fitted.
+struct Prepared {
+    how: Segmentation,
+    samples: Vec<StrokeSamples>,
+    /// Time from the first stroke's start to the first body sample, where the plan starts.
+    trim: f64,
+}
+
+impl Prepared {
+    fn new(rec: &Recording, t0: f64, t1: f64, options: &InputOptions) -> Result<Self, InputError> {
+        let body = body_track(rec)?;
+        let how = options
+            .segmentation
+            .unwrap_or(if !rec.strokes().is_empty() {
+                Segmentation::Events
+            } else if rec.force.len() == 2 {
+                Segmentation::Forces
+            } else {
+                Segmentation::Kinematics
+            });
+        let starts = stroke_starts(rec, t0, t1, how)?;
+        let end = body
+            .window(t0, t1 + TIME_TOLERANCE)
+            .t
+            .last()
+            .copied()
+            .unwrap_or(t1);
+        let mut bounds: Vec<(f64, f64, Side)> = starts
+            .iter()
+            .enumerate()
+            .map(|(k, (t, side))| (*t, starts.get(k + 1).map_or(end, |n| n.0), *side))
+            .filter(|(a, b, _)| b - a > 1e-9)
+            .collect();
+        // The simulation starts from the measured body state: where the body sensor missed
+        // the first stroke's start, the plan starts at its first body sample.
+        let Some(first) = bounds.first_mut() else {
+            return Err(InputError::NoStrokes { t0, t1 });
+        };
+        let start = body.t[body
+            .t
+            .partition_point(|&t| t < first.0 - TIME_TOLERANCE)
+            .min(body.len() - 1)];
+        if start >= first.1 {
+            return Err(InputError::Stroke {
+                t0: first.0,
+                side: first.2.name(),
+                problem: "no body samples in the first stroke for the initial state".into(),
+            });
+        }
+        let trim = (start - first.0).max(0.0);
+        let max_gap = rec.meta.max_gap.max(0.05);
+        let noise = Noise::of(rec, body);
+        let mut samples: Vec<StrokeSamples> = bounds
+            .iter()
+            .map(|&(s0, s1, side)| StrokeSamples::new(rec, body, (s0, s1), side, max_gap, noise))
+            .collect();
+        if samples.len() > 2 {
+            let mut others: Vec<f64> = samples[..samples.len() - 1]
+                .iter()
+                .map(|s| s.duration)
+                .collect();
+            others.sort_by(f64::total_cmp);
+            let median = others[others.len() / 2];
+            let last = samples.last_mut().expect("more than two strokes");
+            last.nominal = last.duration.max(median);
+        }
+        Ok(Self { how, samples, trim })
+    }
+
+    /// The simulated vertical motion (5.2.3) of every stroke.
+    fn simulated_w(&self, rec: &Recording, options: &InputOptions) -> Vec<Fitted> {
+        let Vertical::Simulated {
             amplitude,
             z_ave,
             period,
             t_d,
-        } => {
-            let mean = || {
-                (!body.is_empty())
-                    .then(|| body.v.iter().map(|p| p[2]).sum::<f64>() / body.len() as f64)
-            };
-            let z_ave = z_ave.or_else(mean).unwrap_or(1.2);
-            (samples.iter())
-                .map(|s| {
-                    let t = period.unwrap_or(s.duration);
-                    let mut w = simulated_w(amplitude, z_ave, t, t_d.unwrap_or(t / 4.0));
-                    w.period = period;
-                    (w, 0.0, 1, false)
-                })
-                .collect()
-        }
-    };
-    let (mut strokes, fits): (Vec<Stroke>, Vec<StrokeFit>) = (samples.iter())
-        .zip(headings.into_iter().zip(us).zip(vs).zip(ws))
-        .map(|(s, (((theta, u), v), w))| fit_stroke(s, [theta, u, v, w]))
-        .unzip();
-    // The first stroke's series keep their shape; the plan starts at the first body sample.
-    if trim > 0.0 {
-        let s = &mut strokes[0];
-        for series in [&mut s.u, &mut s.v, &mut s.w, &mut s.theta] {
-            *series = series.shifted(trim, s.duration);
-        }
-        s.t0 += trim;
-        s.duration -= trim;
+        } = options.vertical
+        else {
+            unreachable!("only for a simulated vertical motion")
+        };
+        let mean = || {
+            let body = rec.igps.get(&Location::Body).filter(|b| !b.is_empty())?;
+            Some(body.v.iter().map(|p| p[2]).sum::<f64>() / body.len() as f64)
+        };
+        let z_ave = z_ave.or_else(mean).unwrap_or(1.2);
+        (self.samples.iter())
+            .map(|s| {
+                let t = period.unwrap_or(s.duration);
+                let mut w = simulated_w(amplitude, z_ave, t, t_d.unwrap_or(t / 4.0));
+                w.period = period;
+                (w, 0.0, 1, false)
+            })
+            .collect()
     }
-    // Contiguity: each stroke starts exactly where the previous ends.
-    for k in 1..strokes.len() {
-        strokes[k].t0 = strokes[k - 1].t0 + strokes[k - 1].duration;
+
+    /// The plan from the fitted series of every stroke.
+    fn finish(
+        self,
+        rec: &Recording,
+        options: &InputOptions,
+        [theta, u, v, w]: [Result<Vec<Fitted>, InputError>; 4],
+    ) -> Result<StraightInput, InputError> {
+        let (theta, u, v, w) = (theta?, u?, v?, w?);
+        let (mut strokes, fits): (Vec<Stroke>, Vec<StrokeFit>) = (self.samples.iter())
+            .zip(theta.into_iter().zip(u).zip(v).zip(w))
+            .map(|(s, (((theta, u), v), w))| fit_stroke(s, [theta, u, v, w]))
+            .unzip();
+        // The first stroke's series keep their shape; the plan starts at the first body sample.
+        if self.trim > 0.0 {
+            let s = &mut strokes[0];
+            for series in [&mut s.u, &mut s.v, &mut s.w, &mut s.theta] {
+                *series = series.shifted(self.trim, s.duration);
+            }
+            s.t0 += self.trim;
+            s.duration -= self.trim;
+        }
+        // Contiguity: each stroke starts exactly where the previous ends.
+        for k in 1..strokes.len() {
+            strokes[k].t0 = strokes[k - 1].t0 + strokes[k - 1].duration;
+        }
+        let first = &strokes[0];
+        let (p, v) = local_fit(body_track(rec)?, first.t0, VELOCITY_REACH).ok_or_else(|| {
+            InputError::Stroke {
+                t0: first.t0,
+                side: first.side.name(),
+                problem: "no body samples around the stroke start for the initial state".into(),
+            }
+        })?;
+        let plan = StrokePlan {
+            format: FORMAT.into(),
+            params: options.params,
+            initial: Initial {
+                x: p[0],
+                y: p[1],
+                vx: v[0],
+                vy: v[1],
+            },
+            dt: options.dt,
+            strokes,
+        };
+        plan.validate()?;
+        Ok(StraightInput {
+            plan,
+            segmentation: self.how,
+            strokes: fits,
+        })
     }
-    let first = &strokes[0];
-    let (p, v) = local_fit(body, first.t0, VELOCITY_REACH).ok_or_else(|| InputError::Stroke {
-        t0: first.t0,
-        side: first.side.name(),
-        problem: "no body samples around the stroke start for the initial state".into(),
-    })?;
-    let plan = StrokePlan {
-        format: FORMAT.into(),
-        params: options.params,
-        initial: Initial {
-            x: p[0],
-            y: p[1],
-            vx: v[0],
-            vy: v[1],
-        },
-        dt: options.dt,
-        strokes,
-    };
-    plan.validate()?;
-    Ok(StraightInput {
-        plan,
-        segmentation: how,
-        strokes: fits,
-    })
+}
+
+/// The recording's iGPS body track, which every model input needs.
+fn body_track(rec: &Recording) -> Result<&Track<3>, InputError> {
+    rec.igps
+        .get(&Location::Body)
+        .filter(|b| !b.is_empty())
+        .ok_or(InputError::Missing("iGPS body"))
 }
 
 /// The measured leg extension of one stroke: the skate heading θ from the chords between
@@ -457,6 +535,8 @@ struct StrokeSamples {
     /// The rate of v at `rate_tau` that the no-slip constraint gives
     /// ([`StrokeSamples::constrain_rates`]).
     v_rate: Vec<f64>,
+    /// v in this stroke as `gain · template + offset` ([`map_onto_template`]).
+    v_map: (f64, f64),
 }
 
 /// Position noise of the iGPS sensors [m], estimated from the data.
@@ -538,6 +618,7 @@ impl StrokeSamples {
             rate_sigma: Vec::new(),
             rate_share: Vec::new(),
             v_rate: Vec::new(),
+            v_map: (1.0, 0.0),
         };
         // The blade cannot slip sideways, so the skate moves along its heading: the chord
         // between two close samples points along the mean heading between them. Unlike a
@@ -643,11 +724,11 @@ impl StrokeSamples {
 }
 
 /// The (T.1.1) series of one coordinate for `stroke`: a least-squares fit to its own rows and
-/// to the straight's template for that skate (all its strokes' rows in stroke-normalised time,
-/// fitted together and stretched to this stroke), the template weighted by how much the
-/// strokes are seen to differ from it. Strokes of a straight repeat closely, so where the
-/// sensor missed part of a stroke (iGPS skate coverage is about 67 %) its shape comes from its
-/// neighbours, and where it saw the stroke, from its own samples. Also returns the RMS of the
+/// to the template for that skate (all its strokes' rows over the straights built together,
+/// in stroke-normalised time, fitted together and stretched to this stroke), the template
+/// weighted by how much the strokes are seen to differ from it. Strokes repeat closely, so
+/// where the sensor missed part of a stroke (iGPS skate coverage is about 67 %) its shape
+/// comes from the others, and where it saw the stroke, from its own samples. Also returns the RMS of the
 /// value rows' residuals, the harmonics and whether the stroke's own rows were too sparse for
 /// the full series (the template filled in).
 fn coordinate(
@@ -661,7 +742,7 @@ fn coordinate(
         None if rows.values.len() < 2 => return None,
         None => fit_series(&rows, stroke.nominal, own),
         Some(template) => {
-            let mut combined = template.prior(stroke.nominal);
+            let mut combined = template.prior(stroke.nominal, which.map(stroke));
             combined.extend(&rows);
             fit_series(&combined, stroke.nominal, HARMONICS)
         }
@@ -691,11 +772,12 @@ const SPREAD_FLOOR: [f64; 2] = [1e-3, 1e-2];
 /// The template of `which` for `side`'s strokes: their rows pooled, or both skates'
 /// where one skate's leave it short of harmonics (u, v, θ are mirror-symmetric by definition:
 /// outward positive). `None` with fewer than two value rows.
-fn template(side: Side, all: &[StrokeSamples], which: Coordinate) -> Option<Template> {
+fn template(side: Side, all: &[&StrokeSamples], which: Coordinate) -> Option<Template> {
     let pool = |same_side_only: bool| {
         let mut pooled = Rows::default();
         for o in all.iter().filter(|o| !same_side_only || o.side == side) {
-            pooled.extend(&which.rows(o).normalised(o.nominal));
+            let rows = which.rows(o).unmapped(which.map(o));
+            pooled.extend(&rows.normalised(o.nominal));
         }
         pooled
     };
@@ -728,16 +810,24 @@ fn template(side: Side, all: &[StrokeSamples], which: Coordinate) -> Option<Temp
 }
 
 impl Template {
-    /// The template as prior rows for a stroke of length `nominal`: values and rates at
-    /// evenly spaced points, with the between-stroke spread as their standard deviations.
-    fn prior(&self, nominal: f64) -> Rows {
+    /// The template as prior rows for a stroke of length `nominal`, mapped by `(gain,
+    /// offset)`: values and rates at evenly spaced points, with the between-stroke spread as
+    /// their standard deviations.
+    fn prior(&self, nominal: f64, (gain, offset): (f64, f64)) -> Rows {
         let mut rows = Rows::default();
         for k in 0..TEMPLATE_POINTS {
             let s = k as f64 / (TEMPLATE_POINTS - 1) as f64;
             let jet = self.series.eval(s, 1.0);
-            rows.values.push([s * nominal, jet.value, self.spread[0]]);
-            rows.rates
-                .push([s * nominal, jet.rate / nominal, self.spread[1] / nominal]);
+            rows.values.push([
+                s * nominal,
+                gain * jet.value + offset,
+                gain * self.spread[0],
+            ]);
+            rows.rates.push([
+                s * nominal,
+                gain * jet.rate / nominal,
+                gain * self.spread[1] / nominal,
+            ]);
         }
         rows
     }
@@ -769,6 +859,17 @@ impl Rows {
         (rss / self.values.len().max(1) as f64).sqrt()
     }
 
+    /// The rows of `y` where these are of `gain · y + offset`.
+    fn unmapped(mut self, (gain, offset): (f64, f64)) -> Self {
+        for [_, y, sigma] in &mut self.values {
+            (*y, *sigma) = ((*y - offset) / gain, *sigma / gain);
+        }
+        for [_, y, sigma] in &mut self.rates {
+            (*y, *sigma) = (*y / gain, *sigma / gain);
+        }
+        self
+    }
+
     /// The same rows in stroke-normalised time `τ / nominal`.
     fn normalised(mut self, nominal: f64) -> Self {
         for [tau, _, _] in &mut self.values {
@@ -783,18 +884,98 @@ impl Rows {
     }
 }
 
-/// Coordinate `which` of every stroke, each with its skate's template; `sensor` names the
-/// samples a stroke lacks when it cannot be fitted.
-fn fitted(
-    samples: &[StrokeSamples],
+/// Rounds of fitting each straight's v to its skates' templates over the session.
+const MAP_ROUNDS: usize = 3;
+
+/// Finds for every straight the gain and offsets that map the skates' session templates of v
+/// onto its strokes' rows ([`straight_map`]), the templates pooled anew from the rows so
+/// mapped back each round. The gain
+/// comes mostly from the middle of the strokes, which the sensors see best, and carries the
+/// template's shape, pooled over the whole session, to the stroke ends.
+fn map_onto_template(straights: &mut [Result<Prepared, InputError>]) {
+    for _ in 0..MAP_ROUNDS {
+        let templates = {
+            let all: Vec<&StrokeSamples> = (straights.iter().flatten())
+                .flat_map(|p| &p.samples)
+                .collect();
+            [Side::Left, Side::Right].map(|side| template(side, &all, Coordinate::V))
+        };
+        for p in straights.iter_mut().flatten() {
+            let Some((gain, offsets)) = straight_map(&templates, &p.samples) else {
+                continue;
+            };
+            for s in &mut p.samples {
+                s.v_map = (gain, offsets[usize::from(s.side == Side::Right)]);
+            }
+        }
+    }
+}
+
+/// The gain (one for both skates: the straight's speed sets both push-offs) and the offsets
+/// (one per skate) that best map the skates' `templates` of v onto the rows of `strokes`, in
+/// weighted least squares: `v = gain · g + offset`, `v̇ = gain · ġ`. `None` where the rows do
+/// not determine them or the gain is not positive.
+fn straight_map(
+    templates: &[Option<Template>; 2],
+    strokes: &[StrokeSamples],
+) -> Option<(f64, [f64; 2])> {
+    use nalgebra::{Matrix3, Vector3};
+    let (mut n, mut r) = (Matrix3::<f64>::zeros(), Vector3::<f64>::zeros());
+    for stroke in strokes {
+        let right = usize::from(stroke.side == Side::Right);
+        let Some(template) = &templates[right] else {
+            continue;
+        };
+        let rows = Coordinate::V.rows(stroke);
+        let at = |t: f64| template.series.eval(t / stroke.nominal, 1.0);
+        let mut add = |x: Vector3<f64>, y: f64, sigma: f64| {
+            let w = 1.0 / (sigma * sigma);
+            n += w * x * x.transpose();
+            r += w * y * x;
+        };
+        for [t, y, sigma] in rows.values {
+            let mut x = Vector3::new(at(t).value, 0.0, 0.0);
+            x[1 + right] = 1.0;
+            add(x, y, sigma);
+        }
+        for [t, y, sigma] in rows.rates {
+            add(
+                Vector3::new(at(t).rate / stroke.nominal, 0.0, 0.0),
+                y,
+                sigma,
+            );
+        }
+    }
+    // A skate without rows leaves its offset undetermined: pin it at zero.
+    for k in 1..3 {
+        if n[(k, k)] == 0.0 {
+            n[(k, k)] = 1.0;
+        }
+    }
+    let map = n.try_inverse()? * r;
+    (map[0] > 0.0 && map.iter().all(|x| x.is_finite())).then_some((map[0], [map[1], map[2]]))
+}
+
+/// Coordinate `which` of every stroke of every prepared straight, each with its skate's
+/// template over all of them; `sensor` names the samples a stroke lacks when it cannot be
+/// fitted. A straight with such a stroke gets the error (and later fails with it).
+fn session_fitted(
+    straights: &[Result<Prepared, InputError>],
     which: Coordinate,
     sensor: &str,
-) -> Result<Vec<Fitted>, InputError> {
-    let templates = [Side::Left, Side::Right].map(|side| template(side, samples, which));
-    (samples.iter())
-        .map(|s| {
-            let template = templates[usize::from(s.side == Side::Right)].as_ref();
-            coordinate(s, template, which).ok_or_else(|| too_few(s, sensor))
+) -> Vec<Result<Vec<Fitted>, InputError>> {
+    let all: Vec<&StrokeSamples> = (straights.iter().flatten())
+        .flat_map(|p| &p.samples)
+        .collect();
+    let templates = [Side::Left, Side::Right].map(|side| template(side, &all, which));
+    (straights.iter().flatten())
+        .map(|p| {
+            (p.samples.iter())
+                .map(|s| {
+                    let template = templates[usize::from(s.side == Side::Right)].as_ref();
+                    coordinate(s, template, which).ok_or_else(|| too_few(s, sensor))
+                })
+                .collect()
         })
         .collect()
 }
@@ -809,6 +990,15 @@ enum Coordinate {
 }
 
 impl Coordinate {
+    /// This coordinate in `stroke` as `gain · template + offset`: the straight's own for v
+    /// ([`map_onto_template`]), else the template itself.
+    fn map(self, stroke: &StrokeSamples) -> (f64, f64) {
+        match self {
+            Coordinate::V => stroke.v_map,
+            _ => (1.0, 0.0),
+        }
+    }
+
     /// The stroke's rows for this coordinate, times into the stroke.
     fn rows(self, x: &StrokeSamples) -> Rows {
         let values = |tau: &[f64], y: &[f64], sigma: &dyn Fn(usize) -> f64| -> Vec<[f64; 3]> {

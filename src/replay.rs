@@ -4,7 +4,7 @@
 //! [`Overrides`] change the constants or the upper-body motion and re-run one straight.
 
 use crate::model::{Params, Run, Sample, StrokePlan, simulate};
-use crate::model_input::{InputOptions, simulated_w, straight_input, straights};
+use crate::model_input::{InputOptions, session_input, simulated_w, straights};
 use crate::recording::Recording;
 
 /// The simulated vertical motion of the upper body (5.2.3) that replaces a plan's `w`.
@@ -99,18 +99,24 @@ impl Replay {
 
     /// Runs the model over every straight with `overrides`.
     pub fn with_overrides(recording: Recording, overrides: &Overrides) -> Self {
-        let straights = straights(&recording)
-            .into_iter()
-            .enumerate()
+        let spans = straights(&recording);
+        // Straights without a stored plan get one from the measurement, built together.
+        let mut inputs = if recording.plans.len() < spans.len() {
+            let defaults = recording.meta.params();
+            session_input(&recording, &spans, &InputOptions::new(defaults))
+        } else {
+            Vec::new()
+        }
+        .into_iter();
+        let straights = (spans.into_iter().enumerate())
             .map(|(k, (t0, t1))| {
+                let input = inputs.next();
                 let plan = match recording.plans.get(k) {
                     Some(plan) => Ok(plan.clone()),
-                    None => {
-                        let defaults = recording.meta.params();
-                        straight_input(&recording, t0, t1, &InputOptions::new(defaults))
-                            .map(|input| input.plan)
-                            .map_err(|e| e.to_string())
-                    }
+                    None => input
+                        .expect("an input per straight")
+                        .map(|input| input.plan)
+                        .map_err(|e| e.to_string()),
                 };
                 let mut straight = StraightModel {
                     t0,

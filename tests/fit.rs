@@ -8,7 +8,7 @@ use skater::fit::{
 };
 use skater::model::example::SteadyStraight;
 use skater::model::{Params, StrokePlan, simulate};
-use skater::model_input::{InputOptions, noise_again, straight_input, stroke_plans};
+use skater::model_input::{InputOptions, noise_again, session_input, straight_input, stroke_plans};
 use skater::recording::synth::{SynthOptions, synthesize};
 use skater::recording::{Location, Recording};
 
@@ -84,6 +84,32 @@ fn lap_segments(rec: &Recording, positions: Positions) -> Vec<Segment> {
         .map(|((t0, t1), plan)| Segment {
             plan: plan.clone(),
             measurement: Measurement::with_positions(rec, *t0, *t1, positions),
+        })
+        .collect()
+}
+
+/// Each straight of `rec` with the model input built from its measurement, the session at
+/// once (as `skater fit` does).
+fn measured_segments(rec: &Recording) -> Vec<Segment> {
+    let spans = rec.straights();
+    (session_input(rec, &spans, &InputOptions::new(truth())).into_iter())
+        .zip(spans)
+        .map(|(input, (t0, t1))| Segment {
+            plan: input.unwrap().plan,
+            measurement: Measurement::new(rec, t0, t1),
+        })
+        .collect()
+}
+
+/// The model input of `rec`'s straights built again `count` times from the data with their
+/// iGPS noise added once more ([`noise_again`]), as `skater fit --input-replicates` does.
+fn input_replicates(rec: &Recording, count: u64) -> Vec<Vec<StrokePlan>> {
+    (0..count)
+        .map(|b| {
+            let again = noise_again(rec, 100 + b);
+            (measured_segments(&again).into_iter())
+                .map(|s| s.plan)
+                .collect()
         })
         .collect()
 }
@@ -361,12 +387,53 @@ fn alpha_k1_and_mu_come_back_when_the_start_is_fitted() {
 }
 
 #[test]
+fn alpha_k1_and_mu_come_back_from_the_leg_extension_built_from_measurement() {
+    // The whole pipeline: four noisy laps at ±8 % (iGPS σ 1.5 mm, 67 % coverage on the
+    // skates and 82 % on the body, clustered gaps; noisy force skates), the leg extension
+    // built from that measurement (appendix T, the skates' templates pooled over the
+    // session), α, k1 and μ fitted from the default constants with the straights' starts:
+    // within the tolerances (α 0.05, k1 5 %, μ 0.001) for five seeds. Found: α 0.072,
+    // 0.101, 0.077, 0.110, 0.064; k1 0.310, 0.306, 0.303, 0.297, 0.299; μ 0.0052, 0.0056,
+    // 0.0056, 0.0062, 0.0067. With templates of each straight alone, seed 2 gives k1 0.17.
+    let start = Trial {
+        params: Params::default(),
+        shift: 0.0,
+        vertical: None,
+    };
+    let options = FitOptions {
+        starts: 2,
+        intervals: Intervals::Curvature,
+        ..FitOptions::default()
+    };
+    for seed in 1..=5 {
+        let rec = noisy_laps(seed, 4);
+        let f = fit(
+            &measured_segments(&rec),
+            start,
+            &three_constants(),
+            &options,
+            |_| {},
+        )
+        .unwrap();
+        for (c, e) in &f.estimates {
+            let (t, tolerance) = truth_of(c);
+            assert!(
+                (e.value - t).abs() < tolerance,
+                "seed {seed}, {}: {e:?} vs truth {t}",
+                c.name()
+            );
+        }
+    }
+}
+
+#[test]
 fn intervals_stay_honest_when_the_model_input_is_built_from_measurement() {
-    // Four laps at ±8 %, the leg extension built from the noisy iGPS data (appendix T): its
-    // error at the stroke ends is systematic and differs from straight to straight, so the
-    // intervals from J alone (measurement noise only) can miss the truth; widened to the
-    // spread of the leave-one-straight-out fits they cover it as 95 % intervals should: of
-    // ten (five seeds, k1 and μ) at least nine, and a miss by no more than a fifth of the
+    // Four laps at ±8 %, the leg extension built from the noisy iGPS data: its error is not
+    // measurement noise, and what the straights share of it (their templates are pooled over
+    // the session) no leave-one-straight-out fit can see. Widened to the spread of refits
+    // with the input built again from the data with their noise added once more (as `skater
+    // fit` does by default), the intervals cover the truth as 95 % intervals should: of ten
+    // (five seeds, k1 and μ) at least nine, and a miss by no more than a fifth of the
     // interval's width. With the true input the same intervals stay narrow.
     let (constants, start) = friction_fit();
     let options = FitOptions {
@@ -377,17 +444,10 @@ fn intervals_stay_honest_when_the_model_input_is_built_from_measurement() {
     let mut misses = Vec::new();
     for seed in 1..=5 {
         let rec = noisy_laps(seed, 4);
-        let measured: Vec<Segment> = rec
-            .straights()
-            .iter()
-            .map(|&(t0, t1)| Segment {
-                plan: straight_input(&rec, t0, t1, &InputOptions::new(truth()))
-                    .unwrap()
-                    .plan,
-                measurement: Measurement::new(&rec, t0, t1),
-            })
-            .collect();
-        let f = fit(&measured, start, &constants, &options, |_| {}).unwrap();
+        let measured = measured_segments(&rec);
+        let mut f = fit(&measured, start, &constants, &options, |_| {}).unwrap();
+        let replicates = input_replicates(&rec, 4);
+        widen_to_input_spread(&mut f, &measured, &constants, &options, &replicates);
         for (c, e) in &f.estimates {
             let t = truth_of(c).0;
             let outside = (e.lo - t).max(t - e.hi);
@@ -417,13 +477,13 @@ fn intervals_stay_honest_when_the_model_input_is_built_from_measurement() {
 
 #[test]
 fn the_input_rebuilt_with_its_noise_again_shows_a_bias_all_straights_share() {
-    // Seed 2: the leg extension built from measurement is off at the stroke ends in the same
-    // way on all four straights, so every straight, and every leave-one-out fit, agrees on
-    // constants away from the truth (α, k1 and μ fitted: k1 0.174 [0.165, 0.183], μ 0.0169
-    // [0.0159, 0.0180]). Refitting with the input rebuilt from the data with their noise
-    // added once more shows how loosely the input, and with it the constants, is determined:
-    // widened to that spread (k1 [0.10, 0.53], μ and α their whole ranges) the intervals
-    // contain the truth and say that these data do not separate the constants.
+    // Seed 1: the leg extension built from measurement is off at the stroke ends in the same
+    // way on all four straights (the session's templates), so every straight, and every
+    // leave-one-out fit, agrees on constants a little away from the truth (α, k1 and μ
+    // fitted: k1 0.310 [0.304, 0.316], μ 0.0052 [0.0046, 0.0058]): falsely precise.
+    // Refitting with the input rebuilt from the data with their noise added once more shows
+    // how closely the input, and with it the constants, is determined: widened to that
+    // spread (k1 [0.294, 0.326], μ [0.0038, 0.0066], α [0, 0.30]) they contain the truth.
     let constants = three_constants();
     let (_, start) = friction_fit();
     let options = FitOptions {
@@ -431,30 +491,19 @@ fn the_input_rebuilt_with_its_noise_again_shows_a_bias_all_straights_share() {
         intervals: Intervals::Curvature,
         ..FitOptions::default()
     };
-    let rec = noisy_laps(2, 4);
-    let plans = |rec: &Recording| -> Vec<StrokePlan> {
-        rec.straights()
-            .iter()
-            .map(|&(t0, t1)| {
-                straight_input(rec, t0, t1, &InputOptions::new(truth()))
-                    .unwrap()
-                    .plan
-            })
-            .collect()
-    };
-    let segments: Vec<Segment> = (rec.straights().iter().zip(plans(&rec)))
-        .map(|(&(t0, t1), plan)| Segment {
-            plan,
-            measurement: Measurement::new(&rec, t0, t1),
-        })
-        .collect();
+    let rec = noisy_laps(1, 4);
+    let segments = measured_segments(&rec);
     let mut f = fit(&segments, start, &constants, &options, |_| {}).unwrap();
     let narrow_misses = (f.estimates.iter())
         .filter(|(c, e)| !(e.lo..=e.hi).contains(&truth_of(c).0))
         .count();
-    let replicates: Vec<Vec<StrokePlan>> =
-        (0..6).map(|b| plans(&noise_again(&rec, 100 + b))).collect();
-    widen_to_input_spread(&mut f, &segments, &constants, &options, &replicates);
+    widen_to_input_spread(
+        &mut f,
+        &segments,
+        &constants,
+        &options,
+        &input_replicates(&rec, 6),
+    );
     for (c, e) in &f.estimates {
         let t = truth_of(c).0;
         assert!(
@@ -471,10 +520,10 @@ fn the_input_rebuilt_with_its_noise_again_shows_a_bias_all_straights_share() {
 
 #[test]
 fn pooled_strokes_do_not_carry_the_input_errors_at_the_stroke_changes() {
-    // Seed 2, where the input built from measurement is off at the stroke ends alike on all
-    // four straights (whole straights: k1 and μ far off, see above). Each stroke run from the
-    // measured state at its start keeps such an error inside its stroke: the pooled strokes
-    // give the same constants with the measured input as with the true one.
+    // Seed 2 with the input built straight by straight, off at the stroke ends alike on all
+    // four straights (whole straights: k1 0.17, μ 0.017). Each stroke run from the measured
+    // state at its start keeps such an error inside its stroke: the pooled strokes give the
+    // same constants with the measured input as with the true one.
     let rec = noisy_laps(2, 4);
     let (constants, start) = friction_fit();
     let options = FitOptions {

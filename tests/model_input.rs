@@ -3,7 +3,9 @@
 
 use skater::model::plan::Stroke;
 use skater::model::{Side, simulate};
-use skater::model_input::{InputOptions, Segmentation, straight_input, straights, stroke_starts};
+use skater::model_input::{
+    InputOptions, Segmentation, session_input, straight_input, straights, stroke_starts,
+};
 use skater::recording::synth::{SynthOptions, synthesize};
 use skater::recording::{Location, Recording};
 
@@ -236,8 +238,9 @@ fn the_rate_of_the_lateral_extension_holds_up_at_the_stroke_ends() {
     // takes what it allows: the speed after the change moves by about 2 sin θ ≈ 0.3 times
     // any error in v̇ at the two ends. The skate sensor often misses those ends; the body's
     // velocity (which the no-slip constraint ties to v̇) and the straight's other strokes
-    // fill them in. RMS over 72 strokes 0.038 m/s, worst 0.18 (skate samples alone: 0.106
-    // and 0.56).
+    // fill them in; pooled over the whole session, each straight mapped onto them by a gain
+    // of its own. RMS over 72 strokes 0.0099 m/s, worst 0.025 (templates of each straight
+    // alone: 0.035 and 0.155; skate samples alone: 0.106 and 0.56).
     let mut errors = Vec::new();
     at_stroke_ends(|_, _, t, fitted, truth| {
         errors.push(fitted.leg_at(t).v.rate - truth.leg_at(t).v.rate)
@@ -245,13 +248,14 @@ fn the_rate_of_the_lateral_extension_holds_up_at_the_stroke_ends() {
     let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
     let worst = errors.iter().fold(0.0f64, |m, e| m.max(e.abs()));
     assert!(
-        rms < 0.05 && worst < 0.25,
+        rms < 0.015 && worst < 0.04,
         "v̇ at the ends: RMS {rms}, worst {worst} m/s"
     );
 }
 
 /// Calls `check(seed, straight, t, fitted, truth)` at both ends of every stroke of the input
-/// built from three seeds of four noisy laps at ±8 %, with the stroke that generated it.
+/// built from three seeds of four noisy laps at ±8 % (the whole session at once, as `skater
+/// fit` builds it), with the stroke that generated it.
 fn at_stroke_ends(mut check: impl FnMut(u64, usize, f64, &Stroke, &Stroke)) {
     for seed in [1, 2, 3] {
         let rec = synthesize(&SynthOptions {
@@ -261,9 +265,13 @@ fn at_stroke_ends(mut check: impl FnMut(u64, usize, f64, &Stroke, &Stroke)) {
             ..SynthOptions::default()
         })
         .unwrap();
-        for (k, (t0, t1)) in straights(&rec).into_iter().enumerate() {
-            let input =
-                straight_input(&rec, t0, t1, &InputOptions::new(rec.plans[k].params)).unwrap();
+        let inputs = session_input(
+            &rec,
+            &straights(&rec),
+            &InputOptions::new(rec.plans[0].params),
+        );
+        for (k, input) in inputs.into_iter().enumerate() {
+            let input = input.unwrap();
             for (fitted, truth) in input.plan.strokes.iter().zip(&rec.plans[k].strokes) {
                 for t in [fitted.t0 + 1e-9, fitted.t1() - 1e-9] {
                     check(seed, k, t, fitted, truth);

@@ -12,7 +12,7 @@ use skater::fit::{
     sensitivity, started, widen_to_input_spread,
 };
 use skater::model::{Params, StrokePlan, Summary, simulate};
-use skater::model_input::{InputOptions, noise_again, straight_input, straights, stroke_plans};
+use skater::model_input::{InputOptions, noise_again, session_input, straights, stroke_plans};
 use skater::recording::Recording;
 use skater::recording::store::save;
 use std::collections::{BTreeMap, BTreeSet};
@@ -152,24 +152,22 @@ fn straight_segments(
     params: Params,
     positions: Positions,
 ) -> Vec<(usize, Segment)> {
-    straights(rec)
-        .into_iter()
-        .enumerate()
-        .filter_map(
-            |(k, (t0, t1))| match straight_input(rec, t0, t1, &InputOptions::new(params)) {
-                Ok(input) => Some((
-                    k,
-                    Segment {
-                        plan: input.plan,
-                        measurement: Measurement::with_positions(rec, t0, t1, positions),
-                    },
-                )),
-                Err(e) => {
-                    eprintln!("warning: straight {k}: no model input ({e}); left out");
-                    None
-                }
-            },
-        )
+    let spans = straights(rec);
+    let inputs = session_input(rec, &spans, &InputOptions::new(params));
+    (spans.into_iter().zip(inputs).enumerate())
+        .filter_map(|(k, ((t0, t1), input))| match input {
+            Ok(input) => Some((
+                k,
+                Segment {
+                    plan: input.plan,
+                    measurement: Measurement::with_positions(rec, t0, t1, positions),
+                },
+            )),
+            Err(e) => {
+                eprintln!("warning: straight {k}: no model input ({e}); left out");
+                None
+            }
+        })
         .collect()
 }
 
@@ -188,12 +186,10 @@ fn input_replicates(
     (0..count as u64)
         .map(|seed| {
             let again = noise_again(rec, seed);
-            (spans.iter().enumerate())
+            let inputs = session_input(&again, &spans, &InputOptions::new(params));
+            (inputs.into_iter().enumerate())
                 .filter(|(k, _)| wanted.contains(k))
-                .filter_map(|(k, &(t0, t1))| {
-                    let input = straight_input(&again, t0, t1, &InputOptions::new(params));
-                    Some((k, input.ok()?.plan))
-                })
+                .filter_map(|(k, input)| Some((k, input.ok()?.plan)))
                 .collect()
         })
         .collect()
@@ -500,7 +496,8 @@ pub fn whatif(args: WhatifArgs) -> Result<(), Failure> {
     let base = match rec.plans.get(args.straight) {
         Some(plan) => plan.clone(),
         None => {
-            straight_input(&rec, t0, t1, &InputOptions::new(rec.meta.params()))
+            let options = InputOptions::new(rec.meta.params());
+            (session_input(&rec, &spans, &options).swap_remove(args.straight))
                 .map_err(Failure::input)?
                 .plan
         }

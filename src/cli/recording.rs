@@ -413,7 +413,7 @@ pub enum SegmentationArg {
 }
 
 pub fn plan(args: PlanArgs) -> Result<(), Failure> {
-    use skater::model_input::{InputOptions, Segmentation, Vertical, straight_input, straights};
+    use skater::model_input::{InputOptions, Segmentation, Vertical, session_input, straights};
     let rec = open(&args.recording)?;
     let spans = straights(&rec);
     let Some(&(t0, t1)) = spans.get(args.straight) else {
@@ -437,7 +437,7 @@ pub fn plan(args: PlanArgs) -> Result<(), Failure> {
         }
         options.vertical = Vertical::simulated(amplitude);
     }
-    let input = straight_input(&rec, t0, t1, &options)
+    let input = (session_input(&rec, &spans, &options).swap_remove(args.straight))
         .with_context(|| format!("{}: straight {}", args.recording.display(), args.straight))
         .map_err(Failure::input)?;
     write_plan(&input.plan, &args.out)?;
