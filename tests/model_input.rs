@@ -67,10 +67,16 @@ fn leg_extension_is_recovered_from_noise_free_positions() {
     let spans = straights(&rec);
     assert_eq!(spans.len(), 2);
     let truth = rec.plans.clone();
-    for (k, (t0, t1)) in spans.into_iter().enumerate() {
-        let mut options = InputOptions::new(truth[k].params);
-        options.segmentation = Some(Segmentation::Forces);
-        let input = straight_input(&rec, t0, t1, &options).expect("model input");
+    let mut options = InputOptions::new(truth[0].params);
+    options.segmentation = Some(Segmentation::Forces);
+    // Each straight alone, and both built together (templates pooled over the session).
+    let alone = spans
+        .iter()
+        .map(|&(t0, t1)| straight_input(&rec, t0, t1, &options));
+    let together = session_input(&rec, &spans, &options);
+    for (k, input) in alone.chain(together).enumerate() {
+        let k = k % spans.len();
+        let input = input.expect("model input");
         let plan = &input.plan;
         assert_eq!(plan.strokes.len(), truth[k].strokes.len());
         // Compare the fitted and generating series on a fine grid inside every stroke.
