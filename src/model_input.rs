@@ -332,9 +332,27 @@ pub fn session_input(
     let vs = session_fitted(&straights, Coordinate::V, "skate");
     let ws = match options.vertical {
         Vertical::Measured => session_fitted(&straights, Coordinate::Height, "body"),
-        Vertical::Simulated { .. } => (straights.iter().flatten())
-            .map(|p| Ok(p.simulated_w(rec, options)))
-            .collect(),
+        Vertical::Simulated {
+            amplitude,
+            z_ave,
+            period,
+            t_d,
+        } => {
+            let mean = || {
+                let body = body_track(rec).ok()?;
+                Some(body.v.iter().map(|p| p[2]).sum::<f64>() / body.len() as f64)
+            };
+            let z_ave = z_ave.or_else(mean).unwrap_or(1.2);
+            let stroke_w = |s: &StrokeSamples| {
+                let t = period.unwrap_or(s.duration);
+                let mut w = simulated_w(amplitude, z_ave, t, t_d.unwrap_or(t / 4.0));
+                w.period = period;
+                (w, 0.0, 1, false)
+            };
+            (straights.iter().flatten())
+                .map(|p| Ok(p.samples.iter().map(stroke_w).collect()))
+                .collect()
+        }
     };
     let mut fitted = headings.into_iter().zip(us).zip(vs).zip(ws);
     (straights.into_iter())
@@ -413,32 +431,6 @@ impl Prepared {
             last.nominal = last.duration.max(median);
         }
         Ok(Self { how, samples, trim })
-    }
-
-    /// The simulated vertical motion (5.2.3) of every stroke.
-    fn simulated_w(&self, rec: &Recording, options: &InputOptions) -> Vec<Fitted> {
-        let Vertical::Simulated {
-            amplitude,
-            z_ave,
-            period,
-            t_d,
-        } = options.vertical
-        else {
-            unreachable!("only for a simulated vertical motion")
-        };
-        let mean = || {
-            let body = rec.igps.get(&Location::Body).filter(|b| !b.is_empty())?;
-            Some(body.v.iter().map(|p| p[2]).sum::<f64>() / body.len() as f64)
-        };
-        let z_ave = z_ave.or_else(mean).unwrap_or(1.2);
-        (self.samples.iter())
-            .map(|s| {
-                let t = period.unwrap_or(s.duration);
-                let mut w = simulated_w(amplitude, z_ave, t, t_d.unwrap_or(t / 4.0));
-                w.period = period;
-                (w, 0.0, 1, false)
-            })
-            .collect()
     }
 
     /// The plan from the fitted series of every stroke.
