@@ -737,21 +737,9 @@ fn leave_one_out(
     }
     let estimates: Vec<Vec<f64>> = (0..n)
         .map(|k| {
-            let rest: Vec<Segment> = segments
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| *i != k)
-                .map(|(_, s)| s.clone())
-                .collect();
-            let rest_starts: Vec<StartOffset> = starts
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| *i != k)
-                .map(|(_, s)| *s)
-                .collect();
             refit(
-                &rest,
-                (trial, &rest_starts),
+                &all_but(segments, k),
+                (trial, &all_but(starts, k)),
                 constants,
                 options,
                 evaluations,
@@ -767,6 +755,13 @@ fn leave_one_out(
             student_t975(n - 1) * variance.sqrt()
         })
         .collect()
+}
+
+/// `items` without the one at `k`.
+fn all_but<T: Clone>(items: &[T], k: usize) -> Vec<T> {
+    let mut rest = items.to_vec();
+    rest.remove(k);
+    rest
 }
 
 /// Widens `fitted`'s intervals to how far the constants move when the model input is built

@@ -886,12 +886,7 @@ const MAP_ROUNDS: usize = 3;
 /// template's shape, pooled over the whole session, to the stroke ends.
 fn map_onto_template(straights: &mut [Result<Prepared, InputError>]) {
     for _ in 0..MAP_ROUNDS {
-        let templates = {
-            let all: Vec<&StrokeSamples> = (straights.iter().flatten())
-                .flat_map(|p| &p.samples)
-                .collect();
-            [Side::Left, Side::Right].map(|side| template(side, &all, Coordinate::V))
-        };
+        let templates = session_templates(straights, Coordinate::V);
         for p in straights.iter_mut().flatten() {
             let Some((gain, offsets)) = straight_map(&templates, &p.samples) else {
                 continue;
@@ -948,6 +943,17 @@ fn straight_map(
     (map[0] > 0.0 && map.iter().all(|x| x.is_finite())).then_some((map[0], [map[1], map[2]]))
 }
 
+/// The left and right skates' templates of `which` over every prepared straight's strokes.
+fn session_templates(
+    straights: &[Result<Prepared, InputError>],
+    which: Coordinate,
+) -> [Option<Template>; 2] {
+    let all: Vec<&StrokeSamples> = (straights.iter().flatten())
+        .flat_map(|p| &p.samples)
+        .collect();
+    [Side::Left, Side::Right].map(|side| template(side, &all, which))
+}
+
 /// Coordinate `which` of every stroke of every prepared straight, each with its skate's
 /// template over all of them; `sensor` names the samples a stroke lacks when it cannot be
 /// fitted. A straight with such a stroke gets the error (and later fails with it).
@@ -956,10 +962,7 @@ fn session_fitted(
     which: Coordinate,
     sensor: &str,
 ) -> Vec<Result<Vec<Fitted>, InputError>> {
-    let all: Vec<&StrokeSamples> = (straights.iter().flatten())
-        .flat_map(|p| &p.samples)
-        .collect();
-    let templates = [Side::Left, Side::Right].map(|side| template(side, &all, which));
+    let templates = session_templates(straights, which);
     (straights.iter().flatten())
         .map(|p| {
             (p.samples.iter())
