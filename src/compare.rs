@@ -4,7 +4,8 @@
 //! measurement times.
 
 use crate::model::{Run, Sample};
-use crate::recording::{Location, Recording, Track, noise_level};
+use crate::numeric::noise_level;
+use crate::recording::{Location, Recording, Track};
 use serde::Serialize;
 
 /// The compared variables, in the order of [`Residuals`].

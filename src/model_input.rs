@@ -8,7 +8,8 @@
 use crate::model::plan::{FORMAT, Initial, Params, Stroke, StrokePlan};
 use crate::model::series::{HARMONICS, Series};
 use crate::model::{Side, dynamics::Blade, plan::LegExtension};
-use crate::recording::{Location, Recording, Track, noise_level};
+use crate::numeric::noise_level;
+use crate::recording::{Location, Recording, Track};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 use std::f64::consts::TAU;

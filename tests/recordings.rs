@@ -89,7 +89,7 @@ fn an_indexed_window_read_matches_the_full_read() {
     assert!(file.warnings.is_empty(), "{:?}", file.warnings);
     let full = file.read().unwrap();
     let part = file.read_window(47.0, 48.0).unwrap();
-    let expected = skater::recording::store::window(&full, 47.0, 48.0);
+    let expected = full.window(47.0, 48.0);
     assert_same_streams(&expected, &part);
     assert!(
         part.force[&Side::Left].len() == 100,

@@ -1,7 +1,7 @@
 //! A live feed for the viewer (`skater view --listen`): a thread runs the Rerun listener,
 //! decodes what SDKs stream and, when asked, records it; the UI takes the samples each frame.
 
-use crate::recording::{Recording, SessionMeta, StreamId};
+use crate::recording::{Recording, SessionMeta};
 use crate::rerun::ingest::{Decoder, Listener, Recorder, Sample};
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
@@ -98,20 +98,7 @@ pub fn append(recording: &mut Recording, samples: &[Sample]) -> Option<f64> {
     let mut latest: Option<f64> = None;
     for s in samples {
         latest = Some(latest.map_or(s.t, |l| l.max(s.t)));
-        match s.stream {
-            StreamId::Igps(loc) => recording.igps.entry(loc).or_default().push(s.t, s.v),
-            StreamId::Lpm(loc) => recording
-                .lpm
-                .entry(loc)
-                .or_default()
-                .push(s.t, [s.v[0], s.v[1]]),
-            StreamId::Lean(side) => recording.lean.entry(side).or_default().push(s.t, [s.v[0]]),
-            StreamId::Force(side) => recording
-                .force
-                .entry(side)
-                .or_default()
-                .push(s.t, [s.v[0], s.v[1]]),
-        }
+        recording.push_sample(s.stream, s.t, s.v);
     }
     if let Some(end) = latest {
         recording.drop_before(end - LIVE_WINDOW);
@@ -123,7 +110,7 @@ pub fn append(recording: &mut Recording, samples: &[Sample]) -> Option<f64> {
 mod tests {
     use super::*;
     use crate::model::Side;
-    use crate::recording::Location;
+    use crate::recording::{Location, StreamId};
 
     #[test]
     fn live_samples_go_into_their_tracks_and_old_ones_leave() {

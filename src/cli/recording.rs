@@ -9,7 +9,7 @@ use skater::recording::clean::CleanOptions;
 use skater::recording::import::{export_csv, import_into};
 use skater::recording::store::{load, save};
 use skater::recording::synth::{SynthOptions, synthesize};
-use skater::recording::{Location, Recording, SessionMeta, StreamId};
+use skater::recording::{AnyTrack, Location, Recording, SessionMeta, StreamId};
 use std::path::{Path, PathBuf};
 
 /// Import sensor CSV files (one per sensor and location) into an MCAP recording.
@@ -278,13 +278,8 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
         straights.clone()
     };
     say!("  sensors:");
-    for (id, _) in rec.streams() {
-        let (n, period, coverage, gaps) = match id {
-            StreamId::Igps(l) => stats(&rec.igps[&l], &spans),
-            StreamId::Lpm(l) => stats(&rec.lpm[&l], &spans),
-            StreamId::Lean(s) => stats(&rec.lean[&s], &spans),
-            StreamId::Force(s) => stats(&rec.force[&s], &spans),
-        };
+    for (id, track) in rec.streams() {
+        let (n, period, coverage, gaps) = stats(track, &spans);
         let rate = period.map_or("-".to_owned(), |p| format!("{:.1} Hz", 1.0 / p));
         say!(
             "    {id:<18} {n:>7} samples  {rate:>9}  coverage {:5.1} %  [{}]",
@@ -341,8 +336,8 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-fn stats<const N: usize>(
-    track: &skater::recording::Track<N>,
+fn stats(
+    track: &dyn AnyTrack,
     spans: &[(f64, f64)],
 ) -> (usize, Option<f64>, f64, Vec<skater::recording::Gap>) {
     let total: f64 = spans.iter().map(|(a, b)| b - a).sum();
@@ -359,7 +354,7 @@ fn stats<const N: usize>(
         .iter()
         .flat_map(|(a, b)| track.gaps_in(*a, *b))
         .collect();
-    (track.len(), track.nominal_period(), coverage, gaps)
+    (track.times().len(), track.nominal_period(), coverage, gaps)
 }
 
 pub fn export(args: ExportArgs) -> Result<(), Failure> {

@@ -7,7 +7,8 @@
 //! each side alone): smooth motion leaves residuals at noise level, a spike stands out from
 //! all of them, and a sample next to a kink of the motion fits the side that does not cross it.
 
-use super::{CleaningReport, Track, median};
+use super::{CleaningReport, Track};
+use crate::numeric::median;
 use glam::{DMat3, DVec3};
 
 /// |z| above which a sample is an outlier (p < 0.001, Field 2005).

@@ -192,7 +192,8 @@ pub fn file_name(id: StreamId) -> String {
 pub fn export_csv(recording: &Recording, dir: &Path) -> std::io::Result<Vec<(StreamId, PathBuf)>> {
     std::fs::create_dir_all(dir)?;
     let mut written = Vec::new();
-    for (id, _) in recording.streams() {
+    let ids: Vec<StreamId> = recording.streams().map(|(id, _)| id).collect();
+    for id in ids {
         let rows = recording.rows(id).unwrap_or_default();
         let path = dir.join(file_name(id));
         write_atomic(&path, |w| {

@@ -1,0 +1,137 @@
+//! Small numerical tools the data layers share: medians and robust spreads, the white-noise
+//! level of a sampled signal, local least-squares polynomials in time, and runs of samples
+//! that no gap interrupts.
+
+use nalgebra::{DMatrix, DVector, SVD};
+use std::ops::Range;
+
+/// Factor that turns a median absolute deviation into a standard deviation for normal data.
+pub const MAD_TO_SD: f64 = 1.4826;
+
+/// The median (the upper one of an even count), reordering `values`; `None` when empty.
+pub fn median(values: &mut [f64]) -> Option<f64> {
+    let mid = values.len() / 2;
+    (!values.is_empty()).then(|| *values.select_nth_unstable_by(mid, f64::total_cmp).1)
+}
+
+/// Robust centre and spread of `values`: the median and [`MAD_TO_SD`] times the median
+/// absolute deviation from it (zeros when empty). Reorders `values`.
+pub fn robust_centre_spread(values: &mut [f64]) -> (f64, f64) {
+    let centre = median(values).unwrap_or(0.0);
+    let mut deviations: Vec<f64> = values.iter().map(|v| (v - centre).abs()).collect();
+    (centre, MAD_TO_SD * median(&mut deviations).unwrap_or(0.0))
+}
+
+/// White-noise level of a sampled signal: from the second differences `x_i - (interpolated
+/// neighbours)` of consecutive samples, robustly (median absolute deviation), so that the
+/// signal's own smooth motion and its few jumps do not count.
+pub fn noise_level(t: &[f64], x: impl Fn(usize) -> f64) -> f64 {
+    let mut d: Vec<f64> = (1..t.len().saturating_sub(1))
+        .filter_map(|i| {
+            let (h0, h1) = (t[i] - t[i - 1], t[i + 1] - t[i]);
+            if h0 <= 0.0 || h1 <= 0.0 || h0.max(h1) > 2.0 * h0.min(h1) {
+                return None;
+            }
+            let (w0, w1) = (h1 / (h0 + h1), h0 / (h0 + h1));
+            Some((x(i) - w0 * x(i - 1) - w1 * x(i + 1)) / (1.0 + w0 * w0 + w1 * w1).sqrt())
+        })
+        .collect();
+    d.iter_mut().for_each(|x| *x = x.abs());
+    MAD_TO_SD * median(&mut d).unwrap_or(0.0)
+}
+
+/// A least-squares polynomial `Σ_k c_k (t - t0)^k` through samples at given times, set up
+/// once for its times (the SVD of the design matrix) and then solved for any values there:
+/// the local fits that differentiate positions, bridge short gaps and predict a sample from
+/// its neighbours.
+pub struct LocalPolynomial {
+    svd: SVD<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    samples: usize,
+}
+
+impl LocalPolynomial {
+    /// The polynomial of `degree` in `t - t0` through samples at `times`; `None` with fewer
+    /// samples than coefficients.
+    pub fn new(times: &[f64], t0: f64, degree: usize) -> Option<Self> {
+        let columns = degree + 1;
+        if times.len() < columns {
+            return None;
+        }
+        let design = DMatrix::from_fn(times.len(), columns, |r, c| (times[r] - t0).powi(c as i32));
+        Some(Self {
+            svd: design.svd(true, true),
+            samples: times.len(),
+        })
+    }
+
+    /// The coefficients `c_0, c_1, …` for `values` at the times (value, rate, half the
+    /// curvature at `t0`, …); `None` where the fit fails.
+    pub fn coefficients(&self, values: impl Iterator<Item = f64>) -> Option<DVector<f64>> {
+        let b = DVector::from_iterator(self.samples, values);
+        self.svd.solve(&b, 1e-12).ok()
+    }
+
+    /// Standard deviation of coefficient `k` per unit noise of the values:
+    /// `sqrt([(AᵀA)⁻¹]_kk) = sqrt(Σ_j V_kj² / s_j²)`; infinite where the fit is singular.
+    pub fn coefficient_sd(&self, k: usize) -> f64 {
+        let Some(v_t) = self.svd.v_t.as_ref() else {
+            return f64::INFINITY;
+        };
+        (0..self.svd.singular_values.len())
+            .map(|j| (v_t[(j, k)] / self.svd.singular_values[j]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    }
+}
+
+/// Index ranges of the runs of samples at `t` that no gap interrupts (an interval over 1.5
+/// `period`s; no period: never), each of two samples or more: what a line may join.
+pub fn unbroken_runs(t: &[f64], period: Option<f64>) -> Vec<Range<usize>> {
+    let limit = period.map_or(f64::INFINITY, |p| 1.5 * p);
+    let mut runs: Vec<Range<usize>> = Vec::new();
+    for i in 0..t.len() {
+        match runs.last_mut() {
+            Some(run) if t[i] - t[i - 1] <= limit => run.end = i + 1,
+            _ => runs.push(i..i + 1),
+        }
+    }
+    runs.retain(|r| r.len() > 1);
+    runs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_local_polynomial_recovers_a_quadratic_and_its_rate() {
+        let times = [0.9, 0.95, 1.0, 1.05, 1.12];
+        let fit = LocalPolynomial::new(&times, 1.0, 2).unwrap();
+        let c = fit
+            .coefficients(times.iter().map(|t| 3.0 - 2.0 * t + 0.5 * t * t))
+            .unwrap();
+        // At t0 = 1: value 1.5, rate -2 + 1 = -1, half the curvature 0.5.
+        assert!((c[0] - 1.5).abs() < 1e-12 && (c[1] + 1.0).abs() < 1e-12);
+        assert!((c[2] - 0.5).abs() < 1e-10);
+        // The constant's spread per unit noise: sqrt((AᵀA)⁻¹₀₀), at most 1 for 5 samples.
+        let sd = fit.coefficient_sd(0);
+        assert!(sd > 0.4 && sd < 1.0, "{sd}");
+        assert!(LocalPolynomial::new(&times[..2], 1.0, 2).is_none());
+    }
+
+    #[test]
+    fn runs_break_at_gaps_and_single_samples_drop_out() {
+        let t = [0.0, 0.1, 0.2, 0.5, 0.9, 1.0, 1.1];
+        assert_eq!(unbroken_runs(&t, Some(0.1)), vec![0..3, 4..7]);
+        assert_eq!(unbroken_runs(&t, None), vec![0..7]);
+        assert!(unbroken_runs(&[], Some(0.1)).is_empty());
+    }
+
+    #[test]
+    fn robust_spread_ignores_a_few_wild_values() {
+        let mut values = vec![1.0, 1.1, 0.9, 1.0, 1.05, 0.95, 50.0];
+        let (centre, spread) = robust_centre_spread(&mut values);
+        assert_eq!(centre, 1.0);
+        assert!(spread < 0.2, "{spread}");
+    }
+}

@@ -1,0 +1,92 @@
+//! What a recording says about itself: who, where and how it was measured, its labelled
+//! moments, and what the cleaning did to each stream.
+
+use crate::model::{Params, Side};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Who, where and how the session was recorded.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SessionMeta {
+    pub skater: String,
+    /// Skater's mass [kg].
+    pub mass: f64,
+    pub date: String,
+    pub rink: String,
+    /// Sensor set-up in words.
+    pub setup: String,
+    pub notes: String,
+    /// True for generated sessions: their ground truth is the model, not a skater.
+    pub synthetic: bool,
+    /// Longest gap [s] that consumers may bridge by interpolation.
+    pub max_gap: f64,
+}
+
+impl SessionMeta {
+    /// The default constants with this skater's mass (the default mass where none is known).
+    pub fn params(&self) -> Params {
+        let defaults = Params::default();
+        Params {
+            mass: if self.mass > 0.0 {
+                self.mass
+            } else {
+                defaults.mass
+            },
+            ..defaults
+        }
+    }
+}
+
+/// A labelled moment or span of the session.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Event {
+    /// A stroke of `side` starts at `t`.
+    Stroke { t: f64, side: Side },
+    /// A straight from `t` to `t1`.
+    Straight { t: f64, t1: f64 },
+    /// A key moment with a label.
+    Bookmark { t: f64, label: String },
+}
+
+impl Event {
+    pub fn t(&self) -> f64 {
+        match self {
+            Event::Stroke { t, .. } | Event::Straight { t, .. } | Event::Bookmark { t, .. } => *t,
+        }
+    }
+}
+
+/// What cleaning did to one imported stream.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CleaningReport {
+    /// Data rows read.
+    pub rows: usize,
+    /// Rows with a blank or NaN cell (kept out as gaps).
+    pub missing: usize,
+    /// Rows repeating the previous timestamp with the same values (dropped).
+    pub duplicates: usize,
+    /// Rows repeating the previous timestamp with other values (the first one kept).
+    pub conflicting_duplicates: usize,
+    /// Times where the clock jumped back (iGPS resets, thesis app. E).
+    pub resets: Vec<f64>,
+    /// Samples removed by the iterated z-score rule (app. J.1).
+    pub outliers: usize,
+}
+
+impl fmt::Display for CleaningReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} rows, {} missing, {} duplicates ({} conflicting), {} outliers removed, {} resets",
+            self.rows,
+            self.missing,
+            self.duplicates,
+            self.conflicting_duplicates,
+            self.outliers,
+            self.resets.len()
+        )
+    }
+}

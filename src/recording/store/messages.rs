@@ -1,0 +1,163 @@
+//! One sample, track or event as its MCAP message, and the time stamps they carry.
+
+use super::schema;
+use crate::model::Side;
+use crate::recording::{AnyTrack, Event, MAX_WIDTH, StreamId};
+use foxglove::messages::{
+    FrameTransform, PackedElementField, PointCloud, Pose, Quaternion, Timestamp, Vector3,
+};
+use prost::Message as _;
+
+/// Seconds of track per PointCloud message.
+const TRACK_WINDOW: f64 = 10.0;
+
+/// Log time [ns] of a sample time [s].
+pub(super) fn nanos(t: f64) -> u64 {
+    (t * 1e9).round() as u64
+}
+
+/// Sample time [s] of a log time [ns].
+pub(super) fn seconds(ns: u64) -> f64 {
+    ns as f64 / 1e9
+}
+
+fn timestamp(ns: u64) -> Timestamp {
+    Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
+}
+
+/// A position as a pose in the rink frame.
+pub(super) fn frame_transform(child: &str, ns: u64, p: [f64; 3]) -> FrameTransform {
+    FrameTransform {
+        timestamp: Some(timestamp(ns)),
+        parent_frame_id: "rink".into(),
+        child_frame_id: child.into(),
+        translation: Some(Vector3 {
+            x: p[0],
+            y: p[1],
+            z: p[2],
+        }),
+        rotation: Some(Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        }),
+    }
+}
+
+/// Point clouds of a position track (x, y and z, zero for a 2D track), one per
+/// `TRACK_WINDOW` seconds, logged at each window's first sample.
+pub(super) fn track_clouds(track: &dyn AnyTrack) -> Vec<(u64, PointCloud)> {
+    let field = |name: &str, offset: u32| PackedElementField {
+        name: name.into(),
+        offset,
+        r#type: foxglove::messages::packed_element_field::NumericType::Float64 as i32,
+    };
+    let mut out = Vec::new();
+    let mut start = 0;
+    let t = track.times();
+    while start < t.len() {
+        let t0 = t[start];
+        let end = start + t[start..].partition_point(|&t| t < t0 + TRACK_WINDOW);
+        let data: Vec<u8> = (start..end)
+            .flat_map(|i| track.row(i))
+            .flat_map(|x| x.to_le_bytes())
+            .collect();
+        out.push((
+            nanos(t0),
+            PointCloud {
+                timestamp: Some(timestamp(nanos(t0))),
+                frame_id: "rink".into(),
+                pose: Some(Pose {
+                    position: Some(Vector3::default()),
+                    orientation: Some(Quaternion {
+                        x: 0.0,
+                        y: 0.0,
+                        z: 0.0,
+                        w: 1.0,
+                    }),
+                }),
+                point_stride: 24,
+                fields: vec![field("x", 0), field("y", 8), field("z", 16)],
+                data: data.into(),
+            },
+        ));
+        start = end;
+    }
+    out
+}
+
+/// One sample of measured stream `id` as its message: positions x, y, z (LPM drops z), lean
+/// roll in degrees, force f_n and f_lat.
+pub(super) fn sample_message(id: StreamId, ns: u64, v: [f64; MAX_WIDTH]) -> Vec<u8> {
+    match id {
+        StreamId::Igps(_) => frame_transform(&id.path(), ns, v).encode_to_vec(),
+        StreamId::Lpm(_) => frame_transform(&id.path(), ns, [v[0], v[1], 0.0]).encode_to_vec(),
+        StreamId::Lean(_) => schema::Lean { roll_deg: v[0] }.encode_to_vec(),
+        StreamId::Force(_) => schema::SkateForce {
+            f_n: v[0],
+            f_lat: v[1],
+        }
+        .encode_to_vec(),
+    }
+}
+
+/// An event as its message (its time is the log time).
+pub(super) fn event_message(event: &Event) -> schema::Event {
+    match event {
+        Event::Stroke { side, .. } => schema::Event {
+            kind: "stroke".into(),
+            side: side.name().into(),
+            ..Default::default()
+        },
+        Event::Straight { t1, .. } => schema::Event {
+            kind: "straight".into(),
+            t1: *t1,
+            ..Default::default()
+        },
+        Event::Bookmark { label, .. } => schema::Event {
+            kind: "bookmark".into(),
+            label: label.clone(),
+            ..Default::default()
+        },
+    }
+}
+
+/// The event of a message logged at `t`.
+pub(super) fn event_from(t: f64, message: schema::Event) -> Event {
+    let side = match message.side.as_str() {
+        "right" => Side::Right,
+        _ => Side::Left,
+    };
+    match message.kind.as_str() {
+        "stroke" => Event::Stroke { t, side },
+        "straight" => Event::Straight { t, t1: message.t1 },
+        _ => Event::Bookmark {
+            t,
+            label: message.label,
+        },
+    }
+}
+
+/// The position a pose message carries.
+pub(super) fn position(data: &[u8]) -> Result<[f64; 3], prost::DecodeError> {
+    let tr = FrameTransform::decode(data)?
+        .translation
+        .unwrap_or_default();
+    Ok([tr.x, tr.y, tr.z])
+}
+
+/// The values of a sample message of stream `id` (the inverse of [`sample_message`]).
+pub(super) fn sample_values(
+    id: StreamId,
+    data: &[u8],
+) -> Result<[f64; MAX_WIDTH], prost::DecodeError> {
+    Ok(match id {
+        StreamId::Igps(_) | StreamId::Lpm(_) => position(data)?,
+        StreamId::Lean(_) => [schema::Lean::decode(data)?.roll_deg, 0.0, 0.0],
+        StreamId::Force(_) => {
+            let f = schema::SkateForce::decode(data)?;
+            [f.f_n, f.f_lat, 0.0]
+        }
+    })
+}

@@ -1,0 +1,130 @@
+//! Session metadata, cleaning reports and attachments: the records besides the messages.
+
+use crate::model::StrokePlan;
+use crate::recording::{CleaningReport, Recording, SessionMeta};
+use mcap::Attachment;
+use mcap::records::Metadata;
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+
+/// Writes the session metadata, the cleaning reports, the stroke plans and the other
+/// attachments of `rec`: the records a reader needs before any message.
+pub(super) fn write_header<W: std::io::Write + std::io::Seek>(
+    mcap: &mut mcap::Writer<W>,
+    rec: &Recording,
+) -> mcap::McapResult<()> {
+    mcap.write_metadata(&session_metadata(&rec.meta))?;
+    let reports: BTreeMap<String, String> = rec
+        .reports
+        .iter()
+        .map(|(k, r)| {
+            (
+                k.clone(),
+                serde_json::to_string(r).expect("reports serialize"),
+            )
+        })
+        .collect();
+    mcap.write_metadata(&Metadata {
+        name: "cleaning".into(),
+        metadata: reports,
+    })?;
+    let attachments = rec
+        .plans
+        .iter()
+        .enumerate()
+        .map(|(k, p)| (plan_attachment(k), p.to_json().into_bytes()))
+        .chain(rec.attachments.iter().map(|(k, v)| (k.clone(), v.clone())));
+    for (name, data) in attachments {
+        let media_type = if name.ends_with(".json") {
+            "application/json"
+        } else {
+            "application/octet-stream"
+        };
+        mcap.attach(&Attachment {
+            log_time: 0,
+            create_time: 0,
+            name,
+            media_type: media_type.into(),
+            data: Cow::Owned(data),
+        })?;
+    }
+    Ok(())
+}
+
+/// The `session` metadata record of `meta`.
+pub(super) fn session_metadata(meta: &SessionMeta) -> Metadata {
+    Metadata {
+        name: "session".into(),
+        metadata: meta_map(meta),
+    }
+}
+
+/// Attachment name of the stroke plan of straight `k`: `stroke-plan-<k>.json`.
+fn plan_attachment(k: usize) -> String {
+    format!("stroke-plan-{k}.json")
+}
+
+fn meta_map(meta: &SessionMeta) -> BTreeMap<String, String> {
+    [
+        ("skater", meta.skater.clone()),
+        ("mass", meta.mass.to_string()),
+        ("date", meta.date.clone()),
+        ("rink", meta.rink.clone()),
+        ("setup", meta.setup.clone()),
+        ("notes", meta.notes.clone()),
+        ("synthetic", meta.synthetic.to_string()),
+        ("max_gap", meta.max_gap.to_string()),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_owned(), v))
+    .collect()
+}
+
+fn meta_from_map(map: &BTreeMap<String, String>) -> SessionMeta {
+    let text = |k: &str| map.get(k).cloned().unwrap_or_default();
+    let number = |k: &str| map.get(k).and_then(|v| v.parse().ok()).unwrap_or(0.0);
+    SessionMeta {
+        skater: text("skater"),
+        mass: number("mass"),
+        date: text("date"),
+        rink: text("rink"),
+        setup: text("setup"),
+        notes: text("notes"),
+        synthetic: map.get("synthetic").is_some_and(|v| v == "true"),
+        max_gap: number("max_gap"),
+    }
+}
+
+/// Takes a metadata record into `rec`: the session's, or the cleaning reports.
+pub(super) fn apply_metadata(rec: &mut Recording, m: &Metadata) {
+    match m.name.as_str() {
+        "session" => rec.meta = meta_from_map(&m.metadata),
+        "cleaning" => {
+            for (k, v) in &m.metadata {
+                if let Ok(r) = serde_json::from_str::<CleaningReport>(v) {
+                    rec.reports.insert(k.clone(), r);
+                }
+            }
+        }
+        _ => {}
+    }
+}
+
+/// Takes an attachment into `rec`: a stroke plan by its name, else kept as it is.
+pub(super) fn apply_attachment(rec: &mut Recording, name: &str, data: &[u8]) -> Result<(), String> {
+    let index = name
+        .strip_prefix("stroke-plan-")
+        .and_then(|n| n.strip_suffix(".json"))
+        .and_then(|k| k.parse::<usize>().ok());
+    if let Some(k) = index {
+        let text = std::str::from_utf8(data).map_err(|e| format!("{name}: {e}"))?;
+        let plan = StrokePlan::from_json(text).map_err(|e| format!("{name}: {e}"))?;
+        if rec.plans.len() <= k {
+            rec.plans.resize(k + 1, plan.clone());
+        }
+        rec.plans[k] = plan;
+    } else {
+        rec.attachments.insert(name.to_owned(), data.to_vec());
+    }
+    Ok(())
+}

@@ -1,0 +1,36 @@
+//! What a channel carries, from its topic.
+
+use crate::recording::StreamId;
+
+/// What a channel carries, parsed once from its topic.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) enum Topic {
+    /// A measured stream, one sample per message.
+    Stream(StreamId),
+    Derived(String),
+    Events,
+    Unaligned(StreamId, usize),
+    /// Visual aids (track point clouds) and foreign channels.
+    Other,
+}
+
+impl Topic {
+    pub(super) fn parse(topic: &str) -> Self {
+        let path = topic.trim_start_matches('/');
+        if let Some(name) = path.strip_prefix("derived/") {
+            return Topic::Derived(name.to_owned());
+        }
+        if path == "events" {
+            return Topic::Events;
+        }
+        if let Some(rest) = path.strip_prefix("unaligned/") {
+            if let Some((stream, k)) = rest.rsplit_once('/')
+                && let (Some(id), Ok(k)) = (StreamId::from_path(stream), k.parse())
+            {
+                return Topic::Unaligned(id, k);
+            }
+            return Topic::Other;
+        }
+        StreamId::from_path(path).map_or(Topic::Other, Topic::Stream)
+    }
+}
