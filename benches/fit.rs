@@ -26,7 +26,7 @@ fn fitting(c: &mut Criterion) {
     let start = Trial {
         params: Params::default(),
         shift: 0.0,
-        vertical: None,
+        upper_body: None,
     };
     let mut group = c.benchmark_group("fit");
     group.sample_size(10);

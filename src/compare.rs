@@ -6,13 +6,13 @@
 use crate::model::{Run, Sample};
 use crate::numeric::noise_level;
 use crate::recording::{Location, Recording, Track};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The compared variables, in the order of [`Residuals`].
 pub const VARIABLES: [&str; 5] = ["x_b", "y_b", "vx_b", "vy_b", "f_n"];
 
 /// One value per compared variable.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Residuals {
     pub x_b: f64,
     pub y_b: f64,

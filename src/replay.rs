@@ -3,30 +3,9 @@
 //! truth or a saved fit) when there is one, else the appendix-T input built from measurement.
 //! [`Overrides`] change the constants or the upper-body motion and re-run one straight.
 
-use crate::model::{Params, Run, Sample, StrokePlan, simulate};
-use crate::model_input::{InputOptions, session_input, simulated_w, straights};
+use crate::model::{Params, Run, Sample, SimulatedUpperBody, StrokePlan, simulate};
+use crate::model_input::{InputOptions, session_input, straights};
 use crate::recording::Recording;
-
-/// The simulated vertical motion of the upper body (5.2.3) that replaces a plan's `w`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct UpperBody {
-    /// Amplitude `a` as a fraction of the stroke's mean height.
-    pub amplitude: f64,
-    /// Period T [s]; `None` is each stroke's duration.
-    pub period: Option<f64>,
-    /// Delay t_d as a fraction of the period (0.25 puts the lowest point at the stroke change).
-    pub phase: f64,
-}
-
-impl Default for UpperBody {
-    fn default() -> Self {
-        Self {
-            amplitude: 0.07,
-            period: None,
-            phase: 0.25,
-        }
-    }
-}
 
 /// Changes applied to every straight's model input before it runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -34,23 +13,18 @@ pub struct Overrides {
     /// Constants replacing each plan's own; `None` keeps them.
     pub params: Option<Params>,
     /// Simulated upper-body motion replacing the plan's `w`; `None` keeps it.
-    pub upper_body: Option<UpperBody>,
+    pub upper_body: Option<SimulatedUpperBody>,
 }
 
 impl Overrides {
     /// `plan` with these changes.
     pub fn apply(&self, plan: &StrokePlan) -> StrokePlan {
-        let mut plan = plan.clone();
+        let mut plan = match &self.upper_body {
+            Some(motion) => plan.with_upper_body(motion),
+            None => plan.clone(),
+        };
         if let Some(p) = self.params {
             plan.params = p;
-        }
-        if let Some(body) = self.upper_body {
-            for stroke in &mut plan.strokes {
-                let z_ave = stroke.w.c0 + 0.5 * stroke.w.c1 * stroke.duration;
-                let period = body.period.unwrap_or(stroke.duration);
-                stroke.w = simulated_w(body.amplitude, z_ave, period, body.phase * period);
-                stroke.w.period = body.period;
-            }
         }
         plan
     }

@@ -2,14 +2,16 @@
 //! timeline's keys, bookmarks saved into the recording, and a corrupt file.
 #![cfg(feature = "app")]
 
+mod common;
+
 use egui::{Key, Modifiers};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use skater::app::{RecentFiles, Session, Viewer};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 fn bundled() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/sample.mcap")
+    common::sample()
 }
 
 fn harness(session: Session) -> Harness<'static, Viewer> {

@@ -1,25 +1,10 @@
 //! `skater fit` and `skater whatif`: reports, saving into the recording, refused arguments.
 
+mod common;
+
+use common::{sample_copy, skater};
 use skater::recording::store::load;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn skater(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skater"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
-
-fn sample_copy(dir: &Path) -> String {
-    let path = dir.join("s.mcap");
-    std::fs::copy(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/sample.mcap"),
-        &path,
-    )
-    .unwrap();
-    path.to_string_lossy().into_owned()
-}
 
 #[test]
 fn fit_writes_the_report_and_saves_into_the_recording() {
@@ -165,6 +150,11 @@ fn bad_fit_and_whatif_arguments_exit_2() {
         ),
         (vec!["fit", &rec, "--straight", "9"], "--straight 9"),
         (vec!["fit", &rec, "--weighting", "loud"], "--weighting"),
+        (vec!["fit", &rec, "--fit", "k1,phase"], "--simulated-w"),
+        (
+            vec!["fit", &rec, "--fit", "T", "--simulated-w", "2"],
+            "--simulated-w",
+        ),
         (vec!["whatif", &rec, "--set", "mu"], "--set"),
         (vec!["whatif", &rec, "--set", "alpha=1.5"], "alpha"),
         (

@@ -1,17 +1,16 @@
 //! `skater render`: stills, numbered sequences, GIFs, and refused arguments.
 #![cfg(feature = "render")]
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
+
+use common::skater;
+use std::ffi::OsString;
+use std::process::Output;
 
 fn render(args: &[&str]) -> Output {
-    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/sample.mcap");
-    Command::new(env!("CARGO_BIN_EXE_skater"))
-        .arg("render")
-        .arg(sample)
-        .args(args)
-        .output()
-        .expect("runs")
+    let mut all: Vec<OsString> = vec!["render".into(), common::sample().into()];
+    all.extend(args.iter().map(OsString::from));
+    skater(&all)
 }
 
 #[test]
@@ -86,10 +85,7 @@ fn bad_arguments_exit_2_and_write_nothing() {
         assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
         assert!(stderr.contains(expected), "{args:?}: {stderr}");
     }
-    let missing = Command::new(env!("CARGO_BIN_EXE_skater"))
-        .args(["render", "/no/such.mcap", "--time", "1", "--out", o])
-        .output()
-        .unwrap();
+    let missing = skater(&["render", "/no/such.mcap", "--time", "1", "--out", o]);
     assert_eq!(missing.status.code(), Some(2));
     assert!(
         std::fs::read_dir(dir.path()).unwrap().next().is_none(),

@@ -1,20 +1,17 @@
 //! `skater simulate`: the CSV it writes, and how it refuses bad input.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 const COLUMNS: &str = "t,side,x_b,y_b,z_b,vx_b,vy_b,vz_b,ax_b,ay_b,az_b,heading_b,x_s,y_s,vx_s,vy_s,lambda_lat,lambda_n,f_n,lean_deg,f_leg_x,f_leg_y,f_leg_z,p_h,p_h_abs,p_w,ke,pe";
 
 fn example_plan() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/steady-straight.json")
+    common::repo_file("assets/steady-straight.json")
 }
 
-fn skater(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skater"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
+use common::skater;
 
 fn simulate(plan: &Path, out: &Path, summary: &Path) -> Output {
     skater(&[

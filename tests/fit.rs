@@ -2,13 +2,14 @@
 //! constants recovers what steady-straight data determine (the total resistance).
 
 use skater::compare::{Measurement, Positions};
+use skater::fit::select::{input_replicates as replicates_of, straight_segments};
 use skater::fit::{
-    Bounded, Constant, Estimate, FitOptions, Intervals, Segment, Start, Trial, Weighting, fit,
-    objective, sensitivity, widen_to_input_spread,
+    Bounded, Constant, Estimate, FitOptions, Fitter, Intervals, Segment, Start, Trial, Weighting,
+    fit, objective, sensitivity,
 };
 use skater::model::example::SteadyStraight;
-use skater::model::{Params, StrokePlan, simulate};
-use skater::model_input::{InputOptions, noise_again, session_input, straight_input, stroke_plans};
+use skater::model::{Params, SimulatedUpperBody, StrokePlan, simulate};
+use skater::model_input::{InputOptions, straight_input, stroke_plans};
 use skater::recording::synth::{SynthOptions, synthesize};
 use skater::recording::{Location, Recording};
 
@@ -91,26 +92,17 @@ fn lap_segments(rec: &Recording, positions: Positions) -> Vec<Segment> {
 /// Each straight of `rec` with the model input built from its measurement, the session at
 /// once (as `skater fit` does).
 fn measured_segments(rec: &Recording) -> Vec<Segment> {
-    let spans = rec.straights();
-    (session_input(rec, &spans, &InputOptions::new(truth())).into_iter())
-        .zip(spans)
-        .map(|(input, (t0, t1))| Segment {
-            plan: input.unwrap().plan,
-            measurement: Measurement::new(rec, t0, t1),
-        })
-        .collect()
+    let straights = straight_segments(rec, truth(), Positions::Igps);
+    assert!(straights.left_out.is_empty(), "{:?}", straights.left_out);
+    straights.segments.into_iter().map(|(_, s)| s).collect()
 }
 
 /// The model input of `rec`'s straights built again `count` times from the data with their
-/// iGPS noise added once more ([`noise_again`]), as `skater fit --input-replicates` does.
+/// iGPS noise added once more, as `skater fit --input-replicates` does (other seeds).
 fn input_replicates(rec: &Recording, count: u64) -> Vec<Vec<StrokePlan>> {
-    (0..count)
-        .map(|b| {
-            let again = noise_again(rec, 100 + b);
-            (measured_segments(&again).into_iter())
-                .map(|s| s.plan)
-                .collect()
-        })
+    let all: std::collections::BTreeSet<usize> = (0..rec.straights().len()).collect();
+    (replicates_of(rec, truth(), 100..100 + count, &all).into_iter())
+        .map(|plans| plans.into_values().collect())
         .collect()
 }
 
@@ -126,7 +118,7 @@ fn friction_fit() -> (Vec<Bounded>, Trial) {
             ..Params::default()
         },
         shift: 0.0,
-        vertical: None,
+        upper_body: None,
     };
     (constants, start)
 }
@@ -173,7 +165,7 @@ fn a_fit_recovers_the_total_resistance_of_a_steady_straight() {
         &Trial {
             params: truth(),
             shift: 0.0,
-            vertical: None,
+            upper_body: None,
         },
         Weighting::Precision,
     );
@@ -308,7 +300,6 @@ fn lpm_grade_positions_give_honest_intervals() {
             "the flag is set exactly where J is flat over the range"
         );
     }
-    eprintln!("iGPS {:?}\nLPM  {:?}", igps.estimates, lpm.estimates);
 }
 
 #[test]
@@ -322,7 +313,7 @@ fn alpha_k1_and_mu_come_back_when_the_start_is_fitted() {
     let start = Trial {
         params: Params::default(),
         shift: 0.0,
-        vertical: None,
+        upper_body: None,
     };
     let options = |start| FitOptions {
         starts: 2,
@@ -398,7 +389,7 @@ fn alpha_k1_and_mu_come_back_from_the_leg_extension_built_from_measurement() {
     let start = Trial {
         params: Params::default(),
         shift: 0.0,
-        vertical: None,
+        upper_body: None,
     };
     let options = FitOptions {
         starts: 2,
@@ -445,9 +436,9 @@ fn intervals_stay_honest_when_the_model_input_is_built_from_measurement() {
     for seed in 1..=5 {
         let rec = noisy_laps(seed, 4);
         let measured = measured_segments(&rec);
-        let mut f = fit(&measured, start, &constants, &options, |_| {}).unwrap();
-        let replicates = input_replicates(&rec, 4);
-        widen_to_input_spread(&mut f, &measured, &constants, &options, &replicates);
+        let mut fitter = Fitter::new(&measured, start, &constants, options).unwrap();
+        let mut f = fitter.fit(|_| {}).unwrap();
+        fitter.widen_to_input_spread(&mut f, &input_replicates(&rec, 4));
         for (c, e) in &f.estimates {
             let t = truth_of(c).0;
             let outside = (e.lo - t).max(t - e.hi);
@@ -493,17 +484,12 @@ fn the_input_rebuilt_with_its_noise_again_shows_a_bias_all_straights_share() {
     };
     let rec = noisy_laps(1, 4);
     let segments = measured_segments(&rec);
-    let mut f = fit(&segments, start, &constants, &options, |_| {}).unwrap();
+    let mut fitter = Fitter::new(&segments, start, &constants, options).unwrap();
+    let mut f = fitter.fit(|_| {}).unwrap();
     let narrow_misses = (f.estimates.iter())
         .filter(|(c, e)| !(e.lo..=e.hi).contains(&truth_of(c).0))
         .count();
-    widen_to_input_spread(
-        &mut f,
-        &segments,
-        &constants,
-        &options,
-        &input_replicates(&rec, 6),
-    );
+    fitter.widen_to_input_spread(&mut f, &input_replicates(&rec, 6));
     for (c, e) in &f.estimates {
         let t = truth_of(c).0;
         assert!(
@@ -575,4 +561,37 @@ fn pooled_strokes_do_not_carry_the_input_errors_at_the_stroke_changes() {
         let truth = truth_of(c).0;
         assert!(m.lo <= truth && truth <= m.hi, "{}: {m:?}", c.name());
     }
+}
+
+#[test]
+fn the_phase_of_the_simulated_vertical_motion_comes_back() {
+    // The synthetic straight's upper body moves as the simulated motion of 5.2.3 with t_d at a
+    // quarter period (lowest at the stroke change, amplitude 7 %). With that motion in place
+    // of the measured height and the other constants true, the phase fitted from 0.1 returns
+    // to 0.25, through the normal force it shapes (λ_n = M_B (ẅ + g) + M_S g).
+    let rec = session(1, false);
+    let (t0, t1) = rec.straights()[0];
+    let segments = [Segment {
+        plan: rec.plans[0].clone(),
+        measurement: Measurement::new(&rec, t0, t1),
+    }];
+    let start = Trial {
+        upper_body: Some(SimulatedUpperBody {
+            phase: 0.1,
+            ..SimulatedUpperBody::with_amplitude(0.07)
+        }),
+        ..Trial::new(truth())
+    };
+    let phase = [(Constant::Phase, Constant::Phase.default_bounds())];
+    let options = FitOptions {
+        intervals: Intervals::Curvature,
+        ..FitOptions::default()
+    };
+    let f = fit(&segments, start, &phase, &options, |_| {}).unwrap();
+    let fitted = f.trial.upper_body.unwrap().phase;
+    assert!((fitted - 0.25).abs() < 0.005, "phase {fitted}");
+    let e = f.estimates[0].1;
+    assert!(e.identifiable && e.lo <= 0.25 && 0.25 <= e.hi, "{e:?}");
+    // Without a vertical motion to fit, the fit refuses.
+    assert!(fit(&segments, Trial::new(truth()), &phase, &options, |_| {}).is_err());
 }

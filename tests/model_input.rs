@@ -2,7 +2,7 @@
 //! positions reproduces the generating plan, and re-simulating it reproduces the body track.
 
 use skater::model::plan::Stroke;
-use skater::model::{Side, simulate};
+use skater::model::{Side, SimulatedUpperBody, simulate};
 use skater::model_input::{
     InputOptions, Segmentation, session_input, straight_input, straights, stroke_starts,
 };
@@ -177,12 +177,10 @@ fn simulated_vertical_motion_is_lowest_at_the_stroke_change() {
     let rec = ideal_session();
     let (t0, t1) = straights(&rec)[0];
     let mut options = InputOptions::new(rec.plans[0].params);
-    options.vertical = skater::model_input::Vertical::Simulated {
-        amplitude: 0.07,
+    options.vertical = skater::model_input::Vertical::Simulated(SimulatedUpperBody {
         z_ave: Some(1.2),
-        period: None,
-        t_d: None,
-    };
+        ..SimulatedUpperBody::with_amplitude(0.07)
+    });
     let plan = straight_input(&rec, t0, t1, &options).unwrap().plan;
     for s in &plan.strokes {
         let w = |f: f64| s.leg_at(s.t0 + f * s.duration).w;
@@ -229,13 +227,17 @@ fn the_heading_holds_up_to_the_stroke_ends_on_noisy_data() {
     // ends of the strokes, where the skate lifts and there are samples on one side only.
     // Headings from the chords between consecutive samples stay within a few milliradians of
     // the truth there (a local fit of the skate velocity was off by up to 0.075 rad).
-    at_stroke_ends(|seed, k, t, fitted, truth| {
+    let checked = at_stroke_ends(|seed, k, t, fitted, truth| {
         let error = fitted.leg_at(t).theta.value - truth.leg_at(t).theta.value;
         assert!(
             error.abs() < 0.004,
             "seed {seed}, straight {k}, t = {t:.2}: heading off by {error} rad"
         );
     });
+    assert_eq!(
+        checked, 144,
+        "both ends of 3 seeds × 4 straights × 6 strokes"
+    );
 }
 
 #[test]
@@ -248,9 +250,13 @@ fn the_rate_of_the_lateral_extension_holds_up_at_the_stroke_ends() {
     // of its own. RMS over 72 strokes 0.0099 m/s, worst 0.025 (templates of each straight
     // alone: 0.035 and 0.155; skate samples alone: 0.106 and 0.56).
     let mut errors = Vec::new();
-    at_stroke_ends(|_, _, t, fitted, truth| {
+    let checked = at_stroke_ends(|_, _, t, fitted, truth| {
         errors.push(fitted.leg_at(t).v.rate - truth.leg_at(t).v.rate)
     });
+    assert_eq!(
+        checked, 144,
+        "both ends of 3 seeds × 4 straights × 6 strokes"
+    );
     let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
     let worst = errors.iter().fold(0.0f64, |m, e| m.max(e.abs()));
     assert!(
@@ -261,8 +267,9 @@ fn the_rate_of_the_lateral_extension_holds_up_at_the_stroke_ends() {
 
 /// Calls `check(seed, straight, t, fitted, truth)` at both ends of every stroke of the input
 /// built from three seeds of four noisy laps at ±8 % (the whole session at once, as `skater
-/// fit` builds it), with the stroke that generated it.
-fn at_stroke_ends(mut check: impl FnMut(u64, usize, f64, &Stroke, &Stroke)) {
+/// fit` builds it), with the stroke that generated it; returns how often it called.
+fn at_stroke_ends(mut check: impl FnMut(u64, usize, f64, &Stroke, &Stroke)) -> usize {
+    let mut calls = 0;
     for seed in [1, 2, 3] {
         let rec = synthesize(&SynthOptions {
             seed,
@@ -281,8 +288,10 @@ fn at_stroke_ends(mut check: impl FnMut(u64, usize, f64, &Stroke, &Stroke)) {
             for (fitted, truth) in input.plan.strokes.iter().zip(&rec.plans[k].strokes) {
                 for t in [fitted.t0 + 1e-9, fitted.t1() - 1e-9] {
                     check(seed, k, t, fitted, truth);
+                    calls += 1;
                 }
             }
         }
     }
+    calls
 }

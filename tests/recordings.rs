@@ -1,18 +1,14 @@
 //! Recordings: MCAP and CSV round trips, damaged files, the synthetic sensor statistics.
 
+mod common;
+
+use common::skater;
 use skater::model::{Run, Side, simulate};
 use skater::recording::store::{RecordingFile, encode, load, save};
 use skater::recording::synth::{SynthOptions, synthesize};
 use skater::recording::{Event, Location, Recording, Track};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn skater(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skater"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
+use std::process::Output;
 
 fn session(seed: u64, straights: usize) -> Recording {
     synthesize(&SynthOptions {
@@ -491,16 +487,21 @@ fn synthetic_sensors_match_the_thesis_figures() {
 
 #[test]
 fn the_bundled_session_is_the_seeded_synthesis() {
-    let bundled = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/sample.mcap");
+    let bundled = common::sample();
     let bytes = std::fs::read(&bundled).unwrap();
     assert!(bytes.len() < 5 << 20);
     let (rec, warnings) = load(&bundled).unwrap();
     assert!(warnings.is_empty() && rec.meta.synthetic && rec.meta.notes.contains("SYNTHETIC"));
-    assert_eq!(
-        encode(&session(1, 3)).unwrap(),
-        bytes,
+    // The seeded synthesis as stored (times in nanoseconds), decoded again.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("seed1.mcap");
+    save(&session(1, 3), &path).unwrap();
+    let (expected, _) = load(&path).unwrap();
+    assert!(
+        rec == expected,
         "regenerate with `skater synth --seed 1 --out recordings/sample.mcap`"
     );
+    assert_same_streams(&expected, &rec);
 }
 
 #[test]

@@ -284,7 +284,9 @@ fn every_camera_matches_its_golden_image() {
             .unwrap();
         let path = dir.join(format!("{}.png", mode.name()));
         if std::env::var_os("SKATER_UPDATE_GOLDEN").is_some() {
+            // Writing the golden: there is nothing to compare it with.
             skater::render::export::save_png(&frame, &path).unwrap();
+            continue;
         }
         let golden = image::open(&path)
             .unwrap_or_else(|e| {

@@ -2,6 +2,8 @@
 //! the gRPC listener, and the session export to `.rrd`.
 #![cfg(feature = "rerun")]
 
+mod common;
+
 use re_sdk::log::{Chunk, ChunkId, TimeColumn};
 use re_sdk::{RecordingStreamBuilder, SerializedComponentColumn};
 use re_sdk_types::archetypes::{Points3D, Scalars};
@@ -10,7 +12,6 @@ use skater::recording::{Location, StreamId};
 use skater::replay::Replay;
 use skater::rerun::export::{Sink, export};
 use skater::rerun::ingest::{Decoder, Listener, Sample, stream_of};
-use std::path::Path;
 use std::time::{Duration, Instant};
 
 fn chunk(
@@ -140,7 +141,7 @@ fn a_stock_sdk_stream_arrives_through_the_listener() {
 
 #[test]
 fn the_session_exports_to_rrd_atomically_with_the_documented_entities() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/sample.mcap");
+    let path = common::sample();
     let replay = Replay::new(skater::recording::store::load(&path).unwrap().0);
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sample.rrd");
@@ -175,7 +176,7 @@ fn the_session_exports_to_rrd_atomically_with_the_documented_entities() {
 
 #[test]
 fn a_dated_session_gets_the_wall_clock_timeline() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/sample.mcap");
+    let path = common::sample();
     let mut rec = skater::recording::store::load(&path).unwrap().0;
     rec.meta.date = "2013-03-14T10:30:00Z".into();
     assert_eq!(

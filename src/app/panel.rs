@@ -5,7 +5,8 @@ use super::Units;
 use super::session::Session;
 use crate::fit::saved_constants;
 use crate::model::Params;
-use crate::replay::{Overrides, UpperBody};
+use crate::model::SimulatedUpperBody;
+use crate::replay::Overrides;
 use egui::{Slider, Ui};
 
 /// Slider ranges: wide around the thesis' values and always valid model input.
@@ -46,7 +47,7 @@ pub struct ModelPanel {
     pub params: Params,
     /// Replace the recorded upper-body height by the simulated motion (5.2.3).
     pub simulate_upper_body: bool,
-    pub upper_body: UpperBody,
+    pub upper_body: SimulatedUpperBody,
 }
 
 impl ModelPanel {
@@ -55,7 +56,7 @@ impl ModelPanel {
         Self {
             params: session.recorded_params(k),
             simulate_upper_body: false,
-            upper_body: UpperBody::default(),
+            upper_body: SimulatedUpperBody::default(),
         }
     }
 

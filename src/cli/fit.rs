@@ -1,21 +1,21 @@
-//! `skater fit` and `skater whatif`: the model against a recording's measurement.
+//! `skater fit`: the model against a recording's measurement; parses the arguments, runs the
+//! library's fit and prints its tables.
 
 use super::Failure;
 use super::recording::open;
 use anyhow::{Context, anyhow};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use skater::compare::{Measurement, Positions};
+use skater::compare::Positions;
 use skater::files::write_atomic;
+use skater::fit::select::{Scope, input_replicates, select};
 use skater::fit::{
-    Bounded, Constant, FitOptions, Intervals, Segment, SegmentReport, Start, Trial, Weighting, fit,
-    sensitivity, started, widen_to_input_spread,
+    Bounded, Constant, FitOptions, FitReport, Fitter, Intervals, SegmentReport, Start, Trial,
+    Weighting, sensitivity, started,
 };
-use skater::model::{Params, StrokePlan, Summary, simulate};
-use skater::model_input::{InputOptions, noise_again, session_input, straights, stroke_plans};
-use skater::recording::Recording;
+use skater::model::SimulatedUpperBody;
 use skater::recording::store::save;
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 use std::path::PathBuf;
 
 /// Estimate alpha, k1, mu (and optionally the force time shift) by minimising the error
@@ -38,9 +38,15 @@ pub struct FitArgs {
     /// precise, since only the strokes' insides inform the constants.
     #[arg(long, conflicts_with_all = ["straight", "stroke", "joint"])]
     strokes: bool,
-    /// Constants to fit: alpha, k1, mu, shift.
+    /// Constants to fit: alpha, k1, mu, shift, and with --simulated-w the phase t_d/T and the
+    /// period T of the simulated vertical motion (5.2.3).
     #[arg(long, value_delimiter = ',', default_value = "alpha,k1,mu")]
     fit: Vec<String>,
+    /// Replace the measured height of the upper body by the simulated vertical motion (5.2.3)
+    /// with this amplitude (fraction of the mean height, e.g. 0.07), lowest at the stroke
+    /// change and one stroke long unless phase and T are fitted.
+    #[arg(long, value_name = "AMPLITUDE")]
+    simulated_w: Option<f64>,
     /// Bounds NAME=LO:HI, e.g. k1=0.2:0.4.
     #[arg(long, value_delimiter = ',')]
     bounds: Vec<String>,
@@ -103,15 +109,17 @@ enum IntervalsArg {
 fn constants(args: &FitArgs) -> Result<Vec<Bounded>, Failure> {
     let mut out = Vec::new();
     for name in &args.fit {
-        let c = Constant::ALL
-            .into_iter()
-            .find(|c| c.name().eq_ignore_ascii_case(name.trim()))
-            .filter(|c| !matches!(c, Constant::Td | Constant::Period))
-            .ok_or_else(|| {
-                Failure::input(anyhow!(
-                    "--fit: unknown constant `{name}` (alpha, k1, mu, shift)"
-                ))
-            })?;
+        let c = Constant::named(name).ok_or_else(|| {
+            Failure::input(anyhow!(
+                "--fit: unknown constant `{name}` (alpha, k1, mu, shift, phase, T)"
+            ))
+        })?;
+        if c.is_vertical() && args.simulated_w.is_none() {
+            return Err(Failure::input(anyhow!(
+                "--fit {}: needs --simulated-w (the simulated vertical motion it belongs to)",
+                c.name()
+            )));
+        }
         out.push((c, c.default_bounds()));
     }
     for b in &args.bounds {
@@ -146,59 +154,14 @@ fn constants(args: &FitArgs) -> Result<Vec<Bounded>, Failure> {
     Ok(out)
 }
 
-/// Model input and measurement of every straight (those without input are skipped, said so).
-fn straight_segments(
-    rec: &Recording,
-    params: Params,
-    positions: Positions,
-) -> Vec<(usize, Segment)> {
-    let spans = straights(rec);
-    let inputs = session_input(rec, &spans, &InputOptions::new(params));
-    (spans.into_iter().zip(inputs).enumerate())
-        .filter_map(|(k, ((t0, t1), input))| match input {
-            Ok(input) => Some((
-                k,
-                Segment {
-                    plan: input.plan,
-                    measurement: Measurement::with_positions(rec, t0, t1, positions),
-                },
-            )),
-            Err(e) => {
-                eprintln!("warning: straight {k}: no model input ({e}); left out");
-                None
-            }
-        })
-        .collect()
-}
-
-/// `count` replicates of the model input of the straights `wanted` (by straight index), built
-/// from the recording with its iGPS noise added once more; none where no straight is wanted.
-fn input_replicates(
-    rec: &Recording,
-    params: Params,
-    count: usize,
-    wanted: &BTreeSet<usize>,
-) -> Vec<BTreeMap<usize, StrokePlan>> {
-    if wanted.is_empty() {
-        return Vec::new();
+fn scope(args: &FitArgs) -> Scope {
+    match (args.strokes, args.stroke, args.straight, args.joint) {
+        (true, _, _, _) => Scope::Strokes,
+        (_, Some(k), _, _) => Scope::Stroke(k),
+        (_, _, Some(k), _) => Scope::Straight(k),
+        (_, _, _, true) => Scope::Joint,
+        _ => Scope::EachStraight,
     }
-    let spans = straights(rec);
-    (0..count as u64)
-        .map(|seed| {
-            let again = noise_again(rec, seed);
-            let inputs = session_input(&again, &spans, &InputOptions::new(params));
-            (inputs.into_iter().enumerate())
-                .filter(|(k, _)| wanted.contains(k))
-                .filter_map(|(k, input)| Some((k, input.ok()?.plan)))
-                .collect()
-        })
-        .collect()
-}
-
-fn segment_of(rec: &Recording, plan: StrokePlan, positions: Positions) -> Segment {
-    let measurement =
-        Measurement::with_positions(rec, plan.t_start(), plan.t_end() - 1e-6, positions);
-    Segment { plan, measurement }
 }
 
 pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
@@ -212,61 +175,29 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
             )));
         }
     };
+    let upper_body = match args.simulated_w {
+        Some(a) if a.is_finite() && (0.0..0.5).contains(&a) => {
+            Some(SimulatedUpperBody::with_amplitude(a))
+        }
+        Some(_) => {
+            return Err(Failure::input(anyhow!(
+                "--simulated-w: amplitude must lie in [0, 0.5)"
+            )));
+        }
+        None => None,
+    };
     let mut rec = open(&args.recording)?;
     let params = rec.meta.params();
     let positions = match args.positions {
         PositionsArg::Igps => Positions::Igps,
         PositionsArg::Lpm => Positions::Lpm,
     };
-    let all = straight_segments(&rec, params, positions);
-    // Per job: its kind, index, segments and the straights they come from.
-    type Job = (&'static str, usize, Vec<Segment>, Vec<usize>);
-    let plans = || -> Vec<StrokePlan> {
-        (all.iter())
-            .flat_map(|(_, s)| stroke_plans(&rec, &s.plan))
-            .collect()
-    };
-    let jobs: Vec<Job> = if args.strokes {
-        let segments = (plans().into_iter())
-            .map(|plan| segment_of(&rec, plan, positions))
-            .collect();
-        vec![("strokes", 0, segments, Vec::new())]
-    } else if let Some(k) = args.stroke {
-        let plans = plans();
-        let n = plans.len();
-        let plan = plans.into_iter().nth(k).ok_or_else(|| {
-            Failure::input(anyhow!(
-                "--stroke {k}: the recording has {n} strokes with model input"
-            ))
-        })?;
-        vec![(
-            "stroke",
-            k,
-            vec![segment_of(&rec, plan, positions)],
-            Vec::new(),
-        )]
-    } else if let Some(k) = args.straight {
-        let n = all.len();
-        let (_, s) = all.into_iter().find(|(i, _)| *i == k).ok_or_else(|| {
-            Failure::input(anyhow!(
-                "--straight {k}: no such straight with model input ({n} have one)"
-            ))
-        })?;
-        vec![("straight", k, vec![s], vec![k])]
-    } else if args.joint {
-        let (straights, segments) = all.into_iter().unzip();
-        vec![("session", 0, segments, straights)]
-    } else {
-        all.into_iter()
-            .map(|(k, s)| ("straight", k, vec![s], vec![k]))
-            .collect()
-    };
-    if jobs.is_empty() || jobs.iter().any(|(_, _, s, _)| s.is_empty()) {
-        return Err(Failure::input(anyhow!(
-            "{}: nothing to fit (no straight with model input)",
-            args.recording.display()
-        )));
+    let selection = select(&rec, scope(&args), params, positions)
+        .map_err(|e| Failure::input(anyhow!("{}: {e}", args.recording.display())))?;
+    for (k, e) in &selection.left_out {
+        eprintln!("warning: straight {k}: no model input ({e}); left out");
     }
+    let jobs = selection.jobs;
     let options = FitOptions {
         starts: args.starts.into(),
         weighting,
@@ -283,37 +214,51 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
     progress.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} starts {msg}").expect("valid template"),
     );
-    let start = Trial {
-        params,
-        shift: 0.0,
-        vertical: None,
+    let mut start = Trial {
+        upper_body,
+        ..Trial::new(params)
     };
+    if let Some(motion) = &mut start.upper_body
+        && free.iter().any(|(c, _)| *c == Constant::Period)
+    {
+        // The fitted period starts at the strokes' mean duration.
+        let durations: Vec<f64> = (jobs.iter().flat_map(|j| &j.segments))
+            .flat_map(|s| s.plan.strokes.iter().map(|k| k.duration))
+            .collect();
+        motion.period = Some(durations.iter().sum::<f64>() / durations.len().max(1) as f64);
+    }
     let mut reports = Vec::new();
     let mut curves = Vec::new();
     let mut fitted_runs = Vec::new();
-    let wanted: BTreeSet<usize> = jobs.iter().flat_map(|job| job.3.iter().copied()).collect();
-    let again = input_replicates(&rec, params, args.input_replicates.into(), &wanted);
-    for (kind, index, segments, straights) in &jobs {
-        progress.set_message(format!("{kind} {index}"));
-        let mut f = fit(segments, start, &free, &options, |_| progress.inc(1))
-            .map_err(|e| Failure::input(anyhow!("{kind} {index}: {e}")))?;
-        let replicates: Vec<Vec<StrokePlan>> = (again.iter())
-            .filter_map(|plans| straights.iter().map(|k| plans.get(k).cloned()).collect())
-            .collect();
-        widen_to_input_spread(&mut f, segments, &free, &options, &replicates);
+    let wanted: BTreeSet<usize> = jobs
+        .iter()
+        .flat_map(|job| job.straights.iter().copied())
+        .collect();
+    let again = input_replicates(&rec, params, 0..u64::from(args.input_replicates), &wanted);
+    for job in &jobs {
+        progress.set_message(format!("{} {}", job.kind, job.index));
+        let failed =
+            |e: &dyn std::fmt::Display| Failure::input(anyhow!("{} {}: {e}", job.kind, job.index));
+        let mut fitter =
+            Fitter::new(&job.segments, start, &free, options).map_err(|e| failed(&e))?;
+        let mut f = fitter.fit(|_| progress.inc(1)).map_err(|e| failed(&e))?;
+        fitter.widen_to_input_spread(&mut f, &job.replicates(&again));
         if args.sensitivity.is_some() {
-            let curves_of_fit =
-                sensitivity(&started(segments, &f.starts), &f.trial, &free, weighting);
-            curves.push((*kind, *index, curves_of_fit));
+            let segments = started(&job.segments, &f.starts);
+            curves.push((
+                job.kind,
+                job.index,
+                sensitivity(&segments, &f.trial, &free, weighting),
+            ));
         }
         fitted_runs.extend(f.runs.clone());
-        reports.push(f.report(kind, *index, &options));
+        reports.push(f.report(job.kind, job.index, &options));
     }
     progress.finish_and_clear();
     print_tables(&reports);
-    let report = serde_json::json!({ "format": "skater-fit/1", "segments": reports });
+    let report = FitReport::new(reports);
     if let Some(path) = &args.json {
-        let text = serde_json::to_string_pretty(&report).expect("reports serialize");
+        let text = report.to_json();
         write_atomic(path, |w| writeln!(w, "{text}"))
             .with_context(|| format!("cannot write {}", path.display()))
             .map_err(Failure::other)?;
@@ -334,41 +279,7 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
         .map_err(Failure::other)?;
     }
     if args.save {
-        rec.attachments.insert(
-            skater::fit::SAVED_FIT.into(),
-            serde_json::to_vec_pretty(&report).expect("reports serialize"),
-        );
-        for name in ["fit/speed", "fit/f_n", "fit/lean_deg"] {
-            rec.derived.remove(name);
-        }
-        for run in &fitted_runs {
-            for s in &run.samples {
-                rec.derived
-                    .entry("fit/speed".into())
-                    .or_default()
-                    .push(s.t, [s.speed()]);
-                rec.derived
-                    .entry("fit/f_n".into())
-                    .or_default()
-                    .push(s.t, [s.f_n]);
-                rec.derived
-                    .entry("fit/lean_deg".into())
-                    .or_default()
-                    .push(s.t, [s.lean_deg]);
-            }
-        }
-        for track in rec.derived.values_mut() {
-            // Per-stroke runs share their boundary instants; keep each time once, in order.
-            let mut pairs: Vec<(f64, [f64; 1])> = track
-                .t
-                .iter()
-                .copied()
-                .zip(track.v.iter().copied())
-                .collect();
-            pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
-            pairs.dedup_by(|a, b| a.0 == b.0);
-            (track.t, track.v) = pairs.into_iter().unzip();
-        }
+        report.save_into(&mut rec, &fitted_runs);
         save(&rec, &args.recording).map_err(Failure::other)?;
         say!("saved the fit into {}", args.recording.display());
     }
@@ -444,117 +355,4 @@ fn print_tables(reports: &[SegmentReport]) {
             100.0 * p.split.z
         );
     }
-}
-
-/// Re-run a straight of the recording with changed constants and compare the end of the
-/// straight: speed, time to cover it, power.
-#[derive(Args)]
-pub struct WhatifArgs {
-    recording: PathBuf,
-    #[arg(long, default_value_t = 0)]
-    straight: usize,
-    /// Changes NAME=VALUE with NAME mass, alpha, k1, mu; VALUE absolute, or relative as +20% / -3.
-    #[arg(long = "set", required = true)]
-    set: Vec<String>,
-}
-
-fn apply(params: &mut Params, change: &str) -> Result<(), Failure> {
-    let bad = || {
-        Failure::input(anyhow!(
-            "--set: expected NAME=VALUE (mass, alpha, k1, mu; e.g. mu=0.006, mu=+20%, mass=-3), got `{change}`"
-        ))
-    };
-    let (name, value) = change.split_once('=').ok_or_else(bad)?;
-    let field = match name.trim() {
-        "mass" => &mut params.mass,
-        "alpha" => &mut params.alpha,
-        "k1" => &mut params.k1,
-        "mu" => &mut params.mu,
-        _ => return Err(bad()),
-    };
-    let value = value.trim();
-    *field = if let Some(p) = value.strip_suffix('%') {
-        *field * (1.0 + p.parse::<f64>().map_err(|_| bad())? / 100.0)
-    } else if value.starts_with(['+', '-']) {
-        *field + value.parse::<f64>().map_err(|_| bad())?
-    } else {
-        value.parse().map_err(|_| bad())?
-    };
-    Ok(())
-}
-
-pub fn whatif(args: WhatifArgs) -> Result<(), Failure> {
-    let rec = open(&args.recording)?;
-    let spans = straights(&rec);
-    let &(t0, t1) = spans.get(args.straight).ok_or_else(|| {
-        Failure::input(anyhow!(
-            "--straight {}: the recording has {} straights",
-            args.straight,
-            spans.len()
-        ))
-    })?;
-    let base = match rec.plans.get(args.straight) {
-        Some(plan) => plan.clone(),
-        None => {
-            let options = InputOptions::new(rec.meta.params());
-            (session_input(&rec, &spans, &options).swap_remove(args.straight))
-                .map_err(Failure::input)?
-                .plan
-        }
-    };
-    let mut changed = base.clone();
-    for change in &args.set {
-        apply(&mut changed.params, change)?;
-    }
-    changed
-        .validate()
-        .map_err(|e| Failure::input(anyhow!("--set: {e}")))?;
-    let run = |plan: &StrokePlan| simulate(plan).map_err(Failure::input);
-    let (a, b) = (run(&base)?, run(&changed)?);
-    let (sa, sb) = (Summary::of(&a), Summary::of(&b));
-    let distance = |r: &skater::model::Run| {
-        r.samples.last().map_or(0.0, |s| s.y_b) - r.samples.first().map_or(0.0, |s| s.y_b)
-    };
-    let d = distance(&a);
-    // Time the changed skater needs for the base run's distance.
-    let time_for = |r: &skater::model::Run| {
-        r.samples
-            .iter()
-            .find(|s| s.y_b - r.samples[0].y_b >= d)
-            .map(|s| s.t - r.samples[0].t)
-    };
-    say!(
-        "straight {} ({:.2}–{:.2} s), {}",
-        args.straight,
-        t0,
-        t1,
-        args.set.join(", ")
-    );
-    say!("                         base      changed   difference");
-    say!(
-        "end speed [m/s]     {:>9.3} {:>12.3} {:>+12.3}",
-        sa.end_speed,
-        sb.end_speed,
-        sb.end_speed - sa.end_speed
-    );
-    match (time_for(&a), time_for(&b)) {
-        (Some(x), Some(y)) => say!("time for {d:.1} m [s] {x:>8.3} {y:>12.3} {:>+12.3}", y - x),
-        (Some(x), None) => {
-            say!("time for {d:.1} m [s] {x:>8.3}  not reached within the straight's time")
-        }
-        _ => {}
-    }
-    say!(
-        "mean P_h [W]        {:>9.1} {:>12.1} {:>+12.1}",
-        sa.mean_p_h,
-        sb.mean_p_h,
-        sb.mean_p_h - sa.mean_p_h
-    );
-    say!(
-        "mean P_w [W]        {:>9.1} {:>12.1} {:>+12.1}",
-        sa.mean_p_w,
-        sb.mean_p_w,
-        sb.mean_p_w - sa.mean_p_w
-    );
-    Ok(())
 }

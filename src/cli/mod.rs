@@ -17,6 +17,7 @@ mod rerun;
 mod simulate;
 #[cfg(feature = "app")]
 mod view;
+mod whatif;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -44,7 +45,7 @@ enum Command {
     Export(recording::ExportArgs),
     Plan(recording::PlanArgs),
     Fit(fit::FitArgs),
-    Whatif(fit::WhatifArgs),
+    Whatif(whatif::WhatifArgs),
     #[cfg(feature = "render")]
     Render(render::RenderArgs),
     #[cfg(feature = "rerun")]
@@ -90,7 +91,7 @@ pub fn main() -> ExitCode {
         Command::Export(args) => recording::export(args),
         Command::Plan(args) => recording::plan(args),
         Command::Fit(args) => fit::fit_command(args),
-        Command::Whatif(args) => fit::whatif(args),
+        Command::Whatif(args) => whatif::whatif(args),
         #[cfg(feature = "render")]
         Command::Render(args) => render::render(args),
         #[cfg(feature = "rerun")]

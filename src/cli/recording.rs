@@ -408,6 +408,7 @@ pub enum SegmentationArg {
 }
 
 pub fn plan(args: PlanArgs) -> Result<(), Failure> {
+    use skater::model::SimulatedUpperBody;
     use skater::model_input::{InputOptions, Segmentation, Vertical, session_input, straights};
     let rec = open(&args.recording)?;
     let spans = straights(&rec);
@@ -430,7 +431,7 @@ pub fn plan(args: PlanArgs) -> Result<(), Failure> {
                 "--simulated-w: amplitude must lie in [0, 0.5)"
             )));
         }
-        options.vertical = Vertical::simulated(amplitude);
+        options.vertical = Vertical::Simulated(SimulatedUpperBody::with_amplitude(amplitude));
     }
     let input = (session_input(&rec, &spans, &options).swap_remove(args.straight))
         .with_context(|| format!("{}: straight {}", args.recording.display(), args.straight))

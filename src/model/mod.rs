@@ -10,7 +10,9 @@ pub mod plan;
 pub mod series;
 pub mod simulate;
 pub mod summary;
+pub mod upper_body;
 
 pub use plan::{Params, PlanError, Side, StrokePlan};
 pub use simulate::{Run, Sample, SimulationError, simulate};
 pub use summary::Summary;
+pub use upper_body::SimulatedUpperBody;

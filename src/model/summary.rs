@@ -3,7 +3,7 @@
 
 use super::plan::Side;
 use super::simulate::{Run, Sample};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Headline figures of a run. Means are over the output samples (a uniform grid).
 #[derive(Clone, Debug, Serialize)]
@@ -30,7 +30,7 @@ pub struct Summary {
 }
 
 /// Power split over the directions, as fractions.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct PowerSplit {
     pub x: f64,
     pub y: f64,

@@ -1,0 +1,241 @@
+//! The objective: J (or its precision-weighted form) of one trial over all segments, and the
+//! same as a sum of squares of residuals for Levenberg–Marquardt.
+
+use super::constants::{Bounded, StartOffset, Trial};
+use super::{FAILED, Segment, Weighting};
+use crate::compare::{Comparison, Pairs, WEIGHTS};
+use crate::model::{Run, simulate};
+use levenberg_marquardt::LeastSquaresProblem;
+use nalgebra::storage::Owned;
+use nalgebra::{DMatrix, DVector, Dyn};
+use std::cell::Cell;
+
+/// Forward-difference steps of the Jacobian: in the bounds-mapped coordinate of a constant
+/// [rad], and for the start offsets [m, m/s].
+const CONSTANT_STEP: f64 = 1e-4;
+const START_STEP: f64 = 1e-4;
+
+/// The minimised error of one trial over all segments (their pairs pooled), with the runs;
+/// `FAILED` where the model does not run.
+pub fn objective(
+    segments: &[Segment],
+    trial: &Trial,
+    weighting: Weighting,
+) -> (f64, Option<(Vec<Run>, Comparison)>) {
+    let (pairs, runs) = pooled_pairs(segments, trial);
+    let Some(runs) = runs.into_iter().collect::<Option<Vec<Run>>>() else {
+        return (FAILED, None);
+    };
+    let c = pairs.score(&WEIGHTS, &pooled_noise(segments));
+    let value = match weighting {
+        Weighting::Equal => c.j,
+        Weighting::Precision => c.chi2,
+    };
+    if value.is_finite() {
+        (value, Some((runs, c)))
+    } else {
+        (FAILED, None)
+    }
+}
+
+/// Each segment run with the trial (`None` where the model does not run) and the pairs of all
+/// that ran, pooled.
+fn pooled_pairs(segments: &[Segment], trial: &Trial) -> (Pairs, Vec<Option<Run>>) {
+    let mut pairs = Pairs::default();
+    let runs = segments
+        .iter()
+        .map(|s| {
+            let run = simulate(&trial.plan(&s.plan)).ok()?;
+            let p = s.measurement.pairs(&run, trial.shift);
+            for (all, part) in pairs.values.iter_mut().zip(p.values) {
+                all.extend(part);
+            }
+            Some(run)
+        })
+        .collect();
+    (pairs, runs)
+}
+
+/// The segments' noise levels, averaged.
+fn pooled_noise(segments: &[Segment]) -> [f64; 5] {
+    let mut noise = [0.0; 5];
+    for s in segments {
+        for (n, sigma) in noise.iter_mut().zip(s.measurement.noise) {
+            *n += sigma / segments.len() as f64;
+        }
+    }
+    noise
+}
+
+/// J as a sum of squares for Levenberg–Marquardt: the residuals of all segments (scaled so
+/// that their squares sum to J at the start, see [`Pairs::residual_scales`]) as functions of
+/// the free constants and, with [`Start::Fitted`], three start offsets per segment.
+///
+/// A constant lives in `x = asin(2 (c - lo)/(hi - lo) - 1)`, so that any `x` maps into its
+/// bounds (the usual transformation for bounded least squares, as in MINUIT).
+pub(super) struct Problem<'a> {
+    segments: &'a [Segment],
+    base: Trial,
+    free: &'a [Bounded],
+    fit_start: bool,
+    scales: [f64; 5],
+    evaluations: &'a Cell<usize>,
+    pub(super) x: DVector<f64>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl<'a> Problem<'a> {
+    pub(super) fn new(
+        segments: &'a [Segment],
+        base: Trial,
+        free: &'a [Bounded],
+        weighting: Weighting,
+        fit_start: bool,
+        evaluations: &'a Cell<usize>,
+    ) -> Self {
+        let scales = pooled_pairs(segments, &base).0.residual_scales(
+            &WEIGHTS,
+            &pooled_noise(segments),
+            weighting == Weighting::Precision,
+        );
+        Self {
+            segments,
+            base,
+            free,
+            fit_start,
+            scales,
+            evaluations,
+            x: DVector::zeros(0),
+            rows: Vec::new(),
+        }
+    }
+
+    pub(super) fn encode(&self, trial: &Trial, starts: &[StartOffset]) -> DVector<f64> {
+        let mut x: Vec<f64> = self
+            .free
+            .iter()
+            .map(|(c, (lo, hi))| {
+                let inside = 1e-3 * (hi - lo);
+                let v = trial.get(*c).clamp(lo + inside, hi - inside);
+                (2.0 * (v - lo) / (hi - lo) - 1.0).asin()
+            })
+            .collect();
+        if self.fit_start {
+            for s in starts {
+                x.extend([s.x, s.y, s.speed]);
+            }
+        }
+        DVector::from_vec(x)
+    }
+
+    pub(super) fn decode(&self, x: &DVector<f64>) -> (Trial, Vec<StartOffset>) {
+        let mut trial = self.base;
+        for ((c, (lo, hi)), xi) in self.free.iter().zip(x.iter()) {
+            trial.set(*c, lo + (hi - lo) * 0.5 * (1.0 + xi.sin()));
+        }
+        let n = self.free.len();
+        let starts = (0..self.segments.len())
+            .map(|k| {
+                if self.fit_start {
+                    let o = n + 3 * k;
+                    StartOffset {
+                        x: x[o],
+                        y: x[o + 1],
+                        speed: x[o + 2],
+                    }
+                } else {
+                    StartOffset::default()
+                }
+            })
+            .collect();
+        (trial, starts)
+    }
+
+    /// The scaled residuals of segment `k`; a run that fails gives rows whose squares sum
+    /// to `FAILED`.
+    fn segment_rows(&self, k: usize, trial: &Trial, start: &StartOffset) -> Vec<f64> {
+        self.evaluations.set(self.evaluations.get() + 1);
+        let s = &self.segments[k];
+        let mut out = Vec::new();
+        match simulate(&start.apply(trial.plan(&s.plan))) {
+            Ok(run) => s
+                .measurement
+                .weighted_residuals(&run, trial.shift, &self.scales, &mut out),
+            Err(_) => {
+                s.measurement.weighted_residuals(
+                    &Run {
+                        samples: Vec::new(),
+                        strokes: Vec::new(),
+                    },
+                    0.0,
+                    &self.scales,
+                    &mut out,
+                );
+                let fill = (FAILED / out.len().max(1) as f64).sqrt();
+                out.iter_mut().for_each(|r| *r = fill);
+            }
+        }
+        out
+    }
+}
+
+impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
+
+    fn set_params(&mut self, x: &DVector<f64>) {
+        self.x = x.clone();
+        let (trial, starts) = self.decode(x);
+        self.rows = (0..self.segments.len())
+            .map(|k| self.segment_rows(k, &trial, &starts[k]))
+            .collect();
+    }
+
+    fn params(&self) -> DVector<f64> {
+        self.x.clone()
+    }
+
+    fn residuals(&self) -> Option<DVector<f64>> {
+        Some(DVector::from_iterator(
+            self.rows.iter().map(Vec::len).sum(),
+            self.rows.iter().flatten().copied(),
+        ))
+    }
+
+    /// Forward differences; a start offset moves only its own segment's rows.
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        let m: usize = self.rows.iter().map(Vec::len).sum();
+        let mut jac = DMatrix::zeros(m, self.x.len());
+        let mut first_row = Vec::with_capacity(self.rows.len());
+        let mut row = 0;
+        for r in &self.rows {
+            first_row.push(row);
+            row += r.len();
+        }
+        let mut column = |col: usize, k: usize, moved: &[f64], step: f64| {
+            for (i, (a, b)) in moved.iter().zip(&self.rows[k]).enumerate() {
+                jac[(first_row[k] + i, col)] = (a - b) / step;
+            }
+        };
+        for col in 0..self.free.len() {
+            let mut x = self.x.clone();
+            x[col] += CONSTANT_STEP;
+            let (trial, starts) = self.decode(&x);
+            for (k, start) in starts.iter().enumerate() {
+                let moved = self.segment_rows(k, &trial, start);
+                column(col, k, &moved, CONSTANT_STEP);
+            }
+        }
+        if self.fit_start {
+            let (trial, starts) = self.decode(&self.x);
+            for (k, start) in starts.iter().enumerate() {
+                for axis in 0..3 {
+                    let moved = self.segment_rows(k, &trial, &start.nudged(axis, START_STEP));
+                    column(self.free.len() + 3 * k + axis, k, &moved, START_STEP);
+                }
+            }
+        }
+        Some(jac)
+    }
+}
