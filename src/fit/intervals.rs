@@ -5,6 +5,7 @@
 use super::constants::{Bounded, Constant, StartOffset, Trial};
 use super::objective::{Problem, objective};
 use super::{FAILED, Fit, Fitter, Segment, Start, Weighting, started};
+use crate::compare::Variable;
 use crate::model::{Run, StrokePlan};
 use levenberg_marquardt::LeastSquaresProblem;
 use nalgebra::DMatrix;
@@ -313,8 +314,7 @@ pub(super) fn effective_samples(segments: &[Segment], runs: &[Run]) -> f64 {
         .iter()
         .zip(runs)
         .map(|(s, run)| {
-            let r: Vec<f64> = s.measurement.pairs(run, 0.0).values[0]
-                .iter()
+            let r: Vec<f64> = (s.measurement.pairs(run, 0.0).of(Variable::XB).iter())
                 .map(|(m, y)| m - y)
                 .collect();
             if r.len() < 3 {

@@ -3,7 +3,7 @@
 
 use super::constants::{Bounded, StartOffset, Trial};
 use super::{FAILED, Segment, Weighting};
-use crate::compare::{Comparison, Pairs, WEIGHTS};
+use crate::compare::{Comparison, Pairs, PerVariable, WEIGHTS};
 use crate::model::{Run, simulate};
 use levenberg_marquardt::LeastSquaresProblem;
 use nalgebra::storage::Owned;
@@ -57,7 +57,7 @@ fn pooled_pairs(segments: &[Segment], trial: &Trial) -> (Pairs, Vec<Option<Run>>
 }
 
 /// The segments' noise levels, averaged.
-fn pooled_noise(segments: &[Segment]) -> [f64; 5] {
+fn pooled_noise(segments: &[Segment]) -> PerVariable<f64> {
     let mut noise = [0.0; 5];
     for s in segments {
         for (n, sigma) in noise.iter_mut().zip(s.measurement.noise) {
@@ -78,7 +78,7 @@ pub(super) struct Problem<'a> {
     base: Trial,
     free: &'a [Bounded],
     fit_start: bool,
-    scales: [f64; 5],
+    scales: PerVariable<f64>,
     evaluations: &'a Cell<usize>,
     pub(super) x: DVector<f64>,
     rows: Vec<Vec<f64>>,

@@ -5,6 +5,33 @@
 use super::plan::{LegExtension, Params, Side};
 use glam::{DVec2, DVec3};
 
+/// The horizontal frame of a blade (spec "Inputs"): the heading `h` along the blade and the
+/// outward lateral unit vector `n_out`. With `s = +1` for R and `-1` for L,
+/// `h = (s sin θ, cos θ)` and `n_out = (s cos θ, -sin θ)`, so `dh/dθ = n_out` and
+/// `dn_out/dθ = -h`; θ is positive outward for both skates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BladeFrame {
+    /// Unit heading along the blade (horizontal).
+    pub h: DVec2,
+    /// Outward lateral unit vector (horizontal).
+    pub n_out: DVec2,
+}
+
+impl BladeFrame {
+    /// The frame of `side`'s blade at heading `theta` [rad].
+    pub fn new(side: Side, theta: f64) -> Self {
+        let s = match side {
+            Side::Left => -1.0,
+            Side::Right => 1.0,
+        };
+        let (sin, cos) = theta.sin_cos();
+        Self {
+            h: DVec2::new(s * sin, cos),
+            n_out: DVec2::new(s * cos, -sin),
+        }
+    }
+}
+
 /// Geometry of the active skate relative to B at one instant: blade frame, the relative
 /// position `r = -u h + v n_out - w ẑ` ((1.4.5) corrected) and its time derivatives.
 #[derive(Clone, Copy, Debug)]
@@ -21,19 +48,11 @@ pub struct Blade {
 }
 
 impl Blade {
-    /// Blade frame and relative motion for `side` with leg extension `leg`.
-    ///
-    /// With `s = +1` for R and `-1` for L: `h = (s sin θ, cos θ)`, `n_out = (s cos θ, -sin θ)`,
-    /// so `dh/dθ = n_out` and `dn_out/dθ = -h`, which gives
+    /// Blade frame ([`BladeFrame`]) and relative motion for `side` with leg extension `leg`:
+    /// since `dh/dθ = n_out` and `dn_out/dθ = -h`,
     /// `ṙ = -(u̇ + vθ̇) h + (v̇ - uθ̇) n_out - ẇ ẑ` and `r̈` likewise.
     pub fn new(side: Side, leg: LegExtension) -> Self {
-        let s = match side {
-            Side::Left => -1.0,
-            Side::Right => 1.0,
-        };
-        let (sin, cos) = leg.theta.value.sin_cos();
-        let h = DVec2::new(s * sin, cos);
-        let n_out = DVec2::new(s * cos, -sin);
+        let BladeFrame { h, n_out } = BladeFrame::new(side, leg.theta.value);
         let (u, v, w, th) = (leg.u, leg.v, leg.w, leg.theta);
         // ṙ = -A h + B n_out with A = u̇ + v θ̇, B = v̇ - u θ̇.
         let a = u.rate + v.value * th.rate;

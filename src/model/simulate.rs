@@ -2,7 +2,7 @@
 //! `y = (x_B, y_B, vx_B, vy_B)` with the velocity projection after every step and an
 //! impulsive projection at each stroke change, sampled on the plan's grid.
 
-use super::dynamics::{Blade, Forces, Mechanics};
+use super::dynamics::{Blade, BladeFrame, Forces, Mechanics};
 use super::plan::{PlanError, Side, Stroke, StrokePlan};
 use glam::{DVec2, DVec3};
 use serde::{Serialize, Serializer};
@@ -65,12 +65,7 @@ impl Sample {
     /// The force of the ice on the active skate in the rink frame [N]: the lateral constraint
     /// force `λ_lat` along `n_in = -n_out` plus the normal force `λ_n` up.
     pub fn ice_force(&self) -> DVec3 {
-        let s = match self.side {
-            Side::Left => -1.0,
-            Side::Right => 1.0,
-        };
-        let (sin, cos) = self.theta.sin_cos();
-        let n_out = DVec2::new(s * cos, -sin);
+        let n_out = BladeFrame::new(self.side, self.theta).n_out;
         (-n_out * self.lambda_lat).extend(self.lambda_n)
     }
 

@@ -4,6 +4,7 @@
 use super::{RerunError, TIMELINE, WALL_CLOCK, entity_name};
 use crate::compare::{Measurement, measured_velocity};
 use crate::model::{Run, Side};
+use crate::numeric::unbroken_runs;
 use crate::recording::{Location, Recording, Track};
 use crate::replay::Replay;
 use crate::scene::palette;
@@ -229,19 +230,12 @@ impl Logger<'_> {
     }
 }
 
-/// Pieces of `track` without a gap longer than 1.5 nominal periods.
+/// Pieces of `track` without a gap (as the 3D view joins them).
 fn unbroken(track: &Track<3>) -> Vec<Vec<[f32; 3]>> {
-    let limit = track.nominal_period().map_or(f64::INFINITY, |p| 1.5 * p);
-    let mut strips: Vec<Vec<[f32; 3]>> = Vec::new();
-    for i in 0..track.len() {
-        let p = track.v[i].map(|x| x as f32);
-        match strips.last_mut() {
-            Some(s) if track.t[i] - track.t[i - 1] <= limit => s.push(p),
-            _ => strips.push(vec![p]),
-        }
-    }
-    strips.retain(|s| s.len() > 1);
-    strips
+    unbroken_runs(&track.t, track.nominal_period())
+        .into_iter()
+        .map(|run| track.v[run].iter().map(|p| p.map(|x| x as f32)).collect())
+        .collect()
 }
 
 /// Logs the rink, the measurement, the model runs, the plots and the blueprint.
@@ -428,9 +422,10 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
         .filter(|(_, c)| c.samples.iter().any(|&n| n > 0))
         .collect();
     let ends: Vec<f64> = comparisons.iter().map(|(t, _)| *t).collect();
-    for (k, name) in crate::compare::VARIABLES.iter().enumerate() {
+    for variable in crate::compare::Variable::ALL {
+        let name = variable.name();
         let path = format!("plots/residuals/{name}");
-        let r = comparisons.iter().map(|(_, c)| c.residuals.to_array()[k]);
+        let r = (comparisons.iter()).map(|(_, c)| c.residuals.to_array()[variable.index()]);
         log.scalars(&path, name, palette::TEXT, &ends, r)?;
     }
     log.scalars(

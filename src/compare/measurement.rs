@@ -1,159 +1,16 @@
-//! Model versus measurement (thesis 5.2): residuals R_j (5.2.5) and the net error J (5.2.2 as
-//! the spec reads it), on the measurement's own samples. Gaps stay out of the score: nothing is
-//! interpolated into the measurement; the model (sampled every dt) is interpolated to the
-//! measurement times.
+//! What a straight's measurement offers for comparison: the body's positions and velocities
+//! and both skates' normal forces on their own samples, their noise levels, and the model
+//! interpolated to those samples.
 
-use crate::model::{Run, Sample};
-use crate::numeric::noise_level;
+use super::{Comparison, Pairs, PerVariable, Variable, WEIGHTS};
+use crate::model::{Run, Sample, Side};
+use crate::numeric::{LocalPolynomial, noise_level};
 use crate::recording::{Location, Recording, Track};
-use serde::{Deserialize, Serialize};
-
-/// The compared variables, in the order of [`Residuals`].
-pub const VARIABLES: [&str; 5] = ["x_b", "y_b", "vx_b", "vy_b", "f_n"];
-
-/// One value per compared variable.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Residuals {
-    pub x_b: f64,
-    pub y_b: f64,
-    pub vx_b: f64,
-    pub vy_b: f64,
-    pub f_n: f64,
-}
-
-impl Residuals {
-    fn from_array(a: [f64; 5]) -> Self {
-        Self {
-            x_b: a[0],
-            y_b: a[1],
-            vx_b: a[2],
-            vy_b: a[3],
-            f_n: a[4],
-        }
-    }
-
-    pub fn to_array(self) -> [f64; 5] {
-        [self.x_b, self.y_b, self.vx_b, self.vy_b, self.f_n]
-    }
-}
-
-/// Pairs of (model, measured) values per variable.
-#[derive(Clone, Debug, Default)]
-pub struct Pairs {
-    pub values: [Vec<(f64, f64)>; 5],
-}
-
-/// The outcome of a comparison.
-#[derive(Clone, Debug, Serialize)]
-pub struct Comparison {
-    /// Mean absolute differences R_j [m, m/s, N].
-    pub residuals: Residuals,
-    /// R_j as a percentage of the measured range (positions, velocities) or mean (force), as in
-    /// Table 23.
-    pub percent: Residuals,
-    /// Samples compared per variable.
-    pub samples: [usize; 5],
-    /// Net error J [-] (5.2.2, unit weights).
-    pub j: f64,
-    /// Precision-weighted error: the mean over variables of `mean(((ŷ - y)/σ_j)²)`, σ_j the
-    /// measurement noise of variable j; J with weights `w_j = ȳ_j²/σ_j²` up to a constant
-    /// factor. About 1 for a model that explains the data to their noise.
-    pub chi2: f64,
-}
-
-/// Weights w_j of the variables in J.
-pub const WEIGHTS: [f64; 5] = [1.0; 5];
-
-impl Pairs {
-    /// R_j, the percentages, J and (given the noise levels `sigma`) the precision-weighted
-    /// error; variables without samples drop out.
-    pub fn score(&self, weights: &[f64; 5], sigma: &[f64; 5]) -> Comparison {
-        let mut residuals = [0.0; 5];
-        let mut percent = [0.0; 5];
-        let mut samples = [0; 5];
-        for j in 0..5 {
-            let v = &self.values[j];
-            samples[j] = v.len();
-            if v.is_empty() {
-                continue;
-            }
-            let n = v.len() as f64;
-            residuals[j] = v.iter().map(|(m, y)| (m - y).abs()).sum::<f64>() / n;
-            let lo = v.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
-            let hi = v.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
-            let scale = if j == 4 {
-                v.iter().map(|p| p.1).sum::<f64>() / n
-            } else {
-                hi - lo
-            };
-            percent[j] = if scale.abs() > 0.0 {
-                100.0 * residuals[j] / scale.abs()
-            } else {
-                0.0
-            };
-        }
-        let sum_of_squares = |scales: [f64; 5]| -> f64 {
-            (0..5)
-                .map(|j| {
-                    let s = scales[j];
-                    self.values[j]
-                        .iter()
-                        .map(|(m, y)| (s * (m - y)).powi(2))
-                        .sum::<f64>()
-                })
-                .sum()
-        };
-        Comparison {
-            residuals: Residuals::from_array(residuals),
-            percent: Residuals::from_array(percent),
-            samples,
-            j: sum_of_squares(self.residual_scales(weights, sigma, false)),
-            chi2: sum_of_squares(self.residual_scales(weights, sigma, true)),
-        }
-    }
-
-    /// Factors `s_j` that turn these pairs' differences into least-squares residuals:
-    /// `Σ_j Σ_i (s_j (ŷ_ij - y_ij))²` is J (`precision` false: each variable scaled by its
-    /// RMS, weighted by `weights`) or the precision-weighted error (`precision` true: the mean
-    /// over variables of `mean(((ŷ - y)/σ_j)²)`); variables without samples, or without RMS or
-    /// σ, drop out.
-    pub fn residual_scales(
-        &self,
-        weights: &[f64; 5],
-        sigma: &[f64; 5],
-        precision: bool,
-    ) -> [f64; 5] {
-        let count = |j: usize| self.values[j].len() as f64;
-        let rms = |j: usize| {
-            (self.values[j].iter().map(|(_, y)| y * y).sum::<f64>() / count(j).max(1.0)).sqrt()
-        };
-        let used: Vec<usize> = (0..5)
-            .filter(|&j| {
-                count(j) > 0.0
-                    && if precision {
-                        sigma[j] > 0.0
-                    } else {
-                        rms(j) > 0.0
-                    }
-            })
-            .collect();
-        let total_weight: f64 = used.iter().map(|&j| weights[j]).sum();
-        let mut scales = [0.0; 5];
-        for &j in &used {
-            scales[j] = if precision {
-                1.0 / (sigma[j] * (used.len() as f64 * count(j)).sqrt())
-            } else {
-                (weights[j] / (total_weight * count(j))).sqrt() / rms(j)
-            };
-        }
-        scales
-    }
-}
 
 /// The model sample interpolated at `t` (`None` outside the run). Between the last sample of
 /// a stroke and the first of the next, the skate on the ice (and its force) is the old one
 /// before the stroke change and the new one from it on; a time on a sample is that sample.
-fn model_at(run: &Run, t: f64) -> Option<Sample> {
+pub(super) fn model_at(run: &Run, t: f64) -> Option<Sample> {
     let s = &run.samples;
     let i = s.partition_point(|x| x.t < t - 1e-9);
     let b = s.get(i)?;
@@ -206,22 +63,17 @@ pub fn measured_velocity(track: &Track<3>) -> (Track<2>, Vec<f64>) {
         if left == 0 || right == 0 || near.len() < 3 {
             continue;
         }
-        let design =
-            nalgebra::DMatrix::from_fn(near.len(), 3, |r, c| (track.t[near[r]] - t).powi(c as i32));
-        let Some(covariance) = (design.transpose() * &design).try_inverse() else {
+        let times: Vec<f64> = near.iter().map(|&j| track.t[j]).collect();
+        let Some(fit) = LocalPolynomial::new(&times, t, 2) else {
             continue;
         };
-        let svd = design.svd(true, true);
         let rate = |axis: usize| {
-            let b = nalgebra::DVector::from_iterator(
-                near.len(),
-                near.iter().map(|&j| track.v[j][axis]),
-            );
-            svd.solve(&b, 1e-12).ok().map(|c| c[1])
+            let c = fit.coefficients(near.iter().map(|&j| track.v[j][axis]))?;
+            Some(c[1])
         };
         if let (Some(vx), Some(vy)) = (rate(0), rate(1)) {
             out.push(t, [vx, vy]);
-            gain.push(covariance[(1, 1)].sqrt());
+            gain.push(fit.coefficient_sd(1));
         }
     }
     (out, gain)
@@ -234,7 +86,7 @@ pub struct Measurement {
     pub velocity: Track<2>,
     pub force: [Track<2>; 2],
     /// Noise levels σ_j of the compared variables, estimated from the data.
-    pub noise: [f64; 5],
+    pub noise: PerVariable<f64>,
 }
 
 /// Which body positions the model is compared with.
@@ -274,7 +126,7 @@ impl Measurement {
                 .unwrap_or_default(),
         };
         let (velocity, gain) = measured_velocity(&position);
-        let force = [crate::model::Side::Left, crate::model::Side::Right].map(|s| {
+        let force = [Side::Left, Side::Right].map(|s| {
             rec.force
                 .get(&s)
                 .map(|f| f.window(t0, t1 + 1e-6))
@@ -318,23 +170,22 @@ impl Measurement {
     /// value `None` where there is none (outside the run, or the other skate on the ice); the
     /// force data are compared `shift` seconds later on the model clock (the time shift between
     /// position and force data, 5.3.2.2).
-    fn visit(&self, run: &Run, shift: f64, mut f: impl FnMut(usize, Option<(f64, f64)>)) {
+    fn visit(&self, run: &Run, shift: f64, mut f: impl FnMut(Variable, Option<(f64, f64)>)) {
         for (t, p) in self.position.t.iter().zip(&self.position.v) {
             let m = model_at(run, *t);
-            f(0, m.map(|m| (m.x_b, p[0])));
-            f(1, m.map(|m| (m.y_b, p[1])));
+            f(Variable::XB, m.map(|m| (m.x_b, p[0])));
+            f(Variable::YB, m.map(|m| (m.y_b, p[1])));
         }
         for (t, v) in self.velocity.t.iter().zip(&self.velocity.v) {
             let m = model_at(run, *t);
-            f(2, m.map(|m| (m.vx_b, v[0])));
-            f(3, m.map(|m| (m.vy_b, v[1])));
+            f(Variable::VxB, m.map(|m| (m.vx_b, v[0])));
+            f(Variable::VyB, m.map(|m| (m.vy_b, v[1])));
         }
-        for (k, track) in self.force.iter().enumerate() {
+        for (side, track) in [Side::Left, Side::Right].into_iter().zip(&self.force) {
             for (t, force) in track.t.iter().zip(&track.v) {
                 // The local normal force of the skate the model has on the ice.
-                let on_ice = model_at(run, t + shift)
-                    .filter(|m| (m.side == crate::model::Side::Left) == (k == 0));
-                f(4, on_ice.map(|m| (m.f_n, force[0])));
+                let on_ice = model_at(run, t + shift).filter(|m| m.side == side);
+                f(Variable::FN, on_ice.map(|m| (m.f_n, force[0])));
             }
         }
     }
@@ -342,16 +193,22 @@ impl Measurement {
     /// Pairs of model and measured values, where the model has one.
     pub fn pairs(&self, run: &Run, shift: f64) -> Pairs {
         let mut pairs = Pairs::default();
-        self.visit(run, shift, |j, pair| pairs.values[j].extend(pair));
+        self.visit(run, shift, |v, pair| pairs.values[v.index()].extend(pair));
         pairs
     }
 
     /// Model minus measurement times `scales` at every measured sample, one value per sample
     /// and variable in a fixed order (zero where the model has no value), so that their squares
     /// sum as [`Pairs::residual_scales`] says.
-    pub fn weighted_residuals(&self, run: &Run, shift: f64, scales: &[f64; 5], out: &mut Vec<f64>) {
-        self.visit(run, shift, |j, pair| {
-            out.push(pair.map_or(0.0, |(m, y)| scales[j] * (m - y)));
+    pub fn weighted_residuals(
+        &self,
+        run: &Run,
+        shift: f64,
+        scales: &PerVariable<f64>,
+        out: &mut Vec<f64>,
+    ) {
+        self.visit(run, shift, |v, pair| {
+            out.push(pair.map_or(0.0, |(m, y)| scales[v.index()] * (m - y)));
         });
     }
 
@@ -363,6 +220,7 @@ impl Measurement {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::compare::{Pairs, Variable, WEIGHTS};
     use crate::model::example::SteadyStraight;
     use crate::model::{Side, simulate};
 
@@ -389,7 +247,7 @@ mod tests {
             force: [track(&[1.399, 1.4]), track(&[1.399, 1.4, 1.402])],
             ..Measurement::default()
         };
-        let forces = &measurement.pairs(&run, 0.0).values[4];
+        let forces = measurement.pairs(&run, 0.0).of(Variable::FN).to_vec();
         assert_eq!(
             forces.len(),
             3,
@@ -442,9 +300,9 @@ mod tests {
     fn residuals_and_j_by_hand() {
         let mut pairs = Pairs::default();
         // x: measured 1, 2, 3 (RMS √(14/3)); model off by +1, -1, 0.
-        pairs.values[0] = vec![(2.0, 1.0), (1.0, 2.0), (3.0, 3.0)];
+        pairs.values[Variable::XB.index()] = vec![(2.0, 1.0), (1.0, 2.0), (3.0, 3.0)];
         // f_n: measured 800 twice, model 790 and 820.
-        pairs.values[4] = vec![(790.0, 800.0), (820.0, 800.0)];
+        pairs.values[Variable::FN.index()] = vec![(790.0, 800.0), (820.0, 800.0)];
         let c = pairs.score(&WEIGHTS, &[0.0; 5]);
         assert!((c.residuals.x_b - 2.0 / 3.0).abs() < 1e-12);
         assert!((c.residuals.f_n - 15.0).abs() < 1e-12);
