@@ -8,8 +8,7 @@
 //! all of them, and a sample next to a kink of the motion fits the side that does not cross it.
 
 use super::{CleaningReport, Track};
-use crate::numeric::median;
-use glam::{DMat3, DVec3};
+use crate::numeric::{LocalPolynomial, robust_centre_spread};
 
 /// |z| above which a sample is an outlier (p < 0.001, Field 2005).
 pub const Z_LIMIT: f64 = 3.29;
@@ -124,9 +123,9 @@ pub fn remove_outliers<const N: usize>(track: &mut Track<N>) -> usize {
         let mut sd = [0.0; N];
         for k in 0..N {
             let mut values: Vec<f64> = pooled.iter().map(|r| r[k]).collect();
-            mean[k] = median(&mut values).unwrap_or(0.0);
-            let mut deviations: Vec<f64> = values.iter().map(|v| (v - mean[k]).abs()).collect();
-            sd[k] = (1.4826 * median(&mut deviations).unwrap_or(0.0)).max(RESOLUTION);
+            let (centre, spread) = robust_centre_spread(&mut values);
+            mean[k] = centre;
+            sd[k] = spread.max(RESOLUTION);
         }
         // A sample's |z|: the largest over its coordinates, for the prediction that fits it best.
         let z: Vec<f64> = residuals
@@ -199,32 +198,22 @@ fn residual<const N: usize>(track: &Track<N>, i: usize, period: f64) -> Option<R
     let predictions: Vec<[f64; N]> = sets
         .iter()
         .filter_map(|set| {
-            let mut normal = DMat3::ZERO;
-            let mut rhs = [DVec3::ZERO; N];
-            for &j in set {
-                let tau = (track.t[j] - t0) / period;
-                let basis = DVec3::new(1.0, tau, tau * tau);
-                normal += outer(basis);
-                for (r, v) in rhs.iter_mut().zip(track.v[j]) {
-                    *r += basis * v;
-                }
+            let times: Vec<f64> = set.iter().map(|&j| track.t[j]).collect();
+            let fit = LocalPolynomial::new(&times, t0, 2)?;
+            // The prediction at t0 is the constant coefficient: its variance is (AᵀA)⁻¹₀₀.
+            let spread = (1.0 + fit.coefficient_sd(0).powi(2)).sqrt();
+            let mut out = [0.0; N];
+            for (k, value) in out.iter_mut().enumerate() {
+                let c = fit.coefficients(set.iter().map(|&j| track.v[j][k]))?;
+                *value = (track.v[i][k] - c[0]) / spread;
             }
-            let inverse = normal.inverse();
-            // The prediction at τ = 0 is the constant coefficient: its variance is (AᵀA)⁻¹₀₀.
-            let spread = (1.0 + inverse.x_axis.x).sqrt();
-            spread
-                .is_finite()
-                .then(|| std::array::from_fn(|k| (track.v[i][k] - (inverse * rhs[k]).x) / spread))
+            spread.is_finite().then_some(out)
         })
         .collect();
     (!predictions.is_empty()).then_some(Residual {
         predictions,
         interpolated,
     })
-}
-
-fn outer(b: DVec3) -> DMat3 {
-    DMat3::from_cols(b * b.x, b * b.y, b * b.z)
 }
 
 #[cfg(test)]
