@@ -1,6 +1,7 @@
 //! A live feed for the viewer (`skater view --listen`): a thread runs the Rerun listener,
 //! decodes what SDKs stream and, when asked, records it; the UI takes the samples each frame.
 
+use super::Viewer;
 use crate::recording::{Recording, SessionMeta};
 use crate::rerun::ingest::{Decoder, Listener, Recorder, Sample};
 use std::collections::BTreeMap;
@@ -104,6 +105,51 @@ pub fn append(recording: &mut Recording, samples: &[Sample]) -> Option<f64> {
         recording.drop_before(end - LIVE_WINDOW);
     }
     latest
+}
+
+impl Viewer {
+    /// Shows what `feed` receives as it arrives.
+    pub fn with_live(mut self, feed: LiveFeed) -> Self {
+        let record = feed.record.as_ref().map_or(String::new(), |p| {
+            format!(", recording into {}", p.display())
+        });
+        self.info(format!("listening on {}{record}", feed.url));
+        self.live = Some(feed);
+        self
+    }
+
+    /// Takes the samples the live feed received and keeps the cursor at the newest one
+    /// when it was there.
+    pub(super) fn poll_live(&mut self, ctx: &egui::Context) {
+        let Some(feed) = &self.live else {
+            return;
+        };
+        let at_end = self.timeline.t >= self.timeline.range.1 - 1e-6;
+        for update in feed.take() {
+            match update {
+                Update::Samples(samples) => {
+                    append(&mut self.session.replay.recording, &samples);
+                }
+                Update::Unknown(entities) => {
+                    let names: Vec<&str> = entities.keys().map(String::as_str).collect();
+                    self.info(format!(
+                        "ignoring entities that are not input paths: {}",
+                        names.join(", ")
+                    ));
+                }
+                Update::Error(e) => self.error(format!("live feed: {e}")),
+            }
+        }
+        if let Some(range) = self.session.recording().time_range() {
+            self.timeline.range = range;
+            if at_end {
+                self.timeline.t = range.1;
+            } else {
+                self.timeline.seek(self.timeline.t);
+            }
+        }
+        ctx.request_repaint_after(std::time::Duration::from_millis(50));
+    }
 }
 
 #[cfg(test)]

@@ -5,25 +5,50 @@ use super::Units;
 use super::session::Session;
 use crate::compare::Measurement;
 use crate::model::{Run, Side};
+use crate::scene::palette::{self, Color};
 use egui::{Color32, Ui};
 use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
 
 /// Seconds shown where there is no straight.
 const LAST_SECONDS: f64 = 10.0;
-const MODEL: Color32 = Color32::from_rgb(13, 140, 51);
-const GHOST: Color32 = Color32::from_rgba_premultiplied(13, 90, 38, 90);
-const LEFT: Color32 = Color32::from_rgb(204, 13, 140);
-const RIGHT: Color32 = Color32::from_rgb(0, 153, 178);
+
+/// A palette colour for egui (linear RGBA → sRGB bytes as the scene shows them).
+pub fn color32(c: Color) -> Color32 {
+    let [r, g, b, a] = c.map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8);
+    Color32::from_rgba_unmultiplied(r, g, b, a)
+}
+
+const MODEL: Color = palette::MODEL_TRACK;
+const GHOST: Color = palette::GHOST;
+const LEFT: Color = palette::LEFT;
+const RIGHT: Color = palette::RIGHT;
 
 /// One curve.
 struct Curve {
     name: String,
-    color: Color32,
+    color: Color,
     points: Vec<[f64; 2]>,
 }
 
-/// Draws the plots of straight `k` with the cursor at `t`; returns the time clicked.
-pub fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units) -> Option<f64> {
+/// The plots beside the 3D view.
+#[derive(Debug, Default)]
+pub struct PlotsPanel;
+
+impl PlotsPanel {
+    /// Draws the plots of straight `k` with the cursor at `t`; returns the time clicked.
+    pub fn ui(
+        &mut self,
+        ui: &mut Ui,
+        session: &mut Session,
+        k: usize,
+        t: f64,
+        units: Units,
+    ) -> Option<f64> {
+        plots(ui, session, k, t, units)
+    }
+}
+
+fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units) -> Option<f64> {
     let (speed_measured, force) = session
         .measurement(k)
         .map(|m| measured_curves(m, units))
@@ -79,7 +104,7 @@ pub fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units)
                 for c in curves {
                     plot_ui.line(
                         Line::new(c.name, PlotPoints::from(c.points))
-                            .color(c.color)
+                            .color(color32(c.color))
                             .width(1.5),
                     );
                 }
@@ -148,7 +173,7 @@ pub fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units)
             },
             Curve {
                 name: "P_w".into(),
-                color: Color32::from_rgb(200, 60, 20),
+                color: palette::FRICTION,
                 points: model(|s| s.p_w, run),
             },
         ],

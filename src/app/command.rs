@@ -1,0 +1,272 @@
+//! Every action of the app as one [`Command`]: its label, its shortcut and its help text
+//! drive the menus, the keyboard and the F1 help alike (as Rerun's `UICommand` does).
+
+use super::Viewer;
+use super::timeline::{next_after, previous_before};
+use egui::{Key, KeyboardShortcut, Modifiers};
+
+/// An action of the app.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Command {
+    PlayPause,
+    PreviousStroke,
+    NextStroke,
+    FrameBack,
+    FrameForward,
+    PreviousStraight,
+    NextStraight,
+    Start,
+    End,
+    LoopStart,
+    LoopEnd,
+    ClearLoop,
+    Bookmark,
+    SaveBookmarks,
+    Open,
+    Screenshot,
+    ExportGif,
+    Help,
+}
+
+impl Command {
+    /// Every command, those with Shift before their plain twins (so that Shift + Right is
+    /// taken before Right).
+    pub const ALL: [Command; 18] = [
+        Command::PlayPause,
+        Command::PreviousStroke,
+        Command::NextStroke,
+        Command::FrameBack,
+        Command::FrameForward,
+        Command::PreviousStraight,
+        Command::NextStraight,
+        Command::Start,
+        Command::End,
+        Command::LoopStart,
+        Command::LoopEnd,
+        Command::ClearLoop,
+        Command::Bookmark,
+        Command::SaveBookmarks,
+        Command::Open,
+        Command::Screenshot,
+        Command::ExportGif,
+        Command::Help,
+    ];
+
+    /// The command's name in menus and buttons.
+    pub fn label(self) -> &'static str {
+        match self {
+            Command::PlayPause => "Play / pause",
+            Command::PreviousStroke => "Previous stroke",
+            Command::NextStroke => "Next stroke",
+            Command::FrameBack => "One frame back",
+            Command::FrameForward => "One frame forward",
+            Command::PreviousStraight => "Previous straight",
+            Command::NextStraight => "Next straight",
+            Command::Start => "Start (of the loop)",
+            Command::End => "End (of the loop)",
+            Command::LoopStart => "Loop start at the cursor",
+            Command::LoopEnd => "Loop end at the cursor",
+            Command::ClearLoop => "Clear the loop",
+            Command::Bookmark => "Bookmark the cursor",
+            Command::SaveBookmarks => "Save bookmarks",
+            Command::Open => "Open...",
+            Command::Screenshot => "Screenshot",
+            Command::ExportGif => "Export loop as GIF",
+            Command::Help => "Help",
+        }
+    }
+
+    /// The keys that run it, if any.
+    pub fn shortcut(self) -> Option<KeyboardShortcut> {
+        let key = |modifiers: Modifiers, key: Key| Some(KeyboardShortcut::new(modifiers, key));
+        match self {
+            Command::PlayPause => key(Modifiers::NONE, Key::Space),
+            Command::PreviousStroke => key(Modifiers::SHIFT, Key::ArrowLeft),
+            Command::NextStroke => key(Modifiers::SHIFT, Key::ArrowRight),
+            Command::FrameBack => key(Modifiers::NONE, Key::ArrowLeft),
+            Command::FrameForward => key(Modifiers::NONE, Key::ArrowRight),
+            Command::PreviousStraight => key(Modifiers::NONE, Key::PageUp),
+            Command::NextStraight => key(Modifiers::NONE, Key::PageDown),
+            Command::Start => key(Modifiers::NONE, Key::Home),
+            Command::End => key(Modifiers::NONE, Key::End),
+            Command::LoopStart => key(Modifiers::NONE, Key::OpenBracket),
+            Command::LoopEnd => key(Modifiers::NONE, Key::CloseBracket),
+            Command::ClearLoop => key(Modifiers::NONE, Key::Escape),
+            Command::Bookmark => key(Modifiers::NONE, Key::B),
+            Command::SaveBookmarks => key(Modifiers::COMMAND, Key::S),
+            Command::Open => key(Modifiers::COMMAND, Key::O),
+            Command::Screenshot => key(Modifiers::COMMAND, Key::P),
+            Command::ExportGif => None,
+            Command::Help => key(Modifiers::NONE, Key::F1),
+        }
+    }
+
+    /// The shortcut as the help writes it: `Ctrl + S`, `Shift + Left`.
+    pub fn shortcut_text(self) -> Option<String> {
+        let shortcut = self.shortcut()?;
+        let mut text = String::new();
+        if shortcut.modifiers.command {
+            text += "Ctrl + ";
+        }
+        if shortcut.modifiers.shift {
+            text += "Shift + ";
+        }
+        text += key_name(shortcut.logical_key);
+        Some(text)
+    }
+
+    /// A menu button's text: the label with its shortcut.
+    pub fn menu_text(self) -> String {
+        match self.shortcut_text() {
+            Some(keys) => format!("{}  ({keys})", self.label()),
+            None => self.label().to_owned(),
+        }
+    }
+}
+
+/// A key as the help names it.
+fn key_name(key: Key) -> &'static str {
+    match key {
+        Key::ArrowLeft => "Left",
+        Key::ArrowRight => "Right",
+        Key::PageUp => "Page Up",
+        Key::PageDown => "Page Down",
+        Key::OpenBracket => "[",
+        Key::CloseBracket => "]",
+        Key::Escape => "Esc",
+        other => other.name(),
+    }
+}
+
+/// The help's rows: commands that go in pairs share one (`Shift + Left / Right`).
+pub const HELP: [(&[Command], &str); 12] = [
+    (&[Command::PlayPause], "play / pause"),
+    (
+        &[Command::FrameBack, Command::FrameForward],
+        "one frame back / forward",
+    ),
+    (
+        &[Command::PreviousStroke, Command::NextStroke],
+        "previous / next stroke",
+    ),
+    (
+        &[Command::PreviousStraight, Command::NextStraight],
+        "previous / next straight",
+    ),
+    (&[Command::Start, Command::End], "start / end (of the loop)"),
+    (
+        &[Command::LoopStart, Command::LoopEnd],
+        "loop start / end at the cursor",
+    ),
+    (&[Command::ClearLoop], "clear the loop, close this help"),
+    (&[Command::Bookmark], "bookmark the cursor"),
+    (
+        &[Command::SaveBookmarks],
+        "save bookmarks into the recording",
+    ),
+    (&[Command::Open], "open a recording"),
+    (&[Command::Screenshot], "screenshot to PNG"),
+    (&[Command::Help], "this help"),
+];
+
+/// The keys of a help row: `Shift + Left / Right` for a pair with the same modifiers.
+pub fn help_keys(commands: &[Command]) -> String {
+    let texts: Vec<String> = commands.iter().filter_map(|c| c.shortcut_text()).collect();
+    match texts.as_slice() {
+        [a, b] => {
+            let prefix_len = a
+                .rfind(" + ")
+                .map_or(0, |i| i + 3)
+                .min(b.rfind(" + ").map_or(0, |i| i + 3));
+            if a[..prefix_len] == b[..prefix_len] {
+                format!("{a} / {}", &b[prefix_len..])
+            } else {
+                format!("{a} / {b}")
+            }
+        }
+        _ => texts.join(" / "),
+    }
+}
+
+impl Viewer {
+    /// Whether `command` can run now.
+    pub fn enabled(&self, command: Command) -> bool {
+        match command {
+            Command::SaveBookmarks => self.session.path.is_some(),
+            Command::ExportGif => self.jobs.gif.is_none(),
+            _ => true,
+        }
+    }
+
+    /// Runs the commands whose shortcuts were pressed, unless a text field has the keyboard.
+    pub(super) fn shortcuts(&mut self, ctx: &egui::Context) {
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        for command in Command::ALL {
+            let Some(shortcut) = command.shortcut() else {
+                continue;
+            };
+            if ctx.input_mut(|i| i.consume_shortcut(&shortcut)) && self.enabled(command) {
+                self.execute(command, ctx);
+            }
+        }
+    }
+
+    /// Runs `command`.
+    pub fn execute(&mut self, command: Command, ctx: &egui::Context) {
+        let t = self.timeline.t;
+        let strokes: Vec<f64> = self.session.stroke_starts().iter().map(|s| s.0).collect();
+        let straights: Vec<f64> = self.session.replay.straights.iter().map(|s| s.t0).collect();
+        match command {
+            Command::PlayPause => self.timeline.toggle_play(),
+            Command::PreviousStroke => self.jump(previous_before(&strokes, t)),
+            Command::NextStroke => self.jump(next_after(&strokes, t)),
+            Command::FrameBack => self.timeline.step(-1),
+            Command::FrameForward => self.timeline.step(1),
+            Command::PreviousStraight => self.jump(previous_before(&straights, t)),
+            Command::NextStraight => self.jump(next_after(&straights, t)),
+            Command::Start => self.jump(Some(self.timeline.start())),
+            Command::End => self.jump(Some(self.timeline.end())),
+            Command::LoopStart => self.timeline.set_loop_start(),
+            Command::LoopEnd => self.timeline.set_loop_end(),
+            Command::ClearLoop => {
+                if self.help {
+                    self.help = false;
+                } else {
+                    self.timeline.loop_range = None;
+                }
+            }
+            Command::Bookmark => self.bookmark(),
+            Command::SaveBookmarks => self.save(),
+            Command::Open => self.open_dialog(),
+            Command::Screenshot => self.request_screenshot(ctx),
+            Command::ExportGif => self.export_gif(),
+            Command::Help => self.help = !self.help,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pairs_share_their_modifiers_in_the_help() {
+        assert_eq!(
+            help_keys(&[Command::PreviousStroke, Command::NextStroke]),
+            "Shift + Left / Right"
+        );
+        assert_eq!(help_keys(&[Command::Start, Command::End]), "Home / End");
+        assert_eq!(help_keys(&[Command::SaveBookmarks]), "Ctrl + S");
+    }
+
+    #[test]
+    fn every_shortcut_is_distinct() {
+        let keys: Vec<KeyboardShortcut> =
+            Command::ALL.iter().filter_map(|c| c.shortcut()).collect();
+        for (i, a) in keys.iter().enumerate() {
+            assert!(keys[i + 1..].iter().all(|b| b != a), "{a:?} twice");
+        }
+    }
+}

@@ -1,0 +1,186 @@
+//! Work on threads of its own, so that no frame waits: the GIF export and Send to Rerun, each
+//! with its progress and the line that says how it ended.
+
+use super::Viewer;
+use crate::render::{Offscreen, export};
+use crate::scene::Scene;
+use crate::scene::camera::SmoothCamera;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::thread::JoinHandle;
+
+/// Frames per second of an exported GIF.
+const GIF_FPS: u32 = 25;
+/// Size of an exported GIF [px].
+const GIF_SIZE: [u32; 2] = [640, 360];
+
+/// How far a job has come: steps done out of a total.
+#[derive(Debug, Default)]
+pub struct Progress {
+    done: AtomicUsize,
+    total: AtomicUsize,
+}
+
+impl Progress {
+    pub fn set_total(&self, total: usize) {
+        self.total.store(total, Ordering::Relaxed);
+    }
+
+    pub fn set_done(&self, done: usize) {
+        self.done.store(done, Ordering::Relaxed);
+    }
+
+    /// Steps done and the total.
+    pub fn get(&self) -> (usize, usize) {
+        (
+            self.done.load(Ordering::Relaxed),
+            self.total.load(Ordering::Relaxed),
+        )
+    }
+
+    /// The share done, in [0, 1].
+    pub fn fraction(&self) -> f32 {
+        let (done, total) = self.get();
+        done as f32 / total.max(1) as f32
+    }
+}
+
+/// A job on its own thread, ending in a `T` or the reason it failed.
+pub struct Job<T> {
+    /// What it does, for the line that reports its end.
+    pub what: &'static str,
+    pub progress: Arc<Progress>,
+    handle: JoinHandle<Result<T, String>>,
+}
+
+impl<T: Send + 'static> Job<T> {
+    /// Starts `work` on a thread; it reports its progress to the [`Progress`] it is given.
+    pub fn spawn(
+        what: &'static str,
+        work: impl FnOnce(&Progress) -> Result<T, String> + Send + 'static,
+    ) -> Self {
+        let progress = Arc::new(Progress::default());
+        let shared = progress.clone();
+        Self {
+            what,
+            progress,
+            handle: std::thread::spawn(move || work(&shared)),
+        }
+    }
+
+    pub fn is_finished(&self) -> bool {
+        self.handle.is_finished()
+    }
+
+    /// The outcome (waits if the job is still running; a job that panicked failed).
+    pub fn join(self) -> Result<T, String> {
+        self.handle
+            .join()
+            .unwrap_or_else(|_| Err("it stopped unexpectedly".into()))
+    }
+}
+
+/// Takes `slot`'s job out when it has finished.
+pub fn finished<T: Send + 'static>(slot: &mut Option<Job<T>>) -> Option<Job<T>> {
+    if slot.as_ref().is_some_and(Job::is_finished) {
+        slot.take()
+    } else {
+        None
+    }
+}
+
+/// The app's jobs, at most one of each kind at a time.
+#[derive(Default)]
+pub struct Jobs {
+    pub gif: Option<Job<String>>,
+    #[cfg(feature = "rerun")]
+    pub rerun: Option<Job<String>>,
+}
+
+impl Jobs {
+    /// Whether any job is running (frames keep coming to show its progress).
+    pub fn busy(&self) -> bool {
+        let busy = self.gif.is_some();
+        #[cfg(feature = "rerun")]
+        let busy = busy || self.rerun.is_some();
+        busy
+    }
+}
+
+impl Viewer {
+    /// Reports the jobs that have ended.
+    pub(super) fn poll_jobs(&mut self) {
+        if let Some(job) = finished(&mut self.jobs.gif) {
+            self.report_job(job);
+        }
+        #[cfg(feature = "rerun")]
+        if let Some(job) = finished(&mut self.jobs.rerun) {
+            self.report_job(job);
+        }
+    }
+
+    /// Shows how a job ended: its message, or why it failed.
+    fn report_job(&mut self, job: Job<String>) {
+        let what = job.what;
+        match job.join() {
+            Ok(text) => self.info(text),
+            Err(e) => self.error(format!("{what} failed: {e}")),
+        }
+    }
+
+    /// Renders the loop range (else the current straight) to a GIF off the UI thread.
+    pub(super) fn export_gif(&mut self) {
+        if self.jobs.gif.is_some() {
+            return;
+        }
+        let (a, b) = self.timeline.loop_range.unwrap_or_else(|| {
+            self.session
+                .replay
+                .straights
+                .get(self.straight)
+                .map_or(self.timeline.range, |s| (s.t0, s.t1))
+        });
+        let total = (((b - a) * f64::from(GIF_FPS)).floor() as usize + 1).min(2000);
+        let replay = self.session.replay.clone();
+        let view = self.view;
+        let path = self.output_path("gif");
+        self.jobs.gif = Some(Job::spawn("GIF export", move |progress| {
+            progress.set_total(total);
+            let mut offscreen =
+                Offscreen::new(GIF_SIZE[0], GIF_SIZE[1]).map_err(|e| e.to_string())?;
+            let mut camera = SmoothCamera::default();
+            let mut frames = Vec::with_capacity(total);
+            for i in 0..total {
+                let t = a + i as f64 / f64::from(GIF_FPS);
+                let mut scene = Scene::build(&replay, t, &view);
+                scene.camera = camera.update(scene.camera, 1.0 / GIF_FPS as f32);
+                frames.push(offscreen.render(&scene).map_err(|e| e.to_string())?);
+                progress.set_done(i + 1);
+            }
+            export::save_gif(frames, GIF_FPS, &path).map_err(|e| e.to_string())?;
+            Ok(format!("GIF saved to {}", path.display()))
+        }));
+    }
+
+    /// Logs the session and its current model runs to Rerun off the UI thread.
+    #[cfg(feature = "rerun")]
+    pub(super) fn send_to_rerun(&mut self, sink: crate::rerun::export::Sink) {
+        use crate::rerun::export::{Sink, export};
+        if self.jobs.rerun.is_some() {
+            return;
+        }
+        let replay = self.session.replay.clone();
+        self.jobs.rerun = Some(Job::spawn("sending to Rerun", move |_| {
+            let logged = export(&replay, &sink).map_err(|e| e.to_string())?;
+            let place = match &sink {
+                Sink::Save(path) => path.display().to_string(),
+                Sink::Connect(url) => url.clone(),
+                Sink::Spawn => "a new Rerun viewer".into(),
+            };
+            Ok(format!(
+                "sent {} entities to {place}",
+                logged.entities.len()
+            ))
+        }));
+    }
+}

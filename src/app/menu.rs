@@ -1,0 +1,133 @@
+//! The menu bar: File (open, recent, save, screenshot, GIF, Rerun), View (layers, cameras,
+//! units), Help; its buttons run [`Command`]s.
+
+use super::command::Command;
+use super::{Units, Viewer};
+use crate::scene::camera::CameraMode;
+use egui::{Key, Ui};
+use std::path::PathBuf;
+
+impl Viewer {
+    /// A menu button for `command`, enabled as it is; runs it when clicked.
+    fn command_button(&mut self, ui: &mut Ui, command: Command, hover: Option<&str>) {
+        let mut response = ui.add_enabled(
+            self.enabled(command),
+            egui::Button::new(command.menu_text()),
+        );
+        if let Some(text) = hover {
+            response = response.on_hover_text(text);
+        }
+        if response.clicked() {
+            ui.close();
+            self.execute(command, &ui.ctx().clone());
+        }
+    }
+
+    pub(super) fn menu(&mut self, ui: &mut Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| self.file_menu(ui));
+            ui.menu_button("View", |ui| self.view_menu(ui));
+            if ui.button(Command::Help.menu_text()).clicked() {
+                self.help = !self.help;
+            }
+            if let Some(job) = &self.jobs.gif {
+                let (done, total) = job.progress.get();
+                ui.add(
+                    egui::ProgressBar::new(job.progress.fraction())
+                        .desired_width(160.0)
+                        .text(format!("GIF {done}/{total}")),
+                );
+            }
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                let name = self
+                    .session
+                    .path
+                    .as_ref()
+                    .map_or("(in memory)".into(), |p| p.display().to_string());
+                let star = if self.session.unsaved { " *" } else { "" };
+                ui.label(format!("{name}{star}"));
+            });
+        });
+    }
+
+    fn file_menu(&mut self, ui: &mut Ui) {
+        self.command_button(ui, Command::Open, None);
+        ui.menu_button("Open path", |ui| {
+            let edit = ui.text_edit_singleline(&mut self.open_path);
+            let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter));
+            if ui.button("Open").clicked() || enter {
+                let path = PathBuf::from(self.open_path.trim());
+                ui.close();
+                self.open(&path);
+            }
+        });
+        ui.menu_button("Recent", |ui| {
+            if self.recent.paths().is_empty() {
+                ui.label("none yet");
+            }
+            for path in self.recent.paths().to_vec() {
+                if ui.button(path.display().to_string()).clicked() {
+                    ui.close();
+                    self.open(&path);
+                }
+            }
+        });
+        ui.separator();
+        self.command_button(ui, Command::SaveBookmarks, None);
+        self.command_button(ui, Command::Screenshot, None);
+        self.command_button(
+            ui,
+            Command::ExportGif,
+            Some("the loop range, else the current straight"),
+        );
+        #[cfg(feature = "rerun")]
+        self.rerun_menu(ui);
+    }
+
+    #[cfg(feature = "rerun")]
+    fn rerun_menu(&mut self, ui: &mut Ui) {
+        use crate::rerun::export::Sink;
+        ui.add_enabled_ui(self.jobs.rerun.is_none(), |ui| {
+            ui.menu_button("Send to Rerun", |ui| {
+                if ui.button("a new viewer (rerun on PATH)").clicked() {
+                    ui.close();
+                    self.send_to_rerun(Sink::Spawn);
+                }
+                if ui.button(re_sdk::DEFAULT_CONNECT_URL).clicked() {
+                    ui.close();
+                    self.send_to_rerun(Sink::Connect(re_sdk::DEFAULT_CONNECT_URL.into()));
+                }
+                if ui.button("an .rrd file in the working directory").clicked() {
+                    ui.close();
+                    let path = self.output_path("rrd");
+                    self.send_to_rerun(Sink::Save(path));
+                }
+            });
+        });
+    }
+
+    fn view_menu(&mut self, ui: &mut Ui) {
+        let v = &mut self.view;
+        ui.checkbox(&mut v.igps, "iGPS points");
+        ui.checkbox(&mut v.lpm, "LPM line");
+        ui.checkbox(&mut v.model_track, "model trajectory");
+        ui.checkbox(&mut v.glyphs, "force and lean glyphs");
+        ui.checkbox(&mut v.leg_force, "leg force");
+        ui.checkbox(&mut v.ghost, "ghost of the previous run");
+        ui.checkbox(&mut v.rink_markings, "rink markings");
+        let mut whole = v.trail.is_none();
+        if ui
+            .checkbox(&mut whole, "whole straight (no trail)")
+            .changed()
+        {
+            v.trail = if whole { None } else { Some(3.0) };
+        }
+        ui.separator();
+        for mode in CameraMode::ALL {
+            ui.radio_value(&mut v.camera, mode, format!("{} camera", mode.name()));
+        }
+        ui.separator();
+        ui.radio_value(&mut self.units, Units::MetresPerSecond, "m/s");
+        ui.radio_value(&mut self.units, Units::KilometresPerHour, "km/h");
+    }
+}

@@ -1,0 +1,53 @@
+//! The app in a window: eframe with its wgpu device behind the 3D view.
+
+use super::Viewer;
+use egui::Ui;
+
+/// Why the window could not be shown.
+#[derive(Debug, thiserror::Error)]
+pub enum ViewError {
+    #[error(
+        "no display available (DISPLAY is not set): `skater view` needs a window; `skater render` draws images off-screen"
+    )]
+    NoDisplay,
+    #[error("the window could not be opened: {0}")]
+    Window(String),
+}
+
+/// The eframe application: the viewer with eframe's wgpu device.
+struct App {
+    viewer: Viewer,
+}
+
+impl eframe::App for App {
+    fn ui(&mut self, ui: &mut Ui, frame: &mut eframe::Frame) {
+        self.viewer.ui(ui, frame.wgpu_render_state());
+    }
+}
+
+/// Whether a window can be opened at all (on X11 systems: `DISPLAY` is set).
+pub fn check_display() -> Result<(), ViewError> {
+    if cfg!(all(unix, not(target_os = "macos"))) && std::env::var_os("DISPLAY").is_none() {
+        return Err(ViewError::NoDisplay);
+    }
+    Ok(())
+}
+
+/// Opens the app window on `viewer` and runs until it is closed.
+pub fn run(viewer: Viewer) -> Result<(), ViewError> {
+    check_display()?;
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("skater")
+            .with_inner_size([1440.0, 880.0])
+            .with_drag_and_drop(true),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    eframe::run_native(
+        "skater",
+        options,
+        Box::new(move |_| Ok(Box::new(App { viewer }))),
+    )
+    .map_err(|e| ViewError::Window(e.to_string()))
+}
