@@ -3,8 +3,22 @@
 //! truth or a saved fit) when there is one, else the appendix-T input built from measurement.
 //! [`Overrides`] change the constants or the upper-body motion and re-run one straight.
 
-use crate::model::{Params, Run, Sample, SimulatedUpperBody, StrokePlan, simulate};
-use crate::model_input::{InputOptions, session_input, straights};
+use crate::model::{
+    Params, Run, Sample, SimulatedUpperBody, SimulationError, StrokePlan, simulate,
+};
+use crate::model_input::{InputError, InputOptions, session_input, straights};
+use std::sync::Arc;
+
+/// Why a straight has no model input or no model run.
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum ReplayError {
+    /// No model input could be built from the measurement.
+    #[error(transparent)]
+    Input(Arc<InputError>),
+    /// The model did not run on the input.
+    #[error(transparent)]
+    Simulation(Arc<SimulationError>),
+}
 use crate::recording::Recording;
 
 /// Changes applied to every straight's model input before it runs.
@@ -36,17 +50,25 @@ pub struct StraightModel {
     pub t0: f64,
     pub t1: f64,
     /// The model input as recorded or built from measurement; `Err` says why there is none.
-    pub plan: Result<StrokePlan, String>,
+    pub plan: Result<StrokePlan, ReplayError>,
     /// The simulated straight (the plan with the overrides applied); `Err` says why there is none.
-    pub run: Result<Run, String>,
+    pub run: Result<Run, ReplayError>,
 }
 
 impl StraightModel {
     /// Simulates the plan with `overrides`.
-    pub fn simulate(&self, overrides: &Overrides) -> Result<Run, String> {
-        let plan = self.plan.as_ref().map_err(Clone::clone)?;
-        simulate(&overrides.apply(plan)).map_err(|e| e.to_string())
+    pub fn simulate(&self, overrides: &Overrides) -> Result<Run, ReplayError> {
+        run_plan(&self.plan, overrides)
     }
+}
+
+/// `plan` with `overrides`, simulated.
+fn run_plan(
+    plan: &Result<StrokePlan, ReplayError>,
+    overrides: &Overrides,
+) -> Result<Run, ReplayError> {
+    let plan = plan.as_ref().map_err(Clone::clone)?;
+    simulate(&overrides.apply(plan)).map_err(|e| ReplayError::Simulation(Arc::new(e)))
 }
 
 /// A recording with its model runs.
@@ -90,16 +112,10 @@ impl Replay {
                     None => input
                         .expect("an input per straight")
                         .map(|input| input.plan)
-                        .map_err(|e| e.to_string()),
+                        .map_err(|e| ReplayError::Input(Arc::new(e))),
                 };
-                let mut straight = StraightModel {
-                    t0,
-                    t1,
-                    plan,
-                    run: Err(String::new()),
-                };
-                straight.run = straight.simulate(overrides);
-                straight
+                let run = run_plan(&plan, overrides);
+                StraightModel { t0, t1, plan, run }
             })
             .collect();
         Self {
@@ -109,7 +125,7 @@ impl Replay {
     }
 
     /// Re-runs straight `k` with `overrides` and returns its previous run.
-    pub fn rerun(&mut self, k: usize, overrides: &Overrides) -> Option<Result<Run, String>> {
+    pub fn rerun(&mut self, k: usize, overrides: &Overrides) -> Option<Result<Run, ReplayError>> {
         let straight = self.straights.get_mut(k)?;
         let run = straight.simulate(overrides);
         Some(std::mem::replace(&mut straight.run, run))

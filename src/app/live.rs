@@ -14,6 +14,15 @@ use std::time::Duration;
 /// on disk keeps everything).
 pub const LIVE_WINDOW: f64 = 600.0;
 
+/// Why a live feed could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum LiveError {
+    #[error(transparent)]
+    Listen(#[from] crate::rerun::RerunError),
+    #[error(transparent)]
+    Record(#[from] crate::recording::store::StoreError),
+}
+
 /// What the feed thread reports.
 pub enum Update {
     Samples(Vec<Sample>),
@@ -31,10 +40,10 @@ pub struct LiveFeed {
 
 impl LiveFeed {
     /// Starts listening on `addr`, recording into `record` (a new file) when given.
-    pub fn start(addr: SocketAddr, record: Option<PathBuf>) -> Result<Self, String> {
-        let listener = Listener::start(addr).map_err(|e| e.to_string())?;
+    pub fn start(addr: SocketAddr, record: Option<PathBuf>) -> Result<Self, LiveError> {
+        let listener = Listener::start(addr)?;
         let mut recorder = match &record {
-            Some(path) => Some(Recorder::create(path, &live_meta()).map_err(|e| e.to_string())?),
+            Some(path) => Some(Recorder::create(path, &live_meta())?),
             None => None,
         };
         let url = listener.url();

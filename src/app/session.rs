@@ -4,7 +4,16 @@
 use crate::compare::{Comparison, Measurement};
 use crate::model::{Params, Run, Side};
 use crate::recording::{Event, Recording, store};
-use crate::replay::{Overrides, Replay};
+use crate::replay::{Overrides, Replay, ReplayError};
+
+/// Why a session could not be saved.
+#[derive(Debug, thiserror::Error)]
+pub enum SaveError {
+    #[error("this session has no file to save into")]
+    NoFile,
+    #[error(transparent)]
+    Store(#[from] store::StoreError),
+}
 use std::path::{Path, PathBuf};
 
 /// A recording open in the viewer.
@@ -86,7 +95,7 @@ impl Session {
     }
 
     /// Re-runs straight `k` with the current overrides; returns its previous run.
-    fn rerun(&mut self, k: usize) -> Option<Result<Run, String>> {
+    fn rerun(&mut self, k: usize) -> Option<Result<Run, ReplayError>> {
         let previous = self.replay.rerun(k, &self.overrides)?;
         self.applied[k] = self.overrides;
         self.comparisons[k] = None;
@@ -162,12 +171,9 @@ impl Session {
     }
 
     /// Writes the recording with its bookmarks back to its file (atomically).
-    pub fn save(&mut self) -> Result<PathBuf, String> {
-        let path = self
-            .path
-            .clone()
-            .ok_or("this session has no file to save into")?;
-        store::save(self.recording(), &path).map_err(|e| e.to_string())?;
+    pub fn save(&mut self) -> Result<PathBuf, SaveError> {
+        let path = self.path.clone().ok_or(SaveError::NoFile)?;
+        store::save(self.recording(), &path)?;
         self.unsaved = false;
         Ok(path)
     }
