@@ -14,7 +14,9 @@ pub const MAX_SAMPLES: f64 = 1.0e7;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Side {
+    /// The left skate.
     Left,
+    /// The right skate.
     Right,
 }
 
@@ -76,9 +78,13 @@ impl Default for Params {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Initial {
+    /// Position of B [m].
     pub x: f64,
+    /// See `x`.
     pub y: f64,
+    /// Velocity of B [m/s]; projected onto the first skate's constraint before integration.
     pub vx: f64,
+    /// See `vx`.
     pub vy: f64,
 }
 
@@ -86,6 +92,7 @@ pub struct Initial {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Stroke {
+    /// The active skate.
     pub side: Side,
     /// Start time [s].
     pub t0: f64,
@@ -104,9 +111,13 @@ pub struct Stroke {
 /// The leg extension of the active skate at one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LegExtension {
+    /// Distance of the skate behind B along the blade [m].
     pub u: Jet,
+    /// Distance of the skate outside B across the blade [m].
     pub v: Jet,
+    /// Height of B above the skate [m].
     pub w: Jet,
+    /// Blade heading, positive outward [rad].
     pub theta: Jet,
 }
 
@@ -140,13 +151,17 @@ impl Stroke {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StrokePlan {
+    /// Always [`FORMAT`].
     pub format: String,
+    /// The mechanical constants (default [`Params::default`]).
     #[serde(default)]
     pub params: Params,
+    /// B's state at the first stroke's start.
     pub initial: Initial,
     /// Integration step and output sample interval [s].
     #[serde(default = "default_dt")]
     pub dt: f64,
+    /// Contiguous strokes on alternating skates.
     pub strokes: Vec<Stroke>,
 }
 
@@ -160,8 +175,14 @@ pub enum PlanError {
     /// Not JSON at all (the message carries line and column).
     #[error("malformed JSON: {0}")]
     Json(serde_json::Error),
+    /// A field is missing or out of range.
     #[error("{field}: {problem}")]
-    Invalid { field: String, problem: String },
+    Invalid {
+        /// Its path in the document, e.g. `strokes[2].duration`.
+        field: String,
+        /// What is wrong with it.
+        problem: String,
+    },
 }
 
 fn invalid(field: impl Into<String>, problem: impl Into<String>) -> PlanError {

@@ -28,8 +28,11 @@ pub struct Series {
 /// A coordinate's value and its first two time derivatives at one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Jet {
+    /// The value.
     pub value: f64,
+    /// Its first time derivative.
     pub rate: f64,
+    /// Its second time derivative.
     pub accel: f64,
 }
 

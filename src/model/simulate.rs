@@ -11,33 +11,54 @@ use serde::{Serialize, Serializer};
 /// except `lean_deg`; `x_s..vy_s` belong to the active skate.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct Sample {
+    /// Time [s].
     pub t: f64,
+    /// The skate on the ice.
     #[serde(serialize_with = "side_letter")]
     pub side: Side,
+    /// Position of the upper body B [m]; `z_b = w` (the skate on the ice, (2.5)).
     pub x_b: f64,
+    /// See `x_b`.
     pub y_b: f64,
+    /// See `x_b`.
     pub z_b: f64,
+    /// Velocity of B [m/s].
     pub vx_b: f64,
+    /// See `vx_b`.
     pub vy_b: f64,
+    /// See `vx_b`.
     pub vz_b: f64,
+    /// Acceleration of B [m/s²] (horizontal: the equations of motion; vertical: `ẅ`).
     pub ax_b: f64,
+    /// See `ax_b`.
     pub ay_b: f64,
+    /// See `ax_b`.
     pub az_b: f64,
     /// Direction of B's horizontal velocity, counter-clockwise from +y.
     pub heading_b: f64,
+    /// Position of the active skate [m], `p_B + r` ((1.4.5) corrected).
     pub x_s: f64,
+    /// See `x_s`.
     pub y_s: f64,
+    /// See `x_s` (zero: on the ice).
     pub z_s: f64,
+    /// Horizontal velocity of the active skate [m/s], along its blade.
     pub vx_s: f64,
+    /// See `vx_s`.
     pub vy_s: f64,
+    /// Lateral ice reaction along `n_in` [N] (positive pushes the skate inward).
     pub lambda_lat: f64,
+    /// Vertical ice reaction [N], `M_B (ẅ + g) + M_S g`.
     pub lambda_n: f64,
     /// Local normal force in the plane of the leaned blade, `sqrt(λ_lat² + λ_n²)`.
     pub f_n: f64,
     /// Model lean angle `atan2(λ_lat, λ_n)`, inward positive [deg].
     pub lean_deg: f64,
+    /// Leg force on the skate [N], `M_S a_S - λ_lat n_in - λ_n ẑ - F_S + M_S g ẑ`.
     pub f_leg_x: f64,
+    /// See `f_leg_x`.
     pub f_leg_y: f64,
+    /// See `f_leg_x`.
     pub f_leg_z: f64,
     /// Human power `F_leg · ṙ`.
     pub p_h: f64,
@@ -45,12 +66,17 @@ pub struct Sample {
     pub p_h_abs: f64,
     /// Friction power `-(F_B·v_B + F_S·v_S)`.
     pub p_w: f64,
+    /// Kinetic energy `½ M_B |v_B|² + ½ M_S |v_S|²` [J].
     pub ke: f64,
+    /// Potential energy `M_B g z_B` [J].
     pub pe: f64,
-    /// The leg extension that drove this instant.
+    /// The leg extension that drove this instant: u [m] behind B along the blade.
     pub u: f64,
+    /// v [m] outside B across the blade.
     pub v: f64,
+    /// w [m]: height of B above the skate.
     pub w: f64,
+    /// θ [rad]: blade heading, positive outward.
     pub theta: f64,
     /// Components of the power split (5.5.4): `λ_lat n_in,x vx_B`, `λ_lat n_in,y vy_B`, `λ_n vz_B`.
     #[serde(skip)]
@@ -138,8 +164,11 @@ impl Sample {
 /// What happened over one stroke.
 #[derive(Clone, Copy, Debug)]
 pub struct StrokeRun {
+    /// The skate on the ice.
     pub side: Side,
+    /// Start and end [s].
     pub t0: f64,
+    /// See `t0`.
     pub t1: f64,
     /// Index of the stroke's first sample in [`Run::samples`].
     pub first_sample: usize,
@@ -154,7 +183,9 @@ pub struct StrokeRun {
 /// The result of simulating a plan.
 #[derive(Clone, Debug)]
 pub struct Run {
+    /// Every output sample on the plan's grid.
     pub samples: Vec<Sample>,
+    /// What happened over each stroke.
     pub strokes: Vec<StrokeRun>,
 }
 
@@ -171,15 +202,35 @@ impl Run {
 /// Why a simulation failed.
 #[derive(Debug, thiserror::Error)]
 pub enum SimulationError {
+    /// The plan is not valid model input.
     #[error(transparent)]
     Plan(#[from] PlanError),
+    /// The state stopped being finite at time `t` [s].
     #[error("the simulation diverged at t = {t} s (non-finite state)")]
-    Diverged { t: f64 },
+    Diverged {
+        /// When [s].
+        t: f64,
+    },
 }
 
 /// Simulates a plan: validates it, projects the initial velocity onto the first skate's
-/// constraint, then integrates stroke by stroke with RK4 on the grid `t0 + n dt`; a step that
-/// would cross a stroke change is split there, so switches happen exactly at the boundary.
+/// constraint (spec "Integration", (1.7.2)), then integrates stroke by stroke with RK4 on the
+/// grid `t0 + n dt` (2.8, appendix C); a step that would cross a stroke change is split
+/// there, so switches happen exactly at the boundary.
+///
+/// # Example
+/// ```
+/// use skater::model::{Summary, example::SteadyStraight, simulate};
+///
+/// // The spec's steady straight: six strokes of 1.4 s at 8.7 m/s.
+/// let run = simulate(&SteadyStraight::default().plan())?;
+/// assert_eq!(run.strokes.len(), 6);
+/// let summary = Summary::of(&run);
+/// assert!((summary.mean_speed - 8.7).abs() < 0.2);
+/// // Energy balance (spec "Outputs"): Δ(ke + pe) = ∫ p_h dt - ∫ p_w dt within each stroke.
+/// assert!(summary.strokes.iter().all(|s| s.energy_residual.abs() < 0.05));
+/// # Ok::<(), skater::model::SimulationError>(())
+/// ```
 pub fn simulate(plan: &StrokePlan) -> Result<Run, SimulationError> {
     plan.validate()?;
     let mech = Mechanics::new(&plan.params);

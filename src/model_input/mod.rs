@@ -51,14 +51,19 @@ pub enum Segmentation {
 /// How to build the model input.
 #[derive(Clone, Copy, Debug)]
 pub struct InputOptions {
+    /// Where `w` comes from (default [`Vertical::Measured`]).
     pub vertical: Vertical,
-    /// `None`: events if present, else forces if present, else kinematics.
+    /// Which evidence separates the strokes; `None` (default): stored events if present,
+    /// else the normal forces if both skates have them, else the skates' kinematics.
     pub segmentation: Option<Segmentation>,
+    /// The constants the plan carries (the model input does not depend on them).
     pub params: Params,
+    /// The plan's integration step and sample interval [s] (default 0.01).
     pub dt: f64,
 }
 
 impl InputOptions {
+    /// The defaults with constants `params`.
     pub fn new(params: Params) -> Self {
         Self {
             vertical: Vertical::Measured,

@@ -38,20 +38,29 @@ pub struct Label {
 /// What to show.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ViewOptions {
+    /// How the camera frames the skater (default [`CameraMode::Follow`]).
     pub camera: CameraMode,
+    /// The orbit camera's angles and distance.
     pub orbit: Orbit,
+    /// iGPS points and their track (default on).
     pub igps: bool,
+    /// LPM lines (default on).
     pub lpm: bool,
+    /// The model's upper-body and skate tracks (default on).
     pub model_track: bool,
+    /// The ice-force arrow and the lean arcs with their labels (default on).
     pub glyphs: bool,
+    /// The leg force arrow (default off).
     pub leg_force: bool,
+    /// Lanes, lane line, finish and 500 m start lines (default on).
     pub rink_markings: bool,
+    /// The skater: upper body, blades, leg (default on).
     pub skater: bool,
-    /// The previous model run as a faint ghost (where one is given).
+    /// The previous model run as a faint ghost, where one is given (default on).
     pub ghost: bool,
-    /// Seconds of track behind the cursor; `None` shows the whole straight.
+    /// Seconds of track behind the cursor; `None` shows the whole straight (default 3 s).
     pub trail: Option<f64>,
-    /// Arrow length per newton [m/N].
+    /// Arrow length per newton [m/N] (default 1 m per 1000 N).
     pub force_scale: f32,
 }
 
