@@ -31,3 +31,19 @@ pub fn write_atomic(
     tmp.persist(path).map_err(|e| e.error)?;
     Ok(())
 }
+
+/// An I/O error in words, once: `No such file or directory`, without the OS error number
+/// that `Display` repeats.
+pub fn io_problem(e: &io::Error) -> String {
+    match e.kind() {
+        io::ErrorKind::NotFound => "no such file or directory".into(),
+        io::ErrorKind::PermissionDenied => "permission denied".into(),
+        _ => {
+            let text = e.to_string();
+            match text.find(" (os error") {
+                Some(i) => text[..i].to_owned(),
+                None => text,
+            }
+        }
+    }
+}

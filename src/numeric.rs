@@ -71,6 +71,21 @@ impl LocalPolynomial {
         self.svd.solve(&b, 1e-12).ok()
     }
 
+    /// The weights `w_i` with which coefficient `k` is `Σ_i w_i y_i` of the values `y_i`
+    /// (row `k` of the pseudo-inverse of the design matrix); empty where the fit is singular.
+    pub fn weights(&self, k: usize) -> Vec<f64> {
+        let (Some(u), Some(v_t)) = (self.svd.u.as_ref(), self.svd.v_t.as_ref()) else {
+            return Vec::new();
+        };
+        (0..self.samples)
+            .map(|i| {
+                (0..self.svd.singular_values.len())
+                    .map(|j| v_t[(j, k)] / self.svd.singular_values[j] * u[(i, j)])
+                    .sum()
+            })
+            .collect()
+    }
+
     /// Standard deviation of coefficient `k` per unit noise of the values:
     /// `sqrt([(AᵀA)⁻¹]_kk) = sqrt(Σ_j V_kj² / s_j²)`; infinite where the fit is singular.
     pub fn coefficient_sd(&self, k: usize) -> f64 {
@@ -116,6 +131,13 @@ mod tests {
         // The constant's spread per unit noise: sqrt((AᵀA)⁻¹₀₀), at most 1 for 5 samples.
         let sd = fit.coefficient_sd(0);
         assert!(sd > 0.4 && sd < 1.0, "{sd}");
+        // The constant is a weighted sum of the values, the weights' squares its variance.
+        let w = fit.weights(0);
+        let value: f64 = (w.iter().zip(&times))
+            .map(|(w, t)| w * (3.0 - 2.0 * t + 0.5 * t * t))
+            .sum();
+        assert!((value - 1.5).abs() < 1e-12);
+        assert!((w.iter().map(|w| w * w).sum::<f64>().sqrt() - sd).abs() < 1e-12);
         assert!(LocalPolynomial::new(&times[..2], 1.0, 2).is_none());
     }
 

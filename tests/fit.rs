@@ -33,6 +33,7 @@ fn session(seed: u64, noise: bool) -> Recording {
         recipe,
         noise,
         speed_spread: 0.0,
+        mocap: false,
     })
     .unwrap()
 }
@@ -56,6 +57,7 @@ fn noisy_laps(seed: u64, straights: usize) -> Recording {
         },
         noise: true,
         speed_spread: 0.08,
+        mocap: false,
     })
     .unwrap()
 }
@@ -92,7 +94,7 @@ fn lap_segments(rec: &Recording, positions: Positions) -> Vec<Segment> {
 /// Each straight of `rec` with the model input built from its measurement, the session at
 /// once (as `skater fit` does).
 fn measured_segments(rec: &Recording) -> Vec<Segment> {
-    let straights = straight_segments(rec, truth(), Positions::Igps);
+    let straights = straight_segments(rec, truth(), Positions::Tracked);
     assert!(straights.left_out.is_empty(), "{:?}", straights.left_out);
     straights.segments.into_iter().map(|(_, s)| s).collect()
 }
@@ -194,7 +196,7 @@ fn laps_at_different_speeds_separate_air_from_ice_friction() {
     // (constant) come apart, and the profile intervals (other constants re-fitted at every
     // point) contain the truth.
     let rec = noisy_laps(5, 2);
-    let segments = lap_segments(&rec, Positions::Igps);
+    let segments = lap_segments(&rec, Positions::Tracked);
     let (constants, start) = friction_fit();
     let f = fit(
         &segments,
@@ -263,7 +265,7 @@ fn lpm_grade_positions_give_honest_intervals() {
         ..FitOptions::default()
     };
     let igps = fit(
-        &lap_segments(&rec, Positions::Igps),
+        &lap_segments(&rec, Positions::Tracked),
         start,
         &constants,
         &options,
@@ -323,7 +325,7 @@ fn alpha_k1_and_mu_come_back_when_the_start_is_fitted() {
     };
     for seed in [1, 2, 3] {
         let rec = noisy_laps(seed, 4);
-        let mut segments = lap_segments(&rec, Positions::Igps);
+        let mut segments = lap_segments(&rec, Positions::Tracked);
         for s in &mut segments {
             let i = &mut s.plan.initial;
             let speed = i.vx.hypot(i.vy);
@@ -447,7 +449,7 @@ fn intervals_stay_honest_when_the_model_input_is_built_from_measurement() {
             }
         }
         let exact = fit(
-            &lap_segments(&rec, Positions::Igps),
+            &lap_segments(&rec, Positions::Tracked),
             start,
             &constants,
             &options,

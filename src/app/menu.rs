@@ -109,6 +109,7 @@ impl Viewer {
     fn view_menu(&mut self, ui: &mut Ui) {
         let v = &mut self.view;
         ui.checkbox(&mut v.igps, "iGPS points");
+        ui.checkbox(&mut v.mocap, "motion-capture markers");
         ui.checkbox(&mut v.lpm, "LPM line");
         ui.checkbox(&mut v.model_track, "model trajectory");
         ui.checkbox(&mut v.glyphs, "force and lean glyphs");

@@ -5,6 +5,7 @@ use super::Units;
 use super::session::Session;
 use crate::compare::Measurement;
 use crate::model::{Run, Side};
+use crate::recording::Location;
 use crate::scene::palette::{self, Color};
 use egui::{Color32, Ui};
 use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
@@ -123,7 +124,9 @@ fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units) -> 
             points: model_speed,
         },
         Curve {
-            name: "iGPS".into(),
+            name: (session.recording().position(Location::Body))
+                .map_or("measured", |(id, _)| id.sensor())
+                .into(),
             color: LEFT,
             points: speed_measured,
         },

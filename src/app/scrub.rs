@@ -164,11 +164,11 @@ fn scrub_bar(ui: &mut Ui, session: &Session, timeline: &Timeline, current: usize
         [egui::pos2(cx, rect.top()), egui::pos2(cx, rect.bottom())],
         egui::Stroke::new(2.5, egui::Color32::from_rgb(240, 80, 20)),
     );
-    let has_data = session.recording().igps.contains_key(&Location::Body);
+    let has_data = session.recording().positions(Location::Body).is_some();
     let response = response.on_hover_text(if has_data {
         "click or drag to scrub"
     } else {
-        "click or drag to scrub (no iGPS body track in this recording)"
+        "click or drag to scrub (no iGPS or mocap body track in this recording)"
     });
     if response.clicked() || response.dragged() {
         response

@@ -72,9 +72,9 @@ pub struct FitArgs {
     /// uncertainty (0: off; per-stroke fits have none).
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u16).range(0..=100))]
     input_replicates: u16,
-    /// Body positions to compare with: `igps`, or `lpm` (2D, smoothed, ~130 mm: the intervals
-    /// show how little it determines).
-    #[arg(long, value_enum, default_value_t = PositionsArg::Igps)]
+    /// Body positions to compare with: `tracked` (3D: motion capture where there is, else
+    /// iGPS), or `lpm` (2D, smoothed, ~130 mm: the intervals show how little it determines).
+    #[arg(long, value_enum, default_value_t = PositionsArg::Tracked)]
     positions: PositionsArg,
     /// Write the skater-fit/1 report.
     #[arg(long)]
@@ -90,7 +90,8 @@ pub struct FitArgs {
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum PositionsArg {
-    Igps,
+    #[value(alias = "igps", alias = "mocap")]
+    Tracked,
     Lpm,
 }
 
@@ -189,7 +190,7 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
     let mut rec = open(&args.recording)?;
     let params = rec.meta.params();
     let positions = match args.positions {
-        PositionsArg::Igps => Positions::Igps,
+        PositionsArg::Tracked => Positions::Tracked,
         PositionsArg::Lpm => Positions::Lpm,
     };
     let selection = select(&rec, scope(&args), params, positions)

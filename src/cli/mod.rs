@@ -9,6 +9,7 @@ macro_rules! say {
 }
 
 mod fit;
+mod import;
 mod recording;
 #[cfg(feature = "render")]
 mod render;
@@ -39,7 +40,7 @@ enum Command {
     View(view::ViewArgs),
     Simulate(simulate::SimulateArgs),
     ExamplePlan(simulate::ExamplePlanArgs),
-    Import(Box<recording::ImportArgs>),
+    Import(Box<import::ImportArgs>),
     Synth(recording::SynthArgs),
     Info(recording::InfoArgs),
     Export(recording::ExportArgs),
@@ -85,7 +86,7 @@ pub fn main() -> ExitCode {
         Command::View(args) => view::view(args),
         Command::Simulate(args) => simulate::simulate(args),
         Command::ExamplePlan(args) => simulate::example_plan(args),
-        Command::Import(args) => recording::import(*args),
+        Command::Import(args) => import::import(*args),
         Command::Synth(args) => recording::synth(args),
         Command::Info(args) => recording::info(args),
         Command::Export(args) => recording::export(args),

@@ -3,87 +3,13 @@
 use super::Failure;
 use anyhow::{Context, anyhow};
 use clap::Args;
+use skater::model::StrokePlan;
 use skater::model::example::SteadyStraight;
-use skater::model::{Side, StrokePlan};
-use skater::recording::clean::CleanOptions;
-use skater::recording::import::{export_csv, import_into};
+use skater::recording::import::export_csv;
 use skater::recording::store::{load, save};
 use skater::recording::synth::{SynthOptions, synthesize};
-use skater::recording::{AnyTrack, Location, Recording, SessionMeta, StreamId};
+use skater::recording::{AnyTrack, Recording};
 use std::path::{Path, PathBuf};
-
-/// Import sensor CSV files (one per sensor and location) into an MCAP recording.
-///
-/// File formats (header row, SI units, times in seconds):
-///   iGPS `t,x,y,z` [m]; LPM `t,x,y` [m]; Xsens `t,roll_deg` [deg, inward positive];
-///   force skate `t,f_n,f_lat` [N].
-/// Empty lines are skipped; a blank or NaN cell makes that row a gap. Rows repeating a
-/// timestamp are dropped (counted). A clock reset (time jumping back, iGPS app. E) starts a
-/// new segment that is stored apart, unless --reset-gap places it on the session clock.
-/// Position outliers are removed by the iterated z-score rule (|z| > 3.29, 5 passes).
-#[derive(Args)]
-pub struct ImportArgs {
-    /// Skater's mass [kg].
-    #[arg(long)]
-    mass: f64,
-    /// iGPS upper-body track, `t,x,y,z`.
-    #[arg(long, value_name = "CSV")]
-    igps_body: Option<PathBuf>,
-    /// iGPS left-skate track, `t,x,y,z`.
-    #[arg(long, value_name = "CSV")]
-    igps_left: Option<PathBuf>,
-    /// iGPS right-skate track, `t,x,y,z`.
-    #[arg(long, value_name = "CSV")]
-    igps_right: Option<PathBuf>,
-    /// LPM upper-body track, `t,x,y`.
-    #[arg(long, value_name = "CSV")]
-    lpm_body: Option<PathBuf>,
-    /// LPM left-skate track, `t,x,y`.
-    #[arg(long, value_name = "CSV")]
-    lpm_left: Option<PathBuf>,
-    /// LPM right-skate track, `t,x,y`.
-    #[arg(long, value_name = "CSV")]
-    lpm_right: Option<PathBuf>,
-    /// Xsens lean of the left skate, `t,roll_deg`.
-    #[arg(long, value_name = "CSV")]
-    lean_left: Option<PathBuf>,
-    /// Xsens lean of the right skate, `t,roll_deg`.
-    #[arg(long, value_name = "CSV")]
-    lean_right: Option<PathBuf>,
-    /// Instrumented left skate, `t,f_n,f_lat`.
-    #[arg(long, value_name = "CSV")]
-    force_left: Option<PathBuf>,
-    /// Instrumented right skate, `t,f_n,f_lat`.
-    #[arg(long, value_name = "CSV")]
-    force_right: Option<PathBuf>,
-    /// Output recording.
-    #[arg(long)]
-    out: PathBuf,
-    /// Seconds lost at each clock reset: re-bases the following samples onto the session clock.
-    #[arg(long, value_name = "SECONDS")]
-    reset_gap: Option<f64>,
-    /// Keep position outliers (no z-score rule).
-    #[arg(long)]
-    keep_outliers: bool,
-    /// Longest gap [s] that consumers may bridge by interpolation.
-    #[arg(long, default_value_t = 0.1)]
-    max_gap: f64,
-    /// Skater's name.
-    #[arg(long, default_value = "")]
-    skater: String,
-    /// Session date.
-    #[arg(long, default_value = "")]
-    date: String,
-    /// Rink and how the coordinates lie on it.
-    #[arg(long, default_value = "")]
-    rink: String,
-    /// Sensor set-up.
-    #[arg(long, default_value = "")]
-    setup: String,
-    /// Free notes.
-    #[arg(long, default_value = "")]
-    notes: String,
-}
 
 /// Generate a synthetic session (model ground truth seen through sensor models).
 #[derive(Args)]
@@ -113,12 +39,18 @@ pub struct SynthArgs {
     /// Relative spread of the straights' speeds (e.g. 0.06 for ±6 %).
     #[arg(long, default_value_t = 0.0)]
     speed_spread: f64,
+    /// Measure with motion capture (100 Hz markers) instead of iGPS and LPM.
+    #[arg(long)]
+    mocap: bool,
 }
 
 /// Describe a recording: sensors, rates, coverage, gaps, cleaning, strokes, straights.
 #[derive(Args)]
 pub struct InfoArgs {
     recording: PathBuf,
+    /// Also list every sample the outlier rule removed: time, stream, size of the deviation.
+    #[arg(long)]
+    removed: bool,
 }
 
 /// Write a recording's streams back as CSV files in the import format.
@@ -128,81 +60,6 @@ pub struct ExportArgs {
     /// Output directory.
     #[arg(long)]
     csv: PathBuf,
-}
-
-fn positive(flag: &str, x: f64) -> Result<(), Failure> {
-    if x.is_finite() && x > 0.0 {
-        Ok(())
-    } else {
-        Err(Failure::input(anyhow!(
-            "{flag}: must be a positive number, got {x}"
-        )))
-    }
-}
-
-pub fn import(args: ImportArgs) -> Result<(), Failure> {
-    positive("--mass", args.mass)?;
-    if let Some(gap) = args.reset_gap {
-        positive("--reset-gap", gap)?;
-    }
-    if !(args.max_gap.is_finite() && args.max_gap >= 0.0) {
-        return Err(Failure::input(anyhow!(
-            "--max-gap: must be a non-negative number of seconds"
-        )));
-    }
-    let candidates = [
-        (StreamId::Igps(Location::Body), args.igps_body),
-        (StreamId::Igps(Location::LeftSkate), args.igps_left),
-        (StreamId::Igps(Location::RightSkate), args.igps_right),
-        (StreamId::Lpm(Location::Body), args.lpm_body),
-        (StreamId::Lpm(Location::LeftSkate), args.lpm_left),
-        (StreamId::Lpm(Location::RightSkate), args.lpm_right),
-        (StreamId::Lean(Side::Left), args.lean_left),
-        (StreamId::Lean(Side::Right), args.lean_right),
-        (StreamId::Force(Side::Left), args.force_left),
-        (StreamId::Force(Side::Right), args.force_right),
-    ];
-    let files: Vec<(StreamId, PathBuf)> = candidates
-        .into_iter()
-        .filter_map(|(id, p)| p.map(|p| (id, p)))
-        .collect();
-    if files.is_empty() {
-        return Err(Failure::input(anyhow!(
-            "no input: give at least one sensor file (--igps-body, --lpm-body, --force-left, …)"
-        )));
-    }
-    let mut rec = Recording {
-        meta: SessionMeta {
-            skater: args.skater,
-            mass: args.mass,
-            date: args.date,
-            rink: args.rink,
-            setup: args.setup,
-            notes: args.notes,
-            synthetic: false,
-            max_gap: args.max_gap,
-        },
-        ..Recording::default()
-    };
-    let options = CleanOptions {
-        reset_gap: args.reset_gap,
-        remove_outliers: !args.keep_outliers,
-    };
-    import_into(&mut rec, &files, &options).map_err(Failure::input)?;
-    save(&rec, &args.out).map_err(Failure::other)?;
-    for (name, r) in &rec.reports {
-        say!("{name}: {r}");
-    }
-    for seg in &rec.unaligned {
-        say!(
-            "{}: {} samples after reset {} kept apart (own clock); re-import with --reset-gap to place them",
-            seg.stream,
-            seg.positions.len(),
-            seg.index
-        );
-    }
-    say!("wrote {}", args.out.display());
-    Ok(())
 }
 
 pub fn synth(args: SynthArgs) -> Result<(), Failure> {
@@ -227,6 +84,7 @@ pub fn synth(args: SynthArgs) -> Result<(), Failure> {
         recipe,
         noise: !args.ideal,
         speed_spread: args.speed_spread,
+        mocap: args.mocap,
     };
     let rec = synthesize(&options).map_err(Failure::input)?;
     save(&rec, &args.out).map_err(Failure::other)?;
@@ -288,6 +146,16 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
         );
         if let Some(r) = rec.reports.get(&id.path()) {
             say!("      cleaning: {r}");
+            if args.removed {
+                for removed in &r.removed {
+                    say!(
+                        "        removed {:10.4} s  {id}  {:.4} {}",
+                        removed.t,
+                        removed.size,
+                        id.unit()
+                    );
+                }
+            }
         }
         let long: Vec<String> = gaps
             .iter()

@@ -92,25 +92,25 @@ pub struct Measurement {
 /// Which body positions the model is compared with.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Positions {
-    /// iGPS (3D, ~30 Hz, millimetres).
+    /// A 3D tracking system: motion capture (sub-millimetre) where there is, else iGPS
+    /// (~30 Hz, millimetres).
     #[default]
-    Igps,
+    Tracked,
     /// LPM (2D, 100 Hz, smoothed, ~130 mm error): the thesis found it too coarse.
     Lpm,
 }
 
 impl Measurement {
-    /// The iGPS body track (position, velocity) and both force skates within [t0, t1].
+    /// The 3D body track (motion capture, else iGPS: position, velocity) and both force skates
+    /// within [t0, t1].
     pub fn new(rec: &Recording, t0: f64, t1: f64) -> Self {
-        Self::with_positions(rec, t0, t1, Positions::Igps)
+        Self::with_positions(rec, t0, t1, Positions::Tracked)
     }
 
     /// The body track from `positions` (position, velocity) and both force skates.
     pub fn with_positions(rec: &Recording, t0: f64, t1: f64, positions: Positions) -> Self {
         let position = match positions {
-            Positions::Igps => rec
-                .igps
-                .get(&Location::Body)
+            Positions::Tracked => (rec.positions(Location::Body))
                 .map(|b| b.window(t0, t1 + 1e-6))
                 .unwrap_or_default(),
             Positions::Lpm => rec

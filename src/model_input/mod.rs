@@ -195,10 +195,8 @@ pub fn session_input(
         .collect()
 }
 
-/// The recording's iGPS body track, which every model input needs.
+/// The recording's 3D body track (motion capture, else iGPS), which every model input needs.
 pub(crate) fn body_track(rec: &Recording) -> Result<&Track<3>, InputError> {
-    rec.igps
-        .get(&Location::Body)
-        .filter(|b| !b.is_empty())
-        .ok_or(InputError::Missing("iGPS body"))
+    rec.positions(Location::Body)
+        .ok_or(InputError::Missing("iGPS or mocap body"))
 }

@@ -61,7 +61,7 @@ impl Noise {
         };
         let skates: Vec<f64> = [Location::LeftSkate, Location::RightSkate]
             .iter()
-            .filter_map(|l| rec.igps.get(l))
+            .filter_map(|l| rec.positions(*l))
             .map(horizontal)
             .collect();
         let skate = (skates.iter().map(|s| s * s).sum::<f64>() / skates.len().max(1) as f64)
@@ -98,9 +98,7 @@ impl StrokeSamples {
         max_gap: f64,
         noise: Noise,
     ) -> Self {
-        let own = rec
-            .igps
-            .get(&Location::skate(side))
+        let own = (rec.positions(Location::skate(side)))
             .map(|s| s.window(t0, t1))
             .unwrap_or_default();
         let mut out = Self {

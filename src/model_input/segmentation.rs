@@ -12,7 +12,7 @@ pub fn straights(rec: &Recording) -> Vec<(f64, f64)> {
     if !stored.is_empty() {
         return stored;
     }
-    match (rec.igps.get(&Location::Body), rec.lpm.get(&Location::Body)) {
+    match (rec.positions(Location::Body), rec.lpm.get(&Location::Body)) {
         (Some(b), _) => straights_of(&b.t, |i| [b.v[i][0], b.v[i][1]]),
         (None, Some(b)) => straights_of(&b.t, |i| b.v[i]),
         (None, None) => Vec::new(),
@@ -79,10 +79,10 @@ pub fn stroke_starts(
         }
         Segmentation::Kinematics => {
             let (Some(left), Some(right)) = (
-                rec.igps.get(&Location::LeftSkate),
-                rec.igps.get(&Location::RightSkate),
+                rec.positions(Location::LeftSkate),
+                rec.positions(Location::RightSkate),
             ) else {
-                return Err(InputError::Missing("iGPS skate"));
+                return Err(InputError::Missing("iGPS or mocap skate"));
             };
             let mut lifts: Vec<(f64, Side)> = take_offs(&left.window(t0, t1))
                 .into_iter()

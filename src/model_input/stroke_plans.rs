@@ -25,7 +25,7 @@ pub(super) fn local_fit(track: &Track<3>, t: f64, reach: f64) -> Option<([f64; 2
 /// start (appendix U's per-stroke analysis), so that an error in one stroke's input does not
 /// carry into the next. Strokes without body samples around their start are left out.
 pub fn stroke_plans(rec: &Recording, plan: &StrokePlan) -> Vec<StrokePlan> {
-    let Some(body) = rec.igps.get(&Location::Body) else {
+    let Some(body) = rec.positions(Location::Body) else {
         return Vec::new();
     };
     plan.strokes

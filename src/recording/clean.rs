@@ -7,7 +7,7 @@
 //! each side alone): smooth motion leaves residuals at noise level, a spike stands out from
 //! all of them, and a sample next to a kink of the motion fits the side that does not cross it.
 
-use super::{CleaningReport, Track};
+use super::{CleaningReport, Removed, Track};
 use crate::numeric::{LocalPolynomial, robust_centre_spread};
 
 /// |z| above which a sample is an outlier (p < 0.001, Field 2005).
@@ -27,6 +27,9 @@ pub struct CleanOptions {
     pub reset_gap: Option<f64>,
     /// Apply the z-score rule.
     pub remove_outliers: bool,
+    /// The sensor's accuracy [m]: a sample that deviates less from its neighbours'
+    /// predictions is no outlier, whatever its z-score (0: no floor).
+    pub accuracy: f64,
 }
 
 /// A cleaned stream: the samples on the session clock, the pieces after unplaced resets, and
@@ -72,8 +75,9 @@ pub fn clean<const N: usize>(
     }
     if options.remove_outliers {
         for s in &mut segments {
-            report.outliers += remove_outliers(s);
+            report.removed.extend(remove_outliers(s, options.accuracy));
         }
+        report.outliers = report.removed.len();
     }
     let mut segments = segments.into_iter();
     let mut track = segments.next().unwrap_or_default();
@@ -95,9 +99,11 @@ pub fn clean<const N: usize>(
     }
 }
 
-/// Removes outliers by the iterated z-score rule; returns how many were removed.
-pub fn remove_outliers<const N: usize>(track: &mut Track<N>) -> usize {
-    let before = track.len();
+/// Removes outliers by the iterated z-score rule: samples whose |z| exceeds [`Z_LIMIT`] and
+/// whose deviation from their neighbours' best prediction exceeds `accuracy`; returns what
+/// was removed.
+pub fn remove_outliers<const N: usize>(track: &mut Track<N>, accuracy: f64) -> Vec<Removed> {
+    let mut removed = Vec::new();
     for _ in 0..PASSES {
         let Some(period) = track.nominal_period() else {
             break;
@@ -127,20 +133,34 @@ pub fn remove_outliers<const N: usize>(track: &mut Track<N>) -> usize {
             mean[k] = centre;
             sd[k] = spread.max(RESOLUTION);
         }
-        // A sample's |z|: the largest over its coordinates, for the prediction that fits it best.
-        let z: Vec<f64> = residuals
+        // A sample's |z|: the largest over its coordinates, for the prediction that fits it
+        // best, and how far off it is there; an outlier stands out from the noise and from
+        // the sensor's accuracy.
+        let judged: Vec<(f64, (f64, f64))> = residuals
             .iter()
             .map(|r| {
-                r.as_ref().map_or(0.0, |r| {
-                    r.predictions
-                        .iter()
-                        .map(|p| {
-                            (0..N)
+                r.as_ref().map_or((0.0, (0.0, 1.0)), |r| {
+                    (r.predictions.iter().zip(&r.deviations))
+                        .map(|(p, deviation)| {
+                            let z = (0..N)
                                 .map(|k| ((p[k] - mean[k]) / sd[k]).abs())
-                                .fold(0.0, f64::max)
+                                .fold(0.0, f64::max);
+                            (z, *deviation)
                         })
-                        .fold(f64::INFINITY, f64::min)
+                        .fold(
+                            (f64::INFINITY, (0.0, 1.0)),
+                            |a, b| if b.0 < a.0 { b } else { a },
+                        )
                 })
+            })
+            .collect();
+        let z: Vec<f64> = (judged.iter())
+            .map(|&(z, (deviation, spread))| {
+                if z > Z_LIMIT && deviation > accuracy * spread {
+                    z
+                } else {
+                    0.0
+                }
             })
             .collect();
         // A spike also disturbs its neighbours' predictions: remove only the worst sample of
@@ -148,18 +168,25 @@ pub fn remove_outliers<const N: usize>(track: &mut Track<N>) -> usize {
         let keep: Vec<bool> = (0..track.len())
             .map(|i| {
                 let around = i.saturating_sub(NEIGHBOURS)..(i + NEIGHBOURS + 1).min(track.len());
-                !(z[i] > Z_LIMIT && around.into_iter().all(|j| z[j] <= z[i]))
+                !(z[i] > 0.0 && around.into_iter().all(|j| z[j] <= z[i]))
             })
             .collect();
         if keep.iter().all(|&k| k) {
             break;
+        }
+        for (i, _) in keep.iter().enumerate().filter(|(_, k)| !**k) {
+            removed.push(Removed {
+                t: track.t[i],
+                size: judged[i].1.0,
+            });
         }
         let mut flags = keep.iter();
         track.v.retain(|_| *flags.next().unwrap());
         let mut flags = keep.iter();
         track.t.retain(|_| *flags.next().unwrap());
     }
-    before - track.len()
+    removed.sort_by(|a, b| a.t.total_cmp(&b.t));
+    removed
 }
 
 /// A sample's deviations from its neighbours' predictions.
@@ -168,6 +195,10 @@ struct Residual<const N: usize> {
     /// that difference in units of the noise (`sqrt(1 + var(prediction))`), so that
     /// predictions from few or far neighbours count as what they are.
     predictions: Vec<[f64; N]>,
+    /// Per prediction: the largest |sample - prediction| over the coordinates, in the
+    /// sample's unit, and the factor `sqrt(1 + Σ w_j²)` by which errors of the sample and of
+    /// its neighbours (weights `w_j` in the prediction) add up in that difference.
+    deviations: Vec<(f64, f64)>,
     /// Neighbours on both sides (else extrapolated from one side).
     interpolated: bool,
 }
@@ -195,7 +226,7 @@ fn residual<const N: usize>(track: &Track<N>, i: usize, period: f64) -> Option<R
             sets.push(side.clone());
         }
     }
-    let predictions: Vec<[f64; N]> = sets
+    let (predictions, deviations): (Vec<[f64; N]>, Vec<(f64, f64)>) = sets
         .iter()
         .filter_map(|set| {
             let times: Vec<f64> = set.iter().map(|&j| track.t[j]).collect();
@@ -203,15 +234,18 @@ fn residual<const N: usize>(track: &Track<N>, i: usize, period: f64) -> Option<R
             // The prediction at t0 is the constant coefficient: its variance is (AᵀA)⁻¹₀₀.
             let spread = (1.0 + fit.coefficient_sd(0).powi(2)).sqrt();
             let mut out = [0.0; N];
+            let mut deviation = 0.0f64;
             for (k, value) in out.iter_mut().enumerate() {
                 let c = fit.coefficients(set.iter().map(|&j| track.v[j][k]))?;
+                deviation = deviation.max((track.v[i][k] - c[0]).abs());
                 *value = (track.v[i][k] - c[0]) / spread;
             }
-            spread.is_finite().then_some(out)
+            spread.is_finite().then_some((out, (deviation, spread)))
         })
-        .collect();
+        .unzip();
     (!predictions.is_empty()).then_some(Residual {
         predictions,
+        deviations,
         interpolated,
     })
 }
@@ -247,7 +281,7 @@ mod tests {
             rows,
             &CleanOptions {
                 reset_gap: Some(0.5),
-                remove_outliers: false,
+                ..CleanOptions::default()
             },
         );
         assert_eq!(rebased.track.t, vec![0.0, 0.1, 0.3, 0.8, 0.9]);
@@ -263,7 +297,7 @@ mod tests {
             track.push(t, [8.7 * t, 1.1 + 0.08 * (2.0 * t).sin() + wobble]);
         }
         track.v[150][1] += 0.2;
-        let removed = remove_outliers(&mut track);
+        let removed = remove_outliers(&mut track, 0.0).len();
         assert!(!track.t.contains(&(150.0 / 30.0)));
         // The rule itself flags ~0.1 % of clean samples per pass and coordinate.
         assert!(removed <= 1 + 3, "removed {removed} of 300");
@@ -280,7 +314,7 @@ mod tests {
             track.push(t, [8.7 * t, (t - 5.0).max(0.0) + wobble]);
         }
         track.v[200][1] += 0.05;
-        let removed = remove_outliers(&mut track);
+        let removed = remove_outliers(&mut track, 0.0).len();
         assert!(!track.t.contains(&(200.0 / 30.0)), "the spike goes");
         assert_eq!(removed, 1, "only the spike: {:?}", &track.t[145..155]);
     }

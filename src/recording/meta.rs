@@ -46,6 +46,8 @@ pub enum Event {
     Stroke { t: f64, side: Side },
     /// A straight from `t` to `t1`.
     Straight { t: f64, t1: f64 },
+    /// The skate of `side` leaves the ice at `t` (C3D `Foot Off`).
+    LiftOff { t: f64, side: Side },
     /// A key moment with a label.
     Bookmark { t: f64, label: String },
 }
@@ -53,7 +55,10 @@ pub enum Event {
 impl Event {
     pub fn t(&self) -> f64 {
         match self {
-            Event::Stroke { t, .. } | Event::Straight { t, .. } | Event::Bookmark { t, .. } => *t,
+            Event::Stroke { t, .. }
+            | Event::Straight { t, .. }
+            | Event::LiftOff { t, .. }
+            | Event::Bookmark { t, .. } => *t,
         }
     }
 }
@@ -74,6 +79,19 @@ pub struct CleaningReport {
     pub resets: Vec<f64>,
     /// Samples removed by the iterated z-score rule (app. J.1).
     pub outliers: usize,
+    /// What the outlier rule removed: when, and how far off the sample was.
+    pub removed: Vec<Removed>,
+}
+
+/// A sample the outlier rule removed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Removed {
+    /// Its time [s].
+    pub t: f64,
+    /// How far it was from the best prediction of its neighbours, in its unit (m for
+    /// positions).
+    pub size: f64,
 }
 
 impl fmt::Display for CleaningReport {

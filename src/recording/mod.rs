@@ -10,7 +10,7 @@ mod stream;
 pub mod synth;
 mod track;
 
-pub use meta::{CleaningReport, Event, SessionMeta};
+pub use meta::{CleaningReport, Event, Removed, SessionMeta};
 pub use stream::{Location, StreamId};
 pub use track::{AnyTrack, Gap, MAX_WIDTH, Track};
 
@@ -33,6 +33,8 @@ pub struct Recording {
     pub meta: SessionMeta,
     pub igps: BTreeMap<Location, Track<3>>,
     pub lpm: BTreeMap<Location, Track<2>>,
+    /// Motion-capture markers.
+    pub mocap: BTreeMap<Location, Track<3>>,
     pub lean: BTreeMap<Side, Track<1>>,
     pub force: BTreeMap<Side, Track<2>>,
     /// Model results and other derived scalars, by name (`model/speed`, …).
@@ -54,9 +56,10 @@ impl Recording {
     pub fn streams(&self) -> impl Iterator<Item = (StreamId, &dyn AnyTrack)> {
         let igps = (self.igps.iter()).map(|(l, tr)| (StreamId::Igps(*l), tr as &dyn AnyTrack));
         let lpm = (self.lpm.iter()).map(|(l, tr)| (StreamId::Lpm(*l), tr as &dyn AnyTrack));
+        let mocap = (self.mocap.iter()).map(|(l, tr)| (StreamId::Mocap(*l), tr as &dyn AnyTrack));
         let lean = (self.lean.iter()).map(|(s, tr)| (StreamId::Lean(*s), tr as &dyn AnyTrack));
         let force = (self.force.iter()).map(|(s, tr)| (StreamId::Force(*s), tr as &dyn AnyTrack));
-        igps.chain(lpm).chain(lean).chain(force)
+        igps.chain(lpm).chain(mocap).chain(lean).chain(force)
     }
 
     /// [`Recording::streams`], mutably.
@@ -64,11 +67,13 @@ impl Recording {
         let igps =
             (self.igps.iter_mut()).map(|(l, tr)| (StreamId::Igps(*l), tr as &mut dyn AnyTrack));
         let lpm = (self.lpm.iter_mut()).map(|(l, tr)| (StreamId::Lpm(*l), tr as &mut dyn AnyTrack));
+        let mocap =
+            (self.mocap.iter_mut()).map(|(l, tr)| (StreamId::Mocap(*l), tr as &mut dyn AnyTrack));
         let lean =
             (self.lean.iter_mut()).map(|(s, tr)| (StreamId::Lean(*s), tr as &mut dyn AnyTrack));
         let force =
             (self.force.iter_mut()).map(|(s, tr)| (StreamId::Force(*s), tr as &mut dyn AnyTrack));
-        igps.chain(lpm).chain(lean).chain(force)
+        igps.chain(lpm).chain(mocap).chain(lean).chain(force)
     }
 
     /// The track of stream `id`, if the recording has it.
@@ -81,6 +86,7 @@ impl Recording {
         match id {
             StreamId::Igps(l) => self.igps.entry(l).or_default(),
             StreamId::Lpm(l) => self.lpm.entry(l).or_default(),
+            StreamId::Mocap(l) => self.mocap.entry(l).or_default(),
             StreamId::Lean(s) => self.lean.entry(s).or_default(),
             StreamId::Force(s) => self.force.entry(s).or_default(),
         }
@@ -90,6 +96,22 @@ impl Recording {
     /// z, where LPM takes x and y; lean: roll in degrees; force: f_n, f_lat).
     pub fn push_sample(&mut self, id: StreamId, t: f64, v: [f64; MAX_WIDTH]) {
         self.stream_mut(id).push_row(t, v);
+    }
+
+    /// The 3D position track at `location` and the stream it is: motion capture where there
+    /// is, else iGPS (what model input, comparison and the views use); `None` without either.
+    pub fn position(&self, location: Location) -> Option<(StreamId, &Track<3>)> {
+        let mocap = (self.mocap.get(&location)).map(|t| (StreamId::Mocap(location), t));
+        let igps = (self.igps.get(&location)).map(|t| (StreamId::Igps(location), t));
+        [mocap, igps]
+            .into_iter()
+            .flatten()
+            .find(|(_, t)| !t.is_empty())
+    }
+
+    /// The 3D position track at `location` ([`Recording::position`]).
+    pub fn positions(&self, location: Location) -> Option<&Track<3>> {
+        self.position(location).map(|(_, t)| t)
     }
 
     /// The samples of stream `id` as rows of `t` followed by its columns.

@@ -39,6 +39,8 @@ pub enum StreamId {
     Igps(Location),
     /// LPM 2D position [m].
     Lpm(Location),
+    /// Motion-capture marker 3D position [m] (Qualisys, Vicon: 50–1 000 Hz, sub-millimetre).
+    Mocap(Location),
     /// Xsens lean (roll) of a skate [deg].
     Lean(Side),
     /// Instrumented-skate normal and lateral force [N].
@@ -52,15 +54,17 @@ impl StreamId {
             .into_iter()
             .map(StreamId::Igps)
             .chain(Location::ALL.into_iter().map(StreamId::Lpm))
+            .chain(Location::ALL.into_iter().map(StreamId::Mocap))
             .chain(sides.into_iter().map(StreamId::Lean))
             .chain(sides.into_iter().map(StreamId::Force))
     }
 
-    /// `igps/body`, `lpm/left_skate`, `xsens/right_skate`, `force/left_skate`.
+    /// `igps/body`, `lpm/left_skate`, `mocap/body`, `xsens/right_skate`, `force/left_skate`.
     pub fn path(self) -> String {
         match self {
             StreamId::Igps(l) => format!("igps/{}", l.name()),
             StreamId::Lpm(l) => format!("lpm/{}", l.name()),
+            StreamId::Mocap(l) => format!("mocap/{}", l.name()),
             StreamId::Lean(s) => format!("xsens/{}", Location::skate(s).name()),
             StreamId::Force(s) => format!("force/{}", Location::skate(s).name()),
         }
@@ -73,7 +77,7 @@ impl StreamId {
     /// CSV columns after `t`, with their units.
     pub fn columns(self) -> &'static [&'static str] {
         match self {
-            StreamId::Igps(_) => &["x", "y", "z"],
+            StreamId::Igps(_) | StreamId::Mocap(_) => &["x", "y", "z"],
             StreamId::Lpm(_) => &["x", "y"],
             StreamId::Lean(_) => &["roll_deg"],
             StreamId::Force(_) => &["f_n", "f_lat"],
@@ -82,7 +86,7 @@ impl StreamId {
 
     pub fn unit(self) -> &'static str {
         match self {
-            StreamId::Igps(_) | StreamId::Lpm(_) => "m",
+            StreamId::Igps(_) | StreamId::Lpm(_) | StreamId::Mocap(_) => "m",
             StreamId::Lean(_) => "deg",
             StreamId::Force(_) => "N",
         }
@@ -90,7 +94,38 @@ impl StreamId {
 
     /// Whether the iterated z-score outlier rule applies (positions; app. J.1).
     pub fn removes_outliers(self) -> bool {
-        matches!(self, StreamId::Igps(_) | StreamId::Lpm(_))
+        self.accuracy().is_some()
+    }
+
+    /// Whether the stream is a position (3D or, for LPM, 2D).
+    pub fn is_position(self) -> bool {
+        matches!(
+            self,
+            StreamId::Igps(_) | StreamId::Lpm(_) | StreamId::Mocap(_)
+        )
+    }
+
+    /// The sensor's largest error in normal use [m]: no sample deviating by less is an
+    /// outlier (iGPS 6 mm, thesis 3.3; motion capture 1 mm; LPM 300 mm, 3.2); `None` for
+    /// what is not a position.
+    pub fn accuracy(self) -> Option<f64> {
+        match self {
+            StreamId::Igps(_) => Some(0.006),
+            StreamId::Mocap(_) => Some(0.001),
+            StreamId::Lpm(_) => Some(0.3),
+            StreamId::Lean(_) | StreamId::Force(_) => None,
+        }
+    }
+
+    /// The sensor's name in words: `iGPS`, `LPM`, `mocap`, `Xsens`, `force skate`.
+    pub fn sensor(self) -> &'static str {
+        match self {
+            StreamId::Igps(_) => "iGPS",
+            StreamId::Lpm(_) => "LPM",
+            StreamId::Mocap(_) => "mocap",
+            StreamId::Lean(_) => "Xsens",
+            StreamId::Force(_) => "force skate",
+        }
     }
 }
 

@@ -19,6 +19,8 @@
 //!   (AR(1), 0.25 s correlation time) of σ 130 mm per axis (Table 8).
 //! - Xsens lean, 100 Hz: bias ±3–6°, drift N(0, 0.05°/s) from each straight's start, white noise 1°
 //!   (≈ 5° mean error, Table 12).
+//! - Motion capture (in place of iGPS and LPM, where asked), 100 Hz: noise σ 0.3 mm
+//!   truncated at 1 mm, no gaps (a lab volume around the straight).
 //! - Force skates, 100 Hz: white noise 42 N on f_n, 27 N on f_lat (van der Kruk et al. 2016);
 //!   dropouts of 0.05–0.3 s at 0.1 per second.
 
@@ -51,6 +53,8 @@ pub struct SynthOptions {
     /// Relative spread of the straights' start speeds (uniform in ±spread): laps at
     /// different speeds separate air from ice friction.
     pub speed_spread: f64,
+    /// Motion capture (markers on the body and both skates) in place of iGPS and LPM.
+    pub mocap: bool,
 }
 
 impl Default for SynthOptions {
@@ -61,6 +65,7 @@ impl Default for SynthOptions {
             recipe: SteadyStraight::default(),
             noise: true,
             speed_spread: 0.0,
+            mocap: false,
         }
     }
 }
@@ -233,7 +238,12 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
             mass: recipe.params.mass,
             date: String::new(),
             rink: "ISU 400 m long track; home straight: x lateral (right positive), y along the straight, origin where the measured straight starts".into(),
-            setup: "iGPS 30 Hz (body, both skates), LPM 100 Hz (body, both skates), Xsens 100 Hz and instrumented skates 100 Hz (both skates); synthetic sensor models".into(),
+            setup: if options.mocap {
+                "motion capture 100 Hz (body, both skates), Xsens 100 Hz and instrumented skates 100 Hz (both skates); synthetic sensor models"
+            } else {
+                "iGPS 30 Hz (body, both skates), LPM 100 Hz (body, both skates), Xsens 100 Hz and instrumented skates 100 Hz (both skates); synthetic sensor models"
+            }
+            .into(),
             notes: format!(
                 "SYNTHETIC session (seed {}, {} straights, sensor models {}): ground truth from the skater model with m = {} kg, alpha = {}, k1 = {}, mu = {}; the truth stroke plans are attached",
                 options.seed, options.straights, if options.noise { "on" } else { "off" },
@@ -245,6 +255,7 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
         ..Recording::default()
     };
     let mut raw_igps: [Vec<(f64, Option<[f64; 3]>)>; 3] = Default::default();
+    let mut raw_mocap: [Vec<(f64, Option<[f64; 3]>)>; 3] = Default::default();
     let mut raw_lpm: [Vec<(f64, Option<[f64; 2]>)>; 3] = Default::default();
     let mut raw_lean: [Vec<(f64, Option<[f64; 1]>)>; 2] = Default::default();
     let mut raw_force: [Vec<(f64, Option<[f64; 2]>)>; 2] = Default::default();
@@ -294,6 +305,18 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
             Location::RightSkate => truth.skates[1][i],
         };
         for (li, loc) in Location::ALL.into_iter().enumerate() {
+            if options.mocap {
+                for t in clock(t0, t1, 100.0, 0.0, &mut rng) {
+                    let mut p = truth.at(|i| position(loc, i), t);
+                    if options.noise {
+                        for x in &mut p {
+                            *x += truncated_normal(0.0003, 0.001, &mut rng);
+                        }
+                    }
+                    raw_mocap[li].push((t, Some(p)));
+                }
+                continue;
+            }
             let mut times = clock(
                 t0,
                 t1,
@@ -358,15 +381,29 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
         }
     }
 
-    let cleaning = CleanOptions {
+    let cleaning = |id: StreamId| CleanOptions {
         reset_gap: None,
         remove_outliers: options.noise,
+        accuracy: id.accuracy().unwrap_or(0.0),
     };
     for (li, loc) in Location::ALL.into_iter().enumerate() {
-        let igps = clean(std::mem::take(&mut raw_igps[li]), &cleaning);
+        if options.mocap {
+            let id = StreamId::Mocap(loc);
+            let mocap = clean(std::mem::take(&mut raw_mocap[li]), &cleaning(id));
+            rec.reports.insert(id.path(), mocap.report);
+            rec.mocap.insert(loc, mocap.track);
+            continue;
+        }
+        let igps = clean(
+            std::mem::take(&mut raw_igps[li]),
+            &cleaning(StreamId::Igps(loc)),
+        );
         rec.reports.insert(StreamId::Igps(loc).path(), igps.report);
         rec.igps.insert(loc, igps.track);
-        let lpm = clean(std::mem::take(&mut raw_lpm[li]), &cleaning);
+        let lpm = clean(
+            std::mem::take(&mut raw_lpm[li]),
+            &cleaning(StreamId::Lpm(loc)),
+        );
         rec.reports.insert(StreamId::Lpm(loc).path(), lpm.report);
         rec.lpm.insert(loc, lpm.track);
     }

@@ -5,7 +5,7 @@ use super::{RerunError, TIMELINE, WALL_CLOCK, entity_name};
 use crate::compare::{Measurement, measured_velocity};
 use crate::model::{Run, Side};
 use crate::numeric::unbroken_runs;
-use crate::recording::{Location, Recording, Track};
+use crate::recording::{Location, Recording, StreamId, Track};
 use crate::replay::Replay;
 use crate::scene::palette;
 use crate::scene::rink::{LANE_WIDTH, Rink};
@@ -273,15 +273,15 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
     log.strips("rink/lines", lines, palette::FINISH, 0.05)?;
 
     // The measurement.
-    for (loc, track) in &rec.igps {
-        let path = format!("skater/igps/{}", entity_name(*loc));
-        log.points(&path, &track.t, &track.v, 0.04, palette::IGPS)?;
-        log.strips(
-            &format!("{path}/track"),
-            unbroken(track),
-            palette::IGPS,
-            0.01,
-        )?;
+    for (sensor, tracks, color) in [
+        ("igps", &rec.igps, palette::IGPS),
+        ("mocap", &rec.mocap, palette::MOCAP),
+    ] {
+        for (loc, track) in tracks {
+            let path = format!("skater/{sensor}/{}", entity_name(*loc));
+            log.points(&path, &track.t, &track.v, 0.04, color)?;
+            log.strips(&format!("{path}/track"), unbroken(track), color, 0.01)?;
+        }
     }
     for (loc, track) in &rec.lpm {
         let path = format!("skater/lpm/{}", entity_name(*loc));
@@ -297,16 +297,14 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
             0.01,
         )?;
     }
-    if let Some(body) = rec.igps.get(&Location::Body) {
+    if let Some((id, body)) = rec.position(Location::Body) {
         let (velocity, _) = measured_velocity(body);
         let speed = velocity.v.iter().map(|v| v[0].hypot(v[1]));
-        log.scalars(
-            "plots/speed/igps",
-            "iGPS",
-            palette::IGPS,
-            &velocity.t,
-            speed,
-        )?;
+        let (path, color) = match id {
+            StreamId::Mocap(_) => ("plots/speed/mocap", palette::MOCAP),
+            _ => ("plots/speed/igps", palette::IGPS),
+        };
+        log.scalars(path, id.sensor(), color, &velocity.t, speed)?;
     }
     for (side, color) in [(Side::Left, palette::IGPS), (Side::Right, palette::LPM)] {
         if let Some(f) = rec.force.get(&side) {

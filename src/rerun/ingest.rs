@@ -40,6 +40,7 @@ pub fn stream_of(path: &str) -> Option<StreamId> {
     match parts.as_slice() {
         ["skater", "igps", loc] => location(loc).map(StreamId::Igps),
         ["skater", "lpm", loc] => location(loc).map(StreamId::Lpm),
+        ["skater", "mocap", loc] => location(loc).map(StreamId::Mocap),
         ["skater", "xsens", s] => side(s).map(StreamId::Lean),
         ["skater", "skate_force", s] => side(s).map(StreamId::Force),
         _ => None,
@@ -102,7 +103,7 @@ impl Decoder {
         };
         let before = out.len();
         match stream {
-            StreamId::Igps(_) | StreamId::Lpm(_) => {
+            StreamId::Igps(_) | StreamId::Lpm(_) | StreamId::Mocap(_) => {
                 let points3 = chunk.iter_slices::<[f32; 3]>(component("Points3D:positions"));
                 for (t, batch) in seconds.iter().zip(points3) {
                     if let Some(p) = batch.first() {

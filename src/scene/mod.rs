@@ -44,6 +44,8 @@ pub struct ViewOptions {
     pub orbit: Orbit,
     /// iGPS points and their track (default on).
     pub igps: bool,
+    /// Motion-capture markers and their tracks (default on).
+    pub mocap: bool,
     /// LPM lines (default on).
     pub lpm: bool,
     /// The model's upper-body and skate tracks (default on).
@@ -70,6 +72,7 @@ impl Default for ViewOptions {
             camera: CameraMode::Follow,
             orbit: Orbit::default(),
             igps: true,
+            mocap: true,
             lpm: true,
             model_track: true,
             glyphs: true,
@@ -148,8 +151,7 @@ impl Scene {
         let body = sample
             .map(|s| v3(s.x_b, s.y_b, s.z_b))
             .or_else(|| {
-                rec.igps
-                    .get(&Location::Body)
+                rec.positions(Location::Body)
                     .and_then(|b| b.interpolate(t, 0.2))
                     .map(|p| v3(p[0], p[1], p[2]))
             })
@@ -194,7 +196,7 @@ impl Scene {
 fn straight_span(replay: &Replay, straight: Option<&StraightModel>) -> (f32, f32) {
     let rink = Rink::default();
     straight.map_or((0.0, rink.straight), |s| {
-        let ys: Vec<f32> = (replay.recording.igps.get(&Location::Body))
+        let ys: Vec<f32> = (replay.recording.positions(Location::Body))
             .map(|b| {
                 b.window(s.t0, s.t1 + 1e-6)
                     .v

@@ -24,6 +24,8 @@ pub const LEAN_MEASURED: Color = [0.80, 0.05, 0.55, 1.0];
 pub const TEXT: Color = [0.05, 0.05, 0.08, 1.0];
 /// The previous model run, kept faint for comparison.
 pub const GHOST: Color = [0.05, 0.35, 0.15, 0.35];
+/// Motion-capture markers.
+pub const MOCAP: Color = [0.55, 0.25, 0.85, 1.0];
 /// The left skate's measured curves (forces, lean) in plots.
 pub const LEFT: Color = IGPS;
 /// The right skate's measured curves in plots.

@@ -44,7 +44,7 @@ impl Frame<'_> {
                 )
             } else {
                 let Some(p) =
-                    (rec.igps.get(&Location::skate(side))).and_then(|tr| tr.interpolate(t, 0.2))
+                    (rec.positions(Location::skate(side))).and_then(|tr| tr.interpolate(t, 0.2))
                 else {
                     continue;
                 };

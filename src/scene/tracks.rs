@@ -5,8 +5,9 @@ use super::mesh::v3;
 use super::{Frame, body_radius, palette};
 use crate::model::{Run, Sample, Side};
 use crate::numeric::unbroken_runs;
-use crate::recording::Location;
+use crate::recording::{Location, Track};
 use crate::replay::nearest_sample;
+use crate::scene::palette::Color;
 use glam::Vec3;
 
 impl Frame<'_> {
@@ -58,49 +59,20 @@ impl Frame<'_> {
         }
     }
 
-    /// The measured tracks over the trail: iGPS points joined where no gap breaks them,
-    /// LPM lines (2D: at the body's height, or on the ice for the skates).
+    /// The measured tracks over the trail: iGPS and motion-capture points joined where no gap
+    /// breaks them, LPM lines (2D: at the body's height, or on the ice for the skates).
     pub(super) fn measured_tracks(&mut self) {
         let rec = &self.replay.recording;
         let (t0, t1) = (self.straight).map_or((self.t - 5.0, self.t + 5.0), |s| (s.t0, s.t1));
         let (a, b) = self.window(t0, t1);
-        if self.view.igps {
-            for (loc, track) in &rec.igps {
-                let part = track.window(a, b + 1e-9);
-                let lift = |p: &[f64; 3]| {
-                    if *loc == Location::Body {
-                        v3(p[0], p[1], p[2])
-                    } else {
-                        v3(p[0], p[1], p[2].max(0.0) + 0.01)
-                    }
-                };
-                let points: Vec<Vec3> = part.v.iter().map(lift).collect();
-                for p in &points {
-                    let r = 0.05f32.max(self.scale(*p) * 1.5);
-                    self.mesh.quad(
-                        [
-                            *p + Vec3::new(-r, 0.0, 0.0),
-                            *p + Vec3::new(0.0, -r, 0.0),
-                            *p + Vec3::new(r, 0.0, 0.0),
-                            *p + Vec3::new(0.0, r, 0.0),
-                        ],
-                        Vec3::ZERO,
-                        palette::IGPS,
-                    );
-                    self.mesh.quad(
-                        [
-                            *p + Vec3::new(0.0, 0.0, -r),
-                            *p + Vec3::new(0.0, -r, 0.0),
-                            *p + Vec3::new(0.0, 0.0, r),
-                            *p + Vec3::new(0.0, r, 0.0),
-                        ],
-                        Vec3::ZERO,
-                        palette::IGPS,
-                    );
-                }
-                let width = 0.015f32.max(self.scale(self.body) * 0.5);
-                for run in unbroken_runs(&part.t, track.nominal_period()) {
-                    (self.mesh).line(&points[run], width, self.eye, palette::IGPS);
+        let shown = [
+            (self.view.igps, &rec.igps, palette::IGPS),
+            (self.view.mocap, &rec.mocap, palette::MOCAP),
+        ];
+        for (show, tracks, color) in shown {
+            if show {
+                for (loc, track) in tracks {
+                    self.points_and_track(*loc, &track.window(a, b + 1e-9), track, color);
                 }
             }
         }
@@ -121,6 +93,46 @@ impl Frame<'_> {
                     self.mesh.line(&pts, width, self.eye, palette::LPM);
                 }
             }
+        }
+    }
+
+    /// A measured 3D track's samples as diamonds joined where no gap breaks them (a skate's
+    /// lifted a little off the ice so that it stays visible).
+    fn points_and_track(&mut self, loc: Location, part: &Track<3>, track: &Track<3>, color: Color) {
+        let lift = |p: &[f64; 3]| {
+            if loc == Location::Body {
+                v3(p[0], p[1], p[2])
+            } else {
+                v3(p[0], p[1], p[2].max(0.0) + 0.01)
+            }
+        };
+        let points: Vec<Vec3> = part.v.iter().map(lift).collect();
+        for p in &points {
+            let r = 0.05f32.max(self.scale(*p) * 1.5);
+            self.mesh.quad(
+                [
+                    *p + Vec3::new(-r, 0.0, 0.0),
+                    *p + Vec3::new(0.0, -r, 0.0),
+                    *p + Vec3::new(r, 0.0, 0.0),
+                    *p + Vec3::new(0.0, r, 0.0),
+                ],
+                Vec3::ZERO,
+                color,
+            );
+            self.mesh.quad(
+                [
+                    *p + Vec3::new(0.0, 0.0, -r),
+                    *p + Vec3::new(0.0, -r, 0.0),
+                    *p + Vec3::new(0.0, 0.0, r),
+                    *p + Vec3::new(0.0, r, 0.0),
+                ],
+                Vec3::ZERO,
+                color,
+            );
+        }
+        let width = 0.015f32.max(self.scale(self.body) * 0.5);
+        for run in unbroken_runs(&part.t, track.nominal_period()) {
+            self.mesh.line(&points[run], width, self.eye, color);
         }
     }
 }

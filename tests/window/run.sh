@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # A real window: `skater view` on the bundled session under Xvfb, a screenshot of the root
 # window, and a check that it is not blank (many colours, the app's panels and 3D view).
-# Usage: tests/window/run.sh path/to/skater [screenshot.png]
+# Usage: tests/window/run.sh path/to/skater [screenshot.png [recording.mcap]]
 set -euo pipefail
 skater="$(realpath "$1")"
 shot="${2:-${TMPDIR:-/tmp}/skater-window.png}"
+recording="${3:+$(realpath "$3")}"
 cd "$(dirname "$0")/../.."
 for tool in Xvfb import convert; do
     command -v "$tool" >/dev/null || { echo "window test needs $tool (apt-get install xvfb xauth imagemagick)" >&2; exit 1; }
@@ -23,7 +24,7 @@ trap cleanup EXIT
 sleep 1
 
 log="$(mktemp)"
-DISPLAY="$display" "$skater" view >"$log" 2>&1 &
+DISPLAY="$display" "$skater" view ${recording:+"$recording"} >"$log" 2>&1 &
 app=$!
 # Wait for the window to draw (software GL is slow on its first frames), then look.
 for _ in $(seq 1 60); do

@@ -91,7 +91,9 @@ pub(super) fn track_clouds(track: &dyn AnyTrack) -> Vec<(u64, PointCloud)> {
 /// roll in degrees, force f_n and f_lat.
 pub(super) fn sample_message(id: StreamId, ns: u64, v: [f64; MAX_WIDTH]) -> Vec<u8> {
     match id {
-        StreamId::Igps(_) => frame_transform(&id.path(), ns, v).encode_to_vec(),
+        StreamId::Igps(_) | StreamId::Mocap(_) => {
+            frame_transform(&id.path(), ns, v).encode_to_vec()
+        }
         StreamId::Lpm(_) => frame_transform(&id.path(), ns, [v[0], v[1], 0.0]).encode_to_vec(),
         StreamId::Lean(_) => schema::Lean { roll_deg: v[0] }.encode_to_vec(),
         StreamId::Force(_) => schema::SkateForce {
@@ -115,6 +117,11 @@ pub(super) fn event_message(event: &Event) -> schema::Event {
             t1: *t1,
             ..Default::default()
         },
+        Event::LiftOff { side, .. } => schema::Event {
+            kind: "lift_off".into(),
+            side: side.name().into(),
+            ..Default::default()
+        },
         Event::Bookmark { label, .. } => schema::Event {
             kind: "bookmark".into(),
             label: label.clone(),
@@ -132,6 +139,7 @@ pub(super) fn event_from(t: f64, message: schema::Event) -> Event {
     match message.kind.as_str() {
         "stroke" => Event::Stroke { t, side },
         "straight" => Event::Straight { t, t1: message.t1 },
+        "lift_off" => Event::LiftOff { t, side },
         _ => Event::Bookmark {
             t,
             label: message.label,
@@ -153,7 +161,7 @@ pub(super) fn sample_values(
     data: &[u8],
 ) -> Result<[f64; MAX_WIDTH], prost::DecodeError> {
     Ok(match id {
-        StreamId::Igps(_) | StreamId::Lpm(_) => position(data)?,
+        StreamId::Igps(_) | StreamId::Lpm(_) | StreamId::Mocap(_) => position(data)?,
         StreamId::Lean(_) => [schema::Lean::decode(data)?.roll_deg, 0.0, 0.0],
         StreamId::Force(_) => {
             let f = schema::SkateForce::decode(data)?;

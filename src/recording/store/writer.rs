@@ -128,7 +128,7 @@ impl<W: std::io::Write + Seek> Writer<W> {
     pub(super) fn stream_channel(&mut self, id: StreamId) -> mcap::McapResult<u16> {
         let topic = format!("/{}", id.path());
         match id {
-            StreamId::Igps(_) => {
+            StreamId::Igps(_) | StreamId::Mocap(_) => {
                 self.foxglove_channel::<FrameTransform>(&topic, &[("unit", "m"), ("dims", "3")])
             }
             StreamId::Lpm(_) => {
@@ -170,7 +170,7 @@ fn encode_mcap(rec: &Recording) -> mcap::McapResult<Vec<u8>> {
             w.messages
                 .push((ns, ch, sample_message(id, ns, track.row(i))));
         }
-        if matches!(id, StreamId::Igps(_) | StreamId::Lpm(_)) {
+        if id.is_position() {
             let topic = format!("/{}/track", id.path());
             let ch = w.foxglove_channel::<PointCloud>(&topic, &[("unit", "m")])?;
             for (ns, cloud) in track_clouds(track) {

@@ -1,0 +1,247 @@
+//! C3D motion-capture files (Qualisys, Vicon) through the `c3dio` crate: markers by label in
+//! metres (POINT:UNITS honoured), a negative residual as a gap, times from the frame rate and
+//! the first frame; analog channels by label at the analog rate, scaled (ANALOG:SCALE, OFFSET
+//! and GEN_SCALE, applied by the reader); `Foot Strike` / `Foot Off` events.
+
+use super::{ImportError, error};
+use crate::model::Side;
+use crate::recording::Event;
+use c3dio::C3d;
+use std::path::{Path, PathBuf};
+
+/// An opened C3D file.
+pub(super) struct C3dData {
+    path: PathBuf,
+    c3d: C3d,
+    /// EVENT:TIMES [s], read from the parameter section (where the reader keeps only the
+    /// header's copy of the first 18).
+    event_times: Option<Vec<f64>>,
+}
+
+/// One marker's samples: time [s] and position [m], `None` where the marker was not seen.
+pub(super) type Marker = Vec<(f64, Option<[f64; 3]>)>;
+
+/// Labels as compared: trimmed, upper case.
+fn key(label: &str) -> String {
+    label.trim().to_uppercase()
+}
+
+impl C3dData {
+    pub(super) fn open(path: &Path) -> Result<Self, ImportError> {
+        let bytes = super::read_input(path)?;
+        // A C3D file starts with the parameter block's number and the key 0x50.
+        if bytes.len() < 512 || bytes[1] != 0x50 {
+            return Err(error(path, "not a C3D file (no C3D header)"));
+        }
+        let c3d =
+            std::panic::catch_unwind(|| C3d::from_bytes(&bytes).map_err(|e| format!("{e:?}")))
+                .map_err(|_| error(path, "damaged C3D file"))?
+                .map_err(|e| error(path, format!("damaged C3D file: {e}")))?;
+        let declared = usize::from(c3d.points.last_frame)
+            .saturating_sub(usize::from(c3d.points.first_frame))
+            + 1;
+        if c3d.points.rows() < declared {
+            return Err(error(
+                path,
+                format!(
+                    "truncated C3D file: {} of its {declared} frames are there",
+                    c3d.points.rows()
+                ),
+            ));
+        }
+        if !(c3d.points.frame_rate.is_finite() && c3d.points.frame_rate > 0.0) {
+            return Err(error(
+                path,
+                format!("the point frame rate is {}", c3d.points.frame_rate),
+            ));
+        }
+        Ok(Self {
+            path: path.to_owned(),
+            c3d,
+            event_times: parameter(&bytes, "EVENT", "TIMES").and_then(|p| p.times()),
+        })
+    }
+
+    /// Metres per unit of the point data (POINT:UNITS: mm, cm or m).
+    fn metres_per_unit(&self) -> Result<f64, ImportError> {
+        let units: String = self.c3d.points.units.iter().collect();
+        match units.trim().to_lowercase().as_str() {
+            "mm" => Ok(1e-3),
+            "cm" => Ok(1e-2),
+            "m" => Ok(1.0),
+            other => Err(error(
+                &self.path,
+                format!("POINT:UNITS `{other}`: mm, cm or m expected"),
+            )),
+        }
+    }
+
+    /// Time of frame `i` (0 for the file's first) [s].
+    fn frame_time(&self, i: usize) -> f64 {
+        let points = &self.c3d.points;
+        (f64::from(points.first_frame.max(1)) - 1.0 + i as f64) / f64::from(points.frame_rate)
+    }
+
+    /// The samples of the marker labelled `label`.
+    pub(super) fn marker(&self, label: &str) -> Result<Marker, ImportError> {
+        let points = &self.c3d.points;
+        let column = (points.labels.iter())
+            .position(|l| key(l) == key(label))
+            .ok_or_else(|| {
+                error(
+                    &self.path,
+                    format!(
+                        "no marker `{label}` (the file has: {})",
+                        points.labels.join(", ")
+                    ),
+                )
+            })?;
+        let scale = self.metres_per_unit()?;
+        Ok((0..points.rows())
+            .map(|i| {
+                let p = &points[i][column];
+                let seen = p.residual >= 0.0 && p.point.iter().all(|x| x.is_finite());
+                let at = p.point.map(|x| f64::from(x) * scale);
+                (self.frame_time(i), seen.then_some(at))
+            })
+            .collect())
+    }
+
+    /// The samples of the analog channel labelled `label`, scaled, at the analog rate.
+    pub(super) fn analog(&self, label: &str) -> Result<Vec<(f64, f64)>, ImportError> {
+        let analog = &self.c3d.analog;
+        let column = (analog.labels.iter())
+            .position(|l| key(l) == key(label))
+            .ok_or_else(|| {
+                error(
+                    &self.path,
+                    format!(
+                        "no analog channel `{label}` (the file has: {})",
+                        analog.labels.join(", ")
+                    ),
+                )
+            })?;
+        let per_frame = usize::from(analog.samples_per_channel_per_frame.max(1));
+        let rate = f64::from(self.c3d.points.frame_rate) * per_frame as f64;
+        let start = self.frame_time(0);
+        Ok((0..analog.rows())
+            .map(|j| (start + j as f64 / rate, analog[j][column]))
+            .collect())
+    }
+
+    /// Stroke starts (`Foot Strike`) and lift-offs (`Foot Off`) of the left and right skate.
+    pub(super) fn events(&self) -> Vec<Event> {
+        let mut out = Vec::new();
+        for (k, e) in self.c3d.events.iter().enumerate() {
+            let side = match key(&e.context).as_str() {
+                "LEFT" => Side::Left,
+                "RIGHT" => Side::Right,
+                _ => continue,
+            };
+            let t = (self.event_times.as_ref())
+                .and_then(|times| times.get(k).copied())
+                .unwrap_or(f64::from(e.time));
+            match key(&e.label).as_str() {
+                "FOOT STRIKE" => out.push(Event::Stroke { t, side }),
+                "FOOT OFF" => out.push(Event::LiftOff { t, side }),
+                _ => {}
+            }
+        }
+        out
+    }
+}
+
+/// A parameter's data as read from the parameter section.
+struct Parameter {
+    /// 4 for floats, 2 for 16-bit integers, 1 for bytes, -1 for characters.
+    kind: i8,
+    dimensions: Vec<usize>,
+    data: Vec<u8>,
+    /// The processor type: 84 Intel, 85 DEC, 86 MIPS (big-endian).
+    processor: u8,
+}
+
+impl Parameter {
+    /// The floats of the parameter.
+    fn floats(&self) -> Option<Vec<f32>> {
+        (self.kind == 4).then(|| {
+            (self.data.chunks_exact(4))
+                .map(|b| match self.processor {
+                    86 => f32::from_be_bytes([b[0], b[1], b[2], b[3]]),
+                    // DEC F-float: the 16-bit halves swapped, and the exponent off by 2.
+                    85 => f32::from_le_bytes([b[2], b[3], b[0], b[1]]) / 4.0,
+                    _ => f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+                })
+                .collect()
+        })
+    }
+
+    /// EVENT:TIMES as seconds: (minutes, seconds) pairs.
+    fn times(&self) -> Option<Vec<f64>> {
+        let floats = self.floats()?;
+        (self.dimensions.first() == Some(&2)).then(|| {
+            (floats.chunks_exact(2))
+                .map(|m| 60.0 * f64::from(m[0]) + f64::from(m[1]))
+                .collect()
+        })
+    }
+}
+
+/// Parameter `group:name` from the parameter section of C3D `bytes` (C3D User Guide,
+/// "The parameter section"); `None` where it is missing or the section is damaged.
+fn parameter(bytes: &[u8], group: &str, name: &str) -> Option<Parameter> {
+    let start = (usize::from(*bytes.first()?).checked_sub(1)?) * 512;
+    let head = bytes.get(start..start + 4)?;
+    let (blocks, processor) = (usize::from(head[2]), head[3]);
+    let end = (start + blocks * 512).min(bytes.len());
+    let word = |at: usize| -> Option<i16> {
+        let b = bytes.get(at..at + 2)?;
+        Some(match processor {
+            86 => i16::from_be_bytes([b[0], b[1]]),
+            _ => i16::from_le_bytes([b[0], b[1]]),
+        })
+    };
+    let mut groups: Vec<(i8, String)> = Vec::new();
+    let mut found: Vec<(i8, String, Parameter)> = Vec::new();
+    let mut at = start + 4;
+    while at + 2 <= end {
+        let length = usize::from((*bytes.get(at)? as i8).unsigned_abs());
+        let id = *bytes.get(at + 1)? as i8;
+        if length == 0 || id == 0 {
+            break;
+        }
+        let label = String::from_utf8_lossy(bytes.get(at + 2..at + 2 + length)?).to_uppercase();
+        let next_at = at + 2 + length;
+        let offset = word(next_at)?;
+        if id < 0 {
+            groups.push((-id, label));
+        } else {
+            let body = next_at + 2;
+            let kind = *bytes.get(body)? as i8;
+            let ndims = usize::from(*bytes.get(body + 1)?);
+            let dimensions: Vec<usize> = (bytes.get(body + 2..body + 2 + ndims)?)
+                .iter()
+                .map(|d| usize::from(*d))
+                .collect();
+            let count: usize = dimensions.iter().product::<usize>().max(1);
+            let size = usize::from(kind.unsigned_abs()) * count;
+            let data_at = body + 2 + ndims;
+            let data = bytes.get(data_at..data_at + size)?.to_vec();
+            let parameter = Parameter {
+                kind,
+                dimensions,
+                data,
+                processor,
+            };
+            found.push((id, label, parameter));
+        }
+        if offset <= 0 {
+            break;
+        }
+        at = next_at + usize::try_from(offset).ok()?;
+    }
+    let group_id = groups.iter().find(|(_, g)| g.trim() == group)?.0;
+    (found.into_iter())
+        .find(|(id, label, _)| *id == group_id && label.trim() == name)
+        .map(|(_, _, p)| p)
+}

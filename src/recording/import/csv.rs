@@ -1,0 +1,204 @@
+//! CSV files: this project's own, one per sensor and location, header row, SI units
+//! (`t,x,y,z` iGPS and mocap, `t,x,y` LPM, `t,roll_deg` Xsens, `t,f_n,f_lat` force skate),
+//! and any CSV with a header whose columns an import map names. Empty lines are skipped; a
+//! blank or NaN cell makes its row a gap.
+
+use super::{ImportError, Row, error};
+use crate::files::write_atomic;
+use crate::recording::{Event, MAX_WIDTH, Recording, StreamId};
+use std::path::{Path, PathBuf};
+
+/// A CSV file's header and its cells as numbers (`None`: blank or NaN).
+pub(super) struct Table {
+    pub(super) header: Vec<String>,
+    pub(super) rows: Vec<Vec<Option<f64>>>,
+    /// Each row's line in the file.
+    pub(super) lines: Vec<u64>,
+}
+
+impl Table {
+    /// Reads `path`; every cell must be a number, blank or NaN.
+    pub(super) fn read(path: &Path) -> Result<Self, ImportError> {
+        let mut reader = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_path(path)
+            .map_err(|e| error(path, format!("cannot read: {}", csv_problem(&e))))?;
+        let header: Vec<String> = reader
+            .headers()
+            .map_err(|e| error(path, csv_problem(&e)))?
+            .iter()
+            .map(str::to_owned)
+            .collect();
+        if header.iter().all(String::is_empty) {
+            return Err(error(path, "empty file: no header row"));
+        }
+        let (mut rows, mut lines) = (Vec::new(), Vec::new());
+        for record in reader.records() {
+            let record = record.map_err(|e| error(path, csv_problem(&e)))?;
+            let line = record.position().map_or(0, |p| p.line());
+            let cells = (record.iter().enumerate())
+                .map(|(k, text)| {
+                    if text.is_empty() || text.eq_ignore_ascii_case("nan") {
+                        return Ok(None);
+                    }
+                    match text.parse::<f64>() {
+                        Ok(x) if x.is_finite() => Ok(Some(x)),
+                        _ => Err(error(
+                            path,
+                            format!(
+                                "line {line}, column `{}`: not a number: `{text}`",
+                                header[k]
+                            ),
+                        )),
+                    }
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            rows.push(cells);
+            lines.push(line);
+        }
+        Ok(Self {
+            header,
+            rows,
+            lines,
+        })
+    }
+
+    /// Index of the column `name` (trimmed, case-insensitive).
+    pub(super) fn column(&self, name: &str) -> Option<usize> {
+        let name = name.trim();
+        self.header
+            .iter()
+            .position(|h| h.eq_ignore_ascii_case(name))
+    }
+}
+
+/// Reads one stream's CSV in this project's format (header `t` and the stream's columns)
+/// into rows.
+pub fn read_rows(path: &Path, id: StreamId) -> Result<Vec<Row>, ImportError> {
+    let expected: Vec<&str> = std::iter::once("t")
+        .chain(id.columns().iter().copied())
+        .collect();
+    let table = Table::read(path).map_err(|e| {
+        if e.problem.starts_with("empty file") {
+            error(
+                path,
+                format!("empty file: expected the header `{}`", expected.join(",")),
+            )
+        } else {
+            e
+        }
+    })?;
+    let found: Vec<String> = table
+        .header
+        .iter()
+        .map(|h| h.to_ascii_lowercase())
+        .collect();
+    if found != expected {
+        return Err(error(
+            path,
+            format!(
+                "header must be `{}`, found `{}`",
+                expected.join(","),
+                table.header.join(",")
+            ),
+        ));
+    }
+    let mut rows = Vec::with_capacity(table.rows.len());
+    for (cells, line) in table.rows.iter().zip(&table.lines) {
+        let Some(t) = cells[0] else {
+            rows.push((f64::NAN, None));
+            continue;
+        };
+        if t < 0.0 {
+            return Err(error(
+                path,
+                format!("line {line}: time must not be negative, got {t}"),
+            ));
+        }
+        let mut values = [0.0; MAX_WIDTH];
+        let mut complete = true;
+        for (v, cell) in values.iter_mut().zip(&cells[1..]) {
+            match cell {
+                Some(x) => *v = *x,
+                None => complete = false,
+            }
+        }
+        rows.push((t, complete.then_some(values)));
+    }
+    if rows.iter().all(|(_, v)| v.is_none()) {
+        return Err(error(path, "no samples"));
+    }
+    Ok(rows)
+}
+
+fn csv_problem(e: &csv::Error) -> String {
+    match e.kind() {
+        csv::ErrorKind::UnequalLengths {
+            pos,
+            expected_len,
+            len,
+        } => format!(
+            "line {}: {len} cells where the header has {expected_len}",
+            pos.as_ref().map_or(0, |p| p.line())
+        ),
+        _ => e.to_string(),
+    }
+}
+
+/// CSV file name of a stream in an export directory: `igps_body.csv`, `force_left_skate.csv`.
+pub fn file_name(id: StreamId) -> String {
+    format!("{}.csv", id.path().replace('/', "_"))
+}
+
+/// The events file of an export directory.
+pub const EVENTS_FILE: &str = "events.csv";
+
+/// Writes the events of `recording` (strokes, lift-offs, straights, bookmarks) into
+/// `dir/events.csv`: `t,kind,side,t1,label` (times in s; `side` for strokes and lift-offs,
+/// `t1` the end of a straight, `label` a bookmark's).
+fn export_events(recording: &Recording, dir: &Path) -> std::io::Result<PathBuf> {
+    let path = dir.join(EVENTS_FILE);
+    write_atomic(&path, |w| {
+        let mut csv = csv::Writer::from_writer(w);
+        csv.write_record(["t", "kind", "side", "t1", "label"])?;
+        let mut events = recording.events.clone();
+        events.sort_by(|a, b| a.t().total_cmp(&b.t()));
+        for e in &events {
+            let t = e.t().to_string();
+            let row: [&str; 5] = match e {
+                Event::Stroke { side, .. } => [&t, "stroke", side.name(), "", ""],
+                Event::LiftOff { side, .. } => [&t, "lift_off", side.name(), "", ""],
+                Event::Straight { t1, .. } => [&t, "straight", "", &t1.to_string(), ""],
+                Event::Bookmark { label, .. } => [&t, "bookmark", "", "", label],
+            };
+            csv.write_record(row)?;
+        }
+        csv.flush()
+    })?;
+    Ok(path)
+}
+
+/// Writes every stream of `recording` into `dir` in the import format, and its events;
+/// returns the stream files.
+pub fn export_csv(recording: &Recording, dir: &Path) -> std::io::Result<Vec<(StreamId, PathBuf)>> {
+    std::fs::create_dir_all(dir)?;
+    let mut written = Vec::new();
+    let ids: Vec<StreamId> = recording.streams().map(|(id, _)| id).collect();
+    for id in ids {
+        let rows = recording.rows(id).unwrap_or_default();
+        let path = dir.join(file_name(id));
+        write_atomic(&path, |w| {
+            let mut csv = csv::Writer::from_writer(w);
+            csv.write_record(std::iter::once("t").chain(id.columns().iter().copied()))?;
+            for row in &rows {
+                csv.write_record(row.iter().map(|x| x.to_string()))?;
+            }
+            csv.flush()
+        })?;
+        written.push((id, path));
+    }
+    if !recording.events.is_empty() {
+        export_events(recording, dir)?;
+    }
+    Ok(written)
+}

@@ -1,0 +1,109 @@
+//! MATLAB `.mat` files (level 5, compressed or not) through the `matfile` crate: numeric
+//! variables by name, a vector or one column of a 2-D array. A v7.3 file is HDF5 underneath
+//! and is refused with a line that says so.
+
+use super::{ImportError, error};
+use matfile::{MatFile, NumericData};
+use std::path::{Path, PathBuf};
+
+/// The signature of HDF5, which v7.3 `.mat` files are (at byte 512, after MATLAB's header).
+const HDF5: &[u8; 8] = b"\x89HDF\r\n\x1a\n";
+
+/// An opened `.mat` file.
+pub(super) struct MatData {
+    path: PathBuf,
+    file: MatFile,
+}
+
+impl MatData {
+    pub(super) fn open(path: &Path) -> Result<Self, ImportError> {
+        let bytes = super::read_input(path)?;
+        if bytes.get(512..520) == Some(HDF5) || bytes.starts_with(HDF5) {
+            return Err(error(
+                path,
+                "a MATLAB v7.3 (HDF5) file, which this reader cannot open: save it with `save(..., '-v7')` (or scipy.io.savemat)",
+            ));
+        }
+        if !bytes.starts_with(b"MATLAB 5.0 MAT-file") {
+            return Err(error(
+                path,
+                "not a MATLAB level-5 .mat file (no `MATLAB 5.0 MAT-file` header)",
+            ));
+        }
+        let file = std::panic::catch_unwind(|| MatFile::parse(bytes.as_slice()))
+            .map_err(|_| error(path, "damaged .mat file"))?
+            .map_err(|e| error(path, format!("damaged .mat file: {e}")))?;
+        Ok(Self {
+            path: path.to_owned(),
+            file,
+        })
+    }
+
+    /// The names of the numeric variables, for messages.
+    fn names(&self) -> String {
+        let names: Vec<&str> = self.file.arrays().iter().map(|a| a.name()).collect();
+        names.join(", ")
+    }
+
+    /// Variable `name` as numbers: a vector, or column `column` of a 2-D array.
+    pub(super) fn vector(
+        &self,
+        name: &str,
+        column: Option<usize>,
+    ) -> Result<Vec<f64>, ImportError> {
+        let array = self.file.find_by_name(name.trim()).ok_or_else(|| {
+            error(
+                &self.path,
+                format!(
+                    "no numeric variable `{name}` (the file has: {})",
+                    self.names()
+                ),
+            )
+        })?;
+        let values = real_values(array.data());
+        let size = array.size();
+        let (rows, columns) = match size.as_slice() {
+            [r, c] => (*r, *c),
+            _ => {
+                return Err(error(
+                    &self.path,
+                    format!(
+                        "`{name}` has {} dimensions; vectors and 2-D arrays only",
+                        size.len()
+                    ),
+                ));
+            }
+        };
+        match column {
+            None if rows == 1 || columns == 1 => Ok(values),
+            None => Err(error(
+                &self.path,
+                format!("`{name}` is {rows}×{columns}: say which column (\"column\": k)"),
+            )),
+            Some(k) if k < columns => Ok(values[k * rows..(k + 1) * rows].to_vec()),
+            Some(k) => Err(error(
+                &self.path,
+                format!("`{name}` is {rows}×{columns}: it has no column {k}"),
+            )),
+        }
+    }
+}
+
+/// The real part of numeric data as f64 (column-major, as MATLAB stores it).
+fn real_values(data: &NumericData) -> Vec<f64> {
+    fn all<T: Copy + Into<f64>>(v: &[T]) -> Vec<f64> {
+        v.iter().map(|&x| x.into()).collect()
+    }
+    match data {
+        NumericData::Int8 { real, .. } => all(real),
+        NumericData::UInt8 { real, .. } => all(real),
+        NumericData::Int16 { real, .. } => all(real),
+        NumericData::UInt16 { real, .. } => all(real),
+        NumericData::Int32 { real, .. } => all(real),
+        NumericData::UInt32 { real, .. } => all(real),
+        NumericData::Int64 { real, .. } => real.iter().map(|&x| x as f64).collect(),
+        NumericData::UInt64 { real, .. } => real.iter().map(|&x| x as f64).collect(),
+        NumericData::Single { real, .. } => all(real),
+        NumericData::Double { real, .. } => real.clone(),
+    }
+}
