@@ -1,10 +1,14 @@
-//! Fitting speed: α, k1 and μ on one straight of the bundled session (goal ≤ 0.5 s), with
-//! intervals from the curvature of J and, the thorough way, from profiles; and building a
-//! straight's model input from its measurement (appendix T), alone and with the session's
-//! other straights (what `skater fit` does), which every fit of measured input starts with.
+//! Fitting speed: what `skater fit` does on the bundled session by default (each straight,
+//! model input built from the measurement, curvature intervals, 8 input replicates; goal
+//! ≤ 1 s), one straight of it (≤ 0.3 s), the three straights jointly (≤ 0.6 s); α, k1 and μ
+//! on one straight with its true plan, with curvature and with profile intervals (≤ 3 s);
+//! and building a straight's model input from its measurement (appendix T), alone and with
+//! the session's other straights, which every fit of measured input starts with.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use skater::compare::Measurement;
+use skater::fit::select::Scope;
+use skater::fit::session::{FitRequest, fit_recording};
 use skater::fit::{Bounded, Constant, FitOptions, Intervals, Segment, Trial, fit};
 use skater::model::Params;
 use skater::model_input::{InputOptions, session_input, straight_input};
@@ -40,6 +44,19 @@ fn fitting(c: &mut Criterion) {
         };
         group.bench_function(name, |b| {
             b.iter(|| fit(&segments, start, &free, &options, |_| {}).expect("fits"))
+        });
+    }
+    for (name, scope) in [
+        ("session_default", Scope::EachStraight),
+        ("straight_default", Scope::Straight(0)),
+        ("joint3", Scope::Joint),
+    ] {
+        let request = FitRequest {
+            scope,
+            ..FitRequest::default()
+        };
+        group.bench_function(name, |b| {
+            b.iter(|| fit_recording(&rec, None, &request, &|_| {}).expect("fits"))
         });
     }
     group.finish();

@@ -186,3 +186,75 @@ fn closing_with_unsaved_bookmarks_asks_first() {
     h.step();
     assert!(commands(&h).contains(&egui::ViewportCommand::Close));
 }
+
+#[test]
+fn the_fit_runs_while_frames_keep_coming_and_its_save_is_the_fitted_preset() {
+    use std::time::{Duration, Instant};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("session.mcap");
+    std::fs::copy(bundled(), &path).unwrap();
+    let mut h = harness(Session::open(&path).unwrap());
+    h.run();
+    assert!(
+        h.state().session().fit.is_none(),
+        "the bundled session has no saved fit"
+    );
+    h.get_by_label("Fit this straight").scroll_to_me();
+    h.run();
+    h.get_by_label("Fit this straight").click();
+    h.step();
+    assert!(h.state().fitting());
+    // The fit runs on its own thread: every frame comes at once while it works.
+    let (started, mut frames) = (Instant::now(), 0);
+    while h.state().fitting() {
+        let frame = Instant::now();
+        h.step();
+        assert!(
+            frame.elapsed() < Duration::from_secs(1),
+            "a frame took {:?}",
+            frame.elapsed()
+        );
+        frames += 1;
+        assert!(
+            started.elapsed() < Duration::from_secs(300),
+            "the fit does not end"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(frames > 3, "{frames} frames while fitting");
+    h.run();
+    h.get_by_label("95 % interval");
+    let report = h.state().session().fit.clone().expect("the fit is shown");
+    let segment = &report.segments[0];
+    let k1 = segment.constants["k1"].value;
+    // Applied as the Fitted preset: the model runs with the fitted constants.
+    let applied = h
+        .state()
+        .session()
+        .overrides
+        .params
+        .expect("constants applied");
+    assert_eq!(
+        (applied.k1, applied.mu),
+        (k1, segment.constants["mu"].value)
+    );
+    h.get_by_label("Save fit").scroll_to_me();
+    h.run();
+    h.get_by_label("Save fit").click();
+    h.run();
+    assert!(
+        !h.state().session().fit_unsaved(),
+        "{:?}",
+        h.state().message()
+    );
+    // In the file now: the saved fit as `skater fit --save` writes it, and the Fitted preset.
+    let reopened = Session::open(&path).unwrap();
+    let saved = skater::fit::FitReport::saved(reopened.recording()).expect("a saved fit");
+    assert_eq!(saved.segments[0].constants["k1"].value, k1);
+    let (t0, t1) = (
+        reopened.replay.straights[0].t0,
+        reopened.replay.straights[0].t1,
+    );
+    assert_eq!(reopened.fitted_constants(t0, t1)["k1"], k1);
+    assert!(reopened.recording().derived.contains_key("fit/speed"));
+}

@@ -1,6 +1,8 @@
 //! Model versus measurement: J responds to false input data, and a fit of the friction
 //! constants recovers what steady-straight data determine (the total resistance).
 
+mod common;
+
 use skater::compare::{Measurement, Positions};
 use skater::fit::select::{input_replicates as replicates_of, straight_segments};
 use skater::fit::{
@@ -10,6 +12,7 @@ use skater::fit::{
 use skater::model::example::SteadyStraight;
 use skater::model::{Params, SimulatedUpperBody, StrokePlan, simulate};
 use skater::model_input::{InputOptions, straight_input, stroke_plans};
+use skater::recording::store::load;
 use skater::recording::synth::{SynthOptions, synthesize};
 use skater::recording::{Location, Recording};
 
@@ -204,6 +207,7 @@ fn laps_at_different_speeds_separate_air_from_ice_friction() {
         &constants,
         &FitOptions {
             starts: 2,
+            intervals: Intervals::Profile,
             ..FitOptions::default()
         },
         |_| {},
@@ -226,7 +230,7 @@ fn laps_at_different_speeds_separate_air_from_ice_friction() {
             c.name()
         );
     }
-    // From the same optimum, the curvature of J gives intervals like the profiles'.
+    // From the same optimum, the curvature of J gives the profiles' intervals.
     let quick = fit(
         &segments,
         f.trial,
@@ -242,8 +246,9 @@ fn laps_at_different_speeds_separate_air_from_ice_friction() {
     assert!(quick.profiles.is_empty() && quick.evaluations < f.evaluations / 5);
     for ((c, p), (_, q)) in f.estimates.iter().zip(&quick.estimates) {
         let (wp, wq) = (p.hi - p.lo, q.hi - q.lo);
+        // Measured: the widths agree to 1e-4; stated: within a factor 1.25.
         assert!(
-            q.identifiable && wq > wp / 3.0 && wq < wp * 3.0,
+            q.identifiable && wq > wp / 1.25 && wq < wp * 1.25,
             "{}: profile {p:?}, curvature {q:?}",
             c.name()
         );
@@ -596,4 +601,51 @@ fn the_phase_of_the_simulated_vertical_motion_comes_back() {
     assert!(e.identifiable && e.lo <= 0.25 && 0.25 <= e.hi, "{e:?}");
     // Without a vertical motion to fit, the fit refuses.
     assert!(fit(&segments, Trial::new(truth()), &phase, &options, |_| {}).is_err());
+}
+
+#[test]
+fn curvature_and_profile_intervals_agree_where_j_is_flat_between_k1_and_mu() {
+    // One straight at one speed (the bundled session's straight 0): J is flat along k1
+    // against μ, and the bounds (μ ≥ 0) end that valley. The profiles of J find k1 within
+    // [0.10, 0.36]; the curvature, profiled within the same bounds, finds the same interval
+    // (where its plain quadratic said NOT IDENTIFIABLE over [0.10, 0.60]).
+    let rec = load(&common::sample()).unwrap().0;
+    let straights = straight_segments(&rec, rec.meta.params(), Positions::Tracked);
+    let segments = [straights.segments[0].1.clone()];
+    let constants = three_constants();
+    let intervals = |intervals: Intervals| {
+        let options = FitOptions {
+            starts: 1,
+            intervals,
+            ..FitOptions::default()
+        };
+        let f = fit(
+            &segments,
+            Trial::new(rec.meta.params()),
+            &constants,
+            &options,
+            |_| {},
+        );
+        f.unwrap().estimates
+    };
+    let (curvature, profile) = (
+        intervals(Intervals::Curvature),
+        intervals(Intervals::Profile),
+    );
+    for ((c, q), (_, p)) in curvature.iter().zip(&profile) {
+        assert_eq!(
+            q.identifiable,
+            p.identifiable,
+            "{}: {q:?} vs {p:?}",
+            c.name()
+        );
+        let (wq, wp) = (q.hi - q.lo, p.hi - p.lo);
+        assert!(
+            wq > wp / 1.25 && wq < wp * 1.25,
+            "{}: {q:?} vs {p:?}",
+            c.name()
+        );
+    }
+    let k1 = &curvature[1].1;
+    assert!(k1.identifiable && k1.hi < 0.45, "{k1:?}");
 }

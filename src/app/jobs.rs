@@ -93,6 +93,7 @@ pub fn finished<T: Send + 'static>(slot: &mut Option<Job<T>>) -> Option<Job<T>> 
 #[derive(Default)]
 pub struct Jobs {
     pub gif: Option<Job<String>>,
+    pub fit: Option<Job<crate::fit::session::RecordingFit>>,
     #[cfg(feature = "rerun")]
     pub rerun: Option<Job<String>>,
 }
@@ -100,7 +101,7 @@ pub struct Jobs {
 impl Jobs {
     /// Whether any job is running (frames keep coming to show its progress).
     pub fn busy(&self) -> bool {
-        let busy = self.gif.is_some();
+        let busy = self.gif.is_some() || self.fit.is_some();
         #[cfg(feature = "rerun")]
         let busy = busy || self.rerun.is_some();
         busy
@@ -116,6 +117,17 @@ impl Viewer {
         #[cfg(feature = "rerun")]
         if let Some(job) = finished(&mut self.jobs.rerun) {
             self.report_job(job);
+        }
+        if let Some(job) = finished(&mut self.jobs.fit) {
+            match job.join() {
+                Ok(fitted) => {
+                    let runs = fitted.runs();
+                    self.session.set_fit(fitted.report, runs);
+                    self.apply_fit();
+                    self.info("fit done: the fitted constants are in the model (Fitted)".into());
+                }
+                Err(e) => self.error(format!("the fit failed: {e}")),
+            }
         }
     }
 

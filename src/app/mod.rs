@@ -9,6 +9,7 @@
 mod bookmarks;
 pub mod command;
 mod dialogs;
+mod fit_panel;
 mod jobs;
 #[cfg(feature = "rerun")]
 pub mod live;
@@ -24,6 +25,7 @@ mod window;
 
 pub use bookmarks::BookmarksPanel;
 pub use command::Command;
+pub use fit_panel::{FitAction, FitPanel};
 pub use panel::{ModelPanel, TABLE_18};
 pub use plots::PlotsPanel;
 pub use recent::RecentFiles;
@@ -86,6 +88,7 @@ pub struct Viewer {
     session: Session,
     timeline: Timeline,
     panel: ModelPanel,
+    fit_panel: FitPanel,
     plots: PlotsPanel,
     bookmarks: BookmarksPanel,
     timeline_bar: TimelineBar,
@@ -116,6 +119,7 @@ impl Viewer {
             panel: ModelPanel::recorded(&session, 0),
             session,
             timeline,
+            fit_panel: FitPanel,
             plots: PlotsPanel,
             bookmarks: BookmarksPanel::default(),
             timeline_bar: TimelineBar,
@@ -237,6 +241,12 @@ impl Viewer {
                     self.panel
                         .ui(ui, &mut self.session, self.straight, self.units);
                     ui.separator();
+                    let running = self.jobs.fit.as_ref().map(|j| &*j.progress);
+                    let action = (self.fit_panel).ui(ui, &self.session, self.straight, running);
+                    if let Some(action) = action {
+                        self.fit_action(action);
+                    }
+                    ui.separator();
                     let seek = self.bookmarks.ui(ui, &mut self.session, self.timeline.t);
                     self.jump(seek);
                 });
@@ -260,6 +270,38 @@ impl Viewer {
         if self.timeline.playing || self.jobs.busy() {
             ctx.request_repaint();
         }
+    }
+
+    /// Carries out what the fit panel asked.
+    pub fn fit_action(&mut self, action: FitAction) {
+        match action {
+            FitAction::Fit(scope) => {
+                if self.jobs.fit.is_none() {
+                    self.jobs.fit = Some(fit_panel::start_fit(&self.session, scope));
+                }
+            }
+            FitAction::Apply => self.apply_fit(),
+            FitAction::Save => match self.session.save_fit() {
+                Ok(path) => self.info(format!("saved the fit into {}", path.display())),
+                Err(e) => self.error(format!("could not save the fit: {e}")),
+            },
+        }
+    }
+
+    /// Puts the fitted constants of the current straight into the model panel and re-runs it.
+    fn apply_fit(&mut self) {
+        let k = self.straight;
+        let Some(straight) = self.session.replay.straights.get(k) else {
+            return;
+        };
+        let fitted = self.session.fitted_constants(straight.t0, straight.t1);
+        self.panel.apply_fitted(&fitted);
+        self.session.set_overrides(k, self.panel.overrides());
+    }
+
+    /// Whether a fit is running.
+    pub fn fitting(&self) -> bool {
+        self.jobs.fit.is_some()
     }
 
     /// Keeps the panel on the straight under the cursor, re-running it with the current

@@ -3,7 +3,6 @@
 
 use super::Units;
 use super::session::Session;
-use crate::fit::saved_constants;
 use crate::model::Params;
 use crate::model::SimulatedUpperBody;
 use crate::replay::Overrides;
@@ -122,6 +121,20 @@ impl ModelPanel {
         results(ui, session, k, units);
     }
 
+    /// Takes α, k1 and μ from `fitted` (`name → value`), where it has them.
+    pub fn apply_fitted(&mut self, fitted: &std::collections::BTreeMap<String, f64>) {
+        let p = &mut self.params;
+        for (name, value) in [
+            ("alpha", &mut p.alpha),
+            ("k1", &mut p.k1),
+            ("mu", &mut p.mu),
+        ] {
+            if let Some(v) = fitted.get(name) {
+                *value = *v;
+            }
+        }
+    }
+
     fn presets(&mut self, ui: &mut Ui, session: &Session, k: usize) {
         ui.horizontal_wrapped(|ui| {
             if ui
@@ -141,21 +154,15 @@ impl ModelPanel {
                 .straights
                 .get(k)
                 .map_or((0.0, 0.0), |s| (s.t0, s.t1));
-            let fitted = saved_constants(session.recording(), t0, t1);
+            let fitted = session.fitted_constants(t0, t1);
             let button = ui
                 .add_enabled(!fitted.is_empty(), egui::Button::new("Fitted"))
-                .on_disabled_hover_text("no saved fit for this straight (skater fit --save)");
+                .on_hover_text("the constants of the fit (Fit below, or skater fit --save)")
+                .on_disabled_hover_text(
+                    "no fit for this straight yet (Fit below, or skater fit --save)",
+                );
             if button.clicked() {
-                let p = &mut self.params;
-                for (name, value) in [
-                    ("alpha", &mut p.alpha),
-                    ("k1", &mut p.k1),
-                    ("mu", &mut p.mu),
-                ] {
-                    if let Some(v) = fitted.get(name) {
-                        *value = *v;
-                    }
-                }
+                self.apply_fitted(&fitted);
             }
             if ui
                 .button("Defaults")
@@ -170,8 +177,10 @@ impl ModelPanel {
 
 fn row(ui: &mut Ui, name: &str, value: &mut f64, range: (f64, f64), unit: &str, decimals: usize) {
     let label = ui.label(name);
+    // Shown to `decimals` places but kept as they are: a fitted constant applied here stays
+    // the fitted value (fixed decimals would round it).
     let mut slider = Slider::new(value, range.0..=range.1)
-        .fixed_decimals(decimals)
+        .custom_formatter(move |v, _| format!("{v:.decimals$}"))
         .clamping(egui::SliderClamping::Always);
     if !unit.is_empty() {
         slider = slider.suffix(format!(" {unit}"));

@@ -2,6 +2,7 @@
 //! the measurement prepared for comparison, and the bookmarks, saved back into the recording.
 
 use crate::compare::{Comparison, Measurement};
+use crate::fit::{FitReport, saved_constants};
 use crate::model::{Params, Run, Side};
 use crate::recording::{Event, Recording, store};
 use crate::replay::{Overrides, Replay, ReplayError};
@@ -11,6 +12,8 @@ use crate::replay::{Overrides, Replay, ReplayError};
 pub enum SaveError {
     #[error("this session has no file to save into")]
     NoFile,
+    #[error("there is no new fit to save")]
+    NoFit,
     #[error(transparent)]
     Store(#[from] store::StoreError),
 }
@@ -34,6 +37,10 @@ pub struct Session {
     comparisons: Vec<Option<Comparison>>,
     /// Bookmarks changed since the last save.
     pub unsaved: bool,
+    /// The fit shown: the last one made in the app (with its runs, what Save fit stores),
+    /// else the recording's saved one.
+    pub fit: Option<FitReport>,
+    fit_runs: Vec<Run>,
 }
 
 impl Session {
@@ -49,6 +56,7 @@ impl Session {
     pub fn new(recording: Recording, path: Option<PathBuf>) -> Self {
         let replay = Replay::new(recording);
         let n = replay.straights.len();
+        let fit = FitReport::saved(&replay.recording);
         Self {
             path,
             replay,
@@ -59,6 +67,8 @@ impl Session {
             measurements: vec![None; n],
             comparisons: vec![None; n],
             unsaved: false,
+            fit,
+            fit_runs: Vec::new(),
         }
     }
 
@@ -168,6 +178,38 @@ impl Session {
             events.remove(i);
             self.unsaved = true;
         }
+    }
+
+    /// Keeps `fit` as the session's fit (shown, applied, saved on request).
+    pub fn set_fit(&mut self, fit: FitReport, runs: Vec<Run>) {
+        self.fit = Some(fit);
+        self.fit_runs = runs;
+    }
+
+    /// The fitted constants (`name → value`) for [t0, t1]: of the app's fit, else of the
+    /// recording's saved fit (`skater fit --save`); empty without either.
+    pub fn fitted_constants(&self, t0: f64, t1: f64) -> std::collections::BTreeMap<String, f64> {
+        match &self.fit {
+            Some(fit) => fit.constants_over(t0, t1),
+            None => saved_constants(self.recording(), t0, t1),
+        }
+    }
+
+    /// Whether the fit shown was made in the app and is not in the file yet.
+    pub fn fit_unsaved(&self) -> bool {
+        !self.fit_runs.is_empty()
+    }
+
+    /// Writes the app's fit into the recording (as `skater fit --save` does) and the
+    /// recording to its file.
+    pub fn save_fit(&mut self) -> Result<PathBuf, SaveError> {
+        let fit = (self.fit.clone())
+            .filter(|_| self.fit_unsaved())
+            .ok_or(SaveError::NoFit)?;
+        fit.save_into(&mut self.replay.recording, &self.fit_runs);
+        let path = self.save()?;
+        self.fit_runs.clear();
+        Ok(path)
     }
 
     /// Writes the recording with its bookmarks back to its file (atomically).

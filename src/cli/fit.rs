@@ -8,14 +8,12 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use skater::compare::Positions;
 use skater::files::write_atomic;
-use skater::fit::select::{Scope, input_replicates, select};
-use skater::fit::{
-    Bounded, Constant, FitOptions, FitReport, Fitter, Intervals, SegmentReport, Start, Trial,
-    Weighting, sensitivity, started,
-};
+use skater::fit::select::Scope;
+use skater::fit::session::{FitRequest, fit_recording};
+use skater::fit::{Bounded, Constant, FitOptions, Intervals, SegmentReport, Start, Weighting};
 use skater::model::SimulatedUpperBody;
+use skater::model_input::straights;
 use skater::recording::store::save;
-use std::collections::BTreeSet;
 use std::path::PathBuf;
 
 /// Estimate alpha, k1, mu (and optionally the force time shift) by minimising the error
@@ -56,12 +54,13 @@ pub struct FitArgs {
     /// What is minimised: `precision` (each variable scaled by its noise) or `equal` (J, 5.2.2).
     #[arg(long, default_value = "precision")]
     weighting: String,
-    /// How the 95 % intervals are found: `profile` (J with the other constants re-fitted along
-    /// each range; thorough, thousands of model runs) or `curvature` (the Gauss–Newton
-    /// curvature of J at the optimum; a few dozen runs, the quadratic approximation). With
-    /// three straights or more both are widened to the leave-one-straight-out spread, and to
-    /// the input replicates' (see --input-replicates).
-    #[arg(long, value_enum, default_value_t = IntervalsArg::Profile)]
+    /// How the 95 % intervals are found: `curvature` (default: the Gauss–Newton curvature of
+    /// J at the optimum, profiled within the other constants' bounds; a few dozen runs) or
+    /// `profile` (J itself with the other constants re-fitted along each range; exact where J
+    /// is not quadratic, thousands of runs). With three straights or more both are widened to
+    /// the leave-one-straight-out spread, and to the input replicates' (see
+    /// --input-replicates): what the data cannot see outweighs the difference between them.
+    #[arg(long, value_enum, default_value_t = IntervalsArg::Curvature)]
     intervals: IntervalsArg,
     /// Where each segment's run starts: `fitted` (the measured start position and speed plus
     /// offsets fitted with the constants) or `measured` (as measured at its first sample).
@@ -188,76 +187,46 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
         None => None,
     };
     let mut rec = open(&args.recording)?;
-    let params = rec.meta.params();
-    let positions = match args.positions {
-        PositionsArg::Tracked => Positions::Tracked,
-        PositionsArg::Lpm => Positions::Lpm,
+    let request = FitRequest {
+        scope: scope(&args),
+        constants: free,
+        options: FitOptions {
+            starts: args.starts.into(),
+            weighting,
+            intervals: match args.intervals {
+                IntervalsArg::Curvature => Intervals::Curvature,
+                IntervalsArg::Profile => Intervals::Profile,
+            },
+            start: match args.start {
+                StartArg::Fitted => Start::Fitted,
+                StartArg::Measured => Start::Measured,
+            },
+        },
+        input_replicates: args.input_replicates.into(),
+        positions: match args.positions {
+            PositionsArg::Tracked => Positions::Tracked,
+            PositionsArg::Lpm => Positions::Lpm,
+        },
+        upper_body,
+        sensitivity: args.sensitivity.is_some(),
     };
-    let selection = select(&rec, scope(&args), params, positions)
+    let jobs = match request.scope {
+        Scope::EachStraight => straights(&rec).len(),
+        _ => 1,
+    };
+    let progress = ProgressBar::new(request.steps(jobs) as u64);
+    progress.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} starts, {elapsed}")
+            .expect("valid template"),
+    );
+    let fitted = fit_recording(&rec, Some(&args.recording), &request, &|_| progress.inc(1))
         .map_err(|e| Failure::input(anyhow!("{}: {e}", args.recording.display())))?;
-    for (k, e) in &selection.left_out {
+    progress.finish_and_clear();
+    for (k, e) in &fitted.left_out {
         eprintln!("warning: straight {k}: no model input ({e}); left out");
     }
-    let jobs = selection.jobs;
-    let options = FitOptions {
-        starts: args.starts.into(),
-        weighting,
-        intervals: match args.intervals {
-            IntervalsArg::Curvature => Intervals::Curvature,
-            IntervalsArg::Profile => Intervals::Profile,
-        },
-        start: match args.start {
-            StartArg::Fitted => Start::Fitted,
-            StartArg::Measured => Start::Measured,
-        },
-    };
-    let progress = ProgressBar::new((jobs.len() * options.starts) as u64);
-    progress.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} starts {msg}").expect("valid template"),
-    );
-    let mut start = Trial {
-        upper_body,
-        ..Trial::new(params)
-    };
-    if let Some(motion) = &mut start.upper_body
-        && free.iter().any(|(c, _)| *c == Constant::Period)
-    {
-        // The fitted period starts at the strokes' mean duration.
-        let durations: Vec<f64> = (jobs.iter().flat_map(|j| &j.segments))
-            .flat_map(|s| s.plan.strokes.iter().map(|k| k.duration))
-            .collect();
-        motion.period = Some(durations.iter().sum::<f64>() / durations.len().max(1) as f64);
-    }
-    let mut reports = Vec::new();
-    let mut curves = Vec::new();
-    let mut fitted_runs = Vec::new();
-    let wanted: BTreeSet<usize> = jobs
-        .iter()
-        .flat_map(|job| job.straights.iter().copied())
-        .collect();
-    let again = input_replicates(&rec, params, 0..u64::from(args.input_replicates), &wanted);
-    for job in &jobs {
-        progress.set_message(format!("{} {}", job.kind, job.index));
-        let failed =
-            |e: &dyn std::fmt::Display| Failure::input(anyhow!("{} {}: {e}", job.kind, job.index));
-        let mut fitter =
-            Fitter::new(&job.segments, start, &free, options).map_err(|e| failed(&e))?;
-        let mut f = fitter.fit(|_| progress.inc(1)).map_err(|e| failed(&e))?;
-        fitter.widen_to_input_spread(&mut f, &job.replicates(&again));
-        if args.sensitivity.is_some() {
-            let segments = started(&job.segments, &f.starts);
-            curves.push((
-                job.kind,
-                job.index,
-                sensitivity(&segments, &f.trial, &free, weighting),
-            ));
-        }
-        fitted_runs.extend(f.runs.clone());
-        reports.push(f.report(job.kind, job.index, &options));
-    }
-    progress.finish_and_clear();
-    print_tables(&reports);
-    let report = FitReport::new(reports);
+    print_tables(&fitted.report.segments);
+    let report = &fitted.report;
     if let Some(path) = &args.json {
         let text = report.to_json();
         write_atomic(path, |w| writeln!(w, "{text}"))
@@ -267,8 +236,9 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
     if let Some(path) = &args.sensitivity {
         write_atomic(path, |w| {
             writeln!(w, "kind,index,constant,value,J")?;
-            for (kind, index, profiles) in &curves {
-                for (c, points) in profiles {
+            for job in &fitted.jobs {
+                let (kind, index) = (job.kind, job.index);
+                for (c, points) in job.sensitivity.iter().flatten() {
                     for p in points {
                         writeln!(w, "{kind},{index},{},{},{}", c.name(), p.value, p.j)?;
                     }
@@ -280,7 +250,7 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
         .map_err(Failure::other)?;
     }
     if args.save {
-        report.save_into(&mut rec, &fitted_runs);
+        report.save_into(&mut rec, &fitted.runs());
         save(&rec, &args.recording).map_err(Failure::other)?;
         say!("saved the fit into {}", args.recording.display());
     }
@@ -322,7 +292,7 @@ fn print_tables(reports: &[SegmentReport]) {
         );
     }
     say!(
-        "Residuals R_j (Tables 19/21/22): x_b [m], y_b [m], vx_b [m/s], vy_b [m/s], f_n [N] (% of range; f_n % of mean), J, weighted error"
+        "Residuals R_j (Tables 19/21/22): x_b [m], y_b [m], vx_b [m/s], vy_b [m/s], f_n [N] (% of range; f_n % of mean), J, χ² (precision-weighted error)"
     );
     for r in reports {
         let (a, p) = (r.residuals.to_array(), r.residuals_percent.to_array());
@@ -332,12 +302,11 @@ fn print_tables(reports: &[SegmentReport]) {
             .map(|(v, q)| format!("{v:.4} ({q:.1} %)"))
             .collect();
         say!(
-            "  {} {}: {}  J {:.3e}  {:?} {:.3}",
+            "  {} {}: {}  J {:.3e}  χ² {:.3}",
             r.kind,
             r.index,
             cells.join("  "),
             r.j,
-            r.weighting,
             r.chi2
         );
     }

@@ -1,6 +1,7 @@
 //! What a fit varies: the constants with their bounds, a trial point (the constants, the time
 //! shift and the simulated vertical motion), and each segment's start.
 
+use crate::model::plan::Initial;
 use crate::model::{Params, SimulatedUpperBody, StrokePlan};
 use serde::{Deserialize, Serialize};
 
@@ -50,6 +51,15 @@ impl Constant {
         Constant::ALL
             .into_iter()
             .find(|c| c.name().eq_ignore_ascii_case(name.trim()))
+    }
+
+    /// The unit of its values: `-` for a pure number.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Constant::Alpha | Constant::Mu | Constant::Phase => "-",
+            Constant::K1 => "N s²/m²",
+            Constant::Shift | Constant::Period => "s",
+        }
     }
 
     /// Default search bounds, wide around the thesis' values (Table 18).
@@ -161,7 +171,12 @@ impl StartOffset {
 
     /// `plan` with its initial state moved by this offset.
     pub fn apply(&self, mut plan: StrokePlan) -> StrokePlan {
-        let i = &mut plan.initial;
+        plan.initial = self.apply_initial(plan.initial);
+        plan
+    }
+
+    /// `initial` moved by this offset.
+    pub fn apply_initial(&self, mut i: Initial) -> Initial {
         let speed = i.vx.hypot(i.vy);
         let (ux, uy) = if speed > 0.0 {
             (i.vx / speed, i.vy / speed)
@@ -172,7 +187,7 @@ impl StartOffset {
         i.y += self.y;
         i.vx += self.speed * ux;
         i.vy += self.speed * uy;
-        plan
+        i
     }
 }
 

@@ -3,12 +3,13 @@
 //! input, and the effective number of independent samples behind them.
 
 use super::constants::{Bounded, Constant, StartOffset, Trial};
-use super::objective::{Problem, objective};
-use super::{FAILED, Fit, Fitter, Segment, Start, Weighting, started};
+use super::objective::{self, Problem, objective};
+use super::{FAILED, Fit, Fitter, Segment, Start, Weighting};
 use crate::compare::Variable;
 use crate::model::{Run, StrokePlan};
 use levenberg_marquardt::LeastSquaresProblem;
 use nalgebra::DMatrix;
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// One point of a profile or sensitivity curve (fig. 40).
@@ -41,38 +42,40 @@ impl Fitter<'_> {
     pub(super) fn profile(&mut self) -> Profiles {
         let single = self.options.single();
         loop {
-            let (j_min, _) = objective(
-                &started(self.segments, &self.starts),
-                &self.trial,
-                single.weighting,
-            );
-            let mut profiles = Vec::new();
-            let mut better: Option<(f64, Trial, Vec<StartOffset>)> = None;
-            for (k, (c, bounds)) in self.constants.iter().enumerate() {
-                let others: Vec<Bounded> = (self.constants.iter().enumerate())
-                    .filter(|(i, _)| *i != k)
-                    .map(|(_, x)| *x)
-                    .collect();
-                let mut points = Vec::with_capacity(PROFILE_POINTS);
-                for value in grid(*bounds) {
+            let (j_min, _) = self.objective(&self.trial, &self.starts);
+            // Every point of every profile is a descent of its own: on the cores at once.
+            let points: Vec<(usize, f64)> = (0..self.constants.len())
+                .flat_map(|k| grid(self.constants[k].1).map(move |value| (k, value)))
+                .collect();
+            let descents: Vec<(f64, Trial, Vec<StartOffset>)> = points
+                .par_iter()
+                .map(|&(k, value)| {
+                    let others: Vec<Bounded> = (self.constants.iter().enumerate())
+                        .filter(|(i, _)| *i != k)
+                        .map(|(_, x)| *x)
+                        .collect();
                     let mut t = self.trial;
-                    t.set(*c, value);
-                    let (j, at, at_starts) =
-                        self.minimise((t, &self.starts), &others, &single, &mut |_| {});
-                    if j < j_min * (1.0 - 1e-6) && better.as_ref().is_none_or(|b| j < b.0) {
-                        better = Some((j, at, at_starts));
-                    }
-                    points.push(ProfilePoint {
-                        value,
-                        j: j.min(FAILED),
-                    });
+                    t.set(self.constants[k].0, value);
+                    self.minimise((t, &self.starts), &others, &single, &|_| {})
+                })
+                .collect();
+            let mut better: Option<(f64, Trial, Vec<StartOffset>)> = None;
+            let mut profiles: Profiles = (self.constants.iter())
+                .map(|(c, _)| (*c, Vec::with_capacity(PROFILE_POINTS)))
+                .collect();
+            for (&(k, value), (j, at, at_starts)) in points.iter().zip(descents) {
+                if j < j_min * (1.0 - 1e-6) && better.as_ref().is_none_or(|b| j < b.0) {
+                    better = Some((j, at, at_starts));
                 }
-                profiles.push((*c, points));
+                profiles[k].1.push(ProfilePoint {
+                    value,
+                    j: j.min(FAILED),
+                });
             }
             match better {
                 Some((_, from, from_starts)) if self.evaluations() < MAX_EVALUATIONS => {
                     let (_, t, s) =
-                        self.minimise((from, &from_starts), self.constants, &single, &mut |_| {});
+                        self.minimise((from, &from_starts), self.constants, &single, &|_| {});
                     (self.trial, self.starts) = (t, s);
                 }
                 _ => return profiles,
@@ -83,21 +86,22 @@ impl Fitter<'_> {
     /// Intervals from the curvature of J at the optimum: with `r` the residuals of the
     /// least-squares problem and `G = 2 JᵀJ` their Gauss–Newton Hessian in the constants and
     /// the start offsets, the offsets are profiled out (`H = G_cc - G_cs G_ss⁻¹ G_sc`, the
-    /// curvature of the profile in the constants); a constant's profile is then
-    /// `J_min + (x - x̂)² / (2 (H⁻¹)_kk)`, which reaches `J_min + dj` at
-    /// `x̂ ± sqrt(2 dj (H⁻¹)_kk)`. Where H is singular (J flat in some direction) the
-    /// constants with a share in that direction get their whole range.
+    /// curvature of the profile in the constants), so that near the optimum
+    /// `J ≈ J_min + ½ δᵀ H δ`. A constant's interval is where the profile of that quadratic,
+    /// the other constants re-fitted within their bounds ([`quadratic_profile`]), stays below
+    /// `J_min + dj`: without bounds `x̂ ± sqrt(2 dj (H⁻¹)_kk)`; with them, a direction in
+    /// which J is flat (k1 against μ at one speed) ends where another constant meets its
+    /// bound, as the profiles of J end there.
     pub(super) fn curvature_intervals(&self, dj: f64) -> Vec<(f64, f64)> {
         let constants = self.constants;
         let n = constants.len();
         let fit_start = self.options.start == Start::Fitted;
         let mut problem = Problem::new(
-            self.segments,
+            self,
             self.trial,
             constants,
             self.options.weighting,
             fit_start,
-            &self.evaluations,
         );
         let x = problem.encode(&self.trial, &self.starts);
         problem.set_params(&x);
@@ -121,31 +125,39 @@ impl Fitter<'_> {
         } else {
             g
         };
-        // Var(x_k) = Σ_i V_ki² / λ_i over the eigenpairs of H; a direction whose curvature is
-        // not clearly positive is flat, and a constant with a share in it is not determined.
-        let eigen = nalgebra::SymmetricEigen::new(h);
-        let largest = eigen.eigenvalues.iter().fold(0.0f64, |a, &l| a.max(l));
-        let usable = largest.is_finite() && largest > 0.0;
-        constants
-            .iter()
-            .enumerate()
-            .map(|(k, (c, (lo, hi)))| {
-                let value = self.trial.get(*c);
-                let mut variance = 0.0;
-                for (i, &lambda) in eigen.eigenvalues.iter().enumerate() {
-                    let share = eigen.eigenvectors[(k, i)].powi(2);
-                    if lambda > 1e-9 * largest {
-                        variance += share / lambda;
-                    } else if share > 1e-4 {
-                        variance = f64::INFINITY;
+        if !h.iter().all(|x| x.is_finite()) {
+            return constants.iter().map(|(_, b)| *b).collect();
+        }
+        let value: Vec<f64> = constants.iter().map(|(c, _)| self.trial.get(*c)).collect();
+        // Each constant's move to either bound, the others free within theirs.
+        let room: Vec<(f64, f64)> = (constants.iter().zip(&value))
+            .map(|((_, (lo, hi)), v)| (lo - v, hi - v))
+            .collect();
+        (0..n)
+            .map(|k| {
+                let (lo, hi) = constants[k].1;
+                let reach = |side: f64| {
+                    let limit = if side < 0.0 { room[k].0 } else { room[k].1 };
+                    let rise = |d: f64| quadratic_profile(&h, &room, k, d);
+                    if rise(limit) <= dj {
+                        return limit;
                     }
-                }
-                if usable && variance.is_finite() {
-                    let half = (2.0 * dj * variance).sqrt();
-                    ((value - half).max(*lo), (value + half).min(*hi))
-                } else {
-                    (*lo, *hi)
-                }
+                    // The profile is convex in the constant: bisect for its crossing of dj.
+                    let (mut inside, mut outside) = (0.0, limit);
+                    for _ in 0..60 {
+                        let mid = 0.5 * (inside + outside);
+                        if rise(mid) <= dj {
+                            inside = mid;
+                        } else {
+                            outside = mid;
+                        }
+                    }
+                    outside
+                };
+                (
+                    (value[k] + reach(-1.0)).clamp(lo, hi),
+                    (value[k] + reach(1.0)).clamp(lo, hi),
+                )
             })
             .collect()
     }
@@ -161,9 +173,11 @@ impl Fitter<'_> {
             return vec![0.0; self.constants.len()];
         }
         let estimates: Vec<Vec<f64>> = (0..n)
+            .into_par_iter()
             .map(|k| {
                 let rest = all_but(self.segments, k);
-                let without = self.on(&rest, all_but(&self.starts, k));
+                let schedules = all_but(&self.schedules, k);
+                let without = self.on(&rest, schedules, all_but(&self.starts, k));
                 let values = without.refit();
                 self.count(without.evaluations());
                 values
@@ -194,19 +208,25 @@ impl Fitter<'_> {
             return;
         }
         let constants = self.constants;
+        let refits: Vec<(Vec<f64>, usize)> = replicates
+            .par_iter()
+            .map(|plans| {
+                let again: Vec<Segment> = (self.segments.iter().zip(plans))
+                    .map(|(s, plan)| Segment {
+                        plan: plan.clone(),
+                        measurement: s.measurement.clone(),
+                    })
+                    .collect();
+                let schedules = objective::schedules(&again);
+                let mut replicate = self.on(&again, schedules, fitted.starts.clone());
+                replicate.trial = fitted.trial;
+                (replicate.refit(), replicate.evaluations())
+            })
+            .collect();
         let mut squares = vec![0.0; constants.len()];
         let mut evaluations = 0;
-        for plans in replicates {
-            let again: Vec<Segment> = (self.segments.iter().zip(plans))
-                .map(|(s, plan)| Segment {
-                    plan: plan.clone(),
-                    measurement: s.measurement.clone(),
-                })
-                .collect();
-            let mut replicate = self.on(&again, fitted.starts.clone());
-            replicate.trial = fitted.trial;
-            let values = replicate.refit();
-            evaluations += replicate.evaluations();
+        for (values, runs) in refits {
+            evaluations += runs;
             for ((square, (c, _)), value) in squares.iter_mut().zip(constants).zip(values) {
                 *square += (value - fitted.trial.get(*c)).powi(2);
             }
@@ -219,6 +239,65 @@ impl Fitter<'_> {
         }
         fitted.evaluations += evaluations;
     }
+}
+
+/// The rise `min ½ δᵀ H δ` of the quadratic model of J with constant `k` moved by `d`, the
+/// others moved within `room` (their distances to their bounds) to lower it as far as they
+/// can. Exactly, over every face of the box: each other constant free or at one of its
+/// bounds, the free ones at the minimum of the quadratic on that face (the pseudo-inverse
+/// where J is flat there); the lowest that stays inside the box is the minimum (a fit has a
+/// handful of constants, so the faces are few).
+fn quadratic_profile(h: &DMatrix<f64>, room: &[(f64, f64)], k: usize, d: f64) -> f64 {
+    let n = room.len();
+    let others: Vec<usize> = (0..n).filter(|&j| j != k).collect();
+    let rise = |delta: &[f64]| -> f64 {
+        let mut q = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                q += 0.5 * delta[i] * h[(i, j)] * delta[j];
+            }
+        }
+        q
+    };
+    let mut best = f64::INFINITY;
+    for face in 0..3usize.pow(others.len() as u32) {
+        let mut delta = vec![0.0; n];
+        delta[k] = d;
+        let mut free = Vec::new();
+        let mut code = face;
+        for &j in &others {
+            match code % 3 {
+                0 => free.push(j),
+                1 => delta[j] = room[j].0,
+                _ => delta[j] = room[j].1,
+            }
+            code /= 3;
+        }
+        if !free.is_empty() {
+            // ∂/∂δ_free: H_ff δ_f = -H_f,fixed δ_fixed.
+            let h_ff = DMatrix::from_fn(free.len(), free.len(), |a, b| h[(free[a], free[b])]);
+            let rhs = nalgebra::DVector::from_fn(free.len(), |a, _| {
+                -(0..n)
+                    .filter(|i| !free.contains(i))
+                    .map(|i| h[(free[a], i)] * delta[i])
+                    .sum::<f64>()
+            });
+            let Ok(inverse) = h_ff.pseudo_inverse(1e-12) else {
+                continue;
+            };
+            let solution = inverse * rhs;
+            for (a, &j) in free.iter().enumerate() {
+                delta[j] = solution[a];
+            }
+            let inside = (free.iter())
+                .all(|&j| delta[j] >= room[j].0 - 1e-12 && delta[j] <= room[j].1 + 1e-12);
+            if !inside {
+                continue;
+            }
+        }
+        best = best.min(rise(&delta));
+    }
+    best
 }
 
 /// `items` without the one at `k`.

@@ -2,9 +2,10 @@
 //! points, and the one-descent refits from an optimum.
 
 use super::constants::{Bounded, StartOffset, Trial};
-use super::objective::{Problem, objective};
-use super::{FitOptions, Fitter, Start, started};
+use super::objective::Problem;
+use super::{FitOptions, Fitter, Start};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use rayon::prelude::*;
 
 impl Fitter<'_> {
     /// Minimises J over `free` constants (others as in `from`) and, per `options.start`, the
@@ -17,46 +18,46 @@ impl Fitter<'_> {
         (start, offsets): (Trial, &[StartOffset]),
         free: &[Bounded],
         options: &FitOptions,
-        progress: &mut dyn FnMut(usize),
+        progress: &(dyn Fn(usize) + Sync),
     ) -> (f64, Trial, Vec<StartOffset>) {
         let fit_start = options.start == Start::Fitted;
-        let mut problem = Problem::new(
-            self.segments,
-            start,
-            free,
-            options.weighting,
-            fit_start,
-            &self.evaluations,
-        );
         let n = free.len();
-        let mut best = (f64::INFINITY, start, offsets.to_vec());
-        for k in 0..options.starts.max(1) {
-            let mut first = start;
-            if k > 0 {
-                for (i, (c, (lo, hi))) in free.iter().enumerate() {
-                    let spread = ((k * (i + 2) * 37 % 97) as f64 / 97.0) * 0.8 + 0.1;
-                    first.set(*c, lo + spread * (hi - lo));
+        // The starts are independent descents: on the cores at once, then the best (the
+        // first of equals) in their order.
+        let descents: Vec<(f64, Trial, Vec<StartOffset>)> = (0..options.starts.max(1))
+            .into_par_iter()
+            .map(|k| {
+                let mut first = start;
+                if k > 0 {
+                    for (i, (c, (lo, hi))) in free.iter().enumerate() {
+                        let spread = ((k * (i + 2) * 37 % 97) as f64 / 97.0) * 0.8 + 0.1;
+                        first.set(*c, lo + spread * (hi - lo));
+                    }
                 }
+                let mut problem = Problem::new(self, start, free, options.weighting, fit_start);
+                let x0 = problem.encode(&first, offsets);
+                problem.set_params(&x0);
+                let solved = if n > 0 || fit_start {
+                    let (solved, _) = LevenbergMarquardt::new()
+                        .with_ftol(1e-8)
+                        .with_xtol(1e-8)
+                        .with_patience(20)
+                        .minimize(problem);
+                    solved
+                } else {
+                    problem
+                };
+                let (trial, starts) = solved.decode(&solved.x);
+                let j = self.objective(&trial, &starts).0;
+                progress(k + 1);
+                (j, trial, starts)
+            })
+            .collect();
+        let mut best = (f64::INFINITY, start, offsets.to_vec());
+        for descent in descents {
+            if descent.0 < best.0 {
+                best = descent;
             }
-            let x0 = problem.encode(&first, offsets);
-            problem.set_params(&x0);
-            let solved = if n > 0 || fit_start {
-                let (solved, _) = LevenbergMarquardt::new()
-                    .with_ftol(1e-8)
-                    .with_xtol(1e-8)
-                    .with_patience(20)
-                    .minimize(problem);
-                solved
-            } else {
-                problem
-            };
-            let (trial, starts) = solved.decode(&solved.x);
-            let j = objective(&started(self.segments, &starts), &trial, options.weighting).0;
-            progress(k + 1);
-            if j < best.0 {
-                best = (j, trial, starts);
-            }
-            problem = solved;
         }
         best
     }
@@ -73,7 +74,7 @@ impl Fitter<'_> {
             (from, &self.starts),
             self.constants,
             &self.options.single(),
-            &mut |_| {},
+            &|_| {},
         );
         self.constants.iter().map(|(c, _)| t.get(*c)).collect()
     }

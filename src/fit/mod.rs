@@ -37,6 +37,7 @@ mod options;
 pub mod report;
 pub mod saved;
 pub mod select;
+pub mod session;
 
 pub use constants::{Bounded, Constant, Estimate, StartOffset, Trial};
 pub use intervals::sensitivity;
@@ -48,8 +49,9 @@ pub use report::{Power, SegmentReport};
 pub use saved::{SAVED_FIT, saved_constants};
 
 use crate::compare::{Comparison, Measurement};
-use crate::model::{Run, StrokePlan};
-use std::cell::Cell;
+use crate::model::{Run, Schedule, StrokePlan};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// A stretch of measurement with its model input: a straight, a stroke, or any window.
 #[derive(Clone, Debug)]
@@ -96,12 +98,14 @@ const FAILED: f64 = 1e6;
 /// (the constants and each segment's start) and how many model runs it took.
 pub struct Fitter<'a> {
     segments: &'a [Segment],
+    /// Each segment's plan evaluated once ([`Schedule`]), for the runs that keep it.
+    schedules: Vec<Option<Arc<Schedule>>>,
     constants: &'a [Bounded],
     options: FitOptions,
     /// The best point so far, at first the start.
     trial: Trial,
     starts: Vec<StartOffset>,
-    evaluations: Cell<usize>,
+    evaluations: AtomicUsize,
 }
 
 impl<'a> Fitter<'a> {
@@ -123,37 +127,59 @@ impl<'a> Fitter<'a> {
         }
         Ok(Self {
             segments,
+            schedules: objective::schedules(segments),
             constants,
             options,
             trial: start,
             starts: vec![StartOffset::default(); segments.len()],
-            evaluations: Cell::new(0),
+            evaluations: AtomicUsize::new(0),
         })
     }
 
-    /// The same fit on other `segments` from this one's optimum and `starts` (a segment
-    /// left out, the model input built again), its runs counted apart.
-    fn on<'b>(&self, segments: &'b [Segment], starts: Vec<StartOffset>) -> Fitter<'b>
+    /// The same fit on other `segments` (with their `schedules`) from this one's optimum
+    /// and `starts` (a segment left out, the model input built again), its runs counted
+    /// apart.
+    fn on<'b>(
+        &self,
+        segments: &'b [Segment],
+        schedules: Vec<Option<Arc<Schedule>>>,
+        starts: Vec<StartOffset>,
+    ) -> Fitter<'b>
     where
         'a: 'b,
     {
         Fitter {
             segments,
+            schedules,
             constants: self.constants,
             options: self.options,
             trial: self.trial,
             starts,
-            evaluations: Cell::new(0),
+            evaluations: AtomicUsize::new(0),
         }
     }
 
     /// Model runs so far.
     pub fn evaluations(&self) -> usize {
-        self.evaluations.get()
+        self.evaluations.load(Ordering::Relaxed)
     }
 
     fn count(&self, runs: usize) {
-        self.evaluations.set(self.evaluations.get() + runs);
+        self.evaluations.fetch_add(runs, Ordering::Relaxed);
+    }
+
+    /// J (or χ², per the weighting) of `trial` with the segments started at `starts`.
+    fn objective(
+        &self,
+        trial: &Trial,
+        starts: &[StartOffset],
+    ) -> (f64, Option<(Vec<Run>, Comparison)>) {
+        objective::objective_at(
+            self.segments,
+            &self.schedules,
+            (trial, starts),
+            self.options.weighting,
+        )
     }
 
     /// Fits the constants from `options.starts` starting points and finds a 95 % interval
@@ -162,28 +188,27 @@ impl<'a> Fitter<'a> {
     /// or from profiles ([`Intervals`]), widened to the leave-one-segment-out spread where
     /// there are three segments or more. A constant whose interval spans its whole range is
     /// not identifiable from these data. `progress` hears of each finished start.
-    pub fn fit(&mut self, mut progress: impl FnMut(usize)) -> Result<Fit, FitError> {
-        let (_, first) = objective(self.segments, &self.trial, self.options.weighting);
+    pub fn fit(&mut self, progress: impl Fn(usize) + Sync) -> Result<Fit, FitError> {
+        let (_, first) = self.objective(&self.trial, &self.starts);
         let (_, comparison0) = first.ok_or(FitError::Start)?;
         if comparison0.samples.iter().all(|&n| n == 0) {
             return Err(FitError::NoMeasurement);
         }
-        self.evaluations.set(1);
+        self.evaluations.store(1, Ordering::Relaxed);
         let (_, trial, starts) = self.minimise(
             (self.trial, &self.starts),
             self.constants,
             &self.options,
-            &mut progress,
+            &progress,
         );
         (self.trial, self.starts) = (trial, starts);
         let profiles = match self.options.intervals {
             Intervals::Profile => self.profile(),
             Intervals::Curvature => Vec::new(),
         };
-        let fitted = started(self.segments, &self.starts);
-        let (j_min, result) = objective(&fitted, &self.trial, self.options.weighting);
+        let (j_min, result) = self.objective(&self.trial, &self.starts);
         let (runs, comparison) = result.ok_or(FitError::Start)?;
-        let effective_samples = intervals::effective_samples(&fitted, &runs);
+        let effective_samples = intervals::effective_samples(self.segments, &runs);
         let threshold = j_min * (1.0 + 3.84 / effective_samples.max(1.0));
         let ranges: Vec<(f64, f64)> = match self.options.intervals {
             Intervals::Profile => (profiles.iter().zip(self.constants))
@@ -225,7 +250,7 @@ pub fn fit(
     start: Trial,
     constants: &[Bounded],
     options: &FitOptions,
-    progress: impl FnMut(usize),
+    progress: impl Fn(usize) + Sync,
 ) -> Result<Fit, FitError> {
     Fitter::new(segments, start, constants, *options)?.fit(progress)
 }

@@ -2,13 +2,13 @@
 //! same as a sum of squares of residuals for Levenberg–Marquardt.
 
 use super::constants::{Bounded, StartOffset, Trial};
-use super::{FAILED, Segment, Weighting};
+use super::{FAILED, Fitter, Segment, Weighting};
 use crate::compare::{Comparison, Pairs, PerVariable, WEIGHTS};
-use crate::model::{Run, simulate};
+use crate::model::{Run, Schedule, SimulationError, simulate};
 use levenberg_marquardt::LeastSquaresProblem;
 use nalgebra::storage::Owned;
 use nalgebra::{DMatrix, DVector, Dyn};
-use std::cell::Cell;
+use std::sync::Arc;
 
 /// Forward-difference steps of the Jacobian: in the bounds-mapped coordinate of a constant
 /// [rad], and for the start offsets [m, m/s].
@@ -22,7 +22,28 @@ pub fn objective(
     trial: &Trial,
     weighting: Weighting,
 ) -> (f64, Option<(Vec<Run>, Comparison)>) {
-    let (pairs, runs) = pooled_pairs(segments, trial);
+    let schedules = schedules(segments);
+    let starts = vec![StartOffset::default(); segments.len()];
+    objective_at(segments, &schedules, (trial, &starts), weighting)
+}
+
+/// Each segment's schedule ([`Schedule`]: its plan evaluated once for all runs); `None`
+/// where the plan is not valid.
+pub(super) fn schedules(segments: &[Segment]) -> Vec<Option<Arc<Schedule>>> {
+    (segments.iter())
+        .map(|s| Schedule::new(&s.plan).ok().map(Arc::new))
+        .collect()
+}
+
+/// [`objective`] of `trial` with each segment started where `starts` say, through the
+/// segments' `schedules`.
+pub(super) fn objective_at(
+    segments: &[Segment],
+    schedules: &[Option<Arc<Schedule>>],
+    (trial, starts): (&Trial, &[StartOffset]),
+    weighting: Weighting,
+) -> (f64, Option<(Vec<Run>, Comparison)>) {
+    let (pairs, runs) = pooled_pairs(segments, schedules, (trial, starts));
     let Some(runs) = runs.into_iter().collect::<Option<Vec<Run>>>() else {
         return (FAILED, None);
     };
@@ -38,14 +59,33 @@ pub fn objective(
     }
 }
 
+/// Segment `segment` run with `trial` from its start moved by `start`: through its
+/// `schedule` where the trial keeps the plan's own vertical motion, else simulated anew.
+pub(super) fn run_segment(
+    segment: &Segment,
+    schedule: Option<&Schedule>,
+    trial: &Trial,
+    start: &StartOffset,
+) -> Result<Run, SimulationError> {
+    match (schedule, trial.upper_body) {
+        (Some(schedule), None) => {
+            schedule.run(&trial.params, &start.apply_initial(segment.plan.initial))
+        }
+        _ => simulate(&start.apply(trial.plan(&segment.plan))),
+    }
+}
+
 /// Each segment run with the trial (`None` where the model does not run) and the pairs of all
 /// that ran, pooled.
-fn pooled_pairs(segments: &[Segment], trial: &Trial) -> (Pairs, Vec<Option<Run>>) {
+fn pooled_pairs(
+    segments: &[Segment],
+    schedules: &[Option<Arc<Schedule>>],
+    (trial, starts): (&Trial, &[StartOffset]),
+) -> (Pairs, Vec<Option<Run>>) {
     let mut pairs = Pairs::default();
-    let runs = segments
-        .iter()
-        .map(|s| {
-            let run = simulate(&trial.plan(&s.plan)).ok()?;
+    let runs = (segments.iter().zip(schedules).zip(starts))
+        .map(|((s, schedule), start)| {
+            let run = run_segment(s, schedule.as_deref(), trial, start).ok()?;
             let p = s.measurement.pairs(&run, trial.shift);
             for (all, part) in pairs.values.iter_mut().zip(p.values) {
                 all.extend(part);
@@ -74,37 +114,39 @@ fn pooled_noise(segments: &[Segment]) -> PerVariable<f64> {
 /// A constant lives in `x = asin(2 (c - lo)/(hi - lo) - 1)`, so that any `x` maps into its
 /// bounds (the usual transformation for bounded least squares, as in MINUIT).
 pub(super) struct Problem<'a> {
-    segments: &'a [Segment],
+    fitter: &'a Fitter<'a>,
     base: Trial,
     free: &'a [Bounded],
     fit_start: bool,
     scales: PerVariable<f64>,
-    evaluations: &'a Cell<usize>,
     pub(super) x: DVector<f64>,
     rows: Vec<Vec<f64>>,
 }
 
 impl<'a> Problem<'a> {
+    /// The problem of fitting `free` from `base` over `fitter`'s segments, the residuals
+    /// scaled as the base trial's pairs (from the plans' own starts) say.
     pub(super) fn new(
-        segments: &'a [Segment],
+        fitter: &'a Fitter<'a>,
         base: Trial,
         free: &'a [Bounded],
         weighting: Weighting,
         fit_start: bool,
-        evaluations: &'a Cell<usize>,
     ) -> Self {
-        let scales = pooled_pairs(segments, &base).0.residual_scales(
+        let segments = fitter.segments;
+        let starts = vec![StartOffset::default(); segments.len()];
+        let (pairs, _) = pooled_pairs(segments, &fitter.schedules, (&base, &starts));
+        let scales = pairs.residual_scales(
             &WEIGHTS,
             &pooled_noise(segments),
             weighting == Weighting::Precision,
         );
         Self {
-            segments,
+            fitter,
             base,
             free,
             fit_start,
             scales,
-            evaluations,
             x: DVector::zeros(0),
             rows: Vec::new(),
         }
@@ -134,7 +176,7 @@ impl<'a> Problem<'a> {
             trial.set(*c, lo + (hi - lo) * 0.5 * (1.0 + xi.sin()));
         }
         let n = self.free.len();
-        let starts = (0..self.segments.len())
+        let starts = (0..self.fitter.segments.len())
             .map(|k| {
                 if self.fit_start {
                     let o = n + 3 * k;
@@ -154,10 +196,10 @@ impl<'a> Problem<'a> {
     /// The scaled residuals of segment `k`; a run that fails gives rows whose squares sum
     /// to `FAILED`.
     fn segment_rows(&self, k: usize, trial: &Trial, start: &StartOffset) -> Vec<f64> {
-        self.evaluations.set(self.evaluations.get() + 1);
-        let s = &self.segments[k];
+        self.fitter.count(1);
+        let s = &self.fitter.segments[k];
         let mut out = Vec::new();
-        match simulate(&start.apply(trial.plan(&s.plan))) {
+        match run_segment(s, self.fitter.schedules[k].as_deref(), trial, start) {
             Ok(run) => s
                 .measurement
                 .weighted_residuals(&run, trial.shift, &self.scales, &mut out),
@@ -187,7 +229,7 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
     fn set_params(&mut self, x: &DVector<f64>) {
         self.x = x.clone();
         let (trial, starts) = self.decode(x);
-        self.rows = (0..self.segments.len())
+        self.rows = (0..self.fitter.segments.len())
             .map(|k| self.segment_rows(k, &trial, &starts[k]))
             .collect();
     }

@@ -48,7 +48,8 @@ pub struct FitOptions {
     pub starts: usize,
     /// What is minimised (default [`Weighting::Precision`]).
     pub weighting: Weighting,
-    /// How the intervals are found (default [`Intervals::Profile`]).
+    /// How the intervals are found (default [`Intervals::Curvature`]: a few dozen runs where
+    /// profiles take thousands, and the same intervals where J is near quadratic).
     pub intervals: Intervals,
     /// Where each segment's run starts (default [`Start::Fitted`]).
     pub start: Start,
@@ -59,7 +60,7 @@ impl Default for FitOptions {
         Self {
             starts: 3,
             weighting: Weighting::Precision,
-            intervals: Intervals::Profile,
+            intervals: Intervals::Curvature,
             start: Start::Fitted,
         }
     }

@@ -1,7 +1,7 @@
 //! The `skater-fit/1` report: per fitted segment its constants with intervals, the
 //! residuals R_j (Tables 19–23), J and the power of the fitted run (Table 24).
 
-use super::constants::Estimate;
+use super::constants::{Constant, Estimate};
 use super::{Fit, FitOptions, Intervals, Weighting};
 use crate::model::Run;
 use serde::{Deserialize, Serialize};
@@ -14,13 +14,67 @@ pub const FORMAT: &str = "skater-fit/1";
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct FitReport {
     pub format: String,
+    /// The recording fitted.
+    #[serde(default)]
+    pub input: Option<InputFile>,
+    /// Everything that changes the result.
+    #[serde(default)]
+    pub options: Option<ReportedOptions>,
     pub segments: Vec<SegmentReport>,
 }
 
+/// The file a fit read: its name, size and modification time, enough to tell whether the
+/// report belongs to it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct InputFile {
+    pub file: String,
+    pub bytes: u64,
+    /// Seconds since the Unix epoch.
+    pub modified: Option<u64>,
+}
+
+impl InputFile {
+    /// What the file system says of `path`.
+    pub fn of(path: &std::path::Path) -> Option<Self> {
+        let meta = std::fs::metadata(path).ok()?;
+        let modified = (meta.modified().ok())
+            .and_then(|m| m.duration_since(std::time::UNIX_EPOCH).ok())
+            .map(|d| d.as_secs());
+        Some(Self {
+            file: path.file_name()?.to_string_lossy().into_owned(),
+            bytes: meta.len(),
+            modified,
+        })
+    }
+}
+
+/// The options of a fit as its report states them.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ReportedOptions {
+    /// What was fitted: `each straight`, `straight 2`, `joint`, `stroke 3`, `strokes`.
+    pub scope: String,
+    /// The fitted constants with their bounds.
+    pub constants: BTreeMap<String, (f64, f64)>,
+    pub starts: usize,
+    pub weighting: Weighting,
+    pub intervals: Intervals,
+    pub start: super::Start,
+    pub input_replicates: usize,
+    /// `tracked` (motion capture, else iGPS) or `lpm`.
+    pub positions: String,
+    /// The simulated vertical motion in place of the measured height, where used.
+    pub upper_body: Option<crate::model::SimulatedUpperBody>,
+    /// The constants the fit started from.
+    pub start_params: crate::model::Params,
+}
+
 impl FitReport {
+    /// A report of `segments`, without provenance.
     pub fn new(segments: Vec<SegmentReport>) -> Self {
         Self {
             format: FORMAT.into(),
+            input: None,
+            options: None,
             segments,
         }
     }
@@ -42,17 +96,43 @@ pub struct SegmentReport {
     pub t1: f64,
     pub strokes: usize,
     /// Only the fitted constants.
-    pub constants: BTreeMap<String, Estimate>,
+    pub constants: BTreeMap<String, ConstantReport>,
     pub residuals: crate::compare::Residuals,
     /// Residuals as percentages of the measured ranges (means for f_n), Table 23.
     pub residuals_percent: crate::compare::Residuals,
+    /// Net error J (5.2.2).
     #[serde(rename = "J")]
     pub j: f64,
+    /// Precision-weighted error χ²: about 1 where the model explains the data to their noise.
     pub chi2: f64,
     pub weighting: Weighting,
     pub intervals: Intervals,
     pub power: Power,
     pub evaluations: usize,
+}
+
+/// A fitted constant in a report: its estimate and unit.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ConstantReport {
+    pub value: f64,
+    pub lo: f64,
+    pub hi: f64,
+    pub identifiable: bool,
+    /// `-` for a pure number.
+    #[serde(default)]
+    pub unit: String,
+}
+
+impl ConstantReport {
+    fn of(c: Constant, e: &Estimate) -> Self {
+        Self {
+            value: e.value,
+            lo: e.lo,
+            hi: e.hi,
+            identifiable: e.identifiable,
+            unit: c.unit().into(),
+        }
+    }
 }
 
 /// Mean powers of the fitted run (5.5.3, Table 24) and their x/y/z split (5.5.4, fig. 43).
@@ -113,7 +193,7 @@ impl Fit {
             t1,
             strokes: self.runs.iter().map(|r| r.strokes.len()).sum(),
             constants: (self.estimates.iter())
-                .map(|(c, e)| (c.name().to_owned(), *e))
+                .map(|(c, e)| (c.name().to_owned(), ConstantReport::of(*c, e)))
                 .collect(),
             residuals: self.comparison.residuals,
             residuals_percent: self.comparison.percent,

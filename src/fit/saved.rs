@@ -2,7 +2,7 @@
 //! fitted model's speed, normal force and lean as derived series; read back by the app's
 //! "Fitted" preset and by `skater fit --start fitted`.
 
-use super::report::FitReport;
+use super::report::{FitReport, SegmentReport};
 use crate::model::Run;
 use crate::recording::Recording;
 use std::collections::BTreeMap;
@@ -20,13 +20,18 @@ impl FitReport {
         serde_json::from_slice(bytes).ok()
     }
 
-    /// The fitted constants (`name → value`) of the segment that overlaps [t0, t1] the most;
-    /// empty where none does.
-    pub fn constants_over(&self, t0: f64, t1: f64) -> BTreeMap<String, f64> {
+    /// The segment that overlaps [t0, t1] the most, if any does.
+    pub fn segment_over(&self, t0: f64, t1: f64) -> Option<&SegmentReport> {
         let overlap = |a: f64, b: f64| (b.min(t1) - a.max(t0)).max(0.0);
         (self.segments.iter())
             .filter(|s| overlap(s.t0, s.t1) > 0.0)
             .max_by(|a, b| overlap(a.t0, a.t1).total_cmp(&overlap(b.t0, b.t1)))
+    }
+
+    /// The fitted constants (`name → value`) of the segment that overlaps [t0, t1] the most;
+    /// empty where none does.
+    pub fn constants_over(&self, t0: f64, t1: f64) -> BTreeMap<String, f64> {
+        self.segment_over(t0, t1)
             .map(|s| {
                 (s.constants.iter())
                     .map(|(name, e)| (name.clone(), e.value))

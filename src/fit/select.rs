@@ -9,6 +9,7 @@ use crate::model_input::{
     InputError, InputOptions, noise_again, session_input, straights, stroke_plans,
 };
 use crate::recording::Recording;
+use rayon::prelude::*;
 use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range;
 
@@ -186,6 +187,7 @@ pub fn input_replicates(
     }
     let spans = straights(rec);
     seeds
+        .into_par_iter()
         .map(|seed| {
             let again = noise_again(rec, seed);
             let inputs = session_input(&again, &spans, &InputOptions::new(params));

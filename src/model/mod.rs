@@ -7,12 +7,14 @@
 pub mod dynamics;
 pub mod example;
 pub mod plan;
+pub mod schedule;
 pub mod series;
 pub mod simulate;
 pub mod summary;
 pub mod upper_body;
 
 pub use plan::{Params, PlanError, Side, StrokePlan};
+pub use schedule::Schedule;
 pub use simulate::{Run, Sample, SimulationError, simulate};
 pub use summary::Summary;
 pub use upper_body::SimulatedUpperBody;

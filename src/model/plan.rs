@@ -74,6 +74,24 @@ impl Default for Params {
     }
 }
 
+impl Params {
+    /// Checks what the model relies on: finite numbers, positive mass and g, `alpha` in
+    /// [0, 1), non-negative friction.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        positive("params.mass", self.mass)?;
+        positive("params.g", self.g)?;
+        finite("params.alpha", self.alpha)?;
+        if !(0.0..1.0).contains(&self.alpha) {
+            return Err(invalid(
+                "params.alpha",
+                format!("must lie in [0, 1), got {}", self.alpha),
+            ));
+        }
+        non_negative("params.k1", self.k1)?;
+        non_negative("params.mu", self.mu)
+    }
+}
+
 /// Horizontal position and velocity of the upper body B at the first stroke's start.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -86,6 +104,21 @@ pub struct Initial {
     pub vx: f64,
     /// See `vx`.
     pub vy: f64,
+}
+
+impl Initial {
+    /// Checks that every number is finite.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        for (name, x) in [
+            ("x", self.x),
+            ("y", self.y),
+            ("vx", self.vx),
+            ("vy", self.vy),
+        ] {
+            finite(&format!("initial.{name}"), x)?;
+        }
+        Ok(())
+    }
 }
 
 /// One stroke: the active skate and its leg extension (u, v, w, θ) as (T.1.1) series.
@@ -225,22 +258,8 @@ impl StrokePlan {
         if self.format != FORMAT {
             return Err(invalid("format", format!("expected \"{FORMAT}\"")));
         }
-        let p = &self.params;
-        positive("params.mass", p.mass)?;
-        positive("params.g", p.g)?;
-        finite("params.alpha", p.alpha)?;
-        if !(0.0..1.0).contains(&p.alpha) {
-            return Err(invalid(
-                "params.alpha",
-                format!("must lie in [0, 1), got {}", p.alpha),
-            ));
-        }
-        non_negative("params.k1", p.k1)?;
-        non_negative("params.mu", p.mu)?;
-        let i = &self.initial;
-        for (name, x) in [("x", i.x), ("y", i.y), ("vx", i.vx), ("vy", i.vy)] {
-            finite(&format!("initial.{name}"), x)?;
-        }
+        self.params.validate()?;
+        self.initial.validate()?;
         positive("dt", self.dt)?;
         if self.strokes.is_empty() {
             return Err(invalid("strokes", "needs at least one stroke"));

@@ -2,8 +2,10 @@
 //! `y = (x_B, y_B, vx_B, vy_B)` with the velocity projection after every step and an
 //! impulsive projection at each stroke change, sampled on the plan's grid.
 
-use super::dynamics::{Blade, BladeFrame, Forces, Mechanics};
-use super::plan::{PlanError, Side, Stroke, StrokePlan};
+use super::dynamics::{Blade, Mechanics};
+use super::dynamics::{BladeFrame, Forces};
+use super::plan::{PlanError, Side, StrokePlan};
+use super::schedule::Schedule;
 use glam::{DVec2, DVec3};
 use serde::{Serialize, Serializer};
 
@@ -232,84 +234,5 @@ pub enum SimulationError {
 /// # Ok::<(), skater::model::SimulationError>(())
 /// ```
 pub fn simulate(plan: &StrokePlan) -> Result<Run, SimulationError> {
-    plan.validate()?;
-    let mech = Mechanics::new(&plan.params);
-    let (t_start, dt) = (plan.t_start(), plan.dt);
-    let grid = |n: usize| t_start + n as f64 * dt;
-    // Grid points this close to a stroke change are taken to be on it.
-    let snap = 1e-6 * dt;
-    let mut samples = Vec::with_capacity(((plan.t_end() - t_start) / dt) as usize + 2);
-    let mut strokes: Vec<StrokeRun> = Vec::with_capacity(plan.strokes.len());
-
-    let first = &plan.strokes[0];
-    let mut p = DVec2::new(plan.initial.x, plan.initial.y);
-    let mut blade = Blade::new(first.side, first.leg_at(t_start));
-    let mut v = blade.project(DVec2::new(plan.initial.vx, plan.initial.vy));
-    let (mut t, mut n) = (t_start, 0usize);
-
-    for (k, stroke) in plan.strokes.iter().enumerate() {
-        let last = k + 1 == plan.strokes.len();
-        let t1 = stroke.t1();
-        let first_sample = samples.len();
-        loop {
-            let on_grid = (grid(n) - t).abs() <= snap;
-            if on_grid {
-                samples.push(Sample::new(&mech, &blade, t, p, v));
-                n += 1;
-            }
-            if t >= t1 {
-                break;
-            }
-            let next = if grid(n) < t1 - snap { grid(n) } else { t1 };
-            (p, v, blade) = step(&mech, stroke, &blade, t, next - t, p, v);
-            if !(p.is_finite() && v.is_finite()) {
-                return Err(SimulationError::Diverged { t: next });
-            }
-            t = next;
-            if t == t1 && !last {
-                break;
-            }
-        }
-        let end = Sample::new(&mech, &blade, t1, p, v);
-        let transition_loss = plan.strokes.get(k + 1).map(|next| {
-            blade = Blade::new(next.side, next.leg_at(t1));
-            v = blade.project(v);
-            end.ke - Sample::new(&mech, &blade, t1, p, v).ke
-        });
-        strokes.push(StrokeRun {
-            side: stroke.side,
-            t0: stroke.t0,
-            t1,
-            first_sample,
-            sample_count: samples.len() - first_sample,
-            end,
-            transition_loss,
-        });
-    }
-    Ok(Run { samples, strokes })
-}
-
-/// One RK4 step of length `h` from `t` (whose blade is `blade`), followed by the velocity
-/// projection; returns the new state and the blade at `t + h`.
-fn step(
-    mech: &Mechanics,
-    stroke: &Stroke,
-    blade: &Blade,
-    t: f64,
-    h: f64,
-    p: DVec2,
-    v: DVec2,
-) -> (DVec2, DVec2, Blade) {
-    let mid = Blade::new(stroke.side, stroke.leg_at(t + 0.5 * h));
-    let end = Blade::new(stroke.side, stroke.leg_at(t + h));
-    let a1 = mech.acceleration(blade, v);
-    let v2 = v + 0.5 * h * a1;
-    let a2 = mech.acceleration(&mid, v2);
-    let v3 = v + 0.5 * h * a2;
-    let a3 = mech.acceleration(&mid, v3);
-    let v4 = v + h * a3;
-    let a4 = mech.acceleration(&end, v4);
-    let p_next = p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
-    let v_next = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-    (p_next, end.project(v_next), end)
+    Schedule::new(plan)?.run(&plan.params, &plan.initial)
 }

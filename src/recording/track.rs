@@ -80,10 +80,10 @@ impl<const N: usize> Track<N> {
             .collect()
     }
 
-    /// The samples with `t0 ≤ t < t1`.
+    /// The samples with `t0 ≤ t < t1` (none where `t1 ≤ t0`).
     pub fn window(&self, t0: f64, t1: f64) -> Track<N> {
         let a = self.t.partition_point(|&t| t < t0);
-        let b = self.t.partition_point(|&t| t < t1);
+        let b = self.t.partition_point(|&t| t < t1).max(a);
         Track {
             t: self.t[a..b].to_vec(),
             v: self.v[a..b].to_vec(),

@@ -1,0 +1,174 @@
+//! The integration's schedule: everything about a run that depends on the plan alone (its
+//! times, where steps split at stroke changes, the blade frame and leg extension at every
+//! RK4 stage), worked out once. Runs with other constants or another start replay it: a fit
+//! varies those hundreds of times over one plan.
+
+use super::dynamics::{Blade, Mechanics};
+use super::plan::{Initial, Params, Side, StrokePlan};
+use super::simulate::{Run, Sample, SimulationError, StrokeRun};
+use glam::DVec2;
+
+/// One thing the integration does, in order.
+#[derive(Clone, Copy, Debug)]
+enum Op {
+    /// An output sample at `t` with the current blade.
+    Sample { t: f64 },
+    /// One RK4 step of length `h` to `t_next`, with the blades at the middle and the end
+    /// (which becomes the current one), followed by the velocity projection.
+    Step {
+        t_next: f64,
+        h: f64,
+        mid: usize,
+        end: usize,
+    },
+    /// Stroke `k` ends at `t1`; the next one's blade, if there is a next one.
+    StrokeEnd {
+        k: usize,
+        t1: f64,
+        next: Option<usize>,
+    },
+}
+
+/// A plan's schedule (see the module docs).
+#[derive(Clone, Debug)]
+pub struct Schedule {
+    blades: Vec<Blade>,
+    ops: Vec<Op>,
+    /// Side, start and end of each stroke.
+    strokes: Vec<(Side, f64, f64)>,
+    samples: usize,
+}
+
+impl Schedule {
+    /// The schedule of a valid plan: the grid `t0 + n dt`, each step that would cross a
+    /// stroke change split there (spec "Integration (2.8, appendix C)").
+    pub fn new(plan: &StrokePlan) -> Result<Self, SimulationError> {
+        plan.validate()?;
+        let (t_start, dt) = (plan.t_start(), plan.dt);
+        let grid = |n: usize| t_start + n as f64 * dt;
+        // Grid points this close to a stroke change are taken to be on it.
+        let snap = 1e-6 * dt;
+        let first = &plan.strokes[0];
+        let mut blades = vec![Blade::new(first.side, first.leg_at(t_start))];
+        let mut ops = Vec::with_capacity(3 * ((plan.t_end() - t_start) / dt) as usize + 8);
+        let mut strokes = Vec::with_capacity(plan.strokes.len());
+        let (mut t, mut n, mut samples) = (t_start, 0usize, 0usize);
+        for (k, stroke) in plan.strokes.iter().enumerate() {
+            let last = k + 1 == plan.strokes.len();
+            let t1 = stroke.t1();
+            loop {
+                let on_grid = (grid(n) - t).abs() <= snap;
+                if on_grid {
+                    ops.push(Op::Sample { t });
+                    samples += 1;
+                    n += 1;
+                }
+                if t >= t1 {
+                    break;
+                }
+                let next = if grid(n) < t1 - snap { grid(n) } else { t1 };
+                let h = next - t;
+                blades.push(Blade::new(stroke.side, stroke.leg_at(t + 0.5 * h)));
+                blades.push(Blade::new(stroke.side, stroke.leg_at(t + h)));
+                ops.push(Op::Step {
+                    t_next: next,
+                    h,
+                    mid: blades.len() - 2,
+                    end: blades.len() - 1,
+                });
+                t = next;
+                if t == t1 && !last {
+                    break;
+                }
+            }
+            let next = plan.strokes.get(k + 1).map(|next| {
+                blades.push(Blade::new(next.side, next.leg_at(t1)));
+                blades.len() - 1
+            });
+            ops.push(Op::StrokeEnd { k, t1, next });
+            strokes.push((stroke.side, stroke.t0, t1));
+        }
+        Ok(Self {
+            blades,
+            ops,
+            strokes,
+            samples,
+        })
+    }
+
+    /// Runs the schedule with constants `params` from `initial`: the initial velocity
+    /// projected onto the first skate's constraint ((1.7.2)), classic RK4 with the projection
+    /// after every step, an impulsive projection at each stroke change.
+    pub fn run(&self, params: &Params, initial: &Initial) -> Result<Run, SimulationError> {
+        params.validate()?;
+        initial.validate()?;
+        let mech = Mechanics::new(params);
+        let mut samples = Vec::with_capacity(self.samples);
+        let mut strokes: Vec<StrokeRun> = Vec::with_capacity(self.strokes.len());
+        let mut blade = &self.blades[0];
+        let mut p = DVec2::new(initial.x, initial.y);
+        let mut v = blade.project(DVec2::new(initial.vx, initial.vy));
+        let mut first_sample = 0;
+        for op in &self.ops {
+            match *op {
+                Op::Sample { t } => samples.push(Sample::new(&mech, blade, t, p, v)),
+                Op::Step {
+                    t_next,
+                    h,
+                    mid,
+                    end,
+                } => {
+                    let (mid, end) = (&self.blades[mid], &self.blades[end]);
+                    (p, v) = step(&mech, blade, mid, end, h, p, v);
+                    if !(p.is_finite() && v.is_finite()) {
+                        return Err(SimulationError::Diverged { t: t_next });
+                    }
+                    blade = end;
+                }
+                Op::StrokeEnd { k, t1, next } => {
+                    let end = Sample::new(&mech, blade, t1, p, v);
+                    let transition_loss = next.map(|next| {
+                        blade = &self.blades[next];
+                        v = blade.project(v);
+                        end.ke - Sample::new(&mech, blade, t1, p, v).ke
+                    });
+                    let (side, t0, t1) = self.strokes[k];
+                    strokes.push(StrokeRun {
+                        side,
+                        t0,
+                        t1,
+                        first_sample,
+                        sample_count: samples.len() - first_sample,
+                        end,
+                        transition_loss,
+                    });
+                    first_sample = samples.len();
+                }
+            }
+        }
+        Ok(Run { samples, strokes })
+    }
+}
+
+/// One RK4 step of length `h` from the state (`p`, `v`) under `start`, through the blades
+/// at the middle and at the end, followed by the velocity projection at the end.
+fn step(
+    mech: &Mechanics,
+    start: &Blade,
+    mid: &Blade,
+    end: &Blade,
+    h: f64,
+    p: DVec2,
+    v: DVec2,
+) -> (DVec2, DVec2) {
+    let a1 = mech.acceleration(start, v);
+    let v2 = v + 0.5 * h * a1;
+    let a2 = mech.acceleration(mid, v2);
+    let v3 = v + 0.5 * h * a2;
+    let a3 = mech.acceleration(mid, v3);
+    let v4 = v + h * a3;
+    let a4 = mech.acceleration(end, v4);
+    let p_next = p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
+    let v_next = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+    (p_next, end.project(v_next))
+}
