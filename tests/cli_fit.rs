@@ -134,6 +134,19 @@ fn whatif_reports_the_difference_at_the_end_of_the_straight() {
         difference < 0.0,
         "more ice friction, lower end speed: {line}"
     );
+    // The constants echoed, and the time lost over the base run's whole distance, past the
+    // changed run's end.
+    let mu = stdout
+        .lines()
+        .find(|l| l.starts_with("ice friction"))
+        .unwrap();
+    let values: Vec<f64> = (mu.split_whitespace().rev().take(3))
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!((values[1] / values[2] - 1.5).abs() < 1e-3, "{mu}");
+    let time = stdout.lines().find(|l| l.starts_with("time for")).unwrap();
+    assert!(time.contains("lost"), "{stdout}");
+    assert!(stdout.contains("short of"), "{stdout}");
 }
 
 #[test]

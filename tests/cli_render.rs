@@ -79,6 +79,12 @@ fn bad_arguments_exit_2_and_write_nothing() {
         (vec!["--frames", "0:100000:0.001", "--out", o], "--frames"),
         (vec!["--time", "1"], "--out"),
         (vec!["--out", o], "--time"),
+        (vec!["--time", "500", "--out", o], "outside the recording"),
+        (vec!["--time", "-3", "--out", o], "outside the recording"),
+        (
+            vec!["--frames", "90:130:1", "--out", o],
+            "outside the recording",
+        ),
     ] {
         let out = render(&args);
         let stderr = String::from_utf8_lossy(&out.stderr);
@@ -91,4 +97,39 @@ fn bad_arguments_exit_2_and_write_nothing() {
         std::fs::read_dir(dir.path()).unwrap().next().is_none(),
         "nothing written"
     );
+}
+
+/// Every whole second of the bundled session, straights and curves alike, and the times
+/// that once crashed the app and `render --time` (in a curve, at a straight's end).
+#[test]
+fn every_whole_second_of_the_bundled_session_renders() {
+    let (recording, _) = skater::recording::store::load(&common::sample()).unwrap();
+    let (first, last) = recording.time_range().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let frames = dir.path().join("frames");
+    let spec = format!("{}:{}:1", first.ceil(), last.floor());
+    let out = render(&[
+        "--frames",
+        &spec,
+        "--size",
+        "96x54",
+        "--out",
+        frames.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", common::stderr(&out));
+    let n = std::fs::read_dir(&frames).unwrap().count();
+    assert_eq!(n, (last.floor() - first.ceil()) as usize + 1);
+    for t in ["12", "15", "20", "25.3", "60", &format!("{last}")] {
+        let png = dir.path().join(format!("at-{t}.png"));
+        let out = render(&[
+            "--time",
+            t,
+            "--size",
+            "96x54",
+            "--out",
+            png.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "--time {t}: {}", common::stderr(&out));
+        assert!(png.is_file());
+    }
 }

@@ -158,7 +158,10 @@ pub const HELP: [(&[Command], &str); 12] = [
         &[Command::LoopStart, Command::LoopEnd],
         "loop start / end at the cursor",
     ),
-    (&[Command::ClearLoop], "clear the loop, close this help"),
+    (
+        &[Command::ClearLoop],
+        "close this help or the open dialog, else clear the loop",
+    ),
     (&[Command::Bookmark], "bookmark the cursor"),
     (
         &[Command::SaveBookmarks],
@@ -198,9 +201,10 @@ impl Viewer {
         }
     }
 
-    /// Runs the commands whose shortcuts were pressed, unless a text field has the keyboard.
+    /// Runs the commands whose shortcuts were pressed, unless a text field has the keyboard
+    /// or a menu is open (its keys are the menu's: Esc closes it and nothing else).
     pub(super) fn shortcuts(&mut self, ctx: &egui::Context) {
-        if ctx.egui_wants_keyboard_input() {
+        if ctx.egui_wants_keyboard_input() || egui::Popup::is_any_open(ctx) {
             return;
         }
         for command in Command::ALL {
@@ -233,6 +237,8 @@ impl Viewer {
             Command::ClearLoop => {
                 if self.help {
                     self.help = false;
+                } else if self.picker.is_open() {
+                    self.picker.close();
                 } else {
                     self.timeline.loop_range = None;
                 }

@@ -1,5 +1,5 @@
-//! The app's windows over the main view: the keyboard help, and the question about unsaved
-//! bookmarks before opening another file or closing.
+//! The app's windows over the main view: the keyboard help, the file picker, and the
+//! question about unsaved bookmarks before opening another file or closing.
 
 use super::Viewer;
 use super::command::{HELP, help_keys};
@@ -31,6 +31,9 @@ impl Viewer {
                         ui.end_row();
                     });
                 });
+        }
+        if let Some(path) = self.picker.ui(ctx) {
+            self.open(&path);
         }
         if let Some(pending) = self.pending.clone() {
             self.unsaved_dialog(ctx, &pending);

@@ -4,8 +4,7 @@
 use super::command::Command;
 use super::{Units, Viewer};
 use crate::scene::camera::CameraMode;
-use egui::{Key, Ui};
-use std::path::PathBuf;
+use egui::Ui;
 
 impl Viewer {
     /// A menu button for `command`, enabled as it is; runs it when clicked.
@@ -52,15 +51,14 @@ impl Viewer {
 
     fn file_menu(&mut self, ui: &mut Ui) {
         self.command_button(ui, Command::Open, None);
-        ui.menu_button("Open path", |ui| {
-            let edit = ui.text_edit_singleline(&mut self.open_path);
-            let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter));
-            if ui.button("Open").clicked() || enter {
-                let path = PathBuf::from(self.open_path.trim());
-                ui.close();
-                self.open(&path);
-            }
-        });
+        if ui
+            .button("Open path...")
+            .on_hover_text("type a path, or pick one in the app's own file list")
+            .clicked()
+        {
+            ui.close();
+            self.open_path();
+        }
         ui.menu_button("Recent", |ui| {
             if self.recent.paths().is_empty() {
                 ui.label("none yet");

@@ -9,6 +9,7 @@
 mod bookmarks;
 pub mod command;
 mod dialogs;
+mod file_picker;
 mod fit_panel;
 mod jobs;
 #[cfg(feature = "rerun")]
@@ -39,6 +40,7 @@ use crate::scene::camera::SmoothCamera;
 use crate::scene::{Scene, ViewOptions};
 use dialogs::Pending;
 use egui::Ui;
+use file_picker::FilePicker;
 use jobs::Jobs;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, mpsc};
@@ -99,7 +101,8 @@ pub struct Viewer {
     message: Option<Message>,
     help: bool,
     recent: RecentFiles,
-    open_path: String,
+    /// The app's own file picker (File ▸ Open path, or Open without a desktop dialog).
+    picker: FilePicker,
     /// What waits for the user's decision about unsaved bookmarks.
     pending: Option<Pending>,
     jobs: Jobs,
@@ -120,16 +123,16 @@ impl Viewer {
             session,
             timeline,
             fit_panel: FitPanel,
-            plots: PlotsPanel,
+            plots: PlotsPanel::default(),
             bookmarks: BookmarksPanel::default(),
-            timeline_bar: TimelineBar,
+            timeline_bar: TimelineBar::default(),
             straight: 0,
             view: ViewOptions::default(),
             units: Units::default(),
             message: None,
             help: false,
             recent,
-            open_path: String::new(),
+            picker: FilePicker::default(),
             pending: None,
             jobs: Jobs::default(),
             camera: SmoothCamera::default(),
@@ -151,6 +154,15 @@ impl Viewer {
         &self.timeline
     }
 
+    pub fn timeline_mut(&mut self) -> &mut Timeline {
+        &mut self.timeline
+    }
+
+    /// The span of the session the timeline bar shows [s].
+    pub fn visible_time(&self) -> (f64, f64) {
+        self.timeline_bar.visible(&self.timeline)
+    }
+
     pub fn message(&self) -> Option<&Message> {
         self.message.as_ref()
     }
@@ -165,6 +177,7 @@ impl Viewer {
         match Session::open(path) {
             Ok(session) => {
                 self.timeline = new_timeline(&session);
+                self.timeline_bar = TimelineBar::default();
                 self.panel = ModelPanel::recorded(&session, 0);
                 self.session = session;
                 self.straight = 0;
@@ -203,8 +216,7 @@ impl Viewer {
         self.poll_jobs();
         #[cfg(feature = "rerun")]
         self.poll_live(&ctx);
-        self.timeline
-            .advance(f64::from(ctx.input(|i| i.stable_dt)).min(0.1));
+        self.timeline.advance_to(ctx.input(|i| i.time));
         self.follow_straight();
 
         egui::Panel::top("menu").show(ui, |ui| self.menu(ui));
@@ -318,7 +330,7 @@ impl Viewer {
 
     pub(super) fn jump(&mut self, t: Option<f64>) {
         if let Some(t) = t {
-            self.timeline.playing = false;
+            self.timeline.pause();
             self.timeline.seek(t);
         }
     }
@@ -335,23 +347,41 @@ impl Viewer {
         }
     }
 
+    /// Open: the desktop's file dialog where there is one, else the app's own picker.
     pub(super) fn open_dialog(&mut self) {
-        let mut dialog = rfd::FileDialog::new().add_filter("MCAP recording", &["mcap"]);
-        if let Some(dir) = self
-            .session
-            .path
-            .as_ref()
-            .and_then(|p| p.parent())
-            .filter(|d| d.is_dir())
-        {
-            dialog = dialog.set_directory(dir);
+        let folder = self.folder();
+        if !file_picker::desktop_dialog_available() {
+            self.picker.show_in(&folder);
+            return;
         }
+        let asked = std::time::Instant::now();
+        let dialog = rfd::FileDialog::new()
+            .add_filter("MCAP recording", &["mcap"])
+            .set_directory(&folder);
         match dialog.pick_file() {
             Some(path) => self.open(&path),
-            None => self.info(
-                "no file chosen (without a desktop file dialog: type a path in File > Open path, or drop a file on the window)".into(),
-            ),
+            // Nobody answers a dialog this fast: the portal is not there after all.
+            None if asked.elapsed() < std::time::Duration::from_millis(300) => {
+                self.picker.show_in(&folder);
+            }
+            None => self.info("no file chosen".into()),
         }
+    }
+
+    /// File ▸ Open path: the app's picker with its path field focused.
+    pub(super) fn open_path(&mut self) {
+        let folder = self.folder();
+        self.picker.show_in(&folder);
+    }
+
+    /// Where dialogs start: the open recording's folder, else the working directory.
+    fn folder(&self) -> PathBuf {
+        (self.session.path.as_ref())
+            .and_then(|p| p.parent())
+            .filter(|d| d.is_dir())
+            .map(Path::to_owned)
+            .or_else(|| std::env::current_dir().ok())
+            .unwrap_or_else(|| PathBuf::from("."))
     }
 
     fn dropped_files(&mut self, ctx: &egui::Context) {
@@ -431,7 +461,8 @@ impl Viewer {
 }
 
 fn new_timeline(session: &Session) -> Timeline {
-    let mut timeline = Timeline::new(session.replay.time_range(), 0.01);
+    let spans = session.replay.straights.iter().map(|s| (s.t0, s.t1));
+    let mut timeline = Timeline::new(session.replay.time_range(), 0.01).with_spans(spans);
     if let Some(first) = session.replay.straights.first() {
         timeline.seek(first.t0);
     }

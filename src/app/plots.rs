@@ -1,14 +1,17 @@
 //! Plots of the current straight, synchronised with the timeline cursor (click to seek):
-//! speed, local normal force and lean angle measured vs model, human and friction power.
+//! speed, local normal force and lean angle measured vs model, leg power and friction loss.
+//! The ghost (the run before the last change) is in every plot; hovering any plot reads
+//! out every series of every plot at that time.
 
 use super::Units;
+use super::scrub::{CURSOR, round_step, tick_step};
 use super::session::Session;
 use crate::compare::Measurement;
-use crate::model::{Run, Side};
-use crate::recording::Location;
+use crate::model::{Run, Sample, Side};
+use crate::recording::{Location, Track};
 use crate::scene::palette::{self, Color};
 use egui::{Color32, Ui};
-use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
+use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, VLine, uniform_grid_spacer};
 
 /// Seconds shown where there is no straight.
 const LAST_SECONDS: f64 = 10.0;
@@ -20,7 +23,6 @@ pub fn color32(c: Color) -> Color32 {
 }
 
 const MODEL: Color = palette::MODEL_TRACK;
-const GHOST: Color = palette::GHOST;
 const LEFT: Color = palette::LEFT;
 const RIGHT: Color = palette::RIGHT;
 
@@ -28,12 +30,62 @@ const RIGHT: Color = palette::RIGHT;
 struct Curve {
     name: String,
     color: Color,
+    ghost: bool,
     points: Vec<[f64; 2]>,
 }
 
-/// The plots beside the 3D view.
+impl Curve {
+    fn new(name: impl Into<String>, color: Color, points: Vec<[f64; 2]>) -> Self {
+        Self {
+            name: name.into(),
+            color,
+            ghost: false,
+            points,
+        }
+    }
+
+    /// The same quantity of the ghost run, in the ghost's colour and dashed.
+    fn ghost_of(name: impl Into<String>, points: Vec<[f64; 2]>) -> Self {
+        Self {
+            name: name.into(),
+            color: palette::GHOST,
+            ghost: true,
+            points,
+        }
+    }
+
+    /// The curve's value at `t`, linearly between its points; `None` outside them.
+    fn at(&self, t: f64) -> Option<f64> {
+        let p = &self.points;
+        let i = p.partition_point(|q| q[0] < t);
+        if i == 0 || i == p.len() {
+            return p.get(i).filter(|q| q[0] == t).map(|q| q[1]);
+        }
+        let (a, b) = (p[i - 1], p[i]);
+        let f = if b[0] > a[0] {
+            (t - a[0]) / (b[0] - a[0])
+        } else {
+            0.0
+        };
+        Some(a[1] + f * (b[1] - a[1]))
+    }
+}
+
+/// One plot: what it shows, its unit and its curves.
+struct PlotSpec {
+    id: &'static str,
+    title: String,
+    unit: &'static str,
+    decimals: usize,
+    curves: Vec<Curve>,
+}
+
+/// The plots beside the 3D view, and the time the pointer last hovered in one of them.
 #[derive(Debug, Default)]
-pub struct PlotsPanel;
+pub struct PlotsPanel {
+    /// The time under the pointer in any plot (the previous frame's), read out in all.
+    hover: Option<f64>,
+}
 
 impl PlotsPanel {
     /// Draws the plots of straight `k` with the cursor at `t`; returns the time clicked.
@@ -45,11 +97,118 @@ impl PlotsPanel {
         t: f64,
         units: Units,
     ) -> Option<f64> {
-        plots(ui, session, k, t, units)
+        let straight = session.replay.straights.get(k);
+        let (t0, t1) = straight.map_or((t - LAST_SECONDS, t), |s| (s.t0, s.t1));
+        let specs = plot_specs(session, k, t, units);
+        let height = ((ui.available_height() - 8.0) / specs.len() as f32 - 8.0).max(80.0);
+        let group = egui::Id::unique("plots");
+        let hover = self.hover.take();
+        // Round time steps with room for their labels (egui_plot's own are powers of ten:
+        // on an 8 s straight in a narrow panel that labels 0 alone).
+        let plot_width = (ui.available_width() - 70.0).max(60.0);
+        let mut seek = None;
+        for spec in specs {
+            // The read-out names every series in its colour: the legend steps aside for it.
+            let legend = hover.is_none().then(Legend::default);
+            let mut plot = Plot::new(spec.id);
+            if let Some(legend) = legend {
+                plot = plot.legend(legend);
+            }
+            let response = plot
+                .x_grid_spacer(uniform_grid_spacer(move |input| {
+                    let major = tick_step(input.bounds.1 - input.bounds.0, plot_width);
+                    [major / 5.0, major, major * 10.0]
+                }))
+                .y_grid_spacer(uniform_grid_spacer(move |input| {
+                    let major = round_step(input.bounds.1 - input.bounds.0, height - 30.0, 32.0);
+                    [major / 5.0, major, major * 10.0]
+                }))
+                .height(height)
+                .link_axis(group, [true, false])
+                .link_cursor(group, [true, false])
+                .x_axis_label("time [s]")
+                .y_axis_label(format!("{} [{}]", spec.title, spec.unit))
+                .show_x(false)
+                .show_y(false)
+                .allow_scroll(false)
+                .include_x(t0)
+                .include_x(t1)
+                .show(ui, |plot_ui| {
+                    let cursor = VLine::new("", t).color(CURSOR).width(2.0);
+                    plot_ui.vline(cursor);
+                    for c in &spec.curves {
+                        let mut line =
+                            Line::new(c.name.clone(), PlotPoints::from(c.points.clone()))
+                                .color(color32(c.color))
+                                .width(if c.ghost { 1.5 } else { 1.8 });
+                        if c.ghost {
+                            line = line.style(LineStyle::dashed_dense());
+                        }
+                        plot_ui.line(line);
+                    }
+                });
+            let plot_rect = response.response.rect;
+            if let Some(pos) = response.response.hover_pos() {
+                self.hover = Some(response.transform.value_from_position(pos).x);
+            }
+            if let Some(at) = hover {
+                let x = response.transform.position_from_point_x(at);
+                if plot_rect.x_range().contains(x) {
+                    read_out(ui, plot_rect, x, at, &spec);
+                }
+            }
+            if response.response.clicked()
+                && let Some(pos) = response.response.interact_pointer_pos()
+            {
+                seek = Some(response.transform.value_from_position(pos).x);
+            }
+        }
+        seek
     }
 }
 
-fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units) -> Option<f64> {
+/// The values of every curve of `spec` at `t`, in a box beside a line at the pointer's
+/// time `x`.
+fn read_out(ui: &Ui, plot: egui::Rect, x: f32, t: f64, spec: &PlotSpec) {
+    let font = egui::FontId::proportional(12.0);
+    let painter = ui.painter_at(plot);
+    painter.vline(x, plot.y_range(), (1.0, Color32::from_white_alpha(90)));
+    let decimals = spec.decimals;
+    let mut lines = vec![(format!("{t:.2} s"), ui.visuals().text_color())];
+    for c in &spec.curves {
+        let value = c
+            .at(t)
+            .map_or("–".into(), |v| format!("{v:.decimals$} {}", spec.unit));
+        lines.push((format!("{}: {value}", c.name), color32(c.color).to_opaque()));
+    }
+    let galleys: Vec<_> = lines
+        .into_iter()
+        .map(|(text, color)| painter.layout_no_wrap(text, font.clone(), color))
+        .collect();
+    let width = galleys.iter().map(|g| g.size().x).fold(0.0, f32::max) + 8.0;
+    let height = galleys.iter().map(|g| g.size().y).sum::<f32>() + 6.0;
+    let left = if x + 12.0 + width < plot.right() {
+        x + 12.0
+    } else {
+        x - 12.0 - width
+    };
+    let top = plot.top() + 4.0;
+    let box_rect = egui::Rect::from_min_size(egui::pos2(left, top), egui::vec2(width, height));
+    painter.rect_filled(
+        box_rect,
+        3.0,
+        ui.visuals().extreme_bg_color.gamma_multiply(0.9),
+    );
+    let mut y = top + 3.0;
+    for galley in galleys {
+        let h = galley.size().y;
+        painter.galley(egui::pos2(left + 4.0, y), galley, Color32::WHITE);
+        y += h;
+    }
+}
+
+/// The four plots of straight `k` (or of the last seconds before `t` without one).
+fn plot_specs(session: &mut Session, k: usize, t: f64, units: Units) -> Vec<PlotSpec> {
     let (speed_measured, force) = session
         .measurement(k)
         .map(|m| measured_curves(m, units))
@@ -63,125 +222,87 @@ fn plots(ui: &mut Ui, session: &mut Session, k: usize, t: f64, units: Units) -> 
     let run = straight.and_then(|s| s.run.as_ref().ok());
     let ghost = session.ghost_of(k);
     let rec = session.recording();
-    let window = |tr: &crate::recording::Track<1>| tr.window(t0, t1 + 1e-6);
     let lean: Vec<Curve> = [(Side::Left, LEFT), (Side::Right, RIGHT)]
         .into_iter()
         .filter_map(|(side, color)| {
-            let tr = window(rec.lean.get(&side)?);
-            Some(Curve {
-                name: format!("{} (Xsens)", side.name()),
+            let tr = rec.lean.get(&side)?.window(t0, t1 + 1e-6);
+            Some(Curve::new(
+                format!("{} (Xsens)", side.name()),
                 color,
-                points: tr.t.iter().zip(&tr.v).map(|(t, v)| [*t, v[0]]).collect(),
-            })
+                points(&tr),
+            ))
         })
         .collect();
-
-    let model = |f: fn(&crate::model::Sample) -> f64, run: Option<&Run>| -> Vec<[f64; 2]> {
-        run.iter()
-            .flat_map(|r| r.samples.iter().map(move |s| [s.t, f(s)]))
-            .collect()
-    };
-    let speed = |s: &crate::model::Sample| s.vx_b.hypot(s.vy_b);
-    let mut model_speed = model(speed, run);
-    let mut ghost_speed = model(speed, ghost);
-    for p in model_speed.iter_mut().chain(ghost_speed.iter_mut()) {
-        p[1] = units.speed_value(p[1]);
-    }
-
-    let height = ((ui.available_height() - 24.0) / 4.0).max(60.0);
-    let group = egui::Id::unique("plots");
-    let mut seek = None;
-    let mut plot = |ui: &mut Ui, id: &str, unit: String, curves: Vec<Curve>| {
-        let response = Plot::new(id)
-            .height(height)
-            .link_axis(group, [true, false])
-            .link_cursor(group, [true, false])
-            .legend(Legend::default())
-            .y_axis_label(unit)
-            .allow_scroll(false)
-            .include_x(t0)
-            .include_x(t1)
-            .show(ui, |plot_ui| {
-                for c in curves {
-                    plot_ui.line(
-                        Line::new(c.name, PlotPoints::from(c.points))
-                            .color(color32(c.color))
-                            .width(1.5),
-                    );
-                }
-                plot_ui.vline(VLine::new("", t).color(Color32::DARK_GRAY));
-            });
-        if response.response.clicked()
-            && let Some(pos) = response.response.interact_pointer_pos()
-        {
-            seek = Some(response.transform.value_from_position(pos).x);
+    let speed_unit = units.speed_unit();
+    let speed = move |s: &Sample| units.speed_value(s.vx_b.hypot(s.vy_b));
+    let sensor = (rec.position(Location::Body)).map_or("measured", |(id, _)| id.sensor());
+    // The model and the ghost of one quantity, then the measured curves.
+    let with_model = |name: &str, f: &dyn Fn(&Sample) -> f64, measured: Vec<Curve>| {
+        let mut curves = vec![Curve::new(name, MODEL, series(run, f))];
+        if ghost.is_some() {
+            curves.push(Curve::ghost_of(format!("{name} ghost"), series(ghost, f)));
         }
+        curves.extend(measured);
+        curves
     };
-    let mut speed_curves = vec![
-        Curve {
-            name: "model".into(),
-            color: MODEL,
-            points: model_speed,
-        },
-        Curve {
-            name: (session.recording().position(Location::Body))
-                .map_or("measured", |(id, _)| id.sensor())
-                .into(),
-            color: LEFT,
-            points: speed_measured,
-        },
-    ];
-    if !ghost_speed.is_empty() {
-        speed_curves.push(Curve {
-            name: "ghost".into(),
-            color: GHOST,
-            points: ghost_speed,
-        });
+    let mut power = with_model("leg power P_h", &|s| s.p_h, Vec::new());
+    let friction = with_model("friction loss P_w", &|s| s.p_w, Vec::new());
+    for mut c in friction {
+        if !c.ghost {
+            c.color = palette::FRICTION;
+        }
+        power.push(c);
     }
-    plot(
-        ui,
-        "speed",
-        format!("speed [{}]", units.speed_unit()),
-        speed_curves,
-    );
-    let with_model = |f: fn(&crate::model::Sample) -> f64, measured: Vec<Curve>| {
-        let curve = Curve {
-            name: "model".into(),
-            color: MODEL,
-            points: model(f, run),
-        };
-        std::iter::once(curve).chain(measured).collect()
-    };
-    plot(
-        ui,
-        "normal force",
-        "f_n [N]".into(),
-        with_model(|s| s.f_n, force),
-    );
-    plot(
-        ui,
-        "lean",
-        "lean [°]".into(),
-        with_model(|s| s.lean_deg, lean),
-    );
-    plot(
-        ui,
-        "power",
-        "power [W]".into(),
-        vec![
-            Curve {
-                name: "P_h".into(),
-                color: MODEL,
-                points: model(|s| s.p_h, run),
-            },
-            Curve {
-                name: "P_w".into(),
-                color: palette::FRICTION,
-                points: model(|s| s.p_w, run),
-            },
-        ],
-    );
-    seek
+    vec![
+        PlotSpec {
+            id: "speed",
+            title: "speed".into(),
+            unit: speed_unit,
+            decimals: 2,
+            curves: with_model(
+                "model",
+                &speed,
+                vec![Curve::new(sensor, LEFT, speed_measured)],
+            ),
+        },
+        PlotSpec {
+            id: "normal force",
+            title: "skate force f_n".into(),
+            unit: "N",
+            decimals: 0,
+            curves: with_model("model", &|s| s.f_n, force),
+        },
+        PlotSpec {
+            id: "lean",
+            title: "lean".into(),
+            unit: "°",
+            decimals: 1,
+            curves: with_model("model", &|s| s.lean_deg, lean),
+        },
+        PlotSpec {
+            id: "power",
+            title: "power".into(),
+            unit: "W",
+            decimals: 0,
+            curves: power,
+        },
+    ]
+}
+
+/// `f` of every sample of `run` (none without a run).
+fn series(run: Option<&Run>, f: &dyn Fn(&Sample) -> f64) -> Vec<[f64; 2]> {
+    run.iter()
+        .flat_map(|r| r.samples.iter().map(|s| [s.t, f(s)]))
+        .collect()
+}
+
+fn points(track: &Track<1>) -> Vec<[f64; 2]> {
+    track
+        .t
+        .iter()
+        .zip(&track.v)
+        .map(|(t, v)| [*t, v[0]])
+        .collect()
 }
 
 /// The measured speed and the measured normal force of each skate.
@@ -196,11 +317,26 @@ fn measured_curves(m: &Measurement, units: Units) -> (Vec<[f64; 2]>, Vec<Curve>)
     let force = [(Side::Left, LEFT), (Side::Right, RIGHT)]
         .into_iter()
         .zip(&m.force)
-        .map(|((side, color), f)| Curve {
-            name: format!("{} (measured)", side.name()),
-            color,
-            points: f.t.iter().zip(&f.v).map(|(t, f)| [*t, f[0]]).collect(),
+        .map(|((side, color), f)| {
+            let points = f.t.iter().zip(&f.v).map(|(t, f)| [*t, f[0]]).collect();
+            Curve::new(format!("{} (measured)", side.name()), color, points)
         })
         .collect();
     (speed, force)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_read_out_interpolates_and_says_nothing_outside_the_curve() {
+        let c = Curve::new("c", MODEL, vec![[1.0, 10.0], [2.0, 20.0], [4.0, 0.0]]);
+        assert_eq!(c.at(1.5), Some(15.0));
+        assert_eq!(c.at(3.0), Some(10.0));
+        assert_eq!(c.at(1.0), Some(10.0));
+        assert_eq!(c.at(0.5), None);
+        assert_eq!(c.at(4.5), None);
+        assert_eq!(c.at(f64::NAN), None);
+    }
 }

@@ -30,8 +30,12 @@ pub struct Session {
     pub overrides: Overrides,
     /// The overrides each straight last ran with.
     applied: Vec<Overrides>,
-    /// The previous run of a straight, for comparison.
+    /// The run of a straight before the last completed change (a drag released, a value
+    /// typed and entered, a preset chosen), for comparison.
     pub ghost: Option<(usize, Run)>,
+    /// Whether a change is under way (a slider held, a value being typed): its intermediate
+    /// runs do not replace the ghost.
+    changing: bool,
     measurements: Vec<Option<Measurement>>,
     /// Each straight's comparison of its current run, computed on first use after a run.
     comparisons: Vec<Option<Comparison>>,
@@ -64,6 +68,7 @@ impl Session {
             overrides: Overrides::default(),
             applied: vec![Overrides::default(); n],
             ghost: None,
+            changing: false,
             measurements: vec![None; n],
             comparisons: vec![None; n],
             unsaved: false,
@@ -85,16 +90,28 @@ impl Session {
             .map_or_else(|| self.recording().meta.params(), |p| p.params)
     }
 
-    /// Sets the overrides and re-runs straight `k` at once, keeping its previous run as the
-    /// ghost; the other straights re-run when they are shown ([`Session::refresh`]).
+    /// Sets the overrides and re-runs straight `k` at once; the other straights re-run when
+    /// they are shown ([`Session::refresh`]). The run before a change becomes the ghost when
+    /// the change starts; the runs while it goes on (a drag, typing) do not replace it, until
+    /// [`Session::finish_change`].
     pub fn set_overrides(&mut self, k: usize, overrides: Overrides) {
         if overrides == self.overrides && self.applied.get(k) == Some(&overrides) {
             return;
         }
+        let starting = !self.changing || self.ghost.as_ref().is_none_or(|(g, _)| *g != k);
         self.overrides = overrides;
-        if let Some(Ok(previous)) = self.rerun(k) {
+        self.changing = true;
+        if let Some(Ok(previous)) = self.rerun(k)
+            && starting
+        {
             self.ghost = Some((k, previous));
         }
+    }
+
+    /// Ends the change under way (the slider let go, the value entered): the next change
+    /// keeps the run as it is now as its ghost.
+    pub fn finish_change(&mut self) {
+        self.changing = false;
     }
 
     /// Brings straight `k` up to date with the current overrides.

@@ -25,9 +25,10 @@ impl eframe::App for App {
     }
 }
 
-/// Whether a window can be opened at all (on X11 systems: `DISPLAY` is set).
+/// Whether a window can be opened at all (on X11 systems: `DISPLAY` is set and not empty).
 pub fn check_display() -> Result<(), ViewError> {
-    if cfg!(all(unix, not(target_os = "macos"))) && std::env::var_os("DISPLAY").is_none() {
+    let unset = std::env::var_os("DISPLAY").is_none_or(|d| d.is_empty());
+    if cfg!(all(unix, not(target_os = "macos"))) && unset {
         return Err(ViewError::NoDisplay);
     }
     Ok(())

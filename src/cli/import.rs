@@ -15,7 +15,8 @@ use std::path::PathBuf;
 /// Import lab files into an MCAP recording.
 ///
 /// Sensor CSV files (header row, SI units, times in seconds): iGPS and mocap `t,x,y,z` [m];
-/// LPM `t,x,y` [m]; Xsens `t,roll_deg` [deg, inward positive]; force skate `t,f_n,f_lat` [N].
+/// LPM `t,x,y` [m]; Xsens `t,roll_deg` [deg, inward positive]; force skate `t,f_n,f_lat` [N]; a
+/// name may carry its unit, `t [s],x [m]`, as `skater export` writes them.
 /// Empty lines are skipped; a blank or NaN cell makes that row a gap. Rows repeating a
 /// timestamp are dropped (counted). A clock reset (time jumping back, iGPS app. E) starts a
 /// new segment that is stored apart, unless --reset-gap places it on the session clock.

@@ -103,8 +103,58 @@ pub fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("error: {:#}", f.error);
+            eprintln!("error: {}", one_line(&f.error));
             ExitCode::from(f.code)
         }
     }
+}
+
+/// An error and its causes on one line, each cause said once: a cause whose words the line
+/// already holds (a wrapper that prints its source) is left out, and so is the OS error
+/// number that I/O errors repeat.
+fn one_line(error: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        let text = match text.find(" (os error ") {
+            Some(i) if text.ends_with(')') => text[..i].to_owned(),
+            _ => text,
+        };
+        let text = text.trim();
+        if text.is_empty() || line.to_lowercase().contains(&text.to_lowercase()) {
+            continue;
+        }
+        if !line.is_empty() {
+            line += ": ";
+        }
+        line += text;
+    }
+    printable(&line)
+}
+
+/// Longest run of characters an error line quotes from its input before eliding the rest.
+const QUOTE_LIMIT: usize = 120;
+
+/// `text` safe for a terminal line: control characters escaped (`\u{1b}`), each word longer
+/// than [`QUOTE_LIMIT`] characters (a multi-megabyte cell, say) cut to its start with the
+/// count of what was left out.
+fn printable(text: &str) -> String {
+    let mut out = String::with_capacity(text.len().min(4 * QUOTE_LIMIT));
+    for (k, word) in text.split(' ').enumerate() {
+        if k > 0 {
+            out.push(' ');
+        }
+        let chars = word.chars().count();
+        for c in word.chars().take(QUOTE_LIMIT) {
+            if c.is_control() {
+                out.extend(c.escape_default());
+            } else {
+                out.push(c);
+            }
+        }
+        if chars > QUOTE_LIMIT {
+            out += &format!("… ({} more characters)", chars - QUOTE_LIMIT);
+        }
+    }
+    out
 }

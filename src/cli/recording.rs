@@ -57,7 +57,7 @@ pub struct InfoArgs {
 #[derive(Args)]
 pub struct ExportArgs {
     recording: PathBuf,
-    /// Output directory.
+    /// Output directory: an existing one, or a new one in an existing folder.
     #[arg(long)]
     csv: PathBuf,
 }
@@ -227,6 +227,7 @@ fn stats(
 
 pub fn export(args: ExportArgs) -> Result<(), Failure> {
     let rec = open(&args.recording)?;
+    output_folder(&args.csv)?;
     let files = export_csv(&rec, &args.csv)
         .with_context(|| format!("cannot write into {}", args.csv.display()))
         .map_err(Failure::other)?;
@@ -239,6 +240,36 @@ pub fn export(args: ExportArgs) -> Result<(), Failure> {
         files.len(),
         args.csv.display()
     );
+    Ok(())
+}
+
+/// Makes sure `dir` is a folder to write into: an existing one, or a new one made in an
+/// existing folder (a mistyped path does not grow a tree of folders).
+fn output_folder(dir: &Path) -> Result<(), Failure> {
+    if dir.is_dir() {
+        return Ok(());
+    }
+    if dir.exists() {
+        return Err(Failure::input(anyhow!(
+            "--csv {}: not a folder",
+            dir.display()
+        )));
+    }
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if !parent.is_dir() {
+        return Err(Failure::input(anyhow!(
+            "--csv {}: the folder {} does not exist",
+            dir.display(),
+            parent.display()
+        )));
+    }
+    std::fs::create_dir(dir)
+        .with_context(|| format!("cannot create {}", dir.display()))
+        .map_err(Failure::other)?;
+    say!("created {}", dir.display());
     Ok(())
 }
 

@@ -17,7 +17,7 @@ use std::path::PathBuf;
 pub struct RenderArgs {
     recording: PathBuf,
     /// Time of a single frame [s].
-    #[arg(long, conflicts_with = "frames")]
+    #[arg(long, conflicts_with = "frames", allow_negative_numbers = true)]
     time: Option<f64>,
     /// Frames START:END:STEP [s], written as DIR/frame_00000.png … (with --out DIR) and/or a GIF.
     #[arg(long, value_name = "START:END:STEP")]
@@ -96,6 +96,25 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
         )));
     }
     let replay = Replay::new(open(&args.recording)?);
+    let (first, last) = replay.recording.time_range().ok_or_else(|| {
+        Failure::input(anyhow!(
+            "{}: the recording has no samples to render",
+            args.recording.display()
+        ))
+    })?;
+    if let Some(t) = times
+        .iter()
+        .find(|t| **t < first - 1e-9 || **t > last + 1e-9)
+    {
+        let what = if args.time.is_some() {
+            "--time"
+        } else {
+            "--frames"
+        };
+        return Err(Failure::input(anyhow!(
+            "{what}: {t} s is outside the recording, which runs from {first:.2} to {last:.2} s"
+        )));
+    }
     for (k, s) in replay.straights.iter().enumerate() {
         if let Err(e) = &s.run {
             eprintln!("warning: straight {k}: no model run ({e}); showing the measurement only");

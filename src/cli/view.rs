@@ -4,12 +4,13 @@
 use super::Failure;
 use clap::Args;
 use skater::app::{RecentFiles, Session, Viewer, check_display, run};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Open the interactive viewer: scrub the session, change the model, compare with measurement.
 #[derive(Args)]
 pub struct ViewArgs {
-    /// Recording to open [default: the bundled recordings/sample.mcap].
+    /// Recording to open [default: recordings/sample.mcap in the working directory or next
+    /// to the binary].
     recording: Option<PathBuf>,
     /// Show measured tracks that Rerun SDKs stream to this address as they arrive.
     #[cfg(feature = "rerun")]
@@ -21,14 +22,24 @@ pub struct ViewArgs {
     record: Option<PathBuf>,
 }
 
-/// The bundled session: `recordings/sample.mcap` here, else in the source tree.
-fn bundled() -> PathBuf {
-    let here = PathBuf::from("recordings/sample.mcap");
-    if here.is_file() {
-        here
-    } else {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(here)
-    }
+/// The bundled session, `recordings/sample.mcap`: in the working directory, else next to the
+/// binary or up to two folders above it (a checkout's `target/release/skater`).
+fn bundled() -> Result<PathBuf, Failure> {
+    let name = Path::new("recordings").join("sample.mcap");
+    let exe = std::env::current_exe().ok();
+    let beside_binary = (exe.iter())
+        .flat_map(|exe| exe.ancestors().skip(1).take(3))
+        .flat_map(|dir| [dir.join(&name), dir.join("sample.mcap")]);
+    std::iter::once(name.clone())
+        .chain(beside_binary)
+        .find(|p| p.is_file())
+        .ok_or_else(|| {
+            Failure::input(anyhow::anyhow!(
+                "no recording given, and no {} in the working directory or next to the binary: \
+                 give one, `skater view FILE.mcap`",
+                name.display()
+            ))
+        })
 }
 
 pub fn view(args: ViewArgs) -> Result<(), Failure> {
@@ -42,7 +53,10 @@ pub fn view(args: ViewArgs) -> Result<(), Failure> {
         let viewer = Viewer::new(session, RecentFiles::load_default()).with_live(feed);
         return run(viewer).map_err(Failure::other);
     }
-    let path = args.recording.unwrap_or_else(bundled);
+    let path = match args.recording {
+        Some(path) => path,
+        None => bundled()?,
+    };
     let session = Session::open(&path).map_err(Failure::input)?;
     for w in &session.warnings {
         eprintln!("warning: {}: {w}", path.display());

@@ -4,6 +4,7 @@ use super::Failure;
 use super::recording::open;
 use anyhow::anyhow;
 use clap::Args;
+use skater::model::summary::time_to_cover;
 use skater::model::{Params, StrokePlan, Summary, simulate};
 use skater::model_input::{InputOptions, session_input, straights};
 use std::path::PathBuf;
@@ -74,17 +75,6 @@ pub fn whatif(args: WhatifArgs) -> Result<(), Failure> {
     let run = |plan: &StrokePlan| simulate(plan).map_err(Failure::input);
     let (a, b) = (run(&base)?, run(&changed)?);
     let (sa, sb) = (Summary::of(&a), Summary::of(&b));
-    let distance = |r: &skater::model::Run| {
-        r.samples.last().map_or(0.0, |s| s.y_b) - r.samples.first().map_or(0.0, |s| s.y_b)
-    };
-    let d = distance(&a);
-    // Time the changed skater needs for the base run's distance.
-    let time_for = |r: &skater::model::Run| {
-        r.samples
-            .iter()
-            .find(|s| s.y_b - r.samples[0].y_b >= d)
-            .map(|s| s.t - r.samples[0].t)
-    };
     say!(
         "straight {} ({:.2}–{:.2} s), {}",
         args.straight,
@@ -92,31 +82,48 @@ pub fn whatif(args: WhatifArgs) -> Result<(), Failure> {
         t1,
         args.set.join(", ")
     );
-    say!("                         base      changed   difference");
     say!(
-        "end speed [m/s]     {:>9.3} {:>12.3} {:>+12.3}",
-        sa.end_speed,
-        sb.end_speed,
-        sb.end_speed - sa.end_speed
+        "{:<26}{:>9} {:>12} {:>12}",
+        "",
+        "base",
+        "changed",
+        "difference"
     );
-    match (time_for(&a), time_for(&b)) {
-        (Some(x), Some(y)) => say!("time for {d:.1} m [s] {x:>8.3} {y:>12.3} {:>+12.3}", y - x),
-        (Some(x), None) => {
-            say!("time for {d:.1} m [s] {x:>8.3}  not reached within the straight's time")
+    let row = |label: &str, x: f64, y: f64, decimals: usize| {
+        say!(
+            "{label:<26}{x:>9.decimals$} {y:>12.decimals$} {:>+12.decimals$}",
+            y - x
+        );
+    };
+    let (pa, pb) = (base.params, changed.params);
+    row("mass m [kg]", pa.mass, pb.mass, 1);
+    row("mass at the skates α [-]", pa.alpha, pb.alpha, 4);
+    row("air friction k1 [N s²/m²]", pa.k1, pb.k1, 4);
+    row("ice friction μ [-]", pa.mu, pb.mu, 4);
+    row("end speed [m/s]", sa.end_speed, sb.end_speed, 3);
+    // Time the changed skater needs for the base run's distance.
+    let first = a.samples.first().map_or(0.0, |s| s.y_b);
+    let d = a.samples.last().map_or(0.0, |s| s.y_b) - first;
+    match (time_to_cover(&a, d), time_to_cover(&b, d)) {
+        (Some(x), Some(y)) => {
+            let label = format!("time for {d:.1} m [s]");
+            say!(
+                "{label:<26}{:>9.3} {:>12.3} {:>+12.3}  ({})",
+                x.time,
+                y.time,
+                y.time - x.time,
+                if y.time > x.time { "lost" } else { "gained" }
+            );
+            if y.extrapolated > 0.0 {
+                say!(
+                    "  the changed run ends {:.2} m short of {d:.1} m: its time covers those at its end speed",
+                    y.extrapolated
+                );
+            }
         }
-        _ => {}
+        _ => say!("time for {d:.1} m: the changed run does not move forward at its end"),
     }
-    say!(
-        "mean P_h [W]        {:>9.1} {:>12.1} {:>+12.1}",
-        sa.mean_p_h,
-        sb.mean_p_h,
-        sb.mean_p_h - sa.mean_p_h
-    );
-    say!(
-        "mean P_w [W]        {:>9.1} {:>12.1} {:>+12.1}",
-        sa.mean_p_w,
-        sb.mean_p_w,
-        sb.mean_p_w - sa.mean_p_w
-    );
+    row("mean leg power P_h [W]", sa.mean_p_h, sb.mean_p_h, 1);
+    row("mean friction P_w [W]", sa.mean_p_w, sb.mean_p_w, 1);
     Ok(())
 }

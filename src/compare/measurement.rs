@@ -328,4 +328,14 @@ mod tests {
         let chi2 = (2.0 / 3.0 + (1.0 + 4.0) / 2.0) / 2.0;
         assert!((p.chi2 - chi2).abs() < 1e-12, "χ² {} vs {chi2}", p.chi2);
     }
+
+    #[test]
+    fn velocity_percentages_are_of_the_average_magnitude_as_in_table_23() {
+        let mut pairs = Pairs::default();
+        // Sideways speed measured ±1.4 m/s (both ways), the model 0.07 m/s off: 5 % of 1.4,
+        // where the range (2.8 m/s) would give 2.5 % and the signed mean (0) nothing.
+        pairs.values[Variable::VxB.index()] = vec![(1.47, 1.4), (-1.33, -1.4)];
+        let c = pairs.score(&WEIGHTS, &[0.0; 5]);
+        assert!((c.percent.vx_b - 5.0).abs() < 1e-9, "{}", c.percent.vx_b);
+    }
 }

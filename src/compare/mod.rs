@@ -46,10 +46,11 @@ impl Variable {
         self as usize
     }
 
-    /// Whether Table 23 gives R_j as a percentage of the measured mean (the force) rather
-    /// than of the measured range.
+    /// Whether Table 23 relates R_j to the measured values' average magnitude (velocities
+    /// and the force) rather than to the area they cover (positions: the straight's length
+    /// for y, the strokes' width for x).
     pub fn percent_of_mean(self) -> bool {
-        self == Variable::FN
+        matches!(self, Variable::VxB | Variable::VyB | Variable::FN)
     }
 }
 
@@ -93,8 +94,8 @@ pub struct Pairs {
 pub struct Comparison {
     /// Mean absolute differences R_j [m, m/s, N].
     pub residuals: Residuals,
-    /// R_j as a percentage of the measured range (positions, velocities) or mean (force), as in
-    /// Table 23.
+    /// R_j as a percentage of what was measured, as in Table 23: of the area covered for the
+    /// positions (measured range), of the average magnitude for the velocities and the force.
     pub percent: Residuals,
     /// Samples compared per variable.
     pub samples: PerVariable<usize>,
@@ -133,7 +134,7 @@ impl Pairs {
             let lo = v.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
             let hi = v.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
             let scale = if variable.percent_of_mean() {
-                v.iter().map(|p| p.1).sum::<f64>() / n
+                v.iter().map(|p| p.1.abs()).sum::<f64>() / n
             } else {
                 hi - lo
             };

@@ -100,6 +100,49 @@ impl Summary {
     }
 }
 
+/// How long a run takes to cover `distance` metres along the straight (y) from its start.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimeToCover {
+    /// [s] from the run's first sample.
+    pub time: f64,
+    /// Metres past the run's end covered at its end speed, where the run stops short
+    /// (0 where it reaches the distance itself).
+    pub extrapolated: f64,
+}
+
+/// The time `run` takes to cover `distance` along y: interpolated between the samples
+/// either side, or, where the run ends short of it, extrapolated at the run's end speed
+/// along y. `None` for an empty run, a distance that is not a positive number, or a run that
+/// ends short without moving forward.
+pub fn time_to_cover(run: &Run, distance: f64) -> Option<TimeToCover> {
+    let s = &run.samples;
+    let first = s.first()?;
+    if !(distance.is_finite() && distance > 0.0) {
+        return None;
+    }
+    let covered = |x: &Sample| x.y_b - first.y_b;
+    if let Some(i) = s.iter().position(|x| covered(x) >= distance) {
+        let time = match i {
+            0 => 0.0,
+            _ => {
+                let (a, b) = (&s[i - 1], &s[i]);
+                let f = (distance - covered(a)) / (covered(b) - covered(a));
+                a.t + f * (b.t - a.t) - first.t
+            }
+        };
+        return Some(TimeToCover {
+            time,
+            extrapolated: 0.0,
+        });
+    }
+    let last = s.last()?;
+    let rest = distance - covered(last);
+    (last.vy_b > 0.0).then(|| TimeToCover {
+        time: last.t - first.t + rest / last.vy_b,
+        extrapolated: rest,
+    })
+}
+
 /// `Δ(ke + pe) - ∫(p_h - p_w) dt` over consecutive samples of one stroke.
 pub fn energy_residual<'a>(interval: impl Iterator<Item = &'a Sample>) -> f64 {
     let (mut t, mut net, mut energy) = (Vec::new(), Vec::new(), Vec::new());
@@ -152,7 +195,29 @@ pub fn simpson(t: &[f64], f: &[f64]) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::simpson;
+    use super::{simpson, time_to_cover};
+    use crate::model::example::SteadyStraight;
+    use crate::model::simulate;
+
+    #[test]
+    fn the_time_to_cover_interpolates_inside_the_run_and_extrapolates_past_it() {
+        let run = simulate(&SteadyStraight::default().plan()).unwrap();
+        let (first, last) = (run.samples[0], *run.samples.last().unwrap());
+        let length = last.y_b - first.y_b;
+        let whole = time_to_cover(&run, length).unwrap();
+        assert!((whole.time - (last.t - first.t)).abs() < 1e-9);
+        assert_eq!(whole.extrapolated, 0.0);
+        // Halfway between two samples: halfway between their times.
+        let (a, b) = (run.samples[10], run.samples[11]);
+        let mid = time_to_cover(&run, 0.5 * (a.y_b + b.y_b) - first.y_b).unwrap();
+        assert!((mid.time - (0.5 * (a.t + b.t) - first.t)).abs() < 1e-3 * (b.t - a.t));
+        // Five metres past the end at the end speed.
+        let past = time_to_cover(&run, length + 5.0).unwrap();
+        assert!((past.time - (last.t - first.t + 5.0 / last.vy_b)).abs() < 1e-9);
+        assert!((past.extrapolated - 5.0).abs() < 1e-9);
+        assert_eq!(time_to_cover(&run, f64::NAN), None);
+        assert_eq!(time_to_cover(&run, -1.0), None);
+    }
 
     #[test]
     fn simpson_is_exact_for_quadratics_on_irregular_grids() {

@@ -84,6 +84,17 @@ impl StreamId {
         }
     }
 
+    /// The CSV header of the stream's files: each column with its unit, `t [s],x [m],…`.
+    pub fn header(self) -> Vec<String> {
+        let unit = |column: &str| match column {
+            "roll_deg" => "deg",
+            _ => self.unit(),
+        };
+        std::iter::once("t [s]".to_owned())
+            .chain(self.columns().iter().map(|c| format!("{c} [{}]", unit(c))))
+            .collect()
+    }
+
     pub fn unit(self) -> &'static str {
         match self {
             StreamId::Igps(_) | StreamId::Lpm(_) | StreamId::Mocap(_) => "m",

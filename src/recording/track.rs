@@ -57,12 +57,17 @@ impl<const N: usize> Track<N> {
         let Some(period) = self.nominal_period() else {
             return 0.0;
         };
-        let n = self.t.partition_point(|&t| t <= t1) - self.t.partition_point(|&t| t < t0);
+        let n = (self.t.partition_point(|&t| t <= t1))
+            .saturating_sub(self.t.partition_point(|&t| t < t0));
         (n as f64 * period / (t1 - t0 + period)).min(1.0)
     }
 
-    /// Gaps inside [t0, t1], including a missing start or end of the window.
+    /// Gaps inside [t0, t1], including a missing start or end of the window (none in an
+    /// empty or reversed window).
     pub fn gaps_in(&self, t0: f64, t1: f64) -> Vec<Gap> {
+        if t0.partial_cmp(&t1) != Some(std::cmp::Ordering::Less) {
+            return Vec::new();
+        }
         let Some(period) = self.nominal_period() else {
             return vec![Gap { t0, t1 }];
         };
@@ -80,8 +85,11 @@ impl<const N: usize> Track<N> {
             .collect()
     }
 
-    /// The samples with `t0 ≤ t < t1` (none where `t1 ≤ t0`).
+    /// The samples with `t0 ≤ t < t1` (none where `t1 ≤ t0` or a bound is not a number).
     pub fn window(&self, t0: f64, t1: f64) -> Track<N> {
+        if t0.partial_cmp(&t1) != Some(std::cmp::Ordering::Less) {
+            return Track::default();
+        }
         let a = self.t.partition_point(|&t| t < t0);
         let b = self.t.partition_point(|&t| t < t1).max(a);
         Track {

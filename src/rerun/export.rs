@@ -80,6 +80,9 @@ pub fn export(replay: &Replay, sink: &Sink) -> Result<Logged, RerunError> {
             Ok(logged)
         }
         Sink::Spawn => {
+            if !viewer_on_path() {
+                return Err(RerunError::NoViewer);
+            }
             let stream = builder.spawn()?;
             let logged = log_replay(&stream, replay)?;
             stream
@@ -88,6 +91,18 @@ pub fn export(replay: &Replay, sink: &Sink) -> Result<Logged, RerunError> {
             Ok(logged)
         }
     }
+}
+
+/// Whether a `rerun` executable is on PATH (what [`Sink::Spawn`] starts).
+fn viewer_on_path() -> bool {
+    let names: &[&str] = if cfg!(windows) {
+        &["rerun.exe", "rerun"]
+    } else {
+        &["rerun"]
+    };
+    std::env::var_os("PATH").is_some_and(|path| {
+        std::env::split_paths(&path).any(|dir| names.iter().any(|n| dir.join(n).is_file()))
+    })
 }
 
 /// The session's start as seconds since the Unix epoch, from its `date` (RFC 3339, or a civil

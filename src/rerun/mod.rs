@@ -50,4 +50,9 @@ pub enum RerunError {
     Io(#[from] std::io::Error),
     #[error("{0}")]
     Other(String),
+    #[error(
+        "no Rerun Viewer (`rerun`) on PATH: install it (`pip install rerun-sdk==0.36.3`), \
+         or write an .rrd file instead (--save OUT.rrd)"
+    )]
+    NoViewer,
 }

@@ -22,8 +22,9 @@ pub const LEG_FORCE: Color = [0.45, 0.10, 0.70, 1.0];
 pub const LEAN_MODEL: Color = [0.05, 0.55, 0.20, 1.0];
 pub const LEAN_MEASURED: Color = [0.80, 0.05, 0.55, 1.0];
 pub const TEXT: Color = [0.05, 0.05, 0.08, 1.0];
-/// The previous model run, kept faint for comparison.
-pub const GHOST: Color = [0.05, 0.35, 0.15, 0.35];
+/// The previous model run (the ghost), kept faint for comparison: a grey blue that no
+/// model or measured curve has.
+pub const GHOST: Color = [0.45, 0.50, 0.85, 0.55];
 /// Motion-capture markers.
 pub const MOCAP: Color = [0.55, 0.25, 0.85, 1.0];
 /// The left skate's measured curves (forces, lean) in plots.

@@ -1,6 +1,7 @@
 //! CSV files: this project's own, one per sensor and location, header row, SI units
-//! (`t,x,y,z` iGPS and mocap, `t,x,y` LPM, `t,roll_deg` Xsens, `t,f_n,f_lat` force skate),
-//! and any CSV with a header whose columns an import map names. Empty lines are skipped; a
+//! (`t,x,y,z` iGPS and mocap, `t,x,y` LPM, `t,roll_deg` Xsens, `t,f_n,f_lat` force skate;
+//! each name may carry its unit, `t [s],x [m]`, as exports write them), and any CSV with a
+//! header whose columns an import map names. Empty lines are skipped; a
 //! blank or NaN cell makes its row a gap.
 
 use super::{ImportError, Row, error};
@@ -88,11 +89,27 @@ pub fn read_rows(path: &Path, id: StreamId) -> Result<Vec<Row>, ImportError> {
             e
         }
     })?;
-    let found: Vec<String> = table
-        .header
-        .iter()
-        .map(|h| h.to_ascii_lowercase())
+    let units: Vec<String> = std::iter::once("s".to_owned())
+        .chain(
+            id.header()
+                .iter()
+                .skip(1)
+                .map(|h| unit_of(h).1.unwrap_or("").to_owned()),
+        )
         .collect();
+    let found: Vec<String> = (table.header.iter())
+        .map(|h| unit_of(h).0.to_ascii_lowercase())
+        .collect();
+    for ((cell, name), unit) in table.header.iter().zip(&expected).zip(&units) {
+        if let (_, Some(given)) = unit_of(cell)
+            && given != unit
+        {
+            return Err(error(
+                path,
+                format!("column `{name}` is in {given}; this format takes {unit}"),
+            ));
+        }
+    }
     if found != expected {
         return Err(error(
             path,
@@ -131,6 +148,15 @@ pub fn read_rows(path: &Path, id: StreamId) -> Result<Vec<Row>, ImportError> {
     Ok(rows)
 }
 
+/// A header cell's name and unit: `x [m]` → (`x`, `m`), `x` → (`x`, none).
+fn unit_of(cell: &str) -> (&str, Option<&str>) {
+    let cell = cell.trim();
+    match cell.strip_suffix(']').and_then(|c| c.rsplit_once('[')) {
+        Some((name, unit)) => (name.trim(), Some(unit.trim())),
+        None => (cell, None),
+    }
+}
+
 fn csv_problem(e: &csv::Error) -> String {
     match e.kind() {
         csv::ErrorKind::UnequalLengths {
@@ -154,13 +180,13 @@ pub fn file_name(id: StreamId) -> String {
 pub const EVENTS_FILE: &str = "events.csv";
 
 /// Writes the events of `recording` (strokes, lift-offs, straights, bookmarks) into
-/// `dir/events.csv`: `t,kind,side,t1,label` (times in s; `side` for strokes and lift-offs,
-/// `t1` the end of a straight, `label` a bookmark's).
+/// `dir/events.csv`: `t [s],kind,side,t1 [s],label` (`side` for strokes and lift-offs, `t1`
+/// the end of a straight, `label` a bookmark's).
 fn export_events(recording: &Recording, dir: &Path) -> std::io::Result<PathBuf> {
     let path = dir.join(EVENTS_FILE);
     write_atomic(&path, |w| {
         let mut csv = csv::Writer::from_writer(w);
-        csv.write_record(["t", "kind", "side", "t1", "label"])?;
+        csv.write_record(["t [s]", "kind", "side", "t1 [s]", "label"])?;
         let mut events = recording.events.clone();
         events.sort_by(|a, b| a.t().total_cmp(&b.t()));
         for e in &events {
@@ -181,7 +207,6 @@ fn export_events(recording: &Recording, dir: &Path) -> std::io::Result<PathBuf> 
 /// Writes every stream of `recording` into `dir` in the import format, and its events;
 /// returns the stream files.
 pub fn export_csv(recording: &Recording, dir: &Path) -> std::io::Result<Vec<(StreamId, PathBuf)>> {
-    std::fs::create_dir_all(dir)?;
     let mut written = Vec::new();
     let ids: Vec<StreamId> = recording.streams().map(|(id, _)| id).collect();
     for id in ids {
@@ -189,7 +214,7 @@ pub fn export_csv(recording: &Recording, dir: &Path) -> std::io::Result<Vec<(Str
         let path = dir.join(file_name(id));
         write_atomic(&path, |w| {
             let mut csv = csv::Writer::from_writer(w);
-            csv.write_record(std::iter::once("t").chain(id.columns().iter().copied()))?;
+            csv.write_record(id.header())?;
             for row in &rows {
                 csv.write_record(row.iter().map(|x| x.to_string()))?;
             }

@@ -33,7 +33,7 @@ use std::path::PathBuf;
 /// Why a recording could not be stored or opened.
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {}", path.display(), crate::files::io_problem(source))]
     Io {
         path: PathBuf,
         source: std::io::Error,

@@ -1,0 +1,294 @@
+//! The traps a coach at the keyboard found, driven through egui_kittest: Esc in a menu,
+//! typing into a field, File ▸ Open path, the ghost after a drag, playback at a straight's
+//! end, and the whole timeline clicked from end to end.
+#![cfg(feature = "app")]
+
+mod common;
+
+use egui::Key;
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use skater::app::timeline::PlayMode;
+use skater::app::{RecentFiles, Session, Viewer};
+
+fn harness(session: Session) -> Harness<'static, Viewer> {
+    let viewer = Viewer::new(session, RecentFiles::default());
+    Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(|ui, viewer: &mut Viewer| viewer.ui(ui, None), viewer)
+}
+
+fn bundled() -> Harness<'static, Viewer> {
+    let mut h = harness(Session::open(&common::sample()).unwrap());
+    h.run();
+    h
+}
+
+/// The number after `label` in the panel, e.g. the end speed in m/s.
+fn number_after(h: &Harness<'_, Viewer>, label: &str) -> f64 {
+    let node = h.get_by_label_contains(label);
+    let text = node.value().unwrap_or_default();
+    text.trim_start_matches(|c: char| !c.is_ascii_digit() && c != '-' && c != '+')
+        .split_whitespace()
+        .next()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no number in {text:?}"))
+}
+
+#[test]
+fn esc_in_an_open_menu_closes_the_menu_and_keeps_the_loop() {
+    let mut h = bundled();
+    h.key_press(Key::OpenBracket);
+    h.key_press(Key::ArrowRight);
+    h.key_press(Key::ArrowRight);
+    h.key_press(Key::CloseBracket);
+    h.run();
+    let looped = h.state().timeline().loop_range;
+    assert!(looped.is_some());
+    h.get_by_label("View").click();
+    h.run();
+    h.get_by_label("rink markings");
+    h.key_press(Key::Escape);
+    h.run();
+    assert!(
+        h.query_by_label("rink markings").is_none(),
+        "the menu closed"
+    );
+    assert_eq!(h.state().timeline().loop_range, looped, "the loop stays");
+    h.key_press(Key::Escape);
+    h.run();
+    assert_eq!(
+        h.state().timeline().loop_range,
+        None,
+        "a second Esc clears it"
+    );
+}
+
+#[test]
+fn typing_into_a_field_fires_no_shortcut() {
+    let mut h = bundled();
+    let t = h.state().timeline().t;
+    // Clicked into, as a person would, then typed.
+    h.get_by_role(Role::TextInput).click();
+    h.run();
+    assert!(h.get_by_role(Role::TextInput).is_focused());
+    h.get_by_role(Role::TextInput).type_text("back [b] to b");
+    h.run();
+    h.key_press(Key::Space);
+    h.key_press(Key::ArrowRight);
+    h.run();
+    assert!(
+        h.state().session().bookmarks().is_empty(),
+        "no bookmark made"
+    );
+    assert_eq!(h.state().timeline().loop_range, None);
+    assert!(!h.state().timeline().playing);
+    assert_eq!(h.state().timeline().t, t);
+    h.get_by_label("Add (B)").click();
+    h.run();
+    let labels: Vec<String> = (h.state().session().bookmarks())
+        .into_iter()
+        .map(|b| b.1)
+        .collect();
+    assert_eq!(labels, ["back [b] to b"]);
+}
+
+#[test]
+fn open_path_takes_a_typed_path_and_opens_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let other = common::sample_copy(dir.path());
+    let mut h = bundled();
+    h.get_by_label("File").click();
+    h.run();
+    h.get_by_label("Open path...").click();
+    h.run();
+    h.get_by_label("Open a recording");
+    // The path field has the keyboard at once; what it holds is replaced.
+    h.key_press_modifiers(egui::Modifiers::COMMAND, Key::A);
+    h.event(egui::Event::Text(other.clone()));
+    h.run();
+    assert!(
+        h.state().session().bookmarks().is_empty(),
+        "typing was not shortcuts"
+    );
+    h.key_press(Key::Enter);
+    h.run();
+    assert_eq!(
+        h.state().session().path.as_deref(),
+        Some(std::path::Path::new(&other)),
+        "{:?}",
+        h.state().message()
+    );
+    assert!(h.query_by_label("Open a recording").is_none());
+}
+
+#[test]
+fn the_ghost_after_a_drag_is_the_run_before_it() {
+    let end_of = |run: &skater::model::Run| {
+        let s = run.samples.last().unwrap();
+        s.vx_b.hypot(s.vy_b)
+    };
+    let mut h = bundled();
+    let start = number_after(&h, "End speed");
+    let start_run = end_of(
+        h.state().session().replay.straights[0]
+            .run
+            .as_ref()
+            .unwrap(),
+    );
+    let rect = h
+        .get_by_role_and_label(Role::Slider, "ice friction μ")
+        .rect();
+    let at = |f: f32| rect.left_center() + egui::vec2(f * rect.width(), 0.0);
+    h.drag_at(at(0.2));
+    h.run();
+    for f in [0.3, 0.45, 0.6, 0.7] {
+        h.hover_at(at(f));
+        h.run();
+    }
+    h.drop_at(at(0.7));
+    h.run();
+    let end = number_after(&h, "End speed");
+    let change = number_after(&h, "change from the ghost");
+    assert!(end < start - 0.05, "{start} → {end}");
+    let ghost = end_of(h.state().session().ghost_of(0).expect("a ghost"));
+    assert_eq!(ghost, start_run, "the ghost is the run before the drag");
+    // Shown to 3 decimals, the end speeds to 2.
+    assert!(
+        (change - (end - start)).abs() < 0.0101,
+        "change from the ghost {change} is the whole drag's {}",
+        end - start
+    );
+    // The next change keeps this run as its ghost.
+    h.drag_at(at(0.7));
+    h.run();
+    h.hover_at(at(0.5));
+    h.run();
+    h.drop_at(at(0.5));
+    h.run();
+    let again = number_after(&h, "End speed");
+    let change = number_after(&h, "change from the ghost");
+    assert!(
+        (change - (again - end)).abs() < 0.0101,
+        "{change} vs {}",
+        again - end
+    );
+}
+
+#[test]
+fn on_a_straight_playback_stays_on_it() {
+    let mut h = bundled();
+    let (t0, t1) = {
+        let s = &h.state().session().replay.straights[0];
+        (s.t0, s.t1)
+    };
+    assert_eq!(h.state().timeline().mode, PlayMode::Straight);
+    let (a, b) = h.state().visible_time();
+    assert!(
+        a <= t0 && a > t0 - 1.0 && b > t1 && b < t1 + 1.0,
+        "the timeline shows straight 0: {a}–{b}"
+    );
+    h.state_mut().timeline_mut().seek(t1 - 0.3);
+    h.key_press(Key::Space);
+    let mut looped = false;
+    for _ in 0..12 {
+        h.step();
+        let t = h.state().timeline().t;
+        assert!(
+            t >= t0 - 1e-9 && t <= t1 + 1e-9,
+            "{t} left the straight {t0}–{t1}"
+        );
+        looped |= t < t1 - 0.5;
+    }
+    assert!(looped, "playback starts the straight over");
+    h.state_mut().timeline_mut().repeat = false;
+    h.state_mut().timeline_mut().seek(t1 - 0.3);
+    for _ in 0..6 {
+        h.step();
+    }
+    assert_eq!(h.state().timeline().t, t1);
+    assert!(
+        !h.state().timeline().playing,
+        "stopped at the straight's end"
+    );
+}
+
+#[test]
+fn the_whole_timeline_can_be_clicked_and_played_through() {
+    let mut h = bundled();
+    let range = h.state().timeline().range;
+    h.get_by_label("playback").click();
+    h.run();
+    h.get_by_label("whole session").click();
+    h.run();
+    assert_eq!(h.state().timeline().mode, PlayMode::Session);
+    assert_eq!(h.state().visible_time(), range);
+    // The scrub bar is the widget that says so on hover; click it from end to end.
+    let bar = h
+        .get_all_by_role(Role::Unknown)
+        .filter(|n| {
+            n.rect().height() > 35.0 && n.rect().height() < 45.0 && n.rect().width() > 1000.0
+        })
+        .map(|n| n.rect())
+        .next_back()
+        .expect("the scrub bar");
+    for i in 0..=40 {
+        let x = bar.left() + bar.width() * i as f32 / 40.0;
+        h.drag_at(egui::pos2(x, bar.center().y));
+        h.drop_at(egui::pos2(x, bar.center().y));
+        h.run();
+        let t = h.state().timeline().t;
+        assert!(t >= range.0 && t <= range.1, "{t}");
+    }
+    // From a curve, play goes on at the next straight and skips the next curve.
+    let straights: Vec<(f64, f64)> = (h.state().session().replay.straights.iter())
+        .map(|s| (s.t0, s.t1))
+        .collect();
+    h.state_mut().timeline_mut().seek(straights[0].1 - 0.2);
+    h.key_press(Key::Space);
+    for _ in 0..4 {
+        h.step();
+        let t = h.state().timeline().t;
+        assert!(
+            straights
+                .iter()
+                .any(|(a, b)| t >= *a - 1e-9 && t <= *b + 1e-9),
+            "{t} is in a curve"
+        );
+    }
+    assert!(
+        h.state().timeline().t >= straights[1].0,
+        "went on to straight 1"
+    );
+}
+
+#[test]
+fn scrolling_on_the_timeline_zooms_it() {
+    let mut h = bundled();
+    let before = h.state().visible_time();
+    let bar = h
+        .get_all_by_role(Role::Unknown)
+        .filter(|n| {
+            n.rect().height() > 35.0 && n.rect().height() < 45.0 && n.rect().width() > 1000.0
+        })
+        .map(|n| n.rect())
+        .next_back()
+        .expect("the scrub bar");
+    h.hover_at(bar.center());
+    h.run_steps(3);
+    h.event(egui::Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: egui::vec2(0.0, 120.0),
+        modifiers: egui::Modifiers::NONE,
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Wheel,
+    });
+    h.run_steps(10);
+    let after = h.state().visible_time();
+    assert!(
+        after.1 - after.0 < 0.9 * (before.1 - before.0),
+        "{before:?} → {after:?}"
+    );
+    assert!(after.0 >= before.0 - 1e-9 && after.1 <= before.1 + 1e-9);
+}
