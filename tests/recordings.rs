@@ -252,7 +252,7 @@ fn bad_csv_files_are_refused_with_a_clear_message() {
             "line 3: 3 cells where the header has 4",
         ),
         ("t,x,y,z\n0,1,abc,3\n", "line 2, column `y`: not a number"),
-        ("t,x,y,z\n-1,1,2,3\n", "time must not be negative"),
+        ("t,x,y,z\n-1,1,2,3\n", "time -1 s is negative"),
         ("t,x,y,z\n0,NaN,NaN,NaN\n", "no samples"),
         (
             "t [s],x [mm],y [mm],z [mm]\n0,1,2,3\n",

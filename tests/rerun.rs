@@ -105,6 +105,28 @@ fn the_decoder_reads_positions_and_scalars_with_their_times() {
 }
 
 #[test]
+fn samples_with_unrepresentable_times_or_values_are_dropped_and_counted() {
+    let mut decoder = Decoder::default();
+    let mut out = Vec::new();
+    let t = [-1.0, 0.0, 0.1, 0.2, 3e10];
+    let p = vec![
+        [0.0, 1.0, 1.1],
+        [0.0, 1.0, 1.1],
+        [f32::NAN, 1.0, 1.1],
+        [0.0, f32::INFINITY, 1.1],
+        [0.0, 1.0, 1.1],
+    ];
+    let columns = Points3D::update_fields()
+        .with_positions(p)
+        .columns_of_unit_batches()
+        .unwrap();
+    decoder.chunk(&chunk("skater/igps/upper_body", &t, columns), &mut out);
+    assert_eq!(out.len(), 1, "{out:?}");
+    assert_eq!(out[0].t, 0.0);
+    assert_eq!(decoder.invalid, 4);
+}
+
+#[test]
 fn a_stock_sdk_stream_arrives_through_the_listener() {
     let listener = Listener::start("127.0.0.1:0".parse().unwrap()).unwrap();
     let stream = RecordingStreamBuilder::new("skater_test")

@@ -158,7 +158,8 @@ impl TimelineBar {
             );
             // Centred on its tick, but inside the ruler at either end.
             let width = galley.size().x;
-            let left = (x - 0.5 * width).clamp(rect.left(), (rect.right() - width).max(rect.left()));
+            let left =
+                (x - 0.5 * width).clamp(rect.left(), (rect.right() - width).max(rect.left()));
             painter.galley(pos2(left, rect.top()), galley, text);
         }
         if let Some(start) = self.selecting {

@@ -144,10 +144,8 @@ fn constants(args: &FitArgs) -> Result<Vec<Bounded>, Failure> {
                 "--bounds: `{name}` is not being fitted"
             )));
         };
-        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-            return Err(Failure::input(anyhow!(
-                "--bounds: {name} needs finite LO < HI"
-            )));
+        if let Some(problem) = entry.0.bounds_problem(lo, hi) {
+            return Err(Failure::input(anyhow!("--bounds: {problem}")));
         }
         entry.1 = (lo, hi);
     }

@@ -312,6 +312,13 @@ pub fn import(args: ImportArgs) -> Result<(), Failure> {
     }
     meta.mass = mass;
     meta.max_gap = args.max_gap;
+    let mut inputs: Vec<&std::path::Path> = args.map.iter().map(|p| p.as_path()).collect();
+    if let Some(map) = &map {
+        inputs.extend(map.sources.iter().map(|s| s.file.as_path()));
+    }
+    let files = csv_files(&args);
+    inputs.extend(files.iter().map(|(_, p)| p.as_path()));
+    skater::files::not_an_input(&args.out, &inputs).map_err(|e| Failure::input(anyhow!(e)))?;
     let (streams, events) = match &map {
         Some(map) => {
             let (streams, extras) = map.read().map_err(Failure::input)?;
@@ -326,7 +333,6 @@ pub fn import(args: ImportArgs) -> Result<(), Failure> {
             (streams, extras.events)
         }
         None => {
-            let files = csv_files(&args);
             if files.is_empty() {
                 return Err(Failure::input(anyhow!(
                     "no input: give at least one sensor file (--igps-body, --mocap-body, --force-left, …), --c3d or --map"

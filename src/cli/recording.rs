@@ -335,6 +335,8 @@ pub fn plan(args: PlanArgs) -> Result<(), Failure> {
     let input = (session_input(&rec, &spans, &options).swap_remove(args.straight))
         .with_context(|| format!("{}: straight {}", args.recording.display(), args.straight))
         .map_err(Failure::input)?;
+    skater::files::not_an_input(&args.out, &[&args.recording])
+        .map_err(|e| Failure::input(anyhow!(e)))?;
     write_plan(&input.plan, &args.out)?;
     say!(
         "straight {} ({t0:.2}–{t1:.2} s): {} strokes from {:?}; wrote {}",

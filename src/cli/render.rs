@@ -5,6 +5,7 @@ use super::recording::open;
 use anyhow::{Context, anyhow};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use skater::files::{StagedDir, not_an_input};
 use skater::render::Offscreen;
 use skater::render::export::{save_gif, save_png};
 use skater::replay::Replay;
@@ -95,6 +96,9 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
             "--out: where to write the frame(s)"
         )));
     }
+    for out in args.out.iter().chain(&args.gif) {
+        not_an_input(out, &[&args.recording]).map_err(|e| Failure::input(anyhow!(e)))?;
+    }
     let replay = Replay::new(open(&args.recording)?);
     let (first, last) = replay.recording.time_range().ok_or_else(|| {
         Failure::input(anyhow!(
@@ -133,11 +137,15 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
     };
     let mut offscreen = Offscreen::new(width, height).map_err(Failure::other)?;
     let single = args.time.is_some();
-    if let (true, Some(dir)) = (!single, &args.out) {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create {}", dir.display()))
-            .map_err(Failure::other)?;
-    }
+    // Frames go into a hidden folder first and move into place when all are written.
+    let staged = match (single, &args.out) {
+        (false, Some(dir)) => Some(
+            StagedDir::new(dir)
+                .with_context(|| format!("cannot write into {}", dir.display()))
+                .map_err(Failure::other)?,
+        ),
+        _ => None,
+    };
     let progress = ProgressBar::new(times.len() as u64);
     progress.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
@@ -152,13 +160,13 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
             .render(&Scene::build(&replay, t, &view))
             .map_err(Failure::other)?;
         if let Some(out) = &args.out {
-            let path = if single {
-                out.clone()
-            } else {
-                out.join(format!("frame_{k:05}.png"))
+            let name = format!("frame_{k:05}.png");
+            let path = match &staged {
+                Some(dir) => dir.path(&name),
+                None => out.clone(),
             };
             save_png(&frame, &path)
-                .with_context(|| format!("cannot write {}", path.display()))
+                .with_context(|| format!("cannot write {}", out.join(&name).display()))
                 .map_err(Failure::other)?;
         }
         if args.gif.is_some() {
@@ -173,6 +181,11 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
             .map_or(10, |b| (1.0 / (b - times[0])).round() as u32);
         save_gif(frames, fps.clamp(1, 50), gif)
             .with_context(|| format!("cannot write {}", gif.display()))
+            .map_err(Failure::other)?;
+    }
+    if let (Some(dir), Some(out)) = (staged, &args.out) {
+        dir.commit()
+            .with_context(|| format!("cannot write into {}", out.display()))
             .map_err(Failure::other)?;
     }
     progress.finish_and_clear();

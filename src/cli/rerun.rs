@@ -70,8 +70,8 @@ pub struct ListenArgs {
     #[arg(long)]
     record: PathBuf,
     /// Stop after this many seconds without data, once data has come [s].
-    #[arg(long)]
-    idle: Option<f64>,
+    #[arg(long, value_parser = idle_seconds)]
+    idle: Option<Duration>,
     /// The skater's mass, for the recording's metadata [kg].
     #[arg(long, default_value_t = 0.0)]
     mass: f64,
@@ -84,8 +84,9 @@ pub fn listen(args: ListenArgs) -> Result<(), Failure> {
         max_gap: 0.1,
         ..Default::default()
     };
-    let mut recorder = Recorder::create(&args.record, &meta).map_err(Failure::input)?;
+    // The port first: a busy one leaves no record file behind.
     let listener = Listener::start(args.addr).map_err(Failure::input)?;
+    let mut recorder = Recorder::create(&args.record, &meta).map_err(Failure::other)?;
     let stop = Arc::new(AtomicBool::new(false));
     listener.stop_on_signal(stop.clone());
     say!("listening on {}", listener.url());
@@ -93,7 +94,7 @@ pub fn listen(args: ListenArgs) -> Result<(), Failure> {
     let mut samples = Vec::new();
     let mut counts: BTreeMap<StreamId, usize> = BTreeMap::new();
     let mut last_data: Option<Instant> = None;
-    let idle = args.idle.map(Duration::from_secs_f64);
+    let idle = args.idle;
     let result: anyhow::Result<()> = (|| {
         while !stop.load(Ordering::Relaxed) {
             if let Some(msg) = listener.next(Duration::from_millis(50))? {
@@ -121,6 +122,12 @@ pub fn listen(args: ListenArgs) -> Result<(), Failure> {
     for (entity, rows) in &decoder.unknown {
         say!("ignored {entity}: {rows} rows (not an input path)");
     }
+    if decoder.invalid > 0 {
+        say!(
+            "ignored {} samples with a time before the start or beyond what a recording holds, or a value that is not finite",
+            decoder.invalid
+        );
+    }
     if decoder.untimed > 0 {
         say!("ignored {} rows without a `time` timeline", decoder.untimed);
     }
@@ -133,4 +140,18 @@ pub fn listen(args: ListenArgs) -> Result<(), Failure> {
         path.display()
     );
     result.map_err(Failure::other)
+}
+
+/// `--idle`: a positive, finite number of seconds, at most a day.
+fn idle_seconds(text: &str) -> Result<Duration, String> {
+    let seconds: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number of seconds"))?;
+    if !(seconds > 0.0 && seconds <= 86_400.0) {
+        return Err(format!(
+            "{seconds} s: give a positive time of at most a day (86400 s)"
+        ));
+    }
+    Ok(Duration::from_secs_f64(seconds))
 }

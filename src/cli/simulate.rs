@@ -3,10 +3,13 @@
 use super::Failure;
 use anyhow::Context;
 use clap::Args;
-use skater::files::write_atomic;
+use skater::files::{not_an_input, same_file, stage, write_atomic};
 use skater::model::example::SteadyStraight;
 use skater::model::{StrokePlan, Summary, simulate as run_model};
 use std::path::PathBuf;
+
+/// Largest stroke plan read [bytes]: a plan of a thousand strokes is a few MB.
+const MAX_PLAN: u64 = 64 << 20;
 
 /// Run the skater model on a stroke plan and write one CSV row per sample.
 #[derive(Args)]
@@ -36,8 +39,11 @@ pub struct ExamplePlanArgs {
 }
 
 pub fn simulate(args: SimulateArgs) -> Result<(), Failure> {
-    let text = std::fs::read_to_string(&args.plan)
-        .with_context(|| format!("cannot read {}", args.plan.display()))
+    let bytes = skater::files::read_input(&args.plan, MAX_PLAN)
+        .map_err(|problem| anyhow::anyhow!("cannot read {}: {problem}", args.plan.display()))
+        .map_err(Failure::input)?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| anyhow::anyhow!("{}: not UTF-8 text", args.plan.display()))
         .map_err(Failure::input)?;
     let plan = StrokePlan::from_json(&text)
         .with_context(|| format!("{}", args.plan.display()))
@@ -46,7 +52,22 @@ pub fn simulate(args: SimulateArgs) -> Result<(), Failure> {
         .with_context(|| format!("{}", args.plan.display()))
         .map_err(Failure::input)?;
     let summary = Summary::of(&run);
-    write_atomic(&args.out, |w| {
+    let outputs = std::iter::once(&args.out).chain(&args.summary);
+    for out in outputs.clone() {
+        not_an_input(out, &[&args.plan]).map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
+    }
+    if args.summary.as_ref() == Some(&args.out)
+        || args
+            .summary
+            .as_ref()
+            .is_some_and(|s| same_file(s, &args.out))
+    {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--summary and --out must be two files"
+        )));
+    }
+    // Both outputs written in full before either is put in place: all or nothing.
+    let csv = stage(&args.out, |w| {
         let mut csv = csv::Writer::from_writer(w);
         for s in &run.samples {
             csv.serialize(s)?;
@@ -55,13 +76,22 @@ pub fn simulate(args: SimulateArgs) -> Result<(), Failure> {
     })
     .with_context(|| format!("cannot write {}", args.out.display()))
     .map_err(Failure::other)?;
-    if let Some(path) = &args.summary {
-        write_atomic(path, |w| {
-            serde_json::to_writer_pretty(&mut *w, &summary)?;
-            writeln!(w)
-        })
-        .with_context(|| format!("cannot write {}", path.display()))
-        .map_err(Failure::other)?;
+    let json = match &args.summary {
+        Some(path) => Some(
+            stage(path, |w| {
+                serde_json::to_writer_pretty(&mut *w, &summary)?;
+                writeln!(w)
+            })
+            .with_context(|| format!("cannot write {}", path.display()))
+            .map_err(Failure::other)?,
+        ),
+        None => None,
+    };
+    for (staged, path) in std::iter::once(csv).chain(json).zip(outputs) {
+        staged
+            .commit()
+            .with_context(|| format!("cannot write {}", path.display()))
+            .map_err(Failure::other)?;
     }
     say!(
         "{} samples over {:.2} s: mean speed {:.2} m/s, mean f_n {:.0} N, peak lean {:.1}°, p_h,abs {:.0} W, p_w {:.0} W",

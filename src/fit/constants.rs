@@ -74,6 +74,37 @@ impl Constant {
         }
     }
 
+    /// The values the constant can take at all (mass fractions below 1, friction
+    /// coefficients in [0, 1], positive periods), as `(lowest, highest)` with whether the
+    /// highest is included; search bounds must lie within.
+    pub fn valid_range(self) -> (f64, f64, bool) {
+        match self {
+            Constant::Alpha => (0.0, 1.0, false),
+            Constant::K1 => (0.0, 10.0, true),
+            Constant::Mu => (0.0, 1.0, true),
+            Constant::Shift => (-2.0, 2.0, true),
+            Constant::Phase => (0.0, 1.0, true),
+            Constant::Period => (0.1, 10.0, true),
+        }
+    }
+
+    /// Why `(lo, hi)` cannot be the constant's search bounds, or `None` when it can.
+    pub fn bounds_problem(self, lo: f64, hi: f64) -> Option<String> {
+        let (low, high, high_included) = self.valid_range();
+        let within = |x: f64| x >= low && (x < high || (high_included && x == high));
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            Some(format!("{} needs finite LO < HI", self.name()))
+        } else if !(within(lo) && within(hi)) {
+            let close = if high_included { ']' } else { ')' };
+            Some(format!(
+                "{} bounds {lo}:{hi} leave its valid range [{low}, {high}{close}",
+                self.name()
+            ))
+        } else {
+            None
+        }
+    }
+
     /// Whether the constant belongs to the simulated vertical motion (5.2.3), which a trial
     /// must then carry.
     pub fn is_vertical(self) -> bool {

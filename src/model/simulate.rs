@@ -90,6 +90,46 @@ fn side_letter<S: Serializer>(side: &Side, s: S) -> Result<S::Ok, S::Error> {
 }
 
 impl Sample {
+    /// The first output that is not finite, by its name in the CSV, with its value.
+    pub fn non_finite(&self) -> Option<(&'static str, f64)> {
+        [
+            ("t", self.t),
+            ("x_b", self.x_b),
+            ("y_b", self.y_b),
+            ("z_b", self.z_b),
+            ("vx_b", self.vx_b),
+            ("vy_b", self.vy_b),
+            ("vz_b", self.vz_b),
+            ("ax_b", self.ax_b),
+            ("ay_b", self.ay_b),
+            ("az_b", self.az_b),
+            ("heading_b", self.heading_b),
+            ("x_s", self.x_s),
+            ("y_s", self.y_s),
+            ("z_s", self.z_s),
+            ("vx_s", self.vx_s),
+            ("vy_s", self.vy_s),
+            ("lambda_lat", self.lambda_lat),
+            ("lambda_n", self.lambda_n),
+            ("f_n", self.f_n),
+            ("lean_deg", self.lean_deg),
+            ("f_leg_x", self.f_leg_x),
+            ("f_leg_y", self.f_leg_y),
+            ("f_leg_z", self.f_leg_z),
+            ("p_h", self.p_h),
+            ("p_h_abs", self.p_h_abs),
+            ("p_w", self.p_w),
+            ("ke", self.ke),
+            ("pe", self.pe),
+            ("u", self.u),
+            ("v", self.v),
+            ("w", self.w),
+            ("theta", self.theta),
+        ]
+        .into_iter()
+        .find(|(_, x)| !x.is_finite())
+    }
+
     /// The force of the ice on the active skate in the rink frame [N]: the lateral constraint
     /// force `λ_lat` along `n_in = -n_out` plus the normal force `λ_n` up.
     pub fn ice_force(&self) -> DVec3 {
@@ -192,6 +232,23 @@ pub struct Run {
 }
 
 impl Run {
+    /// Every output finite, or the first one that is not, with its stroke.
+    pub fn finite(&self) -> Result<(), SimulationError> {
+        for k in 0..self.strokes.len() {
+            for sample in self.stroke_interval(k) {
+                if let Some((quantity, value)) = sample.non_finite() {
+                    return Err(SimulationError::NonFinite {
+                        stroke: k,
+                        quantity,
+                        value,
+                        t: sample.t,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The samples of stroke `k` followed by its end state: the whole closed interval [t0, t1].
     pub fn stroke_interval(&self, k: usize) -> impl Iterator<Item = &Sample> {
         let s = &self.strokes[k];
@@ -207,6 +264,20 @@ pub enum SimulationError {
     /// The plan is not valid model input.
     #[error(transparent)]
     Plan(#[from] PlanError),
+    /// An output stopped being finite (a plan whose numbers overflow the model).
+    #[error(
+        "stroke {stroke}: {quantity} is {value} at t = {t} s; the plan's numbers are out of range"
+    )]
+    NonFinite {
+        /// Index of the stroke.
+        stroke: usize,
+        /// The output's name (as in the CSV).
+        quantity: &'static str,
+        /// Its value (NaN or ±inf).
+        value: f64,
+        /// When [s].
+        t: f64,
+    },
     /// The state stopped being finite at time `t` [s].
     #[error("the simulation diverged at t = {t} s (non-finite state)")]
     Diverged {
@@ -234,5 +305,7 @@ pub enum SimulationError {
 /// # Ok::<(), skater::model::SimulationError>(())
 /// ```
 pub fn simulate(plan: &StrokePlan) -> Result<Run, SimulationError> {
-    Schedule::new(plan)?.run(&plan.params, &plan.initial)
+    let run = Schedule::new(plan)?.run(&plan.params, &plan.initial)?;
+    run.finite()?;
+    Ok(run)
 }

@@ -7,7 +7,7 @@
 //! each side alone): smooth motion leaves residuals at noise level, a spike stands out from
 //! all of them, and a sample next to a kink of the motion fits the side that does not cross it.
 
-use super::{CleaningReport, Removed, Track};
+use super::{CleaningReport, Removed, Track, clock};
 use crate::numeric::{LocalPolynomial, robust_centre_spread};
 
 /// |z| above which a sample is an outlier (p < 0.001, Field 2005).
@@ -54,6 +54,17 @@ pub fn clean<const N: usize>(
             report.missing += 1;
             continue;
         };
+        if !clock::representable(t) {
+            report.bad_times += 1;
+            continue;
+        }
+        if !v.iter().all(|x| x.is_finite()) {
+            report.missing += 1;
+            continue;
+        }
+        // On the recording's clock from here: two times within a nanosecond are one time,
+        // counted as a duplicate, not merged unseen when stored.
+        let t = clock::on_clock(t);
         let current = segments.last_mut().expect("one segment at least");
         match current.t.last() {
             Some(&last) if t < last => {

@@ -71,7 +71,11 @@ pub struct CleaningReport {
     pub rows: usize,
     /// Rows with a blank or NaN cell (kept out as gaps).
     pub missing: usize,
-    /// Rows repeating the previous timestamp with the same values (dropped).
+    /// Rows whose time a recording cannot hold (not a number, negative, beyond
+    /// [`super::clock::MAX_TIME`]): dropped.
+    pub bad_times: usize,
+    /// Rows repeating the previous timestamp (to the nanosecond) with the same values
+    /// (dropped).
     pub duplicates: usize,
     /// Rows repeating the previous timestamp with other values (the first one kept).
     pub conflicting_duplicates: usize,
@@ -105,6 +109,14 @@ impl fmt::Display for CleaningReport {
             self.conflicting_duplicates,
             self.outliers,
             self.resets.len()
-        )
+        )?;
+        if self.bad_times > 0 {
+            write!(
+                f,
+                ", {} with a time a recording cannot hold",
+                self.bad_times
+            )?;
+        }
+        Ok(())
     }
 }

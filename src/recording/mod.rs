@@ -3,6 +3,7 @@
 //! ([`synth`]).
 
 pub mod clean;
+pub mod clock;
 pub mod import;
 mod meta;
 pub mod store;

@@ -3,6 +3,7 @@
 
 use super::{RerunError, TIMELINE, WALL_CLOCK, entity_name};
 use crate::compare::{Measurement, measured_velocity};
+use crate::files::write_atomic;
 use crate::model::{Run, Side};
 use crate::numeric::unbroken_runs;
 use crate::recording::{Location, Recording, StreamId, Track};
@@ -47,28 +48,15 @@ pub fn export(replay: &Replay, sink: &Sink) -> Result<Logged, RerunError> {
     let builder = RecordingStreamBuilder::new("skater");
     match sink {
         Sink::Save(path) => {
-            let dir = match path.parent() {
-                Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
-                _ => PathBuf::from("."),
-            };
-            let tmp = tempfile::Builder::new()
-                .prefix(".skater-")
-                .suffix(".rrd")
-                .tempfile_in(dir)?
-                .into_temp_path();
-            let stream = builder.save(tmp.to_path_buf())?;
+            // Logged into memory and written by this process, atomically: a failing disk is
+            // an error here, not a background writer that waits for ever.
+            let (stream, storage) = builder.memory()?;
             let logged = log_replay(&stream, replay)?;
-            stream
-                .flush_blocking()
+            let bytes = storage
+                .drain_as_bytes()
                 .map_err(|e| RerunError::Other(e.to_string()))?;
             drop(stream);
-            // Temporary files are private (0600); the result gets the usual permissions.
-            #[cfg(unix)]
-            {
-                use std::os::unix::fs::PermissionsExt;
-                std::fs::set_permissions(&tmp, std::fs::Permissions::from_mode(0o644))?;
-            }
-            tmp.persist(path).map_err(|e| e.error)?;
+            write_atomic(path, |w| w.write_all(&bytes))?;
             Ok(logged)
         }
         Sink::Connect(url) => {

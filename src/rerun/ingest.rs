@@ -6,7 +6,7 @@ use super::{RerunError, TIMELINE, entity_name};
 use crate::model::Side;
 use crate::recording::SessionMeta;
 use crate::recording::store::{StoreError, StreamWriter};
-use crate::recording::{Location, StreamId};
+use crate::recording::{Location, StreamId, clock};
 use re_log_channel::{DataSourceMessage, LogReceiver, SmartMessagePayload};
 use re_sdk::external::re_grpc_server;
 use re_sdk::log::{Chunk, LogMsg};
@@ -56,6 +56,9 @@ pub struct Decoder {
     pub untimed: usize,
     /// Rows of input paths without the expected component.
     pub empty: usize,
+    /// Samples dropped for a time a recording cannot hold (before the start, beyond
+    /// [`crate::recording::clock::MAX_TIME`]) or a value that is not finite.
+    pub invalid: usize,
     /// First timestamp seen, when `time` is a timestamp timeline: times count from it.
     epoch: Option<i64>,
 }
@@ -90,6 +93,9 @@ impl Decoder {
             return;
         };
         let raw = time.times_raw();
+        // The SDK saturates times it cannot hold (±inf, NaN, beyond ±292 years) to the ends
+        // of its range: those are no times at all.
+        let saturated = |ns: i64| ns == i64::MAX || ns <= i64::MIN + 1;
         let seconds: Vec<f64> = match time.timeline().typ() {
             TimeType::Sequence => {
                 self.untimed += raw.len();
@@ -97,9 +103,19 @@ impl Decoder {
             }
             TimeType::TimestampNs => {
                 let epoch = *self.epoch.get_or_insert(raw.first().copied().unwrap_or(0));
-                raw.iter().map(|ns| (ns - epoch) as f64 * 1e-9).collect()
+                (raw.iter())
+                    .map(|&ns| match saturated(ns) {
+                        true => f64::NAN,
+                        false => (i128::from(ns) - i128::from(epoch)) as f64 * 1e-9,
+                    })
+                    .collect()
             }
-            _ => raw.iter().map(|ns| *ns as f64 * 1e-9).collect(),
+            _ => (raw.iter())
+                .map(|&ns| match saturated(ns) {
+                    true => f64::NAN,
+                    false => ns as f64 * 1e-9,
+                })
+                .collect(),
         };
         let before = out.len();
         match stream {
@@ -134,6 +150,13 @@ impl Decoder {
             }
         }
         self.empty += chunk.num_rows().saturating_sub(out.len() - before);
+        let received = out.split_off(before);
+        let count = received.len();
+        out.extend(
+            (received.into_iter())
+                .filter(|s| clock::representable(s.t) && s.v.iter().all(|x| x.is_finite())),
+        );
+        self.invalid += count - (out.len() - before);
     }
 }
 

@@ -28,15 +28,18 @@ fn key(label: &str) -> String {
 
 impl C3dData {
     pub(super) fn open(path: &Path) -> Result<Self, ImportError> {
-        let bytes = super::read_input(path)?;
+        Self::from_bytes(path, &super::read_input(path)?)
+    }
+
+    /// Parses the contents of a C3D file (`path` names it in messages).
+    pub(super) fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Self, ImportError> {
         // A C3D file starts with the parameter block's number and the key 0x50.
         if bytes.len() < 512 || bytes[1] != 0x50 {
             return Err(error(path, "not a C3D file (no C3D header)"));
         }
-        let c3d =
-            std::panic::catch_unwind(|| C3d::from_bytes(&bytes).map_err(|e| format!("{e:?}")))
-                .map_err(|_| error(path, "damaged C3D file"))?
-                .map_err(|e| error(path, format!("damaged C3D file: {e}")))?;
+        let c3d = std::panic::catch_unwind(|| C3d::from_bytes(bytes).map_err(|e| format!("{e:?}")))
+            .map_err(|_| error(path, "damaged C3D file"))?
+            .map_err(|e| error(path, format!("damaged C3D file: {e}")))?;
         let declared = usize::from(c3d.points.last_frame)
             .saturating_sub(usize::from(c3d.points.first_frame))
             + 1;
@@ -58,7 +61,7 @@ impl C3dData {
         Ok(Self {
             path: path.to_owned(),
             c3d,
-            event_times: parameter(&bytes, "EVENT", "TIMES").and_then(|p| p.times()),
+            event_times: parameter(bytes, "EVENT", "TIMES").and_then(|p| p.times()),
         })
     }
 
@@ -97,9 +100,15 @@ impl C3dData {
                 )
             })?;
         let scale = self.metres_per_unit()?;
+        if column >= points.cols() {
+            return Err(error(
+                &self.path,
+                format!("marker `{label}` is labelled but has no data (damaged file?)"),
+            ));
+        }
         Ok((0..points.rows())
-            .map(|i| {
-                let p = &points[i][column];
+            .filter_map(|i| points.get(i, column).map(|p| (i, p)))
+            .map(|(i, p)| {
                 let seen = p.residual >= 0.0 && p.point.iter().all(|x| x.is_finite());
                 let at = p.point.map(|x| f64::from(x) * scale);
                 (self.frame_time(i), seen.then_some(at))
@@ -124,9 +133,23 @@ impl C3dData {
         let per_frame = usize::from(analog.samples_per_channel_per_frame.max(1));
         let rate = f64::from(self.c3d.points.frame_rate) * per_frame as f64;
         let start = self.frame_time(0);
+        if column >= analog.cols() {
+            return Err(error(
+                &self.path,
+                format!("analog channel `{label}` is labelled but has no data (damaged file?)"),
+            ));
+        }
         Ok((0..analog.rows())
-            .map(|j| (start + j as f64 / rate, analog[j][column]))
+            .filter_map(|j| analog.get(j, column).map(|v| (start + j as f64 / rate, *v)))
             .collect())
+    }
+
+    /// The labels of the markers and of the analog channels.
+    pub(super) fn labels(&self) -> (Vec<String>, Vec<String>) {
+        (
+            self.c3d.points.labels.clone(),
+            self.c3d.analog.labels.clone(),
+        )
     }
 
     /// Stroke starts (`Foot Strike`) and lift-offs (`Foot Off`) of the left and right skate.

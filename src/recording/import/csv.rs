@@ -6,7 +6,7 @@
 
 use super::{ImportError, Row, error};
 use crate::files::write_atomic;
-use crate::recording::{Event, MAX_WIDTH, Recording, StreamId};
+use crate::recording::{Event, MAX_WIDTH, Recording, StreamId, clock};
 use std::path::{Path, PathBuf};
 
 /// A CSV file's header and its cells as numbers (`None`: blank or NaN).
@@ -20,10 +20,14 @@ pub(super) struct Table {
 impl Table {
     /// Reads `path`; every cell must be a number, blank or NaN.
     pub(super) fn read(path: &Path) -> Result<Self, ImportError> {
+        Self::parse(path, &super::read_input(path)?)
+    }
+
+    /// Parses the contents of a CSV file (`path` names it in messages).
+    pub(super) fn parse(path: &Path, bytes: &[u8]) -> Result<Self, ImportError> {
         let mut reader = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
-            .from_path(path)
-            .map_err(|e| error(path, format!("cannot read: {}", csv_problem(&e))))?;
+            .from_reader(bytes);
         let header: Vec<String> = reader
             .headers()
             .map_err(|e| error(path, csv_problem(&e)))?
@@ -47,8 +51,9 @@ impl Table {
                         _ => Err(error(
                             path,
                             format!(
-                                "line {line}, column `{}`: not a number: `{text}`",
-                                header[k]
+                                "line {line}, column `{}`: not a number: `{}`",
+                                header[k],
+                                crate::files::excerpt(text)
                             ),
                         )),
                     }
@@ -76,10 +81,16 @@ impl Table {
 /// Reads one stream's CSV in this project's format (header `t` and the stream's columns)
 /// into rows.
 pub fn read_rows(path: &Path, id: StreamId) -> Result<Vec<Row>, ImportError> {
+    parse_rows(path, &super::read_input(path)?, id)
+}
+
+/// The rows of stream `id` in the contents of a CSV file in this project's format (`path`
+/// names it in messages): [`read_rows`] without the disk.
+pub fn parse_rows(path: &Path, bytes: &[u8], id: StreamId) -> Result<Vec<Row>, ImportError> {
     let expected: Vec<&str> = std::iter::once("t")
         .chain(id.columns().iter().copied())
         .collect();
-    let table = Table::read(path).map_err(|e| {
+    let table = Table::parse(path, bytes).map_err(|e| {
         if e.problem.starts_with("empty file") {
             error(
                 path,
@@ -126,11 +137,8 @@ pub fn read_rows(path: &Path, id: StreamId) -> Result<Vec<Row>, ImportError> {
             rows.push((f64::NAN, None));
             continue;
         };
-        if t < 0.0 {
-            return Err(error(
-                path,
-                format!("line {line}: time must not be negative, got {t}"),
-            ));
+        if let Some(problem) = clock::problem(t) {
+            return Err(error(path, format!("line {line}: {problem}")));
         }
         let mut values = [0.0; MAX_WIDTH];
         let mut complete = true;

@@ -129,8 +129,13 @@ pub struct StreamMap {
 impl ImportMap {
     /// Reads and checks the map at `path`; source files become relative to its folder.
     pub fn load(path: &Path) -> Result<Self, ImportError> {
-        let bytes = super::read_input(path)?;
-        let text = std::str::from_utf8(&bytes).map_err(|_| error(path, "not UTF-8 text"))?;
+        Self::parse(path, &super::read_input(path)?)
+    }
+
+    /// Parses and checks a map's contents (`path` names it in messages and is the folder
+    /// its sources are relative to).
+    pub fn parse(path: &Path, bytes: &[u8]) -> Result<Self, ImportError> {
+        let text = std::str::from_utf8(bytes).map_err(|_| error(path, "not UTF-8 text"))?;
         let mut de = serde_json::Deserializer::from_str(text);
         let mut map: ImportMap = serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let at = e.path().to_string();

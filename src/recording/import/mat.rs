@@ -17,7 +17,11 @@ pub(super) struct MatData {
 
 impl MatData {
     pub(super) fn open(path: &Path) -> Result<Self, ImportError> {
-        let bytes = super::read_input(path)?;
+        Self::from_bytes(path, &super::read_input(path)?)
+    }
+
+    /// Parses the contents of a `.mat` file (`path` names it in messages).
+    pub(super) fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Self, ImportError> {
         if bytes.get(512..520) == Some(HDF5) || bytes.starts_with(HDF5) {
             return Err(error(
                 path,
@@ -30,13 +34,20 @@ impl MatData {
                 "not a MATLAB level-5 .mat file (no `MATLAB 5.0 MAT-file` header)",
             ));
         }
-        let file = std::panic::catch_unwind(|| MatFile::parse(bytes.as_slice()))
+        let file = std::panic::catch_unwind(|| MatFile::parse(bytes))
             .map_err(|_| error(path, "damaged .mat file"))?
             .map_err(|e| error(path, format!("damaged .mat file: {e}")))?;
         Ok(Self {
             path: path.to_owned(),
             file,
         })
+    }
+
+    /// Each numeric variable's name and number of columns.
+    pub(super) fn variables(&self) -> Vec<(String, usize)> {
+        (self.file.arrays().iter())
+            .map(|a| (a.name().to_owned(), a.size().get(1).copied().unwrap_or(1)))
+            .collect()
     }
 
     /// The names of the numeric variables, for messages.
@@ -74,6 +85,15 @@ impl MatData {
                 ));
             }
         };
+        if rows.checked_mul(columns) != Some(values.len()) {
+            return Err(error(
+                &self.path,
+                format!(
+                    "`{name}` says {rows}×{columns} but holds {} values (damaged file?)",
+                    values.len()
+                ),
+            ));
+        }
         match column {
             None if rows == 1 || columns == 1 => Ok(values),
             None => Err(error(

@@ -10,7 +10,7 @@ mod frame;
 pub mod map;
 mod mat;
 
-pub use csv::{export_csv, file_name, read_rows};
+pub use csv::{export_csv, file_name, parse_rows, read_rows};
 pub use frame::Frame;
 pub use map::{ImportMap, MAP_FORMAT};
 
@@ -37,20 +37,40 @@ pub fn error(path: &Path, problem: impl Into<String>) -> ImportError {
 /// Largest input file read [bytes] (2 GiB).
 pub const MAX_INPUT: u64 = 2 << 30;
 
-/// Reads a whole input file: a regular file (not a FIFO or a device) of at most
-/// [`MAX_INPUT`] bytes.
+/// Reads a whole input file: a regular file of at most [`MAX_INPUT`] bytes.
 pub fn read_input(path: &Path) -> Result<Vec<u8>, ImportError> {
-    let meta = std::fs::metadata(path).map_err(|e| error(path, crate::files::io_problem(&e)))?;
-    if !meta.is_file() {
-        return Err(error(path, "not a regular file"));
+    crate::files::read_input(path, MAX_INPUT).map_err(|problem| error(path, problem))
+}
+
+/// Reads everything a lab file holds from its bytes, as `import` would meet it: each C3D
+/// marker, analog channel and event, or each column of each `.mat` numeric variable
+/// (`path` names the file in messages; its extension says which kind, else the contents).
+/// Returns how many values came out. The fuzz targets drive the readers through this.
+pub fn read_lab_file(path: &Path, bytes: &[u8]) -> Result<usize, ImportError> {
+    let is_mat = bytes.starts_with(b"MATLAB")
+        || path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("mat"));
+    let mut values = 0;
+    if is_mat {
+        let mat = mat::MatData::from_bytes(path, bytes)?;
+        for (name, columns) in mat.variables() {
+            for k in 0..columns.min(64) {
+                values += mat.vector(&name, Some(k)).map_or(0, |v| v.len());
+            }
+        }
+    } else {
+        let c3d = c3d::C3dData::from_bytes(path, bytes)?;
+        let (markers, channels) = c3d.labels();
+        for label in markers.iter().take(256) {
+            values += c3d.marker(label).map_or(0, |m| m.len());
+        }
+        for label in channels.iter().take(256) {
+            values += c3d.analog(label).map_or(0, |a| a.len());
+        }
+        values += c3d.events().len();
     }
-    if meta.len() > MAX_INPUT {
-        return Err(error(
-            path,
-            format!("{} bytes: larger than the limit of {MAX_INPUT}", meta.len()),
-        ));
-    }
-    std::fs::read(path).map_err(|e| error(path, crate::files::io_problem(&e)))
+    Ok(values)
 }
 
 /// One row of a stream as read: its time and values (the stream's columns, padded to

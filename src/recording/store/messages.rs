@@ -11,15 +11,7 @@ use prost::Message as _;
 /// Seconds of track per PointCloud message.
 const TRACK_WINDOW: f64 = 10.0;
 
-/// Log time [ns] of a sample time [s].
-pub(super) fn nanos(t: f64) -> u64 {
-    (t * 1e9).round() as u64
-}
-
-/// Sample time [s] of a log time [ns].
-pub(super) fn seconds(ns: u64) -> f64 {
-    ns as f64 / 1e9
-}
+pub(super) use crate::recording::clock::{nanos, seconds};
 
 fn timestamp(ns: u64) -> Timestamp {
     Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
@@ -58,7 +50,11 @@ pub(super) fn track_clouds(track: &dyn AnyTrack) -> Vec<(u64, PointCloud)> {
     let t = track.times();
     while start < t.len() {
         let t0 = t[start];
-        let end = start + t[start..].partition_point(|&t| t < t0 + TRACK_WINDOW);
+        // At least one sample per cloud, whatever the times (a loop that cannot stall).
+        let end = start
+            + t[start..]
+                .partition_point(|&t| t < t0 + TRACK_WINDOW)
+                .max(1);
         let data: Vec<u8> = (start..end)
             .flat_map(|i| track.row(i))
             .flat_map(|x| x.to_le_bytes())

@@ -117,12 +117,22 @@ pub(super) fn apply_attachment(rec: &mut Recording, name: &str, data: &[u8]) -> 
         .and_then(|n| n.strip_suffix(".json"))
         .and_then(|k| k.parse::<usize>().ok());
     if let Some(k) = index {
+        // Plans belong to straights 0, 1, 2, … in order: a plan whose predecessors are
+        // missing has no straight to belong to, and is kept as a plain attachment.
+        if k > rec.plans.len() {
+            rec.attachments.insert(name.to_owned(), data.to_vec());
+            return Err(format!(
+                "{name}: no plan for straight {} before it; kept as an attachment",
+                rec.plans.len()
+            ));
+        }
         let text = std::str::from_utf8(data).map_err(|e| format!("{name}: {e}"))?;
         let plan = StrokePlan::from_json(text).map_err(|e| format!("{name}: {e}"))?;
-        if rec.plans.len() <= k {
-            rec.plans.resize(k + 1, plan.clone());
+        if k == rec.plans.len() {
+            rec.plans.push(plan);
+        } else {
+            rec.plans[k] = plan;
         }
-        rec.plans[k] = plan;
     } else {
         rec.attachments.insert(name.to_owned(), data.to_vec());
     }

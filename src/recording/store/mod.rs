@@ -15,6 +15,7 @@
 //! MCAP metadata records, the stroke plans attachments (`stroke-plan-<k>.json`); they are
 //! written before the messages, so a truncated file still has them.
 
+mod chunk;
 mod decode;
 mod messages;
 mod metadata;

@@ -2,17 +2,15 @@
 //! keeping the intact records of a damaged or truncated file.
 
 use super::StoreError;
+use super::chunk::{CHUNK, Chunk, FOOTER, RawRecord, RawRecords};
 use super::decode::decode_message;
-use super::messages::seconds;
 use super::metadata::{apply_attachment, apply_metadata};
 use super::topic::Topic;
 use crate::recording::Recording;
+use crate::recording::clock::{MAX_TIME, nanos, seconds};
 use mcap::records::Record;
-use mcap::sans_io::{
-    IndexedReadEvent, IndexedReader, IndexedReaderOptions, SummaryReadEvent, SummaryReader,
-    SummaryReaderOptions,
-};
-use std::collections::HashMap;
+use mcap::sans_io::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
+use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
 use std::io::{Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
@@ -22,13 +20,19 @@ use std::path::{Path, PathBuf};
 /// chunks that overlap it. Without one, reads fall back to a linear scan of the whole file.
 pub struct RecordingFile {
     path: PathBuf,
-    file: File,
+    file: Box<dyn Source>,
+    /// The file's length [bytes] at opening.
+    len: u64,
     summary: Option<mcap::Summary>,
     /// Metadata, cleaning reports, plans and attachments, read at opening when indexed.
     header: Recording,
     /// What was wrong with the file, if anything (damage, truncation).
     pub warnings: Vec<String>,
 }
+
+/// What a recording is read from: a file, or bytes in memory.
+trait Source: Read + Seek + Send {}
+impl<T: Read + Seek + Send> Source for T {}
 
 /// Longest record the index may ask to read [bytes]: a guard against damaged length fields.
 const RECORD_LIMIT: usize = 1 << 30;
@@ -40,8 +44,26 @@ impl RecordingFile {
             path: path.to_owned(),
             source,
         };
-        let mut file = File::open(path).map_err(io)?;
+        // A FIFO or a device would block or never end: only regular files are opened.
+        let meta = std::fs::metadata(path).map_err(io)?;
+        if !meta.is_file() {
+            return Err(StoreError::NotMcap {
+                path: path.to_owned(),
+            });
+        }
+        let file = File::open(path).map_err(io)?;
         let len = file.metadata().map_err(io)?.len();
+        Self::from_source(path, Box::new(file), len)
+    }
+
+    /// Opens a recording held in memory (`name` stands for its path in messages): what
+    /// [`RecordingFile::open`] does, without the disk.
+    pub fn from_bytes(name: &Path, bytes: Vec<u8>) -> Result<Self, StoreError> {
+        let len = bytes.len() as u64;
+        Self::from_source(name, Box::new(std::io::Cursor::new(bytes)), len)
+    }
+
+    fn from_source(path: &Path, mut file: Box<dyn Source>, len: u64) -> Result<Self, StoreError> {
         let mut magic = [0u8; 8];
         if len < 8 || file.read_exact(&mut magic).is_err() || magic != mcap::MAGIC {
             return Err(StoreError::NotMcap {
@@ -51,6 +73,7 @@ impl RecordingFile {
         let mut this = Self {
             path: path.to_owned(),
             file,
+            len,
             summary: None,
             header: Recording::default(),
             warnings: Vec::new(),
@@ -65,10 +88,15 @@ impl RecordingFile {
             return Ok(this);
         }
         match this.read_summary(len) {
-            Ok(Some(summary)) => {
-                this.read_header(&summary)?;
-                this.summary = Some(summary);
-            }
+            Ok(Some(summary)) => match this.read_header(&summary) {
+                Ok(()) => this.summary = Some(summary),
+                Err(e) => {
+                    this.header = Recording::default();
+                    this.warnings.push(format!(
+                        "the file's index is damaged ({e}); reading it linearly"
+                    ));
+                }
+            },
             Ok(None) => this
                 .warnings
                 .push("the file has no index (summary section); reading it linearly".into()),
@@ -105,6 +133,11 @@ impl RecordingFile {
         let length = usize::try_from(length)
             .ok()
             .filter(|&l| (9..=RECORD_LIMIT).contains(&l))
+            .filter(|&l| {
+                offset
+                    .checked_add(l as u64)
+                    .is_some_and(|end| end <= self.len)
+            })
             .ok_or_else(|| damaged(format!("record of {length} bytes at {offset}")))?;
         let mut buf = vec![0; length];
         self.file
@@ -141,8 +174,10 @@ impl RecordingFile {
             .map(|s| s.message_count)
     }
 
-    /// Reads the whole recording. Damage ends the reading at the last intact record, with a
-    /// warning; only a file with nothing readable is an error.
+    /// Reads the whole recording. A damaged record is skipped with a warning and its
+    /// neighbours kept: a chunk whose contents fail their CRC, a message that does not
+    /// decode; where a length field is damaged the walk cannot go on, and the chunks after it
+    /// come from the index when there is one. Only a file with nothing readable is an error.
     pub fn read(&mut self) -> Result<Recording, StoreError> {
         let mut data = Vec::new();
         self.file
@@ -152,62 +187,34 @@ impl RecordingFile {
                 path: self.path.clone(),
                 source,
             })?;
-        let (intact, complete) = intact_prefix(&data);
-        if !complete && self.summary.is_some() {
-            self.warnings.push(format!(
-                "the file is damaged after byte {intact} of {}; keeping the records before it",
-                data.len()
-            ));
-        }
         let mut rec = Recording::default();
-        let mut channels: HashMap<u16, Topic> = HashMap::new();
-        let mut decoded = 0usize;
-        let reader = mcap::read::ChunkFlattener::new_with_options(
-            &data[..intact],
-            mcap::read::Options::IgnoreEndMagic.into(),
-        )
-        .map_err(|e| StoreError::Damaged {
-            path: self.path.clone(),
-            detail: e.to_string(),
-        })?;
+        let mut decoder = MessageDecoder::default();
+        if let Some(summary) = &self.summary {
+            decoder.channels_of(summary);
+        }
+        let mut walk = RawRecords::new(&data, mcap::MAGIC.len());
         let mut saw_header = false;
-        for record in reader {
-            let record = match record {
-                Ok(r) => r,
-                Err(e) if saw_header => {
-                    self.warnings
-                        .push(format!("reading stopped after {decoded} messages: {e}"));
+        let mut complete = false;
+        for record in walk.by_ref() {
+            match record.opcode {
+                FOOTER => {
+                    complete = true;
                     break;
                 }
-                Err(e) => {
-                    return Err(StoreError::Damaged {
-                        path: self.path.clone(),
-                        detail: e.to_string(),
-                    });
-                }
-            };
-            match record {
-                Record::Header(_) => saw_header = true,
-                Record::Channel(c) => {
-                    channels.insert(c.id, Topic::parse(&c.topic));
-                }
-                Record::Message { header, data } => {
-                    let topic = channels.get(&header.channel_id).unwrap_or(&Topic::Other);
-                    match decode_message(&mut rec, topic, header.log_time, &data) {
-                        Ok(()) => decoded += 1,
-                        Err(e) => self.warnings.push(format!(
-                            "skipped an undecodable message at {} s: {e}",
-                            seconds(header.log_time)
-                        )),
-                    }
-                }
-                Record::Metadata(m) => apply_metadata(&mut rec, &m),
-                Record::Attachment { header, data, .. } => {
-                    if let Err(e) = apply_attachment(&mut rec, &header.name, &data) {
-                        self.warnings.push(e);
-                    }
-                }
-                _ => {}
+                CHUNK => decoder.chunk(&mut rec, record, None),
+                _ => match mcap::parse_record(record.opcode, record.body) {
+                    Ok(Record::Header(_)) => saw_header = true,
+                    Ok(parsed) => decoder.record(
+                        &mut rec,
+                        parsed,
+                        None,
+                        &format!("at byte {}", record.offset),
+                    ),
+                    Err(e) => decoder.damage(format!(
+                        "skipped an unreadable record at byte {}: {e}",
+                        record.offset
+                    )),
+                },
             }
         }
         if !saw_header {
@@ -215,6 +222,33 @@ impl RecordingFile {
                 path: self.path.clone(),
                 detail: "no MCAP header record after the magic".into(),
             });
+        }
+        let intact = walk.end();
+        if !complete && let Some(summary) = &self.summary {
+            let after: Vec<_> = (summary.chunk_indexes.iter())
+                .filter(|c| c.chunk_start_offset >= intact as u64)
+                .cloned()
+                .collect();
+            self.warnings.push(format!(
+                "the file is damaged after byte {intact} of {}; {} later chunks read through its index",
+                data.len(),
+                after.len()
+            ));
+            for index in after {
+                match chunk_record(&data, index.chunk_start_offset, index.chunk_length) {
+                    Some(record) => decoder.chunk(&mut rec, record, None),
+                    None => decoder.damage(format!(
+                        "skipped the chunk at byte {}: its index points outside the file",
+                        index.chunk_start_offset
+                    )),
+                }
+            }
+        }
+        // Opening met the same attachments: each warning once.
+        for warning in decoder.finish() {
+            if !self.warnings.contains(&warning) {
+                self.warnings.push(warning);
+            }
         }
         self.sorted(&mut rec);
         Ok(rec)
@@ -227,50 +261,168 @@ impl RecordingFile {
             let full = self.read()?;
             return Ok(full.window(t0, t1));
         };
-        let damaged = |e: mcap::McapError| StoreError::Damaged {
-            path: self.path.clone(),
-            detail: e.to_string(),
-        };
+        let clamp = |t: f64| nanos(t.clamp(0.0, MAX_TIME));
+        let window = (clamp(t0), clamp(t1));
         let mut rec = self.header.clone();
-        let topics: HashMap<u16, Topic> = summary
-            .channels
-            .iter()
-            .map(|(id, c)| (*id, Topic::parse(&c.topic)))
+        let mut decoder = MessageDecoder::default();
+        decoder.channels_of(summary);
+        let chunks: Vec<_> = (summary.chunk_indexes.iter())
+            .filter(|c| c.message_end_time >= window.0 && c.message_start_time < window.1)
+            .cloned()
             .collect();
-        let options = IndexedReaderOptions::new()
-            .starting_at(super::messages::nanos(t0.max(0.0)))
-            .ending_before(super::messages::nanos(t1.max(0.0)))
-            .with_record_length_limit(RECORD_LIMIT);
-        let mut reader = IndexedReader::new_with_options(summary, options).map_err(damaged)?;
         let mut buffer = Vec::new();
-        while let Some(event) = reader.next_event() {
-            match event.map_err(damaged)? {
-                IndexedReadEvent::ReadChunkRequest { offset, length } => {
-                    buffer.resize(length, 0);
-                    self.file
-                        .seek(SeekFrom::Start(offset))
-                        .and_then(|_| self.file.read_exact(&mut buffer))
-                        .map_err(|source| StoreError::Io {
-                            path: self.path.clone(),
-                            source,
-                        })?;
-                    reader
-                        .insert_chunk_record_data(offset, &buffer)
-                        .map_err(damaged)?;
-                }
-                IndexedReadEvent::Message { header, data } => {
-                    let topic = topics.get(&header.channel_id).unwrap_or(&Topic::Other);
-                    decode_message(&mut rec, topic, header.log_time, data).map_err(|e| {
-                        StoreError::Damaged {
-                            path: self.path.clone(),
-                            detail: e.to_string(),
-                        }
-                    })?;
-                }
+        for index in chunks {
+            let length = usize::try_from(index.chunk_length).ok();
+            let fits = index
+                .chunk_start_offset
+                .checked_add(index.chunk_length)
+                .is_some_and(|end| end <= self.len);
+            let Some(length) = length.filter(|&l| fits && l >= 9) else {
+                decoder.damage(format!(
+                    "skipped the chunk at byte {}: its index points outside the file",
+                    index.chunk_start_offset
+                ));
+                continue;
+            };
+            buffer.resize(length, 0);
+            self.file
+                .seek(SeekFrom::Start(index.chunk_start_offset))
+                .and_then(|_| self.file.read_exact(&mut buffer))
+                .map_err(|source| StoreError::Io {
+                    path: self.path.clone(),
+                    source,
+                })?;
+            match chunk_record(&buffer, 0, index.chunk_length) {
+                Some(record) => decoder.chunk(&mut rec, record, Some(window)),
+                None => decoder.damage(format!(
+                    "skipped the chunk at byte {}: its record does not match its index",
+                    index.chunk_start_offset
+                )),
             }
         }
+        self.warnings.extend(decoder.finish());
         self.sorted(&mut rec);
         Ok(rec)
+    }
+}
+
+/// The chunk record of `length` bytes at `offset` in `data`, if it lies there whole.
+fn chunk_record(data: &[u8], offset: u64, length: u64) -> Option<RawRecord<'_>> {
+    let offset = usize::try_from(offset).ok()?;
+    let end = offset.checked_add(usize::try_from(length).ok()?)?;
+    let record = RawRecords::new(data.get(..end)?, offset).next()?;
+    (record.opcode == CHUNK && offset + 9 + record.body.len() == end).then_some(record)
+}
+
+/// Turns records into the recording: channels, messages (within a window, if given),
+/// metadata and attachments; what it had to skip, counted by reason.
+#[derive(Default)]
+struct MessageDecoder {
+    channels: HashMap<u16, Topic>,
+    /// Reason → (how many, the first time [s] or byte it happened at).
+    skipped: BTreeMap<String, (usize, String)>,
+    /// Damage, in the order met.
+    damage: Vec<String>,
+}
+
+impl MessageDecoder {
+    fn channels_of(&mut self, summary: &mcap::Summary) {
+        for (id, c) in &summary.channels {
+            self.channels.insert(*id, Topic::parse(&c.topic));
+        }
+    }
+
+    fn damage(&mut self, text: String) {
+        self.damage.push(text);
+    }
+
+    fn chunk(&mut self, rec: &mut Recording, record: RawRecord<'_>, window: Option<(u64, u64)>) {
+        let chunk = match Chunk::read(record.body) {
+            Ok(chunk) => chunk,
+            Err(e) => {
+                return self.damage(format!("skipped the chunk at byte {}: {e}", record.offset));
+            }
+        };
+        if let Some((start, end)) = window
+            && !Chunk::overlaps(&chunk.header, start, end)
+        {
+            return;
+        }
+        let place = format!("in the chunk at byte {}", record.offset);
+        let mut inner = chunk.records();
+        for r in inner.by_ref() {
+            match mcap::parse_record(r.opcode, r.body) {
+                Ok(parsed) => self.record(rec, parsed, window, &place),
+                Err(e) => self.skip(format!("unreadable records ({e})"), || place.clone()),
+            }
+        }
+        if inner.end() != chunk.content.len() {
+            self.damage(format!(
+                "the chunk at byte {} ends in a record that runs past it; kept the records before it",
+                record.offset
+            ));
+        }
+    }
+
+    /// Takes one parsed record; `place` says where it lies, for warnings.
+    fn record(
+        &mut self,
+        rec: &mut Recording,
+        record: Record<'_>,
+        window: Option<(u64, u64)>,
+        place: &str,
+    ) {
+        match record {
+            Record::Channel(c) => {
+                self.channels.insert(c.id, Topic::parse(&c.topic));
+            }
+            Record::Message { header, data } => {
+                if let Some((start, end)) = window
+                    && !(start..end).contains(&header.log_time)
+                {
+                    return;
+                }
+                let topic = self
+                    .channels
+                    .get(&header.channel_id)
+                    .unwrap_or(&Topic::Other);
+                if let Err(e) = decode_message(rec, topic, header.log_time, &data) {
+                    let t = seconds(header.log_time);
+                    self.skip(format!("messages that do not decode ({e})"), || {
+                        format!("at {t} s")
+                    });
+                }
+            }
+            // Unknown kinds are for later versions of the format, but may be damaged ones
+            // of this: said, not skipped unseen.
+            Record::Unknown { opcode, .. } => self.skip(
+                format!("records of an unknown kind (opcode {opcode:#04x})"),
+                || place.to_owned(),
+            ),
+            Record::Metadata(m) if window.is_none() => apply_metadata(rec, &m),
+            Record::Attachment { header, data, .. } if window.is_none() => {
+                if let Err(e) = apply_attachment(rec, &header.name, &data) {
+                    self.damage(e);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// Counts a skipped record; `place` says where the first one was.
+    fn skip(&mut self, reason: String, place: impl FnOnce() -> String) {
+        let entry = self.skipped.entry(reason).or_insert_with(|| (0, place()));
+        entry.0 += 1;
+    }
+
+    /// The warnings: damage, then each kind of skipped message with its count.
+    fn finish(self) -> Vec<String> {
+        let mut out = self.damage;
+        out.extend(
+            (self.skipped.into_iter())
+                .map(|(reason, (n, first))| format!("skipped {n} of {reason}, the first {first}")),
+        );
+        out
     }
 }
 
@@ -283,33 +435,6 @@ impl RecordingFile {
                 .push(format!("{name}: messages were out of time order; sorted"));
         }
     }
-}
-
-/// Walks the top-level records by their length fields (no parsing) and returns the end of
-/// the last record that lies wholly inside the file, and whether the file is complete (a
-/// footer followed by the closing magic). This keeps damaged length fields away from the
-/// MCAP reader.
-fn intact_prefix(data: &[u8]) -> (usize, bool) {
-    const FOOTER: u8 = 0x02;
-    let magic = mcap::MAGIC.len();
-    let mut pos = magic;
-    while let Some(head) = data.get(pos..pos + 9) {
-        let len = u64::from_le_bytes(head[1..9].try_into().expect("8 bytes"));
-        let end = usize::try_from(len)
-            .ok()
-            .and_then(|l| l.checked_add(pos + 9));
-        let Some(end) = end.filter(|&e| e <= data.len()) else {
-            return (pos, false);
-        };
-        pos = end;
-        if head[0] == FOOTER {
-            return (
-                pos,
-                data.len() == pos + magic && data.ends_with(mcap::MAGIC),
-            );
-        }
-    }
-    (pos, false)
 }
 
 /// Opens and reads a whole recording, with the warnings about damage.
