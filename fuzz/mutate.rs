@@ -265,6 +265,11 @@ pub fn mcap(u: &mut Unstructured, seed: &[u8]) -> Result<Vec<u8>> {
                 join_with_length(&inner, length, &mut content);
                 content.extend(rest);
                 parts.content = content;
+                // Recompressed now and then; stored plainly otherwise (compressing costs
+                // more than reading, and the plain path is a reader's path too).
+                if !u.ratio(1, 4)? {
+                    parts.compression.clear();
+                }
                 let stale_crc = u.ratio(1, 8)?;
                 let body = chunk_body(&parts);
                 if stale_crc {

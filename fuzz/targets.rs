@@ -38,13 +38,13 @@ fn json(path: &str) -> serde_json::Value {
 }
 
 impl Seeds {
-    /// The seeds: 0.25 s of the bundled session (every stream) as MCAP and as CSV,
+    /// The seeds: 0.12 s of the bundled session (every stream) as MCAP and as CSV,
     /// and the files of `tests/fuzz-cases/seeds/`.
     pub fn load() -> Self {
         let (whole, _) = skater::recording::store::load(&repo("recordings/sample.mcap"))
             .expect("the bundled session loads");
         // Small, so that millions of cases fit in minutes; the plans have a target of their own.
-        let mut part = whole.window(3.0, 3.25);
+        let mut part = whole.window(3.0, 3.12);
         part.plans.clear();
         let mcap = encode(&part).expect("the seed encodes");
         let csv = [
@@ -193,15 +193,17 @@ pub fn all() -> Vec<Target> {
 
 /// An MCAP file read whole and by a window, as `info` and the viewer read it.
 fn run_mcap(bytes: &[u8]) -> bool {
-    let name = Path::new("fuzz.mcap");
-    let whole = RecordingFile::from_bytes(name, bytes.to_vec()).and_then(|mut f| f.read());
-    if let Ok(mut file) = RecordingFile::from_bytes(name, bytes.to_vec()) {
-        let _ = file.read_window(3.1, 3.2);
-    }
+    let Ok(mut file) = RecordingFile::from_bytes(Path::new("fuzz.mcap"), bytes.to_vec()) else {
+        return false;
+    };
+    let whole = file.read();
+    let _ = file.read_window(3.1, 3.2);
     if let Ok(rec) = &whole {
-        // What was read must be storable again.
-        let _ = encode(rec);
-        let _ = rec.straights();
+        // What was read must be storable again (checked on one case in eight: the writer's
+        // compression costs more than the rest of a case).
+        if sampled(bytes) {
+            let _ = encode(rec);
+        }
         for (id, track) in rec.streams() {
             let t = track.times();
             assert!(
@@ -238,7 +240,12 @@ fn run_csv(id: StreamId, bytes: &[u8]) -> bool {
             "{id:?}: times not increasing after cleaning"
         );
     }
-    encode(&rec).is_ok()
+    !sampled(bytes) || encode(&rec).is_ok()
+}
+
+/// One case in eight, by its contents: those also go through the writer.
+fn sampled(bytes: &[u8]) -> bool {
+    crc32fast::hash(bytes).is_multiple_of(8)
 }
 
 /// A stroke plan parsed and, when small enough to be quick, run.

@@ -204,12 +204,7 @@ impl RecordingFile {
                 CHUNK => decoder.chunk(&mut rec, record, None),
                 _ => match mcap::parse_record(record.opcode, record.body) {
                     Ok(Record::Header(_)) => saw_header = true,
-                    Ok(parsed) => decoder.record(
-                        &mut rec,
-                        parsed,
-                        None,
-                        &format!("at byte {}", record.offset),
-                    ),
+                    Ok(parsed) => decoder.record(&mut rec, parsed, None, Place::At(record.offset)),
                     Err(e) => decoder.damage(format!(
                         "skipped an unreadable record at byte {}: {e}",
                         record.offset
@@ -314,6 +309,22 @@ fn chunk_record(data: &[u8], offset: u64, length: u64) -> Option<RawRecord<'_>> 
     (record.opcode == CHUNK && offset + 9 + record.body.len() == end).then_some(record)
 }
 
+/// Where a record lies, for warnings.
+#[derive(Clone, Copy)]
+enum Place {
+    At(usize),
+    InChunk(usize),
+}
+
+impl std::fmt::Display for Place {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Place::At(offset) => write!(f, "at byte {offset}"),
+            Place::InChunk(offset) => write!(f, "in the chunk at byte {offset}"),
+        }
+    }
+}
+
 /// Turns records into the recording: channels, messages (within a window, if given),
 /// metadata and attachments; what it had to skip, counted by reason.
 #[derive(Default)]
@@ -348,12 +359,12 @@ impl MessageDecoder {
         {
             return;
         }
-        let place = format!("in the chunk at byte {}", record.offset);
+        let place = Place::InChunk(record.offset);
         let mut inner = chunk.records();
         for r in inner.by_ref() {
             match mcap::parse_record(r.opcode, r.body) {
-                Ok(parsed) => self.record(rec, parsed, window, &place),
-                Err(e) => self.skip(format!("unreadable records ({e})"), || place.clone()),
+                Ok(parsed) => self.record(rec, parsed, window, place),
+                Err(e) => self.skip(format!("unreadable records ({e})"), || place.to_string()),
             }
         }
         if inner.end() != chunk.content.len() {
@@ -370,7 +381,7 @@ impl MessageDecoder {
         rec: &mut Recording,
         record: Record<'_>,
         window: Option<(u64, u64)>,
-        place: &str,
+        place: Place,
     ) {
         match record {
             Record::Channel(c) => {
@@ -397,7 +408,7 @@ impl MessageDecoder {
             // of this: said, not skipped unseen.
             Record::Unknown { opcode, .. } => self.skip(
                 format!("records of an unknown kind (opcode {opcode:#04x})"),
-                || place.to_owned(),
+                || place.to_string(),
             ),
             Record::Metadata(m) if window.is_none() => apply_metadata(rec, &m),
             Record::Attachment { header, data, .. } if window.is_none() => {
