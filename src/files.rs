@@ -101,9 +101,10 @@ pub fn not_an_input(output: &Path, inputs: &[&Path]) -> Result<(), String> {
     }
 }
 
-/// Reads a whole input file: a regular file (not a FIFO, which would block, or a device,
-/// which may never end) of at most `limit` bytes; the problem in words otherwise.
-pub fn read_input(path: &Path, limit: u64) -> Result<Vec<u8>, String> {
+/// Opens an input file for reading: a regular file (not a FIFO, which would block, or a
+/// device, which may never end) of at most `limit` bytes (reading stops there, should it
+/// grow); the problem in words otherwise.
+pub fn open_input(path: &Path, limit: u64) -> Result<io::Take<std::fs::File>, String> {
     let meta = std::fs::metadata(path).map_err(|e| io_problem(&e))?;
     if !meta.is_file() {
         return Err("not a regular file".into());
@@ -114,15 +115,16 @@ pub fn read_input(path: &Path, limit: u64) -> Result<Vec<u8>, String> {
             meta.len()
         ));
     }
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
-    std::fs::File::open(path)
-        .and_then(|f| f.take(limit + 1).read_to_end(&mut bytes))
+    let file = std::fs::File::open(path).map_err(|e| io_problem(&e))?;
+    Ok(file.take(limit))
+}
+
+/// Reads a whole input file (see [`open_input`]).
+pub fn read_input(path: &Path, limit: u64) -> Result<Vec<u8>, String> {
+    let mut bytes = Vec::new();
+    open_input(path, limit)?
+        .read_to_end(&mut bytes)
         .map_err(|e| io_problem(&e))?;
-    if bytes.len() as u64 > limit {
-        return Err(format!(
-            "grew past the limit of {limit} bytes while being read"
-        ));
-    }
     Ok(bytes)
 }
 

@@ -490,3 +490,57 @@ fn huge_stored_times_do_not_stall_the_writer() {
     let (back, _) = skater::recording::store::load(&path).unwrap();
     assert_eq!(back.igps[&skater::recording::Location::Body].t.len(), 3);
 }
+
+#[test]
+fn a_record_file_that_cannot_be_created_is_an_output_failure() {
+    // A folder that is a file: the record cannot be created (exit 1, as for any output).
+    let dir = tempfile::tempdir().unwrap();
+    let not_a_folder = dir.path().join("file");
+    std::fs::write(&not_a_folder, "x").unwrap();
+    let record = not_a_folder.join("r.mcap");
+    let out = skater(&[
+        "listen".as_ref(),
+        "127.0.0.1:0".as_ref(),
+        "--record".as_ref(),
+        record.as_os_str(),
+        "--idle".as_ref(),
+        "1".as_ref(),
+    ]);
+    no_crash(&out, "record in a file");
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert_eq!(
+        stderr(&out).trim_end().lines().count(),
+        1,
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn frame_ranges_that_overflow_and_oversized_plans_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    for frames in ["0:1e308:1", "0:10:1e-300", "0:inf:1", "nan:1:0.1"] {
+        let out = skater(&[
+            "render".as_ref(),
+            sample().as_os_str(),
+            "--frames".as_ref(),
+            frames.as_ref(),
+            "--out".as_ref(),
+            dir.path().join("frames").as_os_str(),
+        ]);
+        refused(&out, frames);
+    }
+    // A plan larger than the limit is refused before it is read (a sparse file: no disk).
+    let plan = dir.path().join("huge.json");
+    std::fs::File::create(&plan)
+        .unwrap()
+        .set_len(65 << 20)
+        .unwrap();
+    let out = skater(&[
+        "simulate".as_ref(),
+        plan.as_os_str(),
+        "--out".as_ref(),
+        dir.path().join("run.csv").as_os_str(),
+    ]);
+    assert!(refused(&out, "huge plan").contains("larger than the limit"));
+}

@@ -70,8 +70,16 @@ fn parse_frames(text: &str) -> Option<Vec<f64>> {
     if !(start.is_finite() && end.is_finite() && step.is_finite() && step > 0.0 && end >= start) {
         return None;
     }
-    let n = ((end - start) / step + 1e-9).floor() as usize + 1;
-    (n <= 10_000).then(|| (0..n).map(|k| start + k as f64 * step).collect())
+    // Counted in floating point first: a huge range saturates the integer count.
+    let count = ((end - start) / step + 1e-9).floor() + 1.0;
+    if !(count.is_finite() && count <= 10_000.0) {
+        return None;
+    }
+    Some(
+        (0..count as usize)
+            .map(|k| start + k as f64 * step)
+            .collect(),
+    )
 }
 
 pub fn render(args: RenderArgs) -> Result<(), Failure> {

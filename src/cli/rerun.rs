@@ -72,8 +72,8 @@ pub struct ListenArgs {
     /// Stop after this many seconds without data, once data has come [s].
     #[arg(long, value_parser = idle_seconds)]
     idle: Option<Duration>,
-    /// The skater's mass, for the recording's metadata [kg].
-    #[arg(long, default_value_t = 0.0)]
+    /// The skater's mass, for the recording's metadata [kg] (0: not known).
+    #[arg(long, default_value_t = 0.0, value_parser = mass_or_unknown)]
     mass: f64,
 }
 
@@ -154,4 +154,18 @@ fn idle_seconds(text: &str) -> Result<Duration, String> {
         ));
     }
     Ok(Duration::from_secs_f64(seconds))
+}
+
+/// `--mass`: 0 (not known) or a positive, finite mass of at most 500 kg.
+fn mass_or_unknown(text: &str) -> Result<f64, String> {
+    let mass: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a mass in kg"))?;
+    if !(0.0..=500.0).contains(&mass) {
+        return Err(format!(
+            "{mass} kg: give 0 (not known) or a mass of at most 500 kg"
+        ));
+    }
+    Ok(mass)
 }

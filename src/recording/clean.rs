@@ -151,7 +151,7 @@ pub fn remove_outliers<const N: usize>(track: &mut Track<N>, accuracy: f64) -> V
             .iter()
             .map(|r| {
                 r.as_ref().map_or((0.0, (0.0, 1.0)), |r| {
-                    (r.predictions.iter().zip(&r.deviations))
+                    (r.predictions.iter().zip(&r.deviations).take(r.count))
                         .map(|(p, deviation)| {
                             let z = (0..N)
                                 .map(|k| ((p[k] - mean[k]) / sd[k]).abs())
@@ -202,14 +202,18 @@ pub fn remove_outliers<const N: usize>(track: &mut Track<N>, accuracy: f64) -> V
 
 /// A sample's deviations from its neighbours' predictions.
 struct Residual<const N: usize> {
-    /// Per prediction: the sample minus the prediction, divided by the standard deviation of
-    /// that difference in units of the noise (`sqrt(1 + var(prediction))`), so that
-    /// predictions from few or far neighbours count as what they are.
-    predictions: Vec<[f64; N]>,
+    /// Per prediction (at most three: both sides, each side alone; the first `count` are
+    /// set): the sample minus the prediction, divided by the standard deviation of that
+    /// difference in units of the noise (`sqrt(1 + var(prediction))`), so that predictions
+    /// from few or far neighbours count as what they are. In place, not on the heap: a long
+    /// track has millions of these.
+    predictions: [[f64; N]; 3],
     /// Per prediction: the largest |sample - prediction| over the coordinates, in the
     /// sample's unit, and the factor `sqrt(1 + Σ w_j²)` by which errors of the sample and of
     /// its neighbours (weights `w_j` in the prediction) add up in that difference.
-    deviations: Vec<(f64, f64)>,
+    deviations: [(f64, f64); 3],
+    /// How many predictions there are.
+    count: usize,
     /// Neighbours on both sides (else extrapolated from one side).
     interpolated: bool,
 }
@@ -237,26 +241,37 @@ fn residual<const N: usize>(track: &Track<N>, i: usize, period: f64) -> Option<R
             sets.push(side.clone());
         }
     }
-    let (predictions, deviations): (Vec<[f64; N]>, Vec<(f64, f64)>) = sets
-        .iter()
-        .filter_map(|set| {
-            let times: Vec<f64> = set.iter().map(|&j| track.t[j]).collect();
-            let fit = LocalPolynomial::new(&times, t0, 2)?;
-            // The prediction at t0 is the constant coefficient: its variance is (AᵀA)⁻¹₀₀.
-            let spread = (1.0 + fit.coefficient_sd(0).powi(2)).sqrt();
-            let mut out = [0.0; N];
-            let mut deviation = 0.0f64;
-            for (k, value) in out.iter_mut().enumerate() {
-                let c = fit.coefficients(set.iter().map(|&j| track.v[j][k]))?;
-                deviation = deviation.max((track.v[i][k] - c[0]).abs());
-                *value = (track.v[i][k] - c[0]) / spread;
-            }
-            spread.is_finite().then_some((out, (deviation, spread)))
-        })
-        .unzip();
-    (!predictions.is_empty()).then_some(Residual {
+    let mut predictions = [[0.0; N]; 3];
+    let mut deviations = [(0.0, 1.0); 3];
+    let mut count = 0;
+    for set in &sets {
+        let times: Vec<f64> = set.iter().map(|&j| track.t[j]).collect();
+        let Some(fit) = LocalPolynomial::new(&times, t0, 2) else {
+            continue;
+        };
+        // The prediction at t0 is the constant coefficient: its variance is (AᵀA)⁻¹₀₀.
+        let spread = (1.0 + fit.coefficient_sd(0).powi(2)).sqrt();
+        let mut out = [0.0; N];
+        let mut deviation = 0.0f64;
+        let mut fitted = true;
+        for (k, value) in out.iter_mut().enumerate() {
+            let Some(c) = fit.coefficients(set.iter().map(|&j| track.v[j][k])) else {
+                fitted = false;
+                break;
+            };
+            deviation = deviation.max((track.v[i][k] - c[0]).abs());
+            *value = (track.v[i][k] - c[0]) / spread;
+        }
+        if fitted && spread.is_finite() {
+            predictions[count] = out;
+            deviations[count] = (deviation, spread);
+            count += 1;
+        }
+    }
+    (count > 0).then_some(Residual {
         predictions,
         deviations,
+        count,
         interpolated,
     })
 }

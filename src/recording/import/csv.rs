@@ -9,25 +9,29 @@ use crate::files::write_atomic;
 use crate::recording::{Event, MAX_WIDTH, Recording, StreamId, clock};
 use std::path::{Path, PathBuf};
 
-/// A CSV file's header and its cells as numbers (`None`: blank or NaN).
+/// A CSV file's header and its cells as numbers (`None`: blank or NaN), row after row in one
+/// flat list (a row is `header.len()` cells).
 pub(super) struct Table {
     pub(super) header: Vec<String>,
-    pub(super) rows: Vec<Vec<Option<f64>>>,
+    cells: Vec<Option<f64>>,
     /// Each row's line in the file.
     pub(super) lines: Vec<u64>,
 }
 
 impl Table {
-    /// Reads `path`; every cell must be a number, blank or NaN.
+    /// Reads `path`, streamed (the file is never in memory whole); every cell must be a
+    /// number, blank or NaN.
     pub(super) fn read(path: &Path) -> Result<Self, ImportError> {
-        Self::parse(path, &super::read_input(path)?)
+        let file = crate::files::open_input(path, super::MAX_INPUT)
+            .map_err(|problem| error(path, problem))?;
+        Self::parse(path, file)
     }
 
     /// Parses the contents of a CSV file (`path` names it in messages).
-    pub(super) fn parse(path: &Path, bytes: &[u8]) -> Result<Self, ImportError> {
+    pub(super) fn parse(path: &Path, input: impl std::io::Read) -> Result<Self, ImportError> {
         let mut reader = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
-            .from_reader(bytes);
+            .from_reader(input);
         let header: Vec<String> = reader
             .headers()
             .map_err(|e| error(path, csv_problem(&e)))?
@@ -37,36 +41,51 @@ impl Table {
         if header.iter().all(String::is_empty) {
             return Err(error(path, "empty file: no header row"));
         }
-        let (mut rows, mut lines) = (Vec::new(), Vec::new());
-        for record in reader.records() {
-            let record = record.map_err(|e| error(path, csv_problem(&e)))?;
+        let (mut cells, mut lines) = (Vec::new(), Vec::new());
+        let mut record = csv::StringRecord::new();
+        loop {
+            match reader.read_record(&mut record) {
+                Ok(true) => {}
+                Ok(false) => break,
+                Err(e) => return Err(error(path, csv_problem(&e))),
+            }
             let line = record.position().map_or(0, |p| p.line());
-            let cells = (record.iter().enumerate())
-                .map(|(k, text)| {
-                    if text.is_empty() || text.eq_ignore_ascii_case("nan") {
-                        return Ok(None);
-                    }
-                    match text.parse::<f64>() {
-                        Ok(x) if x.is_finite() => Ok(Some(x)),
-                        _ => Err(error(
+            for (k, text) in record.iter().enumerate() {
+                if text.is_empty() || text.eq_ignore_ascii_case("nan") {
+                    cells.push(None);
+                    continue;
+                }
+                match text.parse::<f64>() {
+                    Ok(x) if x.is_finite() => cells.push(Some(x)),
+                    _ => {
+                        return Err(error(
                             path,
                             format!(
                                 "line {line}, column `{}`: not a number: `{}`",
-                                header[k],
+                                crate::files::excerpt(&header[k]),
                                 crate::files::excerpt(text)
                             ),
-                        )),
+                        ));
                     }
-                })
-                .collect::<Result<Vec<_>, _>>()?;
-            rows.push(cells);
+                }
+            }
             lines.push(line);
         }
         Ok(Self {
             header,
-            rows,
+            cells,
             lines,
         })
+    }
+
+    /// The rows, each `header.len()` cells.
+    pub(super) fn rows(&self) -> std::slice::ChunksExact<'_, Option<f64>> {
+        self.cells.chunks_exact(self.header.len())
+    }
+
+    /// Number of rows.
+    pub(super) fn len(&self) -> usize {
+        self.lines.len()
     }
 
     /// Index of the column `name` (trimmed, case-insensitive).
@@ -81,25 +100,40 @@ impl Table {
 /// Reads one stream's CSV in this project's format (header `t` and the stream's columns)
 /// into rows.
 pub fn read_rows(path: &Path, id: StreamId) -> Result<Vec<Row>, ImportError> {
-    parse_rows(path, &super::read_input(path)?, id)
+    let table = Table::read(path).map_err(|e| header_hint(e, id))?;
+    rows_of(path, table, id)
 }
 
 /// The rows of stream `id` in the contents of a CSV file in this project's format (`path`
 /// names it in messages): [`read_rows`] without the disk.
 pub fn parse_rows(path: &Path, bytes: &[u8], id: StreamId) -> Result<Vec<Row>, ImportError> {
-    let expected: Vec<&str> = std::iter::once("t")
+    let table = Table::parse(path, bytes).map_err(|e| header_hint(e, id))?;
+    rows_of(path, table, id)
+}
+
+/// The columns of stream `id`'s CSV: `t` and the stream's own.
+fn expected_columns(id: StreamId) -> Vec<&'static str> {
+    std::iter::once("t")
         .chain(id.columns().iter().copied())
-        .collect();
-    let table = Table::parse(path, bytes).map_err(|e| {
-        if e.problem.starts_with("empty file") {
-            error(
-                path,
-                format!("empty file: expected the header `{}`", expected.join(",")),
-            )
-        } else {
-            e
-        }
-    })?;
+        .collect()
+}
+
+/// An empty file's error with the header it should have had.
+fn header_hint(e: ImportError, id: StreamId) -> ImportError {
+    if e.problem.starts_with("empty file") {
+        let expected = expected_columns(id).join(",");
+        error(
+            &e.path,
+            format!("empty file: expected the header `{expected}`"),
+        )
+    } else {
+        e
+    }
+}
+
+/// The rows of stream `id` in `table`, whose header must be the stream's.
+fn rows_of(path: &Path, table: Table, id: StreamId) -> Result<Vec<Row>, ImportError> {
+    let expected = expected_columns(id);
     let units: Vec<String> = std::iter::once("s".to_owned())
         .chain(
             id.header()
@@ -131,8 +165,8 @@ pub fn parse_rows(path: &Path, bytes: &[u8], id: StreamId) -> Result<Vec<Row>, I
             ),
         ));
     }
-    let mut rows = Vec::with_capacity(table.rows.len());
-    for (cells, line) in table.rows.iter().zip(&table.lines) {
+    let mut rows = Vec::with_capacity(table.len());
+    for (cells, line) in table.rows().zip(&table.lines) {
         let Some(t) = cells[0] else {
             rows.push((f64::NAN, None));
             continue;

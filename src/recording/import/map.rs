@@ -300,22 +300,14 @@ impl Source {
                 let values = (names.iter())
                     .map(|v| {
                         let k = column(v.name())?;
-                        Ok(table
-                            .rows
-                            .iter()
-                            .map(|r| r[k].unwrap_or(f64::NAN))
-                            .collect())
+                        Ok(table.rows().map(|r| r[k].unwrap_or(f64::NAN)).collect())
                     })
                     .collect::<Result<Vec<Vec<f64>>, ImportError>>()?;
                 let times = match (&self.time, self.rate) {
-                    (None, Some(_)) => self.clock(table.rows.len())?,
+                    (None, Some(_)) => self.clock(table.len())?,
                     (time, _) => {
                         let k = column(time.as_deref().unwrap_or("t"))?;
-                        table
-                            .rows
-                            .iter()
-                            .map(|r| r[k].unwrap_or(f64::NAN))
-                            .collect()
+                        table.rows().map(|r| r[k].unwrap_or(f64::NAN)).collect()
                     }
                 };
                 (times, values)

@@ -11,7 +11,8 @@ use foxglove::Encode;
 use foxglove::messages::{FrameTransform, PointCloud};
 use mcap::WriteOptions;
 use mcap::records::MessageHeader;
-use std::collections::{BTreeMap, HashMap};
+use std::cmp::Reverse;
+use std::collections::{BTreeMap, BinaryHeap, HashMap};
 use std::io::{Cursor, Seek};
 use std::path::Path;
 
@@ -32,16 +33,36 @@ impl Writer<Cursor<Vec<u8>>> {
         Writer::on(Cursor::new(Vec::new()))
     }
 
-    fn finish(mut self) -> mcap::McapResult<Vec<u8>> {
-        let mut messages = std::mem::take(&mut self.messages);
-        messages.sort_by_key(|(ns, ch, _)| (*ns, *ch));
-        for (ns, channel_id, data) in &messages {
-            self.write_now(*channel_id, *ns, data)?;
+    /// Writes the queued messages and `streams` (each already in time order, encoded as
+    /// they are written: a long recording is never held twice in memory) merged in
+    /// log-time order, ties by channel.
+    fn finish(mut self, streams: Vec<MessageStream<'_>>) -> mcap::McapResult<Vec<u8>> {
+        let mut queued = std::mem::take(&mut self.messages);
+        queued.sort_by_key(|(ns, ch, _)| (*ns, *ch));
+        let mut sources: Vec<MessageStream<'_>> = vec![Box::new(queued.into_iter())];
+        sources.extend(streams);
+        let mut next: Vec<Option<Message>> = sources.iter_mut().map(Iterator::next).collect();
+        let mut heap: BinaryHeap<Reverse<(u64, u16, usize)>> = (next.iter().enumerate())
+            .filter_map(|(k, m)| m.as_ref().map(|(ns, ch, _)| Reverse((*ns, *ch, k))))
+            .collect();
+        while let Some(Reverse((_, _, k))) = heap.pop() {
+            let (ns, channel_id, data) = next[k].take().expect("a message waits for each entry");
+            self.write_now(channel_id, ns, &data)?;
+            next[k] = sources[k].next();
+            if let Some((ns, ch, _)) = &next[k] {
+                heap.push(Reverse((*ns, *ch, k)));
+            }
         }
         self.mcap.finish()?;
         Ok(self.mcap.into_inner().into_inner())
     }
 }
+
+/// A message: log time [ns], channel and encoded bytes.
+type Message = (u64, u16, Vec<u8>);
+
+/// Messages of one channel in time order, encoded on demand.
+type MessageStream<'a> = Box<dyn Iterator<Item = Message> + 'a>;
 
 impl<W: std::io::Write + Seek> Writer<W> {
     pub(super) fn on(out: W) -> mcap::McapResult<Self> {
@@ -163,12 +184,18 @@ pub fn encode(recording: &Recording) -> Result<Vec<u8>, StoreError> {
 fn encode_mcap(rec: &Recording) -> mcap::McapResult<Vec<u8>> {
     let mut w = Writer::new()?;
     write_header(&mut w.mcap, rec)?;
+    let mut streams: Vec<MessageStream<'_>> = Vec::new();
     for (id, track) in rec.streams() {
         let ch = w.stream_channel(id)?;
-        for (i, t) in track.times().iter().enumerate() {
+        let messages = track.times().iter().enumerate().map(move |(i, t)| {
             let ns = nanos(*t);
-            w.messages
-                .push((ns, ch, sample_message(id, ns, track.row(i))));
+            (ns, ch, sample_message(id, ns, track.row(i)))
+        });
+        if track.times().is_sorted() {
+            streams.push(Box::new(messages));
+        } else {
+            // Out of order (a recording built by hand): queued and sorted with the rest.
+            w.messages.extend(messages);
         }
         if id.is_position() {
             let topic = format!("/{}/track", id.path());
@@ -200,7 +227,7 @@ fn encode_mcap(rec: &Recording) -> mcap::McapResult<Vec<u8>> {
             &[("clock", "own clock after a reset")],
         )?;
     }
-    w.finish()
+    w.finish(streams)
 }
 
 /// Writes a recording to `path` atomically.
