@@ -272,16 +272,26 @@ fn every_camera_matches_its_golden_image() {
     let mut gpu = Offscreen::new(320, 180).unwrap();
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
     for mode in CameraMode::ALL {
-        let frame = gpu
-            .render(&Scene::build(
-                &replay,
-                3.9,
-                &ViewOptions {
-                    camera: mode,
-                    ..ViewOptions::default()
-                },
-            ))
-            .unwrap();
+        let scene = Scene::build(
+            &replay,
+            3.9,
+            &ViewOptions {
+                camera: mode,
+                ..ViewOptions::default()
+            },
+        );
+        let frame = gpu.render(&scene).unwrap();
+        let rects = gpu.label_rects(&scene);
+        assert!(rects.len() >= 2, "{}: {} labels", mode.name(), rects.len());
+        for (i, a) in rects.iter().enumerate() {
+            for b in &rects[i + 1..] {
+                assert!(
+                    !a.overlaps(b),
+                    "{}: labels {a:?} and {b:?} overlap",
+                    mode.name()
+                );
+            }
+        }
         let path = dir.join(format!("{}.png", mode.name()));
         if std::env::var_os("SKATER_UPDATE_GOLDEN").is_some() {
             // Writing the golden: there is nothing to compare it with.
@@ -302,4 +312,57 @@ fn every_camera_matches_its_golden_image() {
             far * 100.0
         );
     }
+}
+
+/// Pixels of `color` (within a tolerance) in row `y`: the line's width there.
+fn width_in_row(frame: &RgbaImage, y: u32, color: Color) -> usize {
+    let c = rgb(color);
+    (0..frame.width())
+        .filter(|&x| {
+            let p = frame.get_pixel(x, y);
+            (0..3).all(|k| (p[k] as f32 - c[k]).abs() <= 60.0)
+        })
+        .count()
+}
+
+#[test]
+fn a_line_is_as_wide_in_pixels_near_the_camera_as_far_away() {
+    // One polyline running away from the camera over the ice, 3 px wide, from 2 m to 60 m.
+    let replay = Replay::new(session());
+    let mut scene = Scene::build(&replay, 3.0, &bare());
+    scene.mesh = Default::default();
+    scene.labels.clear();
+    let points: Vec<Vec3> = (0..=58)
+        .map(|k| Vec3::new(0.0, 2.0 + k as f32, 0.0))
+        .collect();
+    let color = palette::MODEL_TRACK;
+    scene.lines = Default::default();
+    for pair in points.windows(2) {
+        scene.lines.segments.push(skater::scene::LineSegment {
+            a: pair[0],
+            b: pair[1],
+            color,
+            width: 3.0,
+        });
+    }
+    scene.camera = CameraPose {
+        eye: Vec3::new(0.0, 0.0, 1.5),
+        target: Vec3::new(0.0, 20.0, 0.0),
+        up: Vec3::Z,
+        fov_y: 50f32.to_radians(),
+    };
+    let mut gpu = Offscreen::new(320, 240).unwrap();
+    let frame = gpu.render(&scene).unwrap();
+    // Rows where the line is near (bottom of the frame) and far (towards the horizon).
+    let rows: Vec<u32> = (0..240)
+        .filter(|&y| width_in_row(&frame, y, color) > 0)
+        .collect();
+    assert!(rows.len() > 60, "the line covers {} rows", rows.len());
+    let near = width_in_row(&frame, rows[rows.len() - 5], color);
+    let far = width_in_row(&frame, rows[rows.len() / 4], color);
+    assert!(
+        (near as i64 - far as i64).abs() <= 1,
+        "near {near} px, far {far} px"
+    );
+    assert!((2..=5).contains(&near), "near {near} px for a 3 px line");
 }

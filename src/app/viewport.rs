@@ -1,7 +1,7 @@
 //! The 3D viewport: the renderer draws the scene into a texture on eframe's own wgpu device,
 //! and egui shows that texture; dragging orbits the camera, scrolling zooms.
 
-use crate::render::{FrameTextures, Renderer, supported_samples};
+use crate::render::{FrameTextures, Renderer};
 use crate::scene::Scene;
 use crate::scene::camera::{CameraMode, Orbit};
 use egui_wgpu::RenderState;
@@ -18,7 +18,9 @@ pub struct Viewport {
 
 impl Viewport {
     pub fn new(gpu: &RenderState) -> Self {
-        let samples = supported_samples(&gpu.adapter, FORMAT);
+        // Lines are anti-aliased in the shader: no multisampling, four times fewer samples
+        // to shade and resolve every frame.
+        let samples = 1;
         Self {
             renderer: Renderer::new(&gpu.device, FORMAT, samples),
             frame: None,

@@ -37,6 +37,9 @@ pub struct RenderArgs {
     /// Seconds of track shown behind the skater.
     #[arg(long, default_value_t = 3.0)]
     trail: f64,
+    /// Smooth the triangles' edges with 4× MSAA (lines are smooth without it).
+    #[arg(long)]
+    msaa: bool,
     /// Show the tracks of the whole straight instead of a trail.
     #[arg(long)]
     whole_straight: bool,
@@ -143,7 +146,7 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
         leg_force: args.leg_force,
         ..ViewOptions::default()
     };
-    let mut offscreen = Offscreen::new(width, height).map_err(Failure::other)?;
+    let mut offscreen = Offscreen::with_msaa(width, height, args.msaa).map_err(Failure::other)?;
     let single = args.time.is_some();
     // Frames go into a hidden folder first and move into place when all are written.
     let staged = match (single, &args.out) {

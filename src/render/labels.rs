@@ -1,6 +1,7 @@
 //! Text labels through egui, drawn over the scene in the same pass targets.
 
 use super::{Renderer, Targets};
+use crate::scene::label_layout::{Placed, ScreenRect, ToPlace, place};
 use crate::scene::{Label, Scene};
 use egui_wgpu::ScreenDescriptor;
 
@@ -24,22 +25,32 @@ impl Renderer {
         };
         let output = self.egui_ctx.run_pass(input, |ctx| {
             let painter = ctx.layer_painter(egui::LayerId::background());
-            for label in &scene.labels {
-                if let Some(pos) = label_position(scene, label, w, h) {
-                    let color = egui::Color32::from_rgb(
-                        (label.color[0] * 255.0) as u8,
-                        (label.color[1] * 255.0) as u8,
-                        (label.color[2] * 255.0) as u8,
+            let font = egui::FontId::proportional(15.0);
+            let shown: Vec<(&Label, glam::Vec2, std::sync::Arc<egui::Galley>)> = (scene
+                .labels
+                .iter())
+            .filter_map(|label| {
+                let anchor = label_anchor(scene, label, w, h)?;
+                let galley =
+                    painter.layout_no_wrap(label.text.clone(), font.clone(), color32(label.color));
+                Some((label, anchor, galley))
+            })
+            .collect();
+            for ((label, _, galley), placed) in shown.iter().zip(layout(scene, &shown, w, h)) {
+                let min = egui::pos2(placed.rect.min.x + PAD, placed.rect.min.y + PAD);
+                let rect = egui::Rect::from_min_size(
+                    egui::pos2(placed.rect.min.x, placed.rect.min.y),
+                    egui::vec2(placed.rect.size.x, placed.rect.size.y),
+                );
+                if let Some(to) = placed.leader {
+                    let from = rect.clamp(egui::pos2(to.x, to.y));
+                    painter.line_segment(
+                        [from, egui::pos2(to.x, to.y)],
+                        egui::Stroke::new(1.0, color32(label.color)),
                     );
-                    let galley = painter.layout_no_wrap(
-                        label.text.clone(),
-                        egui::FontId::proportional(15.0),
-                        color,
-                    );
-                    let rect = egui::Rect::from_min_size(pos, galley.size()).expand(3.0);
-                    painter.rect_filled(rect, 3.0, egui::Color32::from_white_alpha(200));
-                    painter.galley(pos, galley, color);
                 }
+                painter.rect_filled(rect, 3.0, egui::Color32::from_white_alpha(200));
+                painter.galley(min, galley.clone(), color32(label.color));
             }
         });
         let screen = ScreenDescriptor {
@@ -83,11 +94,75 @@ impl Renderer {
     }
 }
 
-/// Where a label's top-left corner goes on screen.
-fn label_position(scene: &Scene, label: &Label, w: f32, h: f32) -> Option<egui::Pos2> {
+/// Padding around a label's text [px].
+const PAD: f32 = 3.0;
+
+fn color32(c: crate::scene::Color) -> egui::Color32 {
+    egui::Color32::from_rgb(
+        (c[0] * 255.0) as u8,
+        (c[1] * 255.0) as u8,
+        (c[2] * 255.0) as u8,
+    )
+}
+
+/// Where a label points: its anchor projected, or its fixed place; `None` off screen.
+fn label_anchor(scene: &Scene, label: &Label, w: f32, h: f32) -> Option<glam::Vec2> {
     let p = match label.screen {
         Some(p) => p,
-        None => scene.camera.project(label.anchor, w, h)? + glam::Vec2::new(6.0, -18.0),
+        None => scene.camera.project(label.anchor, w, h)?,
     };
-    (p.x > -200.0 && p.x < w && p.y > -20.0 && p.y < h).then_some(egui::pos2(p.x, p.y))
+    (p.x > -200.0 && p.x < w && p.y > -20.0 && p.y < h).then_some(p)
+}
+
+/// The labels placed without overlap (see [`crate::scene::label_layout`]).
+fn layout(
+    scene: &Scene,
+    shown: &[(&Label, glam::Vec2, std::sync::Arc<egui::Galley>)],
+    w: f32,
+    h: f32,
+) -> Vec<Placed> {
+    let screen = glam::Vec2::new(w, h);
+    let to_place: Vec<ToPlace> = (shown.iter())
+        .map(|(label, anchor, galley)| ToPlace {
+            anchor: *anchor,
+            size: glam::Vec2::new(galley.size().x, galley.size().y) + glam::Vec2::splat(2.0 * PAD),
+            fixed: label.screen.is_some(),
+        })
+        .collect();
+    place(&to_place, &scene.keep_out_rects(screen), screen)
+}
+
+impl Renderer {
+    /// The rectangles the labels of `scene` take on a target of `size` pixels (as drawn).
+    pub fn label_rects(&mut self, scene: &Scene, size: [u32; 2]) -> Vec<ScreenRect> {
+        let [w, h] = size.map(|x| x as f32);
+        let mut rects = Vec::new();
+        let input = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(w, h),
+            )),
+            ..Default::default()
+        };
+        let _ = self.egui_ctx.run_pass(input, |ctx| {
+            let painter = ctx.layer_painter(egui::LayerId::background());
+            let font = egui::FontId::proportional(15.0);
+            let shown: Vec<_> = (scene.labels.iter())
+                .filter_map(|label| {
+                    let anchor = label_anchor(scene, label, w, h)?;
+                    let galley = painter.layout_no_wrap(
+                        label.text.clone(),
+                        font.clone(),
+                        color32(label.color),
+                    );
+                    Some((label, anchor, galley))
+                })
+                .collect();
+            rects = layout(scene, &shown, w, h)
+                .into_iter()
+                .map(|p| p.rect)
+                .collect();
+        });
+        rects
+    }
 }

@@ -1,17 +1,19 @@
 //! The wgpu renderer: draws a [`Scene`] (triangles, then text labels through egui) into any
 //! colour target, a window surface or an off-screen texture, by the same code path.
 //! Works on downlevel GL adapters (Mesa llvmpipe through EGL) as well as Vulkan, Metal and
-//! DX12: it asks for the limits the adapter has and uses 4× MSAA where the format allows.
+//! DX12: it asks for the limits the adapter has. Lines are widened in pixels and
+//! anti-aliased in the shader, so multisampling is an option (`Offscreen::with_msaa`).
 
 pub mod export;
 mod labels;
 mod offscreen;
+mod pipelines;
 
 pub use offscreen::{FrameTextures, Gpu, Offscreen, supported_samples};
 
 use crate::scene::Scene;
 use glam::Vec3;
-use wgpu::util::DeviceExt;
+use pipelines::{Pipelines, line_buffer, mesh_buffers};
 
 /// Why nothing could be rendered.
 #[derive(Debug, thiserror::Error)]
@@ -26,9 +28,6 @@ pub enum RenderError {
     Readback(String),
 }
 
-/// Floats per vertex: position, normal, colour.
-const VERTEX_FLOATS: usize = 10;
-
 /// The scene shader's uniforms (`Uniforms` in `shaders/scene.wgsl`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
@@ -36,7 +35,8 @@ struct Uniforms {
     view_proj: [f32; 16],
     /// xyz: direction towards the light; w unused.
     light: [f32; 4],
-    /// x: 1 where the target is sRGB (it encodes on write), else 0.
+    /// x: 1 where the target is sRGB (it encodes on write), else 0; y, z: the target's size
+    /// [px] (lines are widened in pixels).
     flags: [f32; 4],
 }
 /// Format of off-screen frames (display values, no sRGB conversion on write).
@@ -45,7 +45,7 @@ pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth2
 
 /// Pipelines and resources for one colour format and sample count.
 pub struct Renderer {
-    pipeline: wgpu::RenderPipeline,
+    pipelines: Pipelines,
     uniforms: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     pub(crate) format: wgpu::TextureFormat,
@@ -101,48 +101,7 @@ impl Renderer {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4];
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("scene"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: (VERTEX_FLOATS * 4) as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &attributes,
-                })],
-            },
-            primitive: wgpu::PrimitiveState {
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: wgpu::MultisampleState {
-                count: sample_count,
-                ..Default::default()
-            },
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format,
-                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pipelines = Pipelines::new(device, &shader, &pipeline_layout, format, sample_count);
         let egui = egui_wgpu::Renderer::new(
             device,
             format,
@@ -154,7 +113,7 @@ impl Renderer {
             },
         );
         Self {
-            pipeline,
+            pipelines,
             uniforms,
             bind_group,
             format,
@@ -185,26 +144,18 @@ impl Renderer {
                 .normalize()
                 .extend(0.0)
                 .to_array(),
-            flags: [if self.format.is_srgb() { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
+            flags: [
+                if self.format.is_srgb() { 1.0 } else { 0.0 },
+                w as f32,
+                h as f32,
+                0.0,
+            ],
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
 
-        let mut vertices = Vec::with_capacity(scene.mesh.vertices.len() * VERTEX_FLOATS);
-        for v in &scene.mesh.vertices {
-            vertices.extend_from_slice(&v.position);
-            vertices.extend_from_slice(&v.normal);
-            vertices.extend_from_slice(&v.color);
-        }
-        let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("scene vertices"),
-            contents: bytemuck::cast_slice(&vertices),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("scene indices"),
-            contents: bytemuck::cast_slice(&scene.mesh.indices),
-            usage: wgpu::BufferUsages::INDEX,
-        });
+        let opaque = mesh_buffers(device, &scene.mesh);
+        let lines = line_buffer(device, &scene.lines);
+        let translucent = mesh_buffers(device, &scene.translucent);
         let [r, g, b, a] = scene.background.map(f64::from);
         let background = if self.format.is_srgb() {
             wgpu::Color {
@@ -240,11 +191,24 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, &self.bind_group, &[]);
-            pass.set_vertex_buffer(0, vertex_buffer.slice(..));
-            pass.set_index_buffer(index_buffer.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..scene.mesh.indices.len() as u32, 0, 0..1);
+            if let Some((vertices, indices, n)) = &opaque {
+                pass.set_pipeline(&self.pipelines.opaque);
+                pass.set_vertex_buffer(0, vertices.slice(..));
+                pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..*n, 0, 0..1);
+            }
+            if let Some((segments, n)) = &lines {
+                pass.set_pipeline(&self.pipelines.lines);
+                pass.set_vertex_buffer(0, segments.slice(..));
+                pass.draw(0..6, 0..*n);
+            }
+            if let Some((vertices, indices, n)) = &translucent {
+                pass.set_pipeline(&self.pipelines.translucent);
+                pass.set_vertex_buffer(0, vertices.slice(..));
+                pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..*n, 0, 0..1);
+            }
         }
         self.draw_labels(device, queue, encoder, targets, scene);
     }

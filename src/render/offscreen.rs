@@ -156,9 +156,21 @@ pub struct Offscreen {
 }
 
 impl Offscreen {
+    /// An off-screen target of `width` × `height` without multisampling: lines are
+    /// anti-aliased in the shader, and a frame costs a quarter of a 4× MSAA one.
     pub fn new(width: u32, height: u32) -> Result<Self, RenderError> {
+        Self::with_msaa(width, height, false)
+    }
+
+    /// An off-screen target with 4× MSAA where the adapter can (smoother triangle edges:
+    /// the skater, the arrows), else without.
+    pub fn with_msaa(width: u32, height: u32, msaa: bool) -> Result<Self, RenderError> {
         let gpu = Gpu::headless()?;
-        let samples = supported_samples(&gpu.adapter, OFFSCREEN_FORMAT);
+        let samples = if msaa {
+            supported_samples(&gpu.adapter, OFFSCREEN_FORMAT)
+        } else {
+            1
+        };
         let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, samples);
         let frame = FrameTextures::new(
             &gpu.device,
@@ -190,6 +202,12 @@ impl Offscreen {
 
     pub fn sample_count(&self) -> u32 {
         self.renderer.sample_count()
+    }
+
+    /// Where the labels of `scene` go in a frame of this size.
+    pub fn label_rects(&mut self, scene: &Scene) -> Vec<crate::scene::label_layout::ScreenRect> {
+        let size = self.frame.size();
+        self.renderer.label_rects(scene, size)
     }
 
     /// Renders `scene` and returns the frame.

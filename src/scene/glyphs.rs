@@ -1,6 +1,8 @@
 //! The glyph layer: the ice force on the active skate as an arrow with its value, the leg
 //! force where asked, the lean arcs of model and measurement, and the time and force scale.
 
+use super::label_layout::degrees;
+use super::lines::width;
 use super::mesh::{arc, v3};
 use super::skater::blade_axes;
 use super::{Frame, Label, palette};
@@ -38,10 +40,9 @@ impl Frame<'_> {
         // Lean: arcs from the vertical towards the inside, model and measurement.
         let arc_centre = skate + Vec3::Z * 0.02;
         let model = s.lean_deg as f32;
-        self.mesh.line(
+        self.lines.polyline(
             &arc(arc_centre, Vec3::Z, -n_out, 0.6, model.to_radians()),
-            0.02,
-            eye,
+            width::ARC,
             palette::LEAN_MODEL,
         );
         let tip = |deg: f32, r: f32| {
@@ -50,23 +51,22 @@ impl Frame<'_> {
         self.labels.push(Label {
             anchor: tip(model, 0.7),
             screen: None,
-            text: format!("model {model:.0}°"),
+            text: format!("model {}", degrees(model)),
             color: palette::LEAN_MODEL,
         });
         let measured =
             (self.replay.recording.lean.get(&active)).and_then(|tr| tr.interpolate(t, 0.05));
         if let Some(measured) = measured {
             let m = measured[0] as f32;
-            self.mesh.line(
+            self.lines.polyline(
                 &arc(arc_centre, Vec3::Z, -n_out, 0.8, m.to_radians()),
-                0.02,
-                eye,
+                width::ARC,
                 palette::LEAN_MEASURED,
             );
             self.labels.push(Label {
                 anchor: tip(m, 0.95),
                 screen: None,
-                text: format!("Xsens {m:.0}°"),
+                text: format!("Xsens {}", degrees(m)),
                 color: palette::LEAN_MEASURED,
             });
         }

@@ -8,6 +8,8 @@
 
 pub mod camera;
 mod glyphs;
+pub mod label_layout;
+pub mod lines;
 mod mesh;
 pub mod palette;
 pub mod rink;
@@ -15,6 +17,7 @@ mod rink_layer;
 mod skater;
 mod tracks;
 
+pub use lines::{LineSegment, Lines};
 pub use mesh::{Mesh, Vertex};
 pub use palette::Color;
 
@@ -89,7 +92,15 @@ impl Default for ViewOptions {
 /// Everything to draw for one frame.
 #[derive(Clone, Debug)]
 pub struct Scene {
+    /// Opaque triangles.
     pub mesh: Mesh,
+    /// Lines of constant width in pixels, drawn over the opaque triangles.
+    pub lines: Lines,
+    /// See-through triangles (the ghost of the previous run), drawn last without hiding
+    /// anything behind them.
+    pub translucent: Mesh,
+    /// Spheres (centre, radius [m]) that labels must not cover: the skater's body.
+    pub keep_out: Vec<(Vec3, f32)>,
     pub labels: Vec<Label>,
     pub camera: CameraPose,
     pub background: Color,
@@ -113,15 +124,13 @@ struct Frame<'a> {
     body: Vec3,
     eye: Vec3,
     mesh: Mesh,
+    lines: Lines,
+    translucent: Mesh,
+    keep_out: Vec<(Vec3, f32)>,
     labels: Vec<Label>,
 }
 
 impl Frame<'_> {
-    /// Width that keeps a line visible at `p` whatever its distance from the eye [m].
-    fn scale(&self, p: Vec3) -> f32 {
-        (p - self.eye).length() * 0.0025
-    }
-
     /// The part of [t0, t1] that the trail shows.
     fn window(&self, t0: f64, t1: f64) -> (f64, f64) {
         match self.view.trail {
@@ -132,6 +141,26 @@ impl Frame<'_> {
 }
 
 impl Scene {
+    /// Where the keep-out spheres lie on a screen of `size` pixels (their bounding squares).
+    pub fn keep_out_rects(&self, size: Vec2) -> Vec<label_layout::ScreenRect> {
+        let right = (self.camera.target - self.camera.eye)
+            .cross(self.camera.up)
+            .normalize_or_zero();
+        (self.keep_out.iter())
+            .filter_map(|(centre, radius)| {
+                let c = self.camera.project(*centre, size.x, size.y)?;
+                let edge = self
+                    .camera
+                    .project(*centre + right * *radius, size.x, size.y)?;
+                let r = (edge - c).length();
+                Some(label_layout::ScreenRect {
+                    min: c - Vec2::splat(r),
+                    size: Vec2::splat(2.0 * r),
+                })
+            })
+            .collect()
+    }
+
     /// The scene of `replay` at time `t`.
     pub fn build(replay: &Replay, t: f64, view: &ViewOptions) -> Scene {
         Self::build_with_ghost(replay, t, view, None)
@@ -172,6 +201,9 @@ impl Scene {
             body,
             eye: camera.eye,
             mesh: Mesh::default(),
+            lines: Lines::default(),
+            translucent: Mesh::default(),
+            keep_out: Vec::new(),
             labels: Vec::new(),
         };
         frame.rink();
@@ -184,6 +216,9 @@ impl Scene {
         frame.glyphs();
         Scene {
             mesh: frame.mesh,
+            lines: frame.lines,
+            translucent: frame.translucent,
+            keep_out: frame.keep_out,
             labels: frame.labels,
             camera,
             background: palette::SKY,

@@ -1,6 +1,7 @@
 //! The skater layer: the upper body as a sphere sized by mass, both blades with heading and
 //! lean (measured where there is a lean sensor), the active one highlighted, and its leg.
 
+use super::lines::width;
 use super::mesh::{BLADE, v3};
 use super::{Frame, body_radius, palette};
 use crate::model::Side;
@@ -25,11 +26,9 @@ impl Frame<'_> {
         let Some(s) = self.sample else { return };
         let rec = &self.replay.recording;
         let t = self.t;
-        (self.mesh).sphere(
-            self.body,
-            body_radius(rec.meta.params().mass),
-            palette::BODY,
-        );
+        let radius = body_radius(rec.meta.params().mass);
+        (self.mesh).sphere(self.body, radius, palette::BODY);
+        self.keep_out.push((self.body, radius));
         let active = s.side;
         for side in [Side::Left, Side::Right] {
             let measured_lean = (rec.lean.get(&side))
@@ -68,7 +67,7 @@ impl Frame<'_> {
             );
             if side == active {
                 let leg = [self.body, position + up * BLADE.z];
-                self.mesh.line(&leg, 0.05, self.eye, palette::LEG);
+                self.lines.polyline(&leg, width::LEG, palette::LEG);
             }
         }
     }

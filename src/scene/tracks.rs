@@ -1,6 +1,7 @@
 //! The track layers: the model's body and skate tracks over the trail, the previous run as a
 //! ghost, and the measured iGPS points and LPM lines (never joined across a gap).
 
+use super::lines::width;
 use super::mesh::v3;
 use super::{Frame, body_radius, palette};
 use crate::model::{Run, Sample, Side};
@@ -23,8 +24,8 @@ impl Frame<'_> {
             .filter(|s| s.t >= a && s.t <= b)
             .collect();
         let track: Vec<Vec3> = part.iter().map(|s| v3(s.x_b, s.y_b, s.z_b)).collect();
-        let width = 0.04f32.max(self.scale(self.body));
-        (self.mesh).line(&track, width, self.eye, palette::MODEL_TRACK);
+        self.lines
+            .polyline(&track, width::TRACK, palette::MODEL_TRACK);
         for side in [Side::Left, Side::Right] {
             // One ribbon per contiguous stretch of this skate on the ice.
             for stretch in part
@@ -49,13 +50,12 @@ impl Frame<'_> {
             .filter(|s| s.t >= a && s.t <= b)
             .map(|s| v3(s.x_b, s.y_b, s.z_b))
             .collect();
-        let width = 0.04f32.max(self.scale(self.body));
-        self.mesh.line(&track, width, self.eye, palette::GHOST);
+        self.lines.polyline(&track, width::TRACK, palette::GHOST);
         if self.view.skater
             && let Some(s) = nearest_sample(run, self.t)
         {
             let radius = body_radius(self.replay.recording.meta.params().mass);
-            (self.mesh).sphere(v3(s.x_b, s.y_b, s.z_b), radius, palette::GHOST);
+            (self.translucent).sphere(v3(s.x_b, s.y_b, s.z_b), radius, palette::GHOST);
         }
     }
 
@@ -84,13 +84,12 @@ impl Frame<'_> {
                 } else {
                     0.008
                 };
-                let width = 0.02f32.max(self.scale(self.body) * 0.6);
                 for run in unbroken_runs(&part.t, track.nominal_period()) {
                     let pts: Vec<Vec3> = part.v[run]
                         .iter()
                         .map(|p| Vec3::new(p[0] as f32, p[1] as f32, height))
                         .collect();
-                    self.mesh.line(&pts, width, self.eye, palette::LPM);
+                    self.lines.polyline(&pts, width::MEASURED, palette::LPM);
                 }
             }
         }
@@ -108,31 +107,10 @@ impl Frame<'_> {
         };
         let points: Vec<Vec3> = part.v.iter().map(lift).collect();
         for p in &points {
-            let r = 0.05f32.max(self.scale(*p) * 1.5);
-            self.mesh.quad(
-                [
-                    *p + Vec3::new(-r, 0.0, 0.0),
-                    *p + Vec3::new(0.0, -r, 0.0),
-                    *p + Vec3::new(r, 0.0, 0.0),
-                    *p + Vec3::new(0.0, r, 0.0),
-                ],
-                Vec3::ZERO,
-                color,
-            );
-            self.mesh.quad(
-                [
-                    *p + Vec3::new(0.0, 0.0, -r),
-                    *p + Vec3::new(0.0, -r, 0.0),
-                    *p + Vec3::new(0.0, 0.0, r),
-                    *p + Vec3::new(0.0, r, 0.0),
-                ],
-                Vec3::ZERO,
-                color,
-            );
+            self.lines.point(*p, width::SAMPLE, color);
         }
-        let width = 0.015f32.max(self.scale(self.body) * 0.5);
         for run in unbroken_runs(&part.t, track.nominal_period()) {
-            self.mesh.line(&points[run], width, self.eye, color);
+            self.lines.polyline(&points[run], width::MEASURED, color);
         }
     }
 }
