@@ -48,11 +48,11 @@ fn esc_in_an_open_menu_closes_the_menu_and_keeps_the_loop() {
     assert!(looped.is_some());
     h.get_by_label("View").click();
     h.run();
-    h.get_by_label("rink markings");
+    h.get_by_label("whole straight (no trail)");
     h.key_press(Key::Escape);
     h.run();
     assert!(
-        h.query_by_label("rink markings").is_none(),
+        h.query_by_label("whole straight (no trail)").is_none(),
         "the menu closed"
     );
     assert_eq!(h.state().timeline().loop_range, looped, "the loop stays");

@@ -30,6 +30,7 @@ fn bare() -> ViewOptions {
         glyphs: false,
         rink_markings: false,
         skater: false,
+        legend: false,
         ..ViewOptions::default()
     }
 }
@@ -75,6 +76,7 @@ fn ice_dominates_a_top_down_frame() {
             4.0,
             &ViewOptions {
                 camera: CameraMode::Top,
+                legend: false,
                 ..ViewOptions::default()
             },
         ))
@@ -269,7 +271,7 @@ fn difference(a: &RgbaImage, b: &RgbaImage) -> (f64, f64) {
 #[test]
 fn every_camera_matches_its_golden_image() {
     let replay = Replay::new(session());
-    let mut gpu = Offscreen::new(320, 180).unwrap();
+    let mut gpu = Offscreen::new(640, 360).unwrap();
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
     for mode in CameraMode::ALL {
         let scene = Scene::build(
@@ -282,6 +284,15 @@ fn every_camera_matches_its_golden_image() {
         );
         let frame = gpu.render(&scene).unwrap();
         let rects = gpu.label_rects(&scene);
+        // The legend is there, in its colours.
+        for item in skater::scene::legend::LEGEND.iter().take(2) {
+            assert!(
+                scene.labels.iter().any(|l| l.text == item.short),
+                "{}: no legend line `{}`",
+                mode.name(),
+                item.short
+            );
+        }
         assert!(rects.len() >= 2, "{}: {} labels", mode.name(), rects.len());
         for (i, a) in rects.iter().enumerate() {
             for b in &rects[i + 1..] {

@@ -105,15 +105,8 @@ impl Viewer {
     }
 
     fn view_menu(&mut self, ui: &mut Ui) {
+        super::legend_toggles(ui, &mut self.view);
         let v = &mut self.view;
-        ui.checkbox(&mut v.igps, "iGPS points");
-        ui.checkbox(&mut v.mocap, "motion-capture markers");
-        ui.checkbox(&mut v.lpm, "LPM line");
-        ui.checkbox(&mut v.model_track, "model trajectory");
-        ui.checkbox(&mut v.glyphs, "force and lean glyphs");
-        ui.checkbox(&mut v.leg_force, "leg force");
-        ui.checkbox(&mut v.ghost, "ghost of the previous run");
-        ui.checkbox(&mut v.rink_markings, "rink markings");
         let mut whole = v.trail.is_none();
         if ui
             .checkbox(&mut whole, "whole straight (no trail)")

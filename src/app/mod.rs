@@ -37,6 +37,7 @@ pub use window::{ViewError, check_display, run};
 
 use crate::render::export;
 use crate::scene::camera::SmoothCamera;
+use crate::scene::legend::LEGEND;
 use crate::scene::{Scene, ViewOptions};
 use dialogs::Pending;
 use egui::Ui;
@@ -446,17 +447,47 @@ impl Viewer {
         let viewport = self.viewport.get_or_insert_with(|| Viewport::new(gpu));
         let k = self.straight;
         let ghost = self.session.ghost_of(k);
+        // The legend is drawn by egui over the view, as toggles.
+        let view = ViewOptions {
+            legend: false,
+            ..self.view
+        };
         let mut scene =
-            Scene::build_with_ghost(&self.session.replay, self.timeline.t, &self.view, ghost);
+            Scene::build_with_ghost(&self.session.replay, self.timeline.t, &view, ghost);
         let goal = scene.camera;
         scene.camera = self.camera.update(goal, ui.input(|i| i.stable_dt));
         let easing = (scene.camera.eye - goal.eye).length() > 1e-3;
         let response = viewport.show(ui, gpu, &scene);
+        legend_overlay(ui, response.rect, &mut self.view);
         let orbited =
             viewport::orbit_from_input(&response, ui, &mut self.view.camera, &mut self.view.orbit);
         if easing || orbited {
             ui.ctx().request_repaint();
         }
+    }
+}
+
+/// The legend over the 3D view's top left: each item's colour and meaning, ticked where
+/// shown (the same list as the View menu).
+fn legend_overlay(ui: &mut Ui, rect: egui::Rect, view: &mut ViewOptions) {
+    egui::Area::new(ui.scope_id().with("legend"))
+        .fixed_pos(rect.left_top() + egui::vec2(8.0, 8.0))
+        .order(egui::Order::Foreground)
+        .show(ui.ctx(), |ui| {
+            egui::Frame::popup(ui.style()).show(ui, |ui| {
+                egui::CollapsingHeader::new("legend")
+                    .default_open(true)
+                    .show(ui, |ui| legend_toggles(ui, view));
+            });
+        });
+}
+
+/// A tick box per legend item, in its colour.
+pub(crate) fn legend_toggles(ui: &mut Ui, view: &mut ViewOptions) {
+    for item in &LEGEND {
+        let [r, g, b, _] = item.color.map(|c| (c * 255.0) as u8);
+        let text = egui::RichText::new(item.name).color(egui::Color32::from_rgb(r, g, b));
+        ui.checkbox((item.toggle)(view), text);
     }
 }
 

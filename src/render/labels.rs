@@ -108,7 +108,10 @@ fn color32(c: crate::scene::Color) -> egui::Color32 {
 /// Where a label points: its anchor projected, or its fixed place; `None` off screen.
 fn label_anchor(scene: &Scene, label: &Label, w: f32, h: f32) -> Option<glam::Vec2> {
     let p = match label.screen {
-        Some(p) => p,
+        Some(p) => glam::Vec2::new(
+            if p.x < 0.0 { w + p.x } else { p.x },
+            if p.y < 0.0 { h + p.y } else { p.y },
+        ),
         None => scene.camera.project(label.anchor, w, h)?,
     };
     (p.x > -200.0 && p.x < w && p.y > -20.0 && p.y < h).then_some(p)

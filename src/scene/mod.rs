@@ -9,6 +9,7 @@
 pub mod camera;
 mod glyphs;
 pub mod label_layout;
+pub mod legend;
 pub mod lines;
 mod mesh;
 pub mod palette;
@@ -29,7 +30,8 @@ use glam::{Vec2, Vec3};
 use mesh::v3;
 use rink::Rink;
 
-/// Text at a point of the world or, with `screen`, at a pixel offset from the top left.
+/// Text at a point of the world or, with `screen`, at a pixel offset from the top left (a
+/// negative offset counts from the right or bottom edge).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Label {
     pub anchor: Vec3,
@@ -67,6 +69,9 @@ pub struct ViewOptions {
     pub trail: Option<f64>,
     /// Arrow length per newton [m/N] (default 1 m per 1000 N).
     pub force_scale: f32,
+    /// The legend of what is shown, in the frame (default on; the app lists it as toggles
+    /// instead).
+    pub legend: bool,
 }
 
 impl Default for ViewOptions {
@@ -85,6 +90,7 @@ impl Default for ViewOptions {
             ghost: true,
             trail: Some(3.0),
             force_scale: 1.0 / 1000.0,
+            legend: true,
         }
     }
 }
@@ -214,6 +220,7 @@ impl Scene {
         frame.measured_tracks();
         frame.skater();
         frame.glyphs();
+        frame.legend();
         Scene {
             mesh: frame.mesh,
             lines: frame.lines,

@@ -1,0 +1,108 @@
+//! The legend of the 3D view: what each colour and shape means, and which view option
+//! shows it. The off-screen frames list the items shown; the app draws the same list as
+//! toggles (one place to show and hide each layer).
+
+use super::palette::{self, Color};
+use super::{Frame, Label, ViewOptions};
+use glam::{Vec2, Vec3};
+
+/// One item of the legend.
+pub struct LegendItem {
+    /// What it is, in full (the app's toggles).
+    pub name: &'static str,
+    /// A word or two (in frames).
+    pub short: &'static str,
+    pub color: Color,
+    /// The view option that shows it.
+    pub toggle: fn(&mut ViewOptions) -> &mut bool,
+}
+
+/// Every item, in the order listed.
+pub const LEGEND: [LegendItem; 9] = [
+    LegendItem {
+        name: "model: body track (line), skate tracks (band)",
+        short: "model tracks",
+        color: palette::MODEL_TRACK,
+        toggle: |v| &mut v.model_track,
+    },
+    LegendItem {
+        name: "iGPS samples (diamonds) and track",
+        short: "iGPS",
+        color: palette::IGPS,
+        toggle: |v| &mut v.igps,
+    },
+    LegendItem {
+        name: "motion-capture markers and tracks",
+        short: "mocap",
+        color: palette::MOCAP,
+        toggle: |v| &mut v.mocap,
+    },
+    LegendItem {
+        name: "LPM lines",
+        short: "LPM",
+        color: palette::LPM,
+        toggle: |v| &mut v.lpm,
+    },
+    LegendItem {
+        name: "ice force (arrow) and lean arcs: model green, Xsens magenta",
+        short: "ice force, lean",
+        color: palette::ICE_FORCE,
+        toggle: |v| &mut v.glyphs,
+    },
+    LegendItem {
+        name: "leg force (arrow)",
+        short: "leg force",
+        color: palette::LEG_FORCE,
+        toggle: |v| &mut v.leg_force,
+    },
+    LegendItem {
+        name: "skater: body, skate on the ice (yellow), swing skate (grey)",
+        short: "skater",
+        color: palette::BODY,
+        toggle: |v| &mut v.skater,
+    },
+    LegendItem {
+        name: "ghost: the run before the last change",
+        short: "ghost (before the change)",
+        color: palette::GHOST,
+        toggle: |v| &mut v.ghost,
+    },
+    LegendItem {
+        name: "rink: lanes, lane line, finish and 500 m start",
+        short: "rink",
+        color: palette::LANE_LINE,
+        toggle: |v| &mut v.rink_markings,
+    },
+];
+
+/// Line height of the legend in frames [px].
+const LINE: f32 = 24.0;
+
+impl Frame<'_> {
+    /// The legend's shown items as screen labels in the bottom left corner.
+    pub(super) fn legend(&mut self) {
+        if !self.view.legend {
+            return;
+        }
+        let mut view = *self.view;
+        let shown: Vec<&LegendItem> = LEGEND
+            .iter()
+            .filter(|item| *(item.toggle)(&mut view))
+            .collect();
+        let n = shown.len();
+        for (k, item) in shown.into_iter().enumerate() {
+            self.labels.push(Label {
+                anchor: Vec3::ZERO,
+                // Negative: from the bottom.
+                screen: Some(Vec2::new(12.0, -(12.0 + LINE * (n - k) as f32))),
+                text: item.short.into(),
+                color: opaque(item.color),
+            });
+        }
+    }
+}
+
+/// `c` without its transparency (text must be readable).
+fn opaque(c: Color) -> Color {
+    [c[0], c[1], c[2], 1.0]
+}
