@@ -111,7 +111,7 @@ fn the_skater_moves_by_its_projected_displacement() {
         let mut scene = Scene::build(&replay, t, &view);
         scene.camera = camera;
         let frame = gpu.render(&scene).unwrap();
-        // The upper-body sphere is lit: take its orange hue over a range of brightness.
+        // The upper-body marker is lit: take its orange hue over a range of brightness.
         let orange: Vec<(u32, u32)> = frame
             .enumerate_pixels()
             .filter(|(_, _, p)| {
@@ -119,11 +119,7 @@ fn the_skater_moves_by_its_projected_displacement() {
             })
             .map(|(x, y, _)| (x, y))
             .collect();
-        assert!(
-            orange.len() > 200,
-            "sphere visible: {} pixels",
-            orange.len()
-        );
+        assert!(orange.len() > 60, "marker visible: {} pixels", orange.len());
         found.push(centroid(&orange));
     }
     let expected =
@@ -376,4 +372,58 @@ fn a_line_is_as_wide_in_pixels_near_the_camera_as_far_away() {
         "near {near} px, far {far} px"
     );
     assert!((2..=5).contains(&near), "near {near} px for a 3 px line");
+}
+
+#[test]
+fn the_ghost_never_hides_the_current_skater() {
+    let replay = Replay::new(session());
+    let t = 3.2;
+    let straight = replay.straight_at(t).unwrap();
+    let mut ghost = straight.run.as_ref().unwrap().clone();
+    // The previous run a little to the side: its body overlaps the current figure.
+    for s in &mut ghost.samples {
+        s.x_b += 0.12;
+    }
+    let view = ViewOptions {
+        skater: true,
+        ghost: true,
+        ..bare()
+    };
+    let mut gpu = Offscreen::new(480, 270).unwrap();
+    let camera = above(
+        replay
+            .sample_at(t)
+            .map(|s| Vec3::new(s.x_b as f32, s.y_b as f32, 0.0))
+            .unwrap(),
+        4.0,
+    );
+    let mut frame = |ghost: Option<&skater::model::Run>| {
+        let mut scene = Scene::build_with_ghost(&replay, t, &view, ghost);
+        scene.camera = camera;
+        gpu.render(&scene).unwrap()
+    };
+    let (alone, with_ghost) = (frame(None), frame(Some(&ghost)));
+    let alpha = palette::GHOST[3];
+    let suit = rgb(palette::SUIT);
+    let mut skater_pixels = 0;
+    let mut changed = 0;
+    for (x, y, p) in alone.enumerate_pixels() {
+        // The current skater's suit, lit or in shade: its blue hue.
+        let is_suit = (p[2] as f32) > 1.4 * p[0] as f32 && (p[2] as f32 - suit[2]).abs() < 90.0;
+        if !is_suit {
+            continue;
+        }
+        skater_pixels += 1;
+        let q = with_ghost.get_pixel(x, y);
+        let change = (0..3)
+            .map(|k| (p[k] as f32 - q[k] as f32).abs())
+            .fold(0.0, f32::max);
+        assert!(change <= alpha * 255.0 + 2.0, "({x}, {y}): {p:?} → {q:?}");
+        changed += usize::from(change > 2.0);
+    }
+    assert!(
+        skater_pixels > 300,
+        "the skater shows: {skater_pixels} pixels"
+    );
+    assert!(changed > 0, "the ghost overlaps the skater somewhere");
 }

@@ -102,6 +102,33 @@ impl Frame<'_> {
     }
 }
 
+/// Length of the top view's scale bar [m].
+const SCALE_BAR: f32 = 5.0;
+
+impl Frame<'_> {
+    /// In the top view, a bar of [`SCALE_BAR`] metres on the ice beside the skater, labelled:
+    /// the view's scale.
+    pub(super) fn scale_bar(&mut self) {
+        if self.view.camera != super::camera::CameraMode::Top || !self.view.legend {
+            return;
+        }
+        let start = Vec3::new(self.body.x + 2.5, self.body.y - 0.5 * SCALE_BAR, 0.01);
+        let end = start + Vec3::Y * SCALE_BAR;
+        let tick = Vec3::X * 0.3;
+        self.lines
+            .polyline(&[start - tick, start + tick], 2.0, palette::TEXT);
+        self.lines.polyline(&[start, end], 3.0, palette::TEXT);
+        self.lines
+            .polyline(&[end - tick, end + tick], 2.0, palette::TEXT);
+        self.labels.push(Label {
+            anchor: (start + end) * 0.5,
+            screen: None,
+            text: format!("{SCALE_BAR:.0} m"),
+            color: palette::TEXT,
+        });
+    }
+}
+
 /// `c` without its transparency (text must be readable).
 fn opaque(c: Color) -> Color {
     [c[0], c[1], c[2], 1.0]

@@ -51,8 +51,6 @@ pub(super) mod width {
     pub const TRACK: f32 = 3.0;
     /// Measured tracks and LPM lines.
     pub const MEASURED: f32 = 2.0;
-    /// The legs.
-    pub const LEG: f32 = 5.0;
     /// Lean arcs.
     pub const ARC: f32 = 2.5;
     /// Measured samples (diamonds).

@@ -221,6 +221,7 @@ impl Scene {
         frame.skater();
         frame.glyphs();
         frame.legend();
+        frame.scale_bar();
         Scene {
             mesh: frame.mesh,
             lines: frame.lines,

@@ -13,6 +13,8 @@ pub const BODY: Color = [0.95, 0.45, 0.05, 1.0];
 pub const ACTIVE_SKATE: Color = [0.95, 0.80, 0.05, 1.0];
 pub const SWING_SKATE: Color = [0.35, 0.35, 0.40, 1.0];
 pub const LEG: Color = [0.30, 0.30, 0.30, 1.0];
+/// The skater's figure: trunk, head and legs (a skin suit).
+pub const SUIT: Color = [0.16, 0.22, 0.45, 1.0];
 pub const MODEL_TRACK: Color = [0.05, 0.55, 0.20, 1.0];
 pub const MODEL_SKATE_TRACK: Color = [0.25, 0.70, 0.35, 1.0];
 pub const IGPS: Color = [0.80, 0.05, 0.55, 1.0];

@@ -1,7 +1,6 @@
 //! The skater layer: the upper body as a sphere sized by mass, both blades with heading and
 //! lean (measured where there is a lean sensor), the active one highlighted, and its leg.
 
-use super::lines::width;
 use super::mesh::{BLADE, v3};
 use super::{Frame, body_radius, palette};
 use crate::model::Side;
@@ -26,10 +25,8 @@ impl Frame<'_> {
         let Some(s) = self.sample else { return };
         let rec = &self.replay.recording;
         let t = self.t;
-        let radius = body_radius(rec.meta.params().mass);
-        (self.mesh).sphere(self.body, radius, palette::BODY);
-        self.keep_out.push((self.body, radius));
         let active = s.side;
+        let mut feet = Vec::new();
         for side in [Side::Left, Side::Right] {
             let measured_lean = (rec.lean.get(&side))
                 .and_then(|tr| tr.interpolate(t, 0.05))
@@ -65,10 +62,60 @@ impl Frame<'_> {
                 0.5 * BLADE,
                 color,
             );
-            if side == active {
-                let leg = [self.body, position + up * BLADE.z];
-                self.lines.polyline(&leg, width::LEG, palette::LEG);
-            }
+            feet.push(position + up * BLADE.z);
         }
+        let heading = Vec3::new(s.vx_b as f32, s.vy_b as f32, 0.0).normalize_or(Vec3::Y);
+        self.figure(heading, &feet);
+        let radius = body_radius(rec.meta.params().mass);
+        self.keep_out
+            .push((self.body + heading * 0.2, radius.max(0.45)));
+    }
+
+    /// The skater's figure around the upper-body point B (the model's upper-body mass,
+    /// marked by a small sphere in its colour): a trunk bent forward along the direction of
+    /// travel, a head, and a leg bent at the knee to each foot (the skate on the ice and,
+    /// where measured, the swing skate). Adult proportions; only B and the feet are data.
+    fn figure(&mut self, heading: Vec3, feet: &[Vec3]) {
+        let b = self.body;
+        let shoulders = b + heading * TRUNK.x + Vec3::Z * TRUNK.y;
+        self.limb(b - Vec3::Z * 0.05, shoulders, 0.15, palette::SUIT);
+        (self.mesh).sphere(
+            shoulders + heading * 0.14 + Vec3::Z * 0.09,
+            HEAD,
+            palette::SUIT,
+        );
+        for &foot in feet {
+            let knee = (b + foot) * 0.5 + heading * 0.18 + Vec3::Z * 0.04;
+            self.limb(b, knee, 0.08, palette::SUIT);
+            self.limb(knee, foot, 0.06, palette::SUIT);
+        }
+        (self.mesh).sphere(b, HIP, palette::BODY);
+    }
+
+    /// A box of half thickness `half` from `a` to `b`.
+    fn limb(&mut self, a: Vec3, b: Vec3, half: f32, color: palette::Color) {
+        let along = b - a;
+        let length = along.length();
+        if length < 1e-4 {
+            return;
+        }
+        let dir = along / length;
+        let side = dir.cross(Vec3::Z).normalize_or(Vec3::X);
+        let third = side.cross(dir);
+        (self.mesh).cuboid(
+            (a + b) * 0.5,
+            [dir, side, third],
+            Vec3::new(0.5 * length, half, half),
+            color,
+        );
     }
 }
+
+/// Where the shoulders are from the upper-body point: forward along the direction of
+/// travel and up [m] (a trunk of about 0.5 m, 25° above the horizontal).
+const TRUNK: glam::Vec2 = glam::Vec2::new(0.45, 0.21);
+/// Radius of the head [m].
+const HEAD: f32 = 0.11;
+/// Radius of the marker of the upper-body point B [m]: a little wider than the trunk, so
+/// that it shows from every side.
+const HIP: f32 = 0.19;
