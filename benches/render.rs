@@ -1,5 +1,6 @@
 //! Rendering speed on this machine's adapter (llvmpipe in CI): one 1280×720 off-screen frame
-//! with readback (goal ≤ 50 ms) and the scene build of one frame (goal ≤ 1 ms).
+//! with readback (goal ≤ 10 ms; also with 4× MSAA, for comparison) and the scene build of
+//! one frame (goal ≤ 1 ms).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use skater::recording::store::load;
@@ -27,6 +28,10 @@ fn render(c: &mut Criterion) {
     group.sample_size(20);
     group.bench_function("frame_1280x720", |b| {
         b.iter(|| offscreen.render(black_box(&scene)).expect("renders"))
+    });
+    let mut msaa = Offscreen::with_msaa(1280, 720, true).expect("an adapter");
+    group.bench_function("frame_1280x720_msaa4", |b| {
+        b.iter(|| msaa.render(black_box(&scene)).expect("renders"))
     });
     group.finish();
 }
