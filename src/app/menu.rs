@@ -105,7 +105,7 @@ impl Viewer {
     }
 
     fn view_menu(&mut self, ui: &mut Ui) {
-        super::legend_toggles(ui, &mut self.view);
+        super::legend_toggles(ui, &mut self.view, false);
         let v = &mut self.view;
         let mut whole = v.trail.is_none();
         if ui

@@ -467,27 +467,31 @@ impl Viewer {
     }
 }
 
-/// The legend over the 3D view's top left: each item's colour and meaning, ticked where
-/// shown (the same list as the View menu).
+/// The legend in the 3D view's bottom left corner: each item's colour and short name
+/// (hover for the meaning in full), ticked where shown (the same list as the View menu).
 fn legend_overlay(ui: &mut Ui, rect: egui::Rect, view: &mut ViewOptions) {
     egui::Area::new(ui.scope_id().with("legend"))
-        .fixed_pos(rect.left_top() + egui::vec2(8.0, 8.0))
+        .pivot(egui::Align2::LEFT_BOTTOM)
+        .fixed_pos(rect.left_bottom() + egui::vec2(8.0, -8.0))
         .order(egui::Order::Foreground)
         .show(ui.ctx(), |ui| {
             egui::Frame::popup(ui.style()).show(ui, |ui| {
                 egui::CollapsingHeader::new("legend")
                     .default_open(true)
-                    .show(ui, |ui| legend_toggles(ui, view));
+                    .show(ui, |ui| legend_toggles(ui, view, true));
             });
         });
 }
 
-/// A tick box per legend item, in its colour.
-pub(crate) fn legend_toggles(ui: &mut Ui, view: &mut ViewOptions) {
+/// A tick box per legend item, in its colour: its short name (the meaning in full on hover)
+/// or its full name.
+pub(crate) fn legend_toggles(ui: &mut Ui, view: &mut ViewOptions, short: bool) {
     for item in &LEGEND {
         let [r, g, b, _] = item.color.map(|c| (c * 255.0) as u8);
-        let text = egui::RichText::new(item.name).color(egui::Color32::from_rgb(r, g, b));
-        ui.checkbox((item.toggle)(view), text);
+        let name = if short { item.short } else { item.name };
+        let text = egui::RichText::new(name).color(egui::Color32::from_rgb(r, g, b));
+        ui.checkbox((item.toggle)(view), text)
+            .on_hover_text(item.name);
     }
 }
 
