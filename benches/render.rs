@@ -24,10 +24,29 @@ fn render(c: &mut Criterion) {
         offscreen.sample_count()
     );
     let scene = Scene::build(&replay, 3.9, &view);
+    eprintln!(
+        "scene: {} vertices, {} triangles, {} line segments, {} labels",
+        scene.mesh.vertices.len(),
+        scene.mesh.indices.len() / 3,
+        scene.lines.segments.len(),
+        scene.labels.len()
+    );
     let mut group = c.benchmark_group("render");
     group.sample_size(20);
     group.bench_function("frame_1280x720", |b| {
         b.iter(|| offscreen.render(black_box(&scene)).expect("renders"))
+    });
+    let mut bare = scene.clone();
+    bare.labels.clear();
+    group.bench_function("frame_1280x720_without_labels", |b| {
+        b.iter(|| offscreen.render(black_box(&bare)).expect("renders"))
+    });
+    let mut empty = bare.clone();
+    empty.mesh = Default::default();
+    empty.lines = Default::default();
+    empty.translucent = Default::default();
+    group.bench_function("frame_1280x720_empty", |b| {
+        b.iter(|| offscreen.render(black_box(&empty)).expect("renders"))
     });
     let mut msaa = Offscreen::with_msaa(1280, 720, true).expect("an adapter");
     group.bench_function("frame_1280x720_msaa4", |b| {

@@ -32,7 +32,7 @@ impl Common<'_> {
         label: &str,
         entry: (&str, &str),
         buffer: wgpu::VertexBufferLayout<'_>,
-        depth_write: bool,
+        see_through: bool,
     ) -> wgpu::RenderPipeline {
         self.device
             .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -50,7 +50,7 @@ impl Common<'_> {
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
                     format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(depth_write),
+                    depth_write_enabled: Some(!see_through),
                     depth_compare: Some(wgpu::CompareFunction::LessEqual),
                     stencil: Default::default(),
                     bias: Default::default(),
@@ -65,7 +65,9 @@ impl Common<'_> {
                     compilation_options: Default::default(),
                     targets: &[Some(wgpu::ColorTargetState {
                         format: self.format,
-                        blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                        // Opaque triangles replace what is there (blending costs a read of
+                        // every pixel they cover); lines and the ghost blend.
+                        blend: see_through.then_some(wgpu::BlendState::ALPHA_BLENDING),
                         write_mask: wgpu::ColorWrites::ALL,
                     })],
                 }),
@@ -105,9 +107,9 @@ impl Pipelines {
             attributes: &segment,
         };
         Self {
-            opaque: common.pipeline("opaque", ("vs_main", "fs_main"), triangles(), true),
-            lines: common.pipeline("lines", ("vs_line", "fs_line"), segments, false),
-            translucent: common.pipeline("translucent", ("vs_main", "fs_main"), triangles(), false),
+            opaque: common.pipeline("opaque", ("vs_main", "fs_main"), triangles(), false),
+            lines: common.pipeline("lines", ("vs_line", "fs_line"), segments, true),
+            translucent: common.pipeline("translucent", ("vs_main", "fs_main"), triangles(), true),
         }
     }
 }
