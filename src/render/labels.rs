@@ -1,21 +1,30 @@
-//! Text labels through egui, drawn over the scene in the same pass targets.
+//! Text labels through egui: laid out (without overlap) and tessellated before the scene's
+//! pass, painted at its end, in the same pass.
 
-use super::{Renderer, Targets};
+use super::Renderer;
 use crate::scene::label_layout::{Placed, ScreenRect, ToPlace, place};
 use crate::scene::{Label, Scene};
 use egui_wgpu::ScreenDescriptor;
 
+/// Labels tessellated and their buffers uploaded: ready to paint.
+pub(super) struct PreparedLabels {
+    jobs: Vec<egui::ClippedPrimitive>,
+    screen: ScreenDescriptor,
+    free: Vec<egui::TextureId>,
+}
+
 impl Renderer {
-    /// Text labels through egui, on top of the scene.
-    pub(super) fn draw_labels(
+    /// Lays out and tessellates the labels of `scene` for a target of `size` pixels and
+    /// uploads what they need; call before the pass that paints them.
+    pub(super) fn prepare_labels(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         encoder: &mut wgpu::CommandEncoder,
-        targets: &Targets,
+        size: [u32; 2],
         scene: &Scene,
-    ) {
-        let [w, h] = targets.size.map(|x| x as f32);
+    ) -> PreparedLabels {
+        let [w, h] = size.map(|x| x as f32);
         let input = egui::RawInput {
             screen_rect: Some(egui::Rect::from_min_size(
                 egui::Pos2::ZERO,
@@ -54,7 +63,7 @@ impl Renderer {
             }
         });
         let screen = ScreenDescriptor {
-            size_in_pixels: targets.size,
+            size_in_pixels: size,
             pixels_per_point: 1.0,
         };
         let jobs = self.egui_ctx.tessellate(output.shapes, 1.0);
@@ -68,28 +77,26 @@ impl Renderer {
             .egui
             .update_buffers(device, queue, encoder, &jobs, &screen);
         queue.submit(extra);
-        {
-            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("labels"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: targets.color,
-                    depth_slice: None,
-                    resolve_target: targets.resolve,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            self.egui
-                .render(&mut pass.forget_lifetime(), &jobs, &screen);
+        PreparedLabels {
+            jobs,
+            screen,
+            free: textures.free.drain().collect(),
         }
-        for id in textures.free.drain() {
-            self.egui.free_texture(&id);
+    }
+
+    /// Paints prepared labels into `pass` (on top of what it drew).
+    pub(super) fn paint_labels(
+        &self,
+        pass: &mut wgpu::RenderPass<'static>,
+        labels: &PreparedLabels,
+    ) {
+        self.egui.render(pass, &labels.jobs, &labels.screen);
+    }
+
+    /// Frees what the painted labels no longer need.
+    pub(super) fn finish_labels(&mut self, labels: PreparedLabels) {
+        for id in &labels.free {
+            self.egui.free_texture(id);
         }
     }
 }

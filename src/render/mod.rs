@@ -107,7 +107,8 @@ impl Renderer {
             format,
             egui_wgpu::RendererOptions {
                 msaa_samples: sample_count,
-                depth_stencil_format: None,
+                // Painted in the scene's pass, which has depth.
+                depth_stencil_format: Some(DEPTH_FORMAT),
                 dithering: false,
                 predictable_texture_filtering: true,
             },
@@ -153,6 +154,7 @@ impl Renderer {
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
 
+        let labels = self.prepare_labels(device, queue, encoder, targets.size, scene);
         let opaque = mesh_buffers(device, &scene.mesh);
         let lines = line_buffer(device, &scene.lines);
         let translucent = mesh_buffers(device, &scene.translucent);
@@ -168,29 +170,31 @@ impl Renderer {
             wgpu::Color { r, g, b, a }
         };
         {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("scene"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: targets.color,
-                    depth_slice: None,
-                    resolve_target: targets.resolve,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(background),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: targets.depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
+            let mut pass = encoder
+                .begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("scene"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: targets.color,
+                        depth_slice: None,
+                        resolve_target: targets.resolve,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(background),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: targets.depth,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Discard,
+                        }),
+                        stencil_ops: None,
                     }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                })
+                .forget_lifetime();
             pass.set_bind_group(0, &self.bind_group, &[]);
             if let Some((vertices, indices, n)) = &opaque {
                 pass.set_pipeline(&self.pipelines.opaque);
@@ -209,8 +213,9 @@ impl Renderer {
                 pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..*n, 0, 0..1);
             }
+            self.paint_labels(&mut pass, &labels);
         }
-        self.draw_labels(device, queue, encoder, targets, scene);
+        self.finish_labels(labels);
     }
 }
 
