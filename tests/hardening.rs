@@ -544,3 +544,17 @@ fn frame_ranges_that_overflow_and_oversized_plans_are_refused() {
     ]);
     assert!(refused(&out, "huge plan").contains("larger than the limit"));
 }
+
+#[test]
+fn c3d_files_that_made_the_reader_loop_or_allocate_without_bound_are_refused() {
+    // Found by the fuzz target: a parameter name of -128 characters and a damaged parameter
+    // type sent c3dio's parameter walk round for ever; a last frame before the first made it
+    // size its grid at 65 536 frames (102 GB). Each must be refused at once, in one line.
+    let dir = tempfile::tempdir().unwrap();
+    for k in [86912, 194896, 247088] {
+        let (out, written) = import(dir.path(), "--c3d", &case(&format!("c3d-case-{k}.c3d")));
+        let err = refused(&out, &format!("c3d case {k}"));
+        assert!(err.contains("damaged C3D file"), "{err}");
+        assert!(!written.exists());
+    }
+}

@@ -37,6 +37,18 @@ impl C3dData {
         if bytes.len() < 512 || bytes[1] != 0x50 {
             return Err(error(path, "not a C3D file (no C3D header)"));
         }
+        if !header_fits(bytes) {
+            return Err(error(
+                path,
+                "damaged C3D file: its header claims more frames and markers than the file holds",
+            ));
+        }
+        if !parameter_chain_ends(bytes) {
+            return Err(error(
+                path,
+                "damaged C3D file: its parameter records do not hold together (offsets that point back, too many records, or a parameter larger than the section or of no C3D type)",
+            ));
+        }
         let c3d = std::panic::catch_unwind(|| C3d::from_bytes(bytes).map_err(|e| format!("{e:?}")))
             .map_err(|_| error(path, "damaged C3D file"))?
             .map_err(|e| error(path, format!("damaged C3D file: {e}")))?;
@@ -267,4 +279,90 @@ fn parameter(bytes: &[u8], group: &str, name: &str) -> Option<Parameter> {
     (found.into_iter())
         .find(|(id, label, _)| *id == group_id && label.trim() == name)
         .map(|(_, _, p)| p)
+}
+
+/// Whether the parameter records of a C3D file hold together: followed by their offsets as the reader
+/// follows them (from byte 512 up to the data's first block; an offset counts from its own
+/// position), only ever move forward and are at most [`MAX_PARAMETERS`], so that reading them
+/// ends soon. A damaged offset that points back makes the reader loop and grow without
+/// bound; tiny offsets make it read millions of records.
+fn parameter_chain_ends(bytes: &[u8]) -> bool {
+    let processor = bytes.get(512 + 3).copied().unwrap_or(84);
+    let u16_at = |b: &[u8], at: usize| -> Option<usize> {
+        let w = b.get(at..at + 2)?;
+        Some(usize::from(match processor {
+            86 => u16::from_be_bytes([w[0], w[1]]),
+            _ => u16::from_le_bytes([w[0], w[1]]),
+        }))
+    };
+    let Some(data_start) = u16_at(bytes, 16) else {
+        return true;
+    };
+    let end = (512 * data_start.saturating_sub(1)).min(bytes.len());
+    let Some(section) = bytes.get(512..end) else {
+        return true;
+    };
+    let mut index = 4;
+    for _ in 0..=MAX_PARAMETERS {
+        if index + 1 >= section.len() || section[index + 1] as i8 == 0 {
+            return true;
+        }
+        // A name of -128 characters has no absolute value in an i8 (the reader's index
+        // would run backwards).
+        if section[index] == 0x80 {
+            return false;
+        }
+        let name = usize::from((section[index] as i8).unsigned_abs());
+        let at = index + 2 + name;
+        let Some(offset) = u16_at(section, at) else {
+            return true;
+        };
+        let next = at + offset;
+        if next <= index {
+            return false;
+        }
+        // A parameter (a positive id; groups have negative ones) holds `ndims` dimensions and
+        // its data of a C3D type (-1 char, 1 byte, 2 int16, 4 float), all within the section.
+        if section[index + 1] as i8 > 0 {
+            let body = at + 2;
+            let (Some(&kind), Some(&ndims)) = (section.get(body), section.get(body + 1)) else {
+                return false;
+            };
+            let Some(dims) = section.get(body + 2..body + 2 + usize::from(ndims)) else {
+                return false;
+            };
+            // Counted without overflow: a damaged dimension list can claim 255⁹ elements.
+            let size = (dims.iter()).try_fold(usize::from((kind as i8).unsigned_abs()), |n, &d| {
+                n.checked_mul(usize::from(d))
+            });
+            let fits =
+                size.is_some_and(|size| body + 2 + usize::from(ndims) + size <= section.len());
+            if ![-1, 1, 2, 4].contains(&(kind as i8)) || !fits {
+                return false;
+            }
+        }
+        index = next;
+    }
+    false
+}
+
+/// Most parameter records a C3D file may have (real ones have a few hundred).
+const MAX_PARAMETERS: usize = 20_000;
+
+/// Whether the header's frame range and marker count fit the file: the reader sizes its
+/// grid from them before it reads a sample (a last frame before the first wraps around to
+/// 65 536 frames), at 8 bytes a marker and frame at the least.
+fn header_fits(bytes: &[u8]) -> bool {
+    let processor = bytes.get(512 + 3).copied().unwrap_or(84);
+    let word = |at: usize| -> Option<usize> {
+        let w = bytes.get(at..at + 2)?;
+        Some(usize::from(match processor {
+            86 => u16::from_be_bytes([w[0], w[1]]),
+            _ => u16::from_le_bytes([w[0], w[1]]),
+        }))
+    };
+    let (Some(markers), Some(first), Some(last)) = (word(2), word(6), word(8)) else {
+        return false;
+    };
+    last >= first && (last - first + 1) * markers.max(1) * 8 <= bytes.len() + 8 * markers
 }
