@@ -122,14 +122,6 @@ fn records(data: &[u8], start: usize) -> (Vec<Record>, Vec<u8>) {
     (out, data[pos.min(data.len())..].to_vec())
 }
 
-fn join(records: &[Record], out: &mut Vec<u8>) {
-    for (opcode, body) in records {
-        out.push(*opcode);
-        out.extend((body.len() as u64).to_le_bytes());
-        out.extend(body);
-    }
-}
-
 /// One structural mutation of a list of records: a body's bytes, its length field (by
 /// writing the record with another length), its opcode, or the records' order and number.
 fn mutate_records(u: &mut Unstructured, list: &mut Vec<Record>) -> Result<Option<(usize, u64)>> {
@@ -282,7 +274,7 @@ pub fn mcap(u: &mut Unstructured, seed: &[u8]) -> Result<Vec<u8>> {
             } else {
                 bytes(u, &mut list[k].1)?;
             }
-            join(&list, &mut out);
+            join_with_length(&list, None, &mut out);
         }
     }
     out.extend(trailer);

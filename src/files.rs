@@ -39,14 +39,10 @@ pub fn stage(
             "not a regular file; refusing to replace it",
         ));
     }
-    let dir = match target.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
     let tmp = tempfile::Builder::new()
         .prefix(".skater-")
         .suffix(".tmp")
-        .tempfile_in(dir)?;
+        .tempfile_in(folder_of(&target))?;
     let mut out = BufWriter::new(tmp);
     write(&mut out)?;
     let tmp = out.into_inner().map_err(io::IntoInnerError::into_error)?;
@@ -72,6 +68,14 @@ impl Staged {
     pub fn commit(self) -> io::Result<()> {
         self.tmp.persist(&self.target).map_err(|e| e.error)?;
         Ok(())
+    }
+}
+
+/// The folder `path` lies in (`.` for a bare file name).
+pub fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
     }
 }
 
@@ -150,20 +154,24 @@ pub const EXCERPT: usize = 40;
 /// The start of `text` for quoting in a message: at most [`EXCERPT`] characters, control
 /// characters escaped, `…` where it was cut.
 pub fn excerpt(text: &str) -> String {
-    let mut out: String = (text.chars().take(EXCERPT))
-        .flat_map(|c| {
-            let escaped: Vec<char> = if c.is_control() {
-                c.escape_default().collect()
-            } else {
-                vec![c]
-            };
-            escaped
-        })
-        .collect();
+    let mut out = String::new();
+    for c in text.chars().take(EXCERPT) {
+        push_printable(&mut out, c);
+    }
     if text.chars().nth(EXCERPT).is_some() {
         out.push('…');
     }
     out
+}
+
+/// Appends `c` to `out`, a control character escaped (`\u{1b}`) so that a terminal shows
+/// it instead of obeying it.
+pub fn push_printable(out: &mut String, c: char) {
+    if c.is_control() {
+        out.extend(c.escape_default());
+    } else {
+        out.push(c);
+    }
 }
 
 /// A folder of outputs (frames, say) filled in a hidden folder beside its destination and
@@ -180,14 +188,10 @@ impl StagedDir {
         if target.exists() && !target.is_dir() {
             return Err(io::Error::other("exists and is not a folder"));
         }
-        let parent = match target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
         let tmp = tempfile::Builder::new()
             .prefix(".skater-")
             .suffix(".tmp")
-            .tempdir_in(parent)?;
+            .tempdir_in(folder_of(target))?;
         Ok(Self {
             tmp,
             target: target.to_owned(),

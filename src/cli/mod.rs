@@ -146,11 +146,7 @@ fn printable(text: &str) -> String {
         }
         let chars = word.chars().count();
         for c in word.chars().take(QUOTE_LIMIT) {
-            if c.is_control() {
-                out.extend(c.escape_default());
-            } else {
-                out.push(c);
-            }
+            skater::files::push_printable(&mut out, c);
         }
         if chars > QUOTE_LIMIT {
             out += &format!("… ({} more characters)", chars - QUOTE_LIMIT);

@@ -255,10 +255,7 @@ fn output_folder(dir: &Path) -> Result<(), Failure> {
             dir.display()
         )));
     }
-    let parent = match dir.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
+    let parent = skater::files::folder_of(dir);
     if !parent.is_dir() {
         return Err(Failure::input(anyhow!(
             "--csv {}: the folder {} does not exist",

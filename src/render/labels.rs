@@ -25,26 +25,9 @@ impl Renderer {
         scene: &Scene,
     ) -> PreparedLabels {
         let [w, h] = size.map(|x| x as f32);
-        let input = egui::RawInput {
-            screen_rect: Some(egui::Rect::from_min_size(
-                egui::Pos2::ZERO,
-                egui::vec2(w, h),
-            )),
-            ..Default::default()
-        };
-        let output = self.egui_ctx.run_pass(input, |ctx| {
+        let output = self.egui_ctx.run_pass(screen_input(w, h), |ctx| {
             let painter = ctx.layer_painter(egui::LayerId::background());
-            let font = egui::FontId::proportional(15.0);
-            let shown: Vec<(&Label, glam::Vec2, std::sync::Arc<egui::Galley>)> = (scene
-                .labels
-                .iter())
-            .filter_map(|label| {
-                let anchor = label_anchor(scene, label, w, h)?;
-                let galley =
-                    painter.layout_no_wrap(label.text.clone(), font.clone(), color32(label.color));
-                Some((label, anchor, galley))
-            })
-            .collect();
+            let shown = shown_labels(&painter, scene, w, h);
             for ((label, _, galley), placed) in shown.iter().zip(layout(scene, &shown, w, h)) {
                 let min = egui::pos2(placed.rect.min.x + PAD, placed.rect.min.y + PAD);
                 let rect = egui::Rect::from_min_size(
@@ -124,13 +107,35 @@ fn label_anchor(scene: &Scene, label: &Label, w: f32, h: f32) -> Option<glam::Ve
     (p.x > -200.0 && p.x < w && p.y > -20.0 && p.y < h).then_some(p)
 }
 
+/// A label on screen: its anchor there and its text laid out.
+type Shown<'a> = (&'a Label, glam::Vec2, std::sync::Arc<egui::Galley>);
+
+/// An egui frame the size of the target.
+fn screen_input(w: f32, h: f32) -> egui::RawInput {
+    egui::RawInput {
+        screen_rect: Some(egui::Rect::from_min_size(
+            egui::Pos2::ZERO,
+            egui::vec2(w, h),
+        )),
+        ..Default::default()
+    }
+}
+
+/// The labels of `scene` that are on a screen of `w` × `h`, laid out.
+fn shown_labels<'a>(painter: &egui::Painter, scene: &'a Scene, w: f32, h: f32) -> Vec<Shown<'a>> {
+    let font = egui::FontId::proportional(15.0);
+    (scene.labels.iter())
+        .filter_map(|label| {
+            let anchor = label_anchor(scene, label, w, h)?;
+            let galley =
+                painter.layout_no_wrap(label.text.clone(), font.clone(), color32(label.color));
+            Some((label, anchor, galley))
+        })
+        .collect()
+}
+
 /// The labels placed without overlap (see [`crate::scene::label_layout`]).
-fn layout(
-    scene: &Scene,
-    shown: &[(&Label, glam::Vec2, std::sync::Arc<egui::Galley>)],
-    w: f32,
-    h: f32,
-) -> Vec<Placed> {
+fn layout(scene: &Scene, shown: &[Shown<'_>], w: f32, h: f32) -> Vec<Placed> {
     let screen = glam::Vec2::new(w, h);
     let to_place: Vec<ToPlace> = (shown.iter())
         .map(|(label, anchor, galley)| ToPlace {
@@ -147,27 +152,9 @@ impl Renderer {
     pub fn label_rects(&mut self, scene: &Scene, size: [u32; 2]) -> Vec<ScreenRect> {
         let [w, h] = size.map(|x| x as f32);
         let mut rects = Vec::new();
-        let input = egui::RawInput {
-            screen_rect: Some(egui::Rect::from_min_size(
-                egui::Pos2::ZERO,
-                egui::vec2(w, h),
-            )),
-            ..Default::default()
-        };
-        let _ = self.egui_ctx.run_pass(input, |ctx| {
+        let _ = self.egui_ctx.run_pass(screen_input(w, h), |ctx| {
             let painter = ctx.layer_painter(egui::LayerId::background());
-            let font = egui::FontId::proportional(15.0);
-            let shown: Vec<_> = (scene.labels.iter())
-                .filter_map(|label| {
-                    let anchor = label_anchor(scene, label, w, h)?;
-                    let galley = painter.layout_no_wrap(
-                        label.text.clone(),
-                        font.clone(),
-                        color32(label.color),
-                    );
-                    Some((label, anchor, galley))
-                })
-                .collect();
+            let shown = shown_labels(&painter, scene, w, h);
             rects = layout(scene, &shown, w, h)
                 .into_iter()
                 .map(|p| p.rect)

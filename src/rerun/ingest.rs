@@ -96,27 +96,21 @@ impl Decoder {
         // The SDK saturates times it cannot hold (±inf, NaN, beyond ±292 years) to the ends
         // of its range: those are no times at all.
         let saturated = |ns: i64| ns == i64::MAX || ns <= i64::MIN + 1;
-        let seconds: Vec<f64> = match time.timeline().typ() {
+        // Timestamps count from the first one seen; durations from zero.
+        let epoch = match time.timeline().typ() {
             TimeType::Sequence => {
                 self.untimed += raw.len();
                 return;
             }
-            TimeType::TimestampNs => {
-                let epoch = *self.epoch.get_or_insert(raw.first().copied().unwrap_or(0));
-                (raw.iter())
-                    .map(|&ns| match saturated(ns) {
-                        true => f64::NAN,
-                        false => (i128::from(ns) - i128::from(epoch)) as f64 * 1e-9,
-                    })
-                    .collect()
-            }
-            _ => (raw.iter())
-                .map(|&ns| match saturated(ns) {
-                    true => f64::NAN,
-                    false => ns as f64 * 1e-9,
-                })
-                .collect(),
+            TimeType::TimestampNs => *self.epoch.get_or_insert(raw.first().copied().unwrap_or(0)),
+            _ => 0,
         };
+        let seconds: Vec<f64> = (raw.iter())
+            .map(|&ns| match saturated(ns) {
+                true => f64::NAN,
+                false => (i128::from(ns) - i128::from(epoch)) as f64 * 1e-9,
+            })
+            .collect();
         let before = out.len();
         match stream {
             StreamId::Igps(_) | StreamId::Lpm(_) | StreamId::Mocap(_) => {

@@ -229,13 +229,7 @@ fn parameter(bytes: &[u8], group: &str, name: &str) -> Option<Parameter> {
     let head = bytes.get(start..start + 4)?;
     let (blocks, processor) = (usize::from(head[2]), head[3]);
     let end = (start + blocks * 512).min(bytes.len());
-    let word = |at: usize| -> Option<i16> {
-        let b = bytes.get(at..at + 2)?;
-        Some(match processor {
-            86 => i16::from_be_bytes([b[0], b[1]]),
-            _ => i16::from_le_bytes([b[0], b[1]]),
-        })
-    };
+    let word = |at: usize| word(bytes, at, processor).map(|w| w as i16);
     let mut groups: Vec<(i8, String)> = Vec::new();
     let mut found: Vec<(i8, String, Parameter)> = Vec::new();
     let mut at = start + 4;
@@ -287,14 +281,8 @@ fn parameter(bytes: &[u8], group: &str, name: &str) -> Option<Parameter> {
 /// ends soon. A damaged offset that points back makes the reader loop and grow without
 /// bound; tiny offsets make it read millions of records.
 fn parameter_chain_ends(bytes: &[u8]) -> bool {
-    let processor = bytes.get(512 + 3).copied().unwrap_or(84);
-    let u16_at = |b: &[u8], at: usize| -> Option<usize> {
-        let w = b.get(at..at + 2)?;
-        Some(usize::from(match processor {
-            86 => u16::from_be_bytes([w[0], w[1]]),
-            _ => u16::from_le_bytes([w[0], w[1]]),
-        }))
-    };
+    let processor = reader_processor(bytes);
+    let u16_at = |b: &[u8], at: usize| word(b, at, processor).map(usize::from);
     let Some(data_start) = u16_at(bytes, 16) else {
         return true;
     };
@@ -353,16 +341,26 @@ const MAX_PARAMETERS: usize = 20_000;
 /// grid from them before it reads a sample (a last frame before the first wraps around to
 /// 65 536 frames), at 8 bytes a marker and frame at the least.
 fn header_fits(bytes: &[u8]) -> bool {
-    let processor = bytes.get(512 + 3).copied().unwrap_or(84);
-    let word = |at: usize| -> Option<usize> {
-        let w = bytes.get(at..at + 2)?;
-        Some(usize::from(match processor {
-            86 => u16::from_be_bytes([w[0], w[1]]),
-            _ => u16::from_le_bytes([w[0], w[1]]),
-        }))
-    };
+    let processor = reader_processor(bytes);
+    let word = |at: usize| word(bytes, at, processor).map(usize::from);
     let (Some(markers), Some(first), Some(last)) = (word(2), word(6), word(8)) else {
         return false;
     };
     last >= first && (last - first + 1) * markers.max(1) * 8 <= bytes.len() + 8 * markers
+}
+
+/// The 16-bit word at `at`, in the byte order of C3D `processor` (86: MIPS, big-endian;
+/// Intel and DEC little-endian).
+fn word(bytes: &[u8], at: usize, processor: u8) -> Option<u16> {
+    let w = bytes.get(at..at + 2)?;
+    Some(match processor {
+        86 => u16::from_be_bytes([w[0], w[1]]),
+        _ => u16::from_le_bytes([w[0], w[1]]),
+    })
+}
+
+/// The processor type as c3dio reads it: from the parameter section's header, which it takes
+/// to start at byte 512.
+fn reader_processor(bytes: &[u8]) -> u8 {
+    bytes.get(512 + 3).copied().unwrap_or(84)
 }

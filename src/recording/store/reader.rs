@@ -124,7 +124,9 @@ impl RecordingFile {
         Ok(reader.finish())
     }
 
-    /// Reads one top-level record at `offset` (opcode, length, body) into memory.
+    /// Reads one top-level record at `offset` (opcode, length, body) into memory: a length
+    /// that does not fit the file (or [`RECORD_LIMIT`]) is damage, a failing read an I/O
+    /// error.
     fn record_at(&mut self, offset: u64, length: u64) -> Result<Vec<u8>, StoreError> {
         let damaged = |detail: String| StoreError::Damaged {
             path: self.path.clone(),
@@ -143,7 +145,10 @@ impl RecordingFile {
         self.file
             .seek(SeekFrom::Start(offset))
             .and_then(|_| self.file.read_exact(&mut buf))
-            .map_err(|e| damaged(e.to_string()))?;
+            .map_err(|source| StoreError::Io {
+                path: self.path.clone(),
+                source,
+            })?;
         Ok(buf)
     }
 
@@ -265,28 +270,18 @@ impl RecordingFile {
             .filter(|c| c.message_end_time >= window.0 && c.message_start_time < window.1)
             .cloned()
             .collect();
-        let mut buffer = Vec::new();
         for index in chunks {
-            let length = usize::try_from(index.chunk_length).ok();
-            let fits = index
-                .chunk_start_offset
-                .checked_add(index.chunk_length)
-                .is_some_and(|end| end <= self.len);
-            let Some(length) = length.filter(|&l| fits && l >= 9) else {
-                decoder.damage(format!(
-                    "skipped the chunk at byte {}: its index points outside the file",
-                    index.chunk_start_offset
-                ));
-                continue;
+            let buffer = match self.record_at(index.chunk_start_offset, index.chunk_length) {
+                Ok(buffer) => buffer,
+                Err(e @ StoreError::Io { .. }) => return Err(e),
+                Err(_) => {
+                    decoder.damage(format!(
+                        "skipped the chunk at byte {}: its index points outside the file",
+                        index.chunk_start_offset
+                    ));
+                    continue;
+                }
             };
-            buffer.resize(length, 0);
-            self.file
-                .seek(SeekFrom::Start(index.chunk_start_offset))
-                .and_then(|_| self.file.read_exact(&mut buffer))
-                .map_err(|source| StoreError::Io {
-                    path: self.path.clone(),
-                    source,
-                })?;
             match chunk_record(&buffer, 0, index.chunk_length) {
                 Some(record) => decoder.chunk(&mut rec, record, Some(window)),
                 None => decoder.damage(format!(
