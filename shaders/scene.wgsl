@@ -2,11 +2,16 @@
 // otherwise). Colours are display (sRGB-encoded) values; on an sRGB target, which encodes on
 // write, they are decoded to linear first, so every target shows the same pixels.
 
+// Whether the target is sRGB (it encodes on write), fixed per pipeline: a constant rather
+// than a uniform, so that a software rasteriser (llvmpipe runs both sides of a branch
+// under a mask) does not pay three `pow` a pixel on targets that need no decoding.
+override SRGB_TARGET: bool = false;
+
 struct Uniforms {
     view_proj: mat4x4<f32>,
     // xyz: direction towards the light; w unused.
     light: vec4<f32>,
-    // x > 0.5: the target is sRGB (it encodes on write); y, z: the target's size [px].
+    // x unused; y, z: the target's size [px].
     flags: vec4<f32>,
 };
 
@@ -46,7 +51,7 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
         let lambert = max(dot(normalize(in.normal), u.light.xyz), 0.0);
         rgb = rgb * (0.45 + 0.55 * lambert);
     }
-    if (u.flags.x > 0.5) {
+    if (SRGB_TARGET) {
         rgb = decode_srgb(rgb);
     }
     return vec4<f32>(rgb, in.color.a);
@@ -118,7 +123,7 @@ fn vs_line(@builtin(vertex_index) corner: u32, l: LineIn) -> LineOut {
 fn fs_line(in: LineOut) -> @location(0) vec4<f32> {
     let coverage = clamp(in.half_width + 0.5 - abs(in.across), 0.0, 1.0);
     var rgb = in.color.rgb;
-    if (u.flags.x > 0.5) {
+    if (SRGB_TARGET) {
         rgb = decode_srgb(rgb);
     }
     return vec4<f32>(rgb, in.color.a * coverage);

@@ -321,6 +321,31 @@ fn every_camera_matches_its_golden_image() {
     }
 }
 
+#[test]
+fn an_srgb_target_shows_the_pixels_of_a_plain_one() {
+    let replay = Replay::new(session());
+    let mut scene = Scene::build(&replay, 3.9, &ViewOptions::default());
+    // egui's translucent label boxes blend in linear light there by design; the scene's
+    // shader is what is checked.
+    scene.labels.clear();
+    let plain = Offscreen::new(640, 360).unwrap().render(&scene).unwrap();
+    let mut srgb =
+        Offscreen::with_format(640, 360, wgpu::TextureFormat::Rgba8UnormSrgb, false).unwrap();
+    let encoded = srgb.render(&scene).unwrap();
+    // Blending (line edges, the ghost) happens in linear light on the sRGB target: edges
+    // may differ a little, flat and lit colours not.
+    let (mean, far) = difference(&plain, &encoded);
+    assert!(
+        mean < 1.0 && far < 0.005,
+        "mean difference {mean:.2}, {:.2} % of pixels far off",
+        far * 100.0
+    );
+    assert!(
+        Offscreen::with_format(64, 64, wgpu::TextureFormat::Bgra8Unorm, false).is_err(),
+        "a format the readback cannot take is refused"
+    );
+}
+
 /// Pixels of `color` (within a tolerance) in row `y`: the line's width there.
 fn width_in_row(frame: &RgbaImage, y: u32, color: Color) -> usize {
     let c = rgb(color);

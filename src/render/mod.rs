@@ -35,8 +35,8 @@ struct Uniforms {
     view_proj: [f32; 16],
     /// xyz: direction towards the light; w unused.
     light: [f32; 4],
-    /// x: 1 where the target is sRGB (it encodes on write), else 0; y, z: the target's size
-    /// [px] (lines are widened in pixels).
+    /// x unused (the target's encoding is the pipelines' `SRGB_TARGET`); y, z: the
+    /// target's size [px] (lines are widened in pixels).
     flags: [f32; 4],
 }
 /// Format of off-screen frames (display values, no sRGB conversion on write).
@@ -145,12 +145,7 @@ impl Renderer {
                 .normalize()
                 .extend(0.0)
                 .to_array(),
-            flags: [
-                if self.format.is_srgb() { 1.0 } else { 0.0 },
-                w as f32,
-                h as f32,
-                0.0,
-            ],
+            flags: [0.0, w as f32, h as f32, 0.0],
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
 

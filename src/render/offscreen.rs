@@ -165,13 +165,31 @@ impl Offscreen {
     /// An off-screen target with 4× MSAA where the adapter can (smoother triangle edges:
     /// the skater, the arrows), else without.
     pub fn with_msaa(width: u32, height: u32, msaa: bool) -> Result<Self, RenderError> {
+        Self::with_format(width, height, OFFSCREEN_FORMAT, msaa)
+    }
+
+    /// An off-screen target of `format`, `Rgba8Unorm` (the frames' format) or
+    /// `Rgba8UnormSrgb` (which encodes on write, as a window surface may): both give the
+    /// same pixels.
+    pub fn with_format(
+        width: u32,
+        height: u32,
+        format: wgpu::TextureFormat,
+        msaa: bool,
+    ) -> Result<Self, RenderError> {
+        use wgpu::TextureFormat::{Rgba8Unorm, Rgba8UnormSrgb};
+        if !matches!(format, Rgba8Unorm | Rgba8UnormSrgb) {
+            return Err(RenderError::Device(format!(
+                "off-screen frames are Rgba8Unorm or Rgba8UnormSrgb, not {format:?}"
+            )));
+        }
         let gpu = Gpu::headless()?;
         let samples = if msaa {
-            supported_samples(&gpu.adapter, OFFSCREEN_FORMAT)
+            supported_samples(&gpu.adapter, format)
         } else {
             1
         };
-        let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, samples);
+        let renderer = Renderer::new(&gpu.device, format, samples);
         let frame = FrameTextures::new(
             &gpu.device,
             &renderer,

@@ -24,6 +24,8 @@ struct Common<'a> {
     layout: &'a wgpu::PipelineLayout,
     format: wgpu::TextureFormat,
     sample_count: u32,
+    /// The shader's pipeline constants (`SRGB_TARGET`).
+    constants: &'a [(&'a str, f64)],
 }
 
 impl Common<'_> {
@@ -62,7 +64,10 @@ impl Common<'_> {
                 fragment: Some(wgpu::FragmentState {
                     module: self.shader,
                     entry_point: Some(entry.1),
-                    compilation_options: Default::default(),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: self.constants,
+                        ..Default::default()
+                    },
                     targets: &[Some(wgpu::ColorTargetState {
                         format: self.format,
                         // Opaque triangles replace what is there (blending costs a read of
@@ -85,12 +90,14 @@ impl Pipelines {
         format: wgpu::TextureFormat,
         sample_count: u32,
     ) -> Self {
+        let srgb_target = [("SRGB_TARGET", if format.is_srgb() { 1.0 } else { 0.0 })];
         let common = Common {
             device,
             shader,
             layout,
             format,
             sample_count,
+            constants: &srgb_target,
         };
         let triangle = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4];
         let triangles = || wgpu::VertexBufferLayout {
