@@ -11,6 +11,7 @@ pub mod command;
 mod dialogs;
 mod file_picker;
 mod fit_panel;
+mod frame_rate;
 mod jobs;
 #[cfg(feature = "rerun")]
 pub mod live;
@@ -109,6 +110,7 @@ pub struct Viewer {
     jobs: Jobs,
     camera: SmoothCamera,
     viewport: Option<Viewport>,
+    frame_rate: frame_rate::FrameRate,
     screenshot_tx: mpsc::Sender<Arc<egui::ColorImage>>,
     screenshot_rx: mpsc::Receiver<Arc<egui::ColorImage>>,
     #[cfg(feature = "rerun")]
@@ -138,6 +140,7 @@ impl Viewer {
             jobs: Jobs::default(),
             camera: SmoothCamera::default(),
             viewport: None,
+            frame_rate: Default::default(),
             screenshot_tx,
             screenshot_rx,
             #[cfg(feature = "rerun")]
@@ -459,6 +462,17 @@ impl Viewer {
         let easing = (scene.camera.eye - goal.eye).length() > 1e-3;
         let response = viewport.show(ui, gpu, &scene);
         legend_overlay(ui, response.rect, &mut self.view);
+        self.frame_rate.record(ui.input(|i| i.time));
+        if let Some(rate) = self.frame_rate.summary() {
+            let corner = response.rect.right_top() + egui::vec2(-8.0, 6.0);
+            ui.painter().text(
+                corner,
+                egui::Align2::RIGHT_TOP,
+                rate.text(),
+                egui::FontId::monospace(12.0),
+                egui::Color32::from_gray(90),
+            );
+        }
         let orbited =
             viewport::orbit_from_input(&response, ui, &mut self.view.camera, &mut self.view.orbit);
         if easing || orbited {

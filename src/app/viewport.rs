@@ -43,12 +43,13 @@ impl Viewport {
             );
             let view = textures.color.create_view(&Default::default());
             let mut egui_renderer = gpu.renderer.write();
+            // Shown pixel for pixel: no filtering to pay for.
             let id = match self.frame.take() {
                 Some((_, id)) => {
                     egui_renderer.update_egui_texture_from_wgpu_texture(
                         &gpu.device,
                         &view,
-                        wgpu::FilterMode::Linear,
+                        wgpu::FilterMode::Nearest,
                         id,
                     );
                     id
@@ -56,7 +57,7 @@ impl Viewport {
                 None => egui_renderer.register_native_texture(
                     &gpu.device,
                     &view,
-                    wgpu::FilterMode::Linear,
+                    wgpu::FilterMode::Nearest,
                 ),
             };
             self.frame = Some((textures, id));

@@ -43,6 +43,9 @@ pub fn run(viewer: Viewer) -> Result<(), ViewError> {
             .with_inner_size([1440.0, 880.0])
             .with_drag_and_drop(true),
         renderer: eframe::Renderer::Wgpu,
+        // The UI has no gradients to band; dithering costs every pixel of every frame on
+        // a software rasteriser.
+        dithering: false,
         ..Default::default()
     };
     eframe::run_native(
