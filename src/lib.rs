@@ -17,3 +17,4 @@ pub mod replay;
 #[cfg(feature = "rerun")]
 pub mod rerun;
 pub mod scene;
+pub mod strokes;

@@ -40,6 +40,17 @@ pub fn noise_level(t: &[f64], x: impl Fn(usize) -> f64) -> f64 {
     MAD_TO_SD * median(&mut d).unwrap_or(0.0)
 }
 
+/// Mean and sample standard deviation (n - 1; 0 for one value); `None` without values.
+pub fn mean_sd(values: &[f64]) -> Option<(f64, f64)> {
+    if values.is_empty() {
+        return None;
+    }
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let var = values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    Some((mean, var.sqrt()))
+}
+
 /// A least-squares polynomial `Σ_k c_k (t - t0)^k` through samples at given times, set up
 /// once for its times (the SVD of the design matrix) and then solved for any values there:
 /// the local fits that differentiate positions, bridge short gaps and predict a sample from

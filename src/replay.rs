@@ -6,7 +6,8 @@
 use crate::model::{
     Params, Run, Sample, SimulatedUpperBody, SimulationError, StrokePlan, simulate,
 };
-use crate::model_input::{InputError, InputOptions, session_input, straights};
+use crate::model_input::{InputError, InputOptions, Segmentation, session_input, straights};
+use crate::strokes::{StraightStrokes, StrokesError, stroke_table};
 use std::sync::Arc;
 
 /// Why a straight has no model input or no model run.
@@ -147,6 +148,26 @@ impl Replay {
     pub fn sample_at(&self, t: f64) -> Option<&Sample> {
         let run = self.straight_at(t)?.run.as_ref().ok()?;
         nearest_sample(run, t)
+    }
+
+    /// The stroke table of straight `k`: its measured strokes beside its model run's, the
+    /// measured work audited at the plan's constants; `how` overrides the segmentation.
+    pub fn stroke_table(
+        &self,
+        k: usize,
+        how: Option<Segmentation>,
+    ) -> Option<Result<StraightStrokes, StrokesError>> {
+        let s = self.straights.get(k)?;
+        let params = (s.plan.as_ref()).map_or_else(|_| self.recording.meta.params(), |p| p.params);
+        let run = s.run.as_ref().ok();
+        Some(stroke_table(
+            &self.recording,
+            k,
+            (s.t0, s.t1),
+            run,
+            &params,
+            how,
+        ))
     }
 
     /// First and last time of the session.

@@ -16,6 +16,7 @@ mod render;
 #[cfg(feature = "rerun")]
 mod rerun;
 mod simulate;
+mod strokes;
 #[cfg(feature = "app")]
 mod view;
 mod whatif;
@@ -47,6 +48,7 @@ enum Command {
     Plan(recording::PlanArgs),
     Fit(fit::FitArgs),
     Whatif(whatif::WhatifArgs),
+    Strokes(strokes::StrokesArgs),
     #[cfg(feature = "render")]
     Render(render::RenderArgs),
     #[cfg(feature = "rerun")]
@@ -93,6 +95,7 @@ pub fn main() -> ExitCode {
         Command::Plan(args) => recording::plan(args),
         Command::Fit(args) => fit::fit_command(args),
         Command::Whatif(args) => whatif::whatif(args),
+        Command::Strokes(args) => strokes::strokes(args),
         #[cfg(feature = "render")]
         Command::Render(args) => render::render(args),
         #[cfg(feature = "rerun")]

@@ -116,18 +116,32 @@ pub struct TimeToCover {
 /// ends short without moving forward.
 pub fn time_to_cover(run: &Run, distance: f64) -> Option<TimeToCover> {
     let s = &run.samples;
-    let first = s.first()?;
+    let t: Vec<f64> = s.iter().map(|x| x.t).collect();
+    let y: Vec<f64> = s.iter().map(|x| x.y_b).collect();
+    time_to_cover_along(&t, &y, s.last()?.vy_b, distance)
+}
+
+/// The time positions `y` at times `t` take to cover `distance` along y from the first:
+/// interpolated between the samples either side, or, where they end short of it,
+/// extrapolated at `end_speed` along y. `None` without samples, for a distance that is not a
+/// positive number, or where they end short without moving forward.
+pub fn time_to_cover_along(
+    t: &[f64],
+    y: &[f64],
+    end_speed: f64,
+    distance: f64,
+) -> Option<TimeToCover> {
+    let (&t0, &y0) = (t.first()?, y.first()?);
     if !(distance.is_finite() && distance > 0.0) {
         return None;
     }
-    let covered = |x: &Sample| x.y_b - first.y_b;
-    if let Some(i) = s.iter().position(|x| covered(x) >= distance) {
+    let covered = |i: usize| y[i] - y0;
+    if let Some(i) = (0..y.len()).position(|i| covered(i) >= distance) {
         let time = match i {
             0 => 0.0,
             _ => {
-                let (a, b) = (&s[i - 1], &s[i]);
-                let f = (distance - covered(a)) / (covered(b) - covered(a));
-                a.t + f * (b.t - a.t) - first.t
+                let f = (distance - covered(i - 1)) / (covered(i) - covered(i - 1));
+                t[i - 1] + f * (t[i] - t[i - 1]) - t0
             }
         };
         return Some(TimeToCover {
@@ -135,10 +149,10 @@ pub fn time_to_cover(run: &Run, distance: f64) -> Option<TimeToCover> {
             extrapolated: 0.0,
         });
     }
-    let last = s.last()?;
+    let last = y.len().min(t.len()) - 1;
     let rest = distance - covered(last);
-    (last.vy_b > 0.0).then(|| TimeToCover {
-        time: last.t - first.t + rest / last.vy_b,
+    (end_speed > 0.0).then(|| TimeToCover {
+        time: t[last] - t0 + rest / end_speed,
         extrapolated: rest,
     })
 }

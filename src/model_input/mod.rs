@@ -15,7 +15,7 @@ mod template;
 
 pub use replicates::noise_again;
 pub use samples::BODY_BRIDGE;
-pub use segmentation::{CONTACT_HEIGHT, MIN_STROKE, straights, stroke_starts};
+pub use segmentation::{CONTACT_HEIGHT, MIN_STROKE, ice_level, straights, stroke_starts};
 pub use stroke_plans::stroke_plans;
 
 use crate::model::{Params, Side, SimulatedUpperBody, StrokePlan};
@@ -46,6 +46,20 @@ pub enum Segmentation {
     Forces,
     /// Take-off where the active skate's iGPS sensor lifts (fig. 26).
     Kinematics,
+}
+
+impl Segmentation {
+    /// The best evidence `rec` offers: stored stroke events, else the normal forces where
+    /// both skates have them, else the skates' kinematics.
+    pub fn best(rec: &Recording) -> Self {
+        if !rec.strokes().is_empty() {
+            Segmentation::Events
+        } else if rec.force.len() == 2 {
+            Segmentation::Forces
+        } else {
+            Segmentation::Kinematics
+        }
+    }
 }
 
 /// How to build the model input.

@@ -27,15 +27,7 @@ impl Prepared {
         options: &InputOptions,
     ) -> Result<Self, InputError> {
         let body = body_track(rec)?;
-        let how = options
-            .segmentation
-            .unwrap_or(if !rec.strokes().is_empty() {
-                Segmentation::Events
-            } else if rec.force.len() == 2 {
-                Segmentation::Forces
-            } else {
-                Segmentation::Kinematics
-            });
+        let how = options.segmentation.unwrap_or(Segmentation::best(rec));
         let starts = stroke_starts(rec, t0, t1, how)?;
         let end = body
             .window(t0, t1 + TIME_TOLERANCE)

@@ -114,12 +114,9 @@ pub fn stroke_starts(
 /// level (the 25th percentile of its height) for two samples in a row; the time is the
 /// midpoint between the last sample on the ice and the first one lifted when they are close.
 fn take_offs(track: &Track<3>) -> Vec<f64> {
-    let mut z: Vec<f64> = track.v.iter().map(|p| p[2]).collect();
-    if z.len() < 3 {
+    let Some(ice) = ice_level(track).filter(|_| track.len() >= 3) else {
         return Vec::new();
-    }
-    z.sort_by(f64::total_cmp);
-    let ice = z[z.len() / 4];
+    };
     let lifted = |i: usize| track.v[i][2] - ice > CONTACT_HEIGHT;
     (1..track.len() - 1)
         .filter(|&i| !lifted(i - 1) && lifted(i) && lifted(i + 1))
@@ -132,6 +129,14 @@ fn take_offs(track: &Track<3>) -> Vec<f64> {
             }
         })
         .collect()
+}
+
+/// The ice level of a skate sensor: the 25th percentile of its heights (a skate is on the
+/// ice for most of a straight); `None` without samples.
+pub fn ice_level(track: &Track<3>) -> Option<f64> {
+    let mut z: Vec<f64> = track.v.iter().map(|p| p[2]).collect();
+    z.sort_by(f64::total_cmp);
+    z.get(z.len() / 4).copied()
 }
 
 /// Sample times this close to a window's edge count as inside [s].

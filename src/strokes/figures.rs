@@ -1,0 +1,307 @@
+//! The figures of one stroke, computed the same way from measurement and from a model run:
+//! both are first put as [`Kinematics`] (tracks of the body, the skates, their forces and
+//! lean), so that each figure has one formula.
+
+use crate::compare::measured_velocity;
+use crate::model::dynamics::Mechanics;
+use crate::model::{Params, Run, Side};
+use crate::model_input::{CONTACT_HEIGHT, ice_level};
+use crate::numeric::{LocalPolynomial, median};
+use crate::recording::{Location, Recording, Track};
+use serde::Serialize;
+
+/// A skate counts as loaded above this normal force [N] (double stance: both loaded): well
+/// above the force skates' noise (42 N RMS, van der Kruk et al. 2016) after a 0.1 s median,
+/// well below a gliding skate's load.
+pub const LOADED_FORCE: f64 = 50.0;
+/// The push-off starts where the skate leaves, for good, the lowest tenth of its range of
+/// distances from under the body.
+const PUSH_OFF_ONSET: f64 = 0.1;
+/// A load is the median over this span (noise averaged out, a step kept where it is) before
+/// it is compared with `LOADED_FORCE` [s].
+const LOAD_SPAN: f64 = 0.1;
+/// The state at a stroke's ends (energy, speed) is read across gaps up to this long [s].
+const END_GAP: f64 = 0.25;
+/// The grid step of the losses' integral [s].
+const LOSS_STEP: f64 = 0.01;
+/// The span of the one-sided fits of the body's velocity at a stroke's ends [s].
+const END_FIT_SPAN: f64 = 0.15;
+/// The span over which the skate's heading at take-off is fitted [s].
+const TAKE_OFF_SPAN: f64 = 0.1;
+
+/// What a stroke's figures are computed from, measured or simulated. Index 0 is the left
+/// skate, 1 the right.
+pub struct Kinematics {
+    /// Body positions [m].
+    pub body: Track<3>,
+    /// Horizontal body velocities [m/s].
+    pub body_velocity: Track<2>,
+    /// Skate positions [m] (heights where measured).
+    pub skates: [Option<Track<3>>; 2],
+    /// Normal and lateral force of each skate [N].
+    pub force: [Option<Track<2>>; 2],
+    /// Lean of each skate, inward positive [deg].
+    pub lean: [Option<Track<1>>; 2],
+    /// Leg power `P_h` of the model [W] (the model's leg work is its integral).
+    pub leg_power: Option<Track<1>>,
+}
+
+/// One stroke's figures, SI units as named (`lean_peak` in degrees); `None` where the data
+/// cannot give it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Figures {
+    /// Duration [s].
+    pub duration: f64,
+    /// Push-off angle: the skate's heading at take-off, outward positive [rad].
+    pub theta_takeoff: Option<f64>,
+    /// Time from the start to the push-off [s].
+    pub glide: Option<f64>,
+    /// Time from the push-off's start (the skate closest to under the body) to take-off [s].
+    pub push_off: Option<f64>,
+    /// Time within the stroke with both skates loaded [s].
+    pub double_stance: Option<f64>,
+    /// Mean and peak normal force of the active skate [N].
+    pub f_n_mean: Option<f64>,
+    pub f_n_peak: Option<f64>,
+    /// Peak lean of the active skate, inward positive [deg].
+    pub lean_peak: Option<f64>,
+    /// Work per stroke [J]: for the model its leg work `∫ P_h dt`; for measurement the
+    /// energy it takes, `Δ(E_kin + E_pot)` of the body plus the losses `∫ (k1 |v|³ + μ m g
+    /// |v_S|) dt` at the straight's constants (thesis (2.7) and 5.5.3, as an audit).
+    pub work: Option<f64>,
+    /// Horizontal body speed at the end [m/s].
+    pub speed_end: Option<f64>,
+}
+
+pub(super) fn index(side: Side) -> usize {
+    match side {
+        Side::Left => 0,
+        Side::Right => 1,
+    }
+}
+
+impl Kinematics {
+    /// The recording's measurement (motion capture or iGPS positions, force skates, Xsens).
+    pub fn measured(rec: &Recording) -> Option<Self> {
+        let body = rec.positions(Location::Body)?.clone();
+        let (body_velocity, _) = measured_velocity(&body);
+        let skate = |l| rec.positions(l).cloned();
+        Some(Self {
+            body,
+            body_velocity,
+            skates: [skate(Location::LeftSkate), skate(Location::RightSkate)],
+            force: [Side::Left, Side::Right].map(|s| rec.force.get(&s).cloned()),
+            lean: [Side::Left, Side::Right].map(|s| rec.lean.get(&s).cloned()),
+            leg_power: None,
+        })
+    }
+
+    /// A model run: the active skate on the ice, the other one unloaded.
+    pub fn simulated(run: &Run) -> Self {
+        let mut body = Track::default();
+        let mut body_velocity = Track::default();
+        let mut skates: [Track<3>; 2] = Default::default();
+        let mut force: [Track<2>; 2] = Default::default();
+        let mut lean: [Track<1>; 2] = Default::default();
+        let mut leg_power = Track::default();
+        for j in 0..run.strokes.len() {
+            for s in run.stroke_interval(j) {
+                // A stroke's end state and the next one's first sample share their time.
+                if body.t.last().is_some_and(|&t| s.t <= t) {
+                    continue;
+                }
+                let (active, other) = (index(s.side), index(s.side.other()));
+                body.push(s.t, [s.x_b, s.y_b, s.z_b]);
+                body_velocity.push(s.t, [s.vx_b, s.vy_b]);
+                skates[active].push(s.t, [s.x_s, s.y_s, s.z_s]);
+                force[active].push(s.t, [s.f_n, s.lambda_lat]);
+                force[other].push(s.t, [0.0, 0.0]);
+                lean[active].push(s.t, [s.lean_deg]);
+                leg_power.push(s.t, [s.p_h]);
+            }
+        }
+        Self {
+            body,
+            body_velocity,
+            skates: skates.map(Some),
+            force: force.map(Some),
+            lean: lean.map(Some),
+            leg_power: Some(leg_power),
+        }
+    }
+
+    /// The figures of the stroke of `side` over [a, b] at constants `params`.
+    pub fn figures(&self, side: Side, a: f64, b: f64, params: &Params) -> Figures {
+        let i = index(side);
+        let skate = self.skates[i].as_ref().map(|s| s.window(a, b));
+        let force = self.force[i].as_ref().map(|f| f.window(a, b));
+        let (glide, push_off) = skate
+            .as_ref()
+            .and_then(|s| self.push_off_start(s, a, b))
+            .map(|t| (t - a, b - t))
+            .unzip();
+        let f_n: Vec<f64> = force
+            .iter()
+            .flat_map(|f| f.v.iter().map(|v| v[0]))
+            .collect();
+        let lean = self.lean[i].as_ref().map(|l| l.window(a, b));
+        Figures {
+            duration: b - a,
+            theta_takeoff: skate.as_ref().and_then(|s| take_off_heading(s, side)),
+            glide,
+            push_off,
+            double_stance: self.double_stance(a, b),
+            f_n_mean: (!f_n.is_empty()).then(|| f_n.iter().sum::<f64>() / f_n.len() as f64),
+            f_n_peak: f_n.iter().copied().reduce(f64::max),
+            lean_peak: lean.and_then(|l| l.v.iter().map(|v| v[0]).reduce(f64::max)),
+            work: match &self.leg_power {
+                Some(p) => integral(&p.window(a, b)),
+                None => self.energy_taken(skate.as_ref(), a, b, params),
+            },
+            speed_end: self.speed_at(b),
+        }
+    }
+
+    fn speed_at(&self, t: f64) -> Option<f64> {
+        let v = at_or_end(&self.body_velocity, t)?;
+        Some(v[0].hypot(v[1]))
+    }
+
+    /// Where the push-off starts: the last time the skate is within `PUSH_OFF_ONSET` of its
+    /// range from its least distance across the direction of travel (closest to under the
+    /// body); from there it moves sideways to take-off (thesis ch. 1: "in the push-off phase
+    /// the skate moves sideways with respect to the upper body").
+    fn push_off_start(&self, skate: &Track<3>, a: f64, b: f64) -> Option<f64> {
+        let v = self.body_velocity.window(a, b);
+        let sum = (v.v.iter()).fold(glam::DVec2::ZERO, |s, v| s + glam::DVec2::new(v[0], v[1]));
+        let across = sum.try_normalize()?.perp();
+        let distance: Vec<(f64, f64)> = (skate.t.iter().zip(&skate.v))
+            .filter_map(|(&t, s)| {
+                let b = self.body.interpolate(t, 0.1)?;
+                Some((
+                    t,
+                    glam::DVec2::new(s[0] - b[0], s[1] - b[1]).dot(across).abs(),
+                ))
+            })
+            .collect();
+        let least = distance.iter().map(|d| d.1).reduce(f64::min)?;
+        let most = distance.iter().map(|d| d.1).reduce(f64::max)?;
+        let onset = least + PUSH_OFF_ONSET * (most - least);
+        distance.iter().rev().find(|d| d.1 <= onset).map(|d| d.0)
+    }
+
+    /// Time in [a, b] with both skates loaded: from the force skates where both have
+    /// forces, else from both skate sensors at the ice.
+    fn double_stance(&self, a: f64, b: f64) -> Option<f64> {
+        let both = |grid: &[f64], loaded: &dyn Fn(usize, f64) -> Option<bool>| {
+            let period = Track::<1> {
+                t: grid.to_vec(),
+                v: vec![[0.0]; grid.len()],
+            }
+            .nominal_period()?;
+            let n = (grid.iter())
+                .filter(|&&t| loaded(0, t) == Some(true) && loaded(1, t) == Some(true))
+                .count();
+            Some(n as f64 * period)
+        };
+        if let [Some(l), Some(r)] = &self.force {
+            let grid = l.window(a, b - 1e-9).t;
+            let tracks = [l, r];
+            return both(&grid, &|k, t| {
+                let near = tracks[k].window(t - 0.5 * LOAD_SPAN, t + 0.5 * LOAD_SPAN);
+                let mut loads: Vec<f64> = near.v.iter().map(|v| v[0]).collect();
+                Some(median(&mut loads)? > LOADED_FORCE)
+            });
+        }
+        if let [Some(l), Some(r)] = &self.skates {
+            let ice = [ice_level(l)?, ice_level(r)?];
+            let grid = l.window(a, b - 1e-9).t;
+            let tracks = [l, r];
+            return both(&grid, &|k, t| {
+                Some(tracks[k].interpolate(t, 0.1)?[2] - ice[k] <= CONTACT_HEIGHT)
+            });
+        }
+        None
+    }
+
+    /// The energy the stroke takes from the measured kinematics: the change of the body's
+    /// kinetic and potential energy ((2.7): `½ M_B |v_B|²`, `M_B g z_B`, with
+    /// `M_B = (1 - α/2) m`) plus what air and ice friction take (`(1 - α/2) k1 |v_B|³` and
+    /// `μ m g |v_S|`, the skate's speed from its sensor where it has one).
+    fn energy_taken(&self, skate: Option<&Track<3>>, a: f64, b: f64, p: &Params) -> Option<f64> {
+        let m = Mechanics::new(p);
+        let inside = self.body.window(a, b);
+        let energy = |t: f64| {
+            let z = self.body.interpolate(t, END_GAP)?[2];
+            let v = velocity_within(&inside, t)?;
+            Some(0.5 * m.m_body * v.length_squared() + m.m_body * m.g * z)
+        };
+        let change = energy(b)? - energy(a)?;
+        // The losses over the whole of [a, b], on a fine grid: the measured velocities stop
+        // short of a stroke's ends by up to a sample (a 30 Hz iGPS loses 2 % of the work).
+        let steps = ((b - a) / LOSS_STEP).ceil().max(2.0) as usize;
+        let grid: Vec<f64> = (0..=steps)
+            .map(|k| a + (b - a) * k as f64 / steps as f64)
+            .collect();
+        let loss = (grid.iter())
+            .map(|&t| {
+                let v = velocity_within(&inside, t)?.truncate();
+                let body = v.length();
+                let on_ice = skate
+                    .and_then(|s| velocity_within(s, t))
+                    .map_or(body, |v| v.truncate().length());
+                Some(
+                    m.drag_body * body.powi(3)
+                        + (m.ice_friction + m.drag_skate * on_ice * on_ice) * on_ice,
+                )
+            })
+            .collect::<Option<Vec<f64>>>()?;
+        Some(change + crate::model::summary::simpson(&grid, &loss))
+    }
+}
+
+/// The value at `t`, or the last one where `t` lies just past the last sample (a stroke's
+/// end, where the grid stops a step short).
+pub(super) fn at_or_end<const N: usize>(track: &Track<N>, t: f64) -> Option<[f64; N]> {
+    track.interpolate(t, END_GAP).or_else(|| {
+        let i = track.t.partition_point(|&s| s <= t).checked_sub(1)?;
+        (t - track.t[i] <= 0.02).then(|| track.v[i])
+    })
+}
+
+/// The 3D velocity at `t` from a local cubic through the samples of `track` (one stroke's)
+/// within `END_FIT_SPAN` of it: one-sided at the stroke's ends, so that the kink of the
+/// velocity at a stroke change does not bias it (a quadratic is biased by the late push's
+/// jerk: 2.4 % of a stroke's work on the bundled recipe).
+fn velocity_within(track: &Track<3>, t: f64) -> Option<glam::DVec3> {
+    let from = track.t.partition_point(|&s| s < t - END_FIT_SPAN);
+    let to = track.t.partition_point(|&s| s <= t + END_FIT_SPAN);
+    let fit = LocalPolynomial::new(&track.t[from..to], t, 3)?;
+    let rate = |k: usize| Some(fit.coefficients(track.v[from..to].iter().map(|p| p[k]))?[1]);
+    Some(glam::DVec3::new(rate(0)?, rate(1)?, rate(2)?))
+}
+
+/// `∫ f dt` over a track's samples (Simpson's rule); `None` with fewer than two.
+fn integral(f: &Track<1>) -> Option<f64> {
+    (f.len() >= 2).then(|| {
+        let values: Vec<f64> = f.v.iter().map(|v| v[0]).collect();
+        crate::model::summary::simpson(&f.t, &values)
+    })
+}
+
+/// The skate's heading at the end of `skate` (its samples on the ice in this stroke): the
+/// direction of its velocity from a local quadratic over the last `TAKE_OFF_SPAN`, as the
+/// model's θ (spec "Skate heading from the skate's horizontal velocity": L `atan2(-vx, vy)`,
+/// R `atan2(vx, vy)`).
+fn take_off_heading(skate: &Track<3>, side: Side) -> Option<f64> {
+    let end = *skate.t.last()?;
+    let from = skate.t.partition_point(|&t| t < end - TAKE_OFF_SPAN);
+    let times = &skate.t[from..];
+    let fit = LocalPolynomial::new(times, end, 2)?;
+    let rate = |k: usize| Some(fit.coefficients(skate.v[from..].iter().map(|p| p[k]))?[1]);
+    let (vx, vy) = (rate(0)?, rate(1)?);
+    Some(match side {
+        Side::Left => (-vx).atan2(vy),
+        Side::Right => vx.atan2(vy),
+    })
+}

@@ -1,0 +1,154 @@
+//! Stroke-normalised curves: a quantity over 0–100 % of each stroke's duration (the stroke's
+//! start at 0 %, its end at 100 %), and per side the mean ± SD over the complete strokes, as
+//! biomechanics software shows gait or stroke cycles.
+
+use super::Stroke;
+use super::figures::{Kinematics, at_or_end, index};
+use crate::model::StrokePlan;
+use crate::model::plan::LegExtension;
+use crate::numeric::mean_sd;
+use crate::recording::Track;
+use serde::Serialize;
+
+/// Points of a normalised curve: 0, 1, …, 100 % of the stroke.
+pub const POINTS: usize = 101;
+
+/// What a curve shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Quantity {
+    /// Horizontal body speed [m/s].
+    Speed,
+    /// Normal force of the active skate [N].
+    NormalForce,
+    /// Lean of the active skate [deg].
+    Lean,
+    /// Leg power P_h [W] (the model's).
+    LegPower,
+    /// The leg extension of the model input: u, v, w [m] and θ [rad].
+    U,
+    V,
+    W,
+    Theta,
+}
+
+impl Quantity {
+    pub const ALL: [Quantity; 8] = [
+        Quantity::Speed,
+        Quantity::NormalForce,
+        Quantity::Lean,
+        Quantity::LegPower,
+        Quantity::U,
+        Quantity::V,
+        Quantity::W,
+        Quantity::Theta,
+    ];
+
+    /// Name and unit, as on a plot's axis.
+    pub fn label(self) -> &'static str {
+        match self {
+            Quantity::Speed => "speed [m/s]",
+            Quantity::NormalForce => "f_n [N]",
+            Quantity::Lean => "lean [deg]",
+            Quantity::LegPower => "leg power P_h [W]",
+            Quantity::U => "u [m]",
+            Quantity::V => "v [m]",
+            Quantity::W => "w [m]",
+            Quantity::Theta => "θ [rad]",
+        }
+    }
+
+    fn of_leg(self, leg: &LegExtension) -> Option<f64> {
+        Some(match self {
+            Quantity::U => leg.u.value,
+            Quantity::V => leg.v.value,
+            Quantity::W => leg.w.value,
+            Quantity::Theta => leg.theta.value,
+            _ => return None,
+        })
+    }
+}
+
+/// One stroke's curve; `None` where the data has no value (a gap).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StrokeCurve {
+    /// Which stroke (its index in the table) and skate.
+    pub stroke: usize,
+    pub side: crate::model::Side,
+    pub values: Vec<Option<f64>>,
+}
+
+/// Mean and sample SD at each point over the curves that have a value there.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Band {
+    pub mean: Vec<Option<f64>>,
+    pub sd: Vec<Option<f64>>,
+}
+
+/// The time at `percent` of the stroke [a, b].
+pub fn time_at(a: f64, b: f64, percent: f64) -> f64 {
+    a + percent / 100.0 * (b - a)
+}
+
+/// `value(t)` at the `POINTS` times from `a` (0 %) to `b` (100 %).
+pub fn normalise(a: f64, b: f64, value: impl Fn(f64) -> Option<f64>) -> Vec<Option<f64>> {
+    (0..POINTS)
+        .map(|k| value(time_at(a, b, k as f64 * 100.0 / (POINTS - 1) as f64)))
+        .collect()
+}
+
+/// The curves of `quantity` over `strokes` (measured or model), from `kinematics` (speed,
+/// force, lean, power) or from `plan` (u, v, w, θ of the model input).
+pub fn curves(
+    quantity: Quantity,
+    strokes: &[(usize, Stroke)],
+    kinematics: &Kinematics,
+    plan: Option<&StrokePlan>,
+) -> Vec<StrokeCurve> {
+    let one = |t: &Track<1>, at: f64| at_or_end(t, at);
+    strokes
+        .iter()
+        .map(|&(k, s)| {
+            let (a, b) = (s.start, s.start + s.figures.duration);
+            let i = index(s.side);
+            let values = match quantity {
+                Quantity::Speed => normalise(a, b, |t| {
+                    let v = at_or_end(&kinematics.body_velocity, t)?;
+                    Some(v[0].hypot(v[1]))
+                }),
+                Quantity::NormalForce => normalise(a, b, |t| {
+                    Some(at_or_end(kinematics.force[i].as_ref()?, t)?[0])
+                }),
+                Quantity::Lean => {
+                    normalise(a, b, |t| Some(one(kinematics.lean[i].as_ref()?, t)?[0]))
+                }
+                Quantity::LegPower => {
+                    normalise(a, b, |t| Some(one(kinematics.leg_power.as_ref()?, t)?[0]))
+                }
+                _ => {
+                    let stroke = plan.and_then(|p| {
+                        p.strokes
+                            .iter()
+                            .find(|st| st.side == s.side && (st.t0 - a).abs() < 1e-6)
+                    });
+                    normalise(a, b, |t| quantity.of_leg(&stroke?.leg_at(t)))
+                }
+            };
+            StrokeCurve {
+                stroke: k,
+                side: s.side,
+                values,
+            }
+        })
+        .collect()
+}
+
+/// Mean ± SD at each point of `curves`.
+pub fn band<'a>(curves: impl Iterator<Item = &'a StrokeCurve> + Clone) -> Band {
+    let at = |k: usize| -> (Option<f64>, Option<f64>) {
+        let v: Vec<f64> = curves.clone().filter_map(|c| c.values[k]).collect();
+        mean_sd(&v).unzip()
+    };
+    let (mean, sd) = (0..POINTS).map(at).unzip();
+    Band { mean, sd }
+}

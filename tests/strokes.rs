@@ -1,0 +1,244 @@
+//! Stroke analysis on synthetic sessions, whose generating plan is the truth: the stroke
+//! table, the stroke-normalised curves and two straights side by side.
+
+use skater::model::example::SteadyStraight;
+use skater::model::summary::time_to_cover;
+use skater::model::{Params, StrokePlan, simulate};
+use skater::model_input::Segmentation;
+use skater::recording::Recording;
+use skater::recording::synth::{SynthOptions, synthesize};
+use skater::replay::Replay;
+use skater::strokes::normalised::{self, Quantity, band, curves, time_at};
+use skater::strokes::side_by_side::{Path as BodyPath, differences, time_gap};
+use skater::strokes::{Kinematics, StraightStrokes, Stroke};
+use std::path::Path;
+
+fn session(params: Params) -> Recording {
+    synthesize(&SynthOptions {
+        noise: false,
+        straights: 1,
+        recipe: SteadyStraight {
+            params,
+            ..SteadyStraight::default()
+        },
+        ..SynthOptions::default()
+    })
+    .expect("synthesizes")
+}
+
+/// The table with strokes found where the forces cross (not from the stored events).
+fn table(replay: &Replay) -> StraightStrokes {
+    replay
+        .stroke_table(0, Some(Segmentation::Forces))
+        .expect("a straight")
+        .expect("a table")
+}
+
+fn truth(replay: &Replay) -> &StrokePlan {
+    &replay.recording.plans[0]
+}
+
+#[test]
+fn the_stroke_table_matches_the_generating_plan() {
+    let replay = Replay::new(session(Params::default()));
+    let table = table(&replay);
+    let plan = truth(&replay);
+    let dt = 0.01;
+    let complete: Vec<&Stroke> = table
+        .strokes
+        .iter()
+        .map(|r| &r.measured)
+        .filter(|s| s.complete)
+        .collect();
+    assert!(complete.len() >= 4, "{} complete strokes", complete.len());
+    for row in table.strokes.iter().filter(|r| r.measured.complete) {
+        let s = &row.measured;
+        let generated = (plan.strokes.iter())
+            .find(|p| (p.t0 - s.start).abs() <= dt + 1e-9)
+            .unwrap_or_else(|| panic!("no generated stroke starts near {}", s.start));
+        assert_eq!(generated.side, s.side);
+        let duration = s.figures.duration;
+        assert!(
+            (duration - generated.duration).abs() <= dt + 1e-9,
+            "stroke at {:.2} s: {duration} s against {} s",
+            s.start,
+            generated.duration
+        );
+        let theta = generated.leg_at(generated.t1()).theta.value;
+        let measured = s.figures.theta_takeoff.expect("a take-off heading");
+        assert!(
+            (measured - theta).abs() <= 0.01,
+            "stroke at {:.2} s: θ {measured} against {theta}",
+            s.start
+        );
+        let model = row.model.expect("a model stroke").figures;
+        let (work, leg) = (s.figures.work.expect("work"), model.work.expect("leg work"));
+        assert!(
+            (work - leg).abs() <= 0.02 * leg.abs(),
+            "stroke at {:.2} s: work {work:.1} J against the model's leg work {leg:.1} J",
+            s.start
+        );
+        // A single-stance session: never both skates loaded.
+        assert!(s.figures.double_stance.expect("forces") <= dt + 1e-9);
+    }
+    // The session's left and right statistics cover the complete strokes.
+    let counted = table.measured.left.count + table.measured.right.count;
+    assert_eq!(counted, complete.len());
+}
+
+#[test]
+fn identical_strokes_have_no_spread_and_the_ends_map_to_0_and_100_percent() {
+    let replay = Replay::new(session(Params::default()));
+    let table = table(&replay);
+    let plan = truth(&replay);
+    let model = Kinematics::simulated(replay.straights[0].run.as_ref().unwrap());
+    let strokes: Vec<(usize, Stroke)> = (table.strokes.iter().enumerate())
+        .filter_map(|(k, r)| Some((k, r.model?)))
+        .filter(|(_, s)| s.complete)
+        .collect();
+    for quantity in [Quantity::U, Quantity::V, Quantity::W, Quantity::Theta] {
+        let all = curves(quantity, &strokes, &model, Some(plan));
+        for side in [skater::model::Side::Left, skater::model::Side::Right] {
+            let own: Vec<_> = all.iter().filter(|c| c.side == side).collect();
+            assert!(own.len() >= 2, "{quantity:?}: {} strokes", own.len());
+            let b = band(own.iter().copied());
+            for (k, (mean, sd)) in b.mean.iter().zip(&b.sd).enumerate() {
+                let (mean, sd) = (mean.expect("a mean"), sd.expect("an SD"));
+                assert!(sd.abs() < 1e-12, "{quantity:?} {side:?} at {k} %: SD {sd}");
+                for c in &own {
+                    assert!((c.values[k].unwrap() - mean).abs() < 1e-12);
+                }
+            }
+        }
+        // The ends: 0 % is the stroke's start, 100 % its end.
+        for (curve, (_, s)) in all.iter().zip(&strokes) {
+            let generated = plan.strokes.iter().find(|p| p.t0 == s.start).unwrap();
+            let at = |t: f64| {
+                let leg = generated.leg_at(t);
+                match quantity {
+                    Quantity::U => leg.u.value,
+                    Quantity::V => leg.v.value,
+                    Quantity::W => leg.w.value,
+                    _ => leg.theta.value,
+                }
+            };
+            assert_eq!(curve.values[0], Some(at(generated.t0)));
+            let last = curve.values[normalised::POINTS - 1].unwrap();
+            assert!((last - at(generated.t1())).abs() < 1e-12);
+        }
+    }
+    assert_eq!(time_at(2.0, 3.5, 0.0), 2.0);
+    assert_eq!(time_at(2.0, 3.5, 100.0), 3.5);
+}
+
+fn path<'a>(k: &'a Kinematics, t: &StraightStrokes) -> BodyPath<'a> {
+    BodyPath {
+        body: &k.body,
+        velocity: &k.body_velocity,
+        t0: t.t0,
+        t1: t.t1,
+    }
+}
+
+#[test]
+fn one_straight_against_itself_differs_in_nothing() {
+    let replay = Replay::new(session(Params::default()));
+    let t = table(&replay);
+    let k = Kinematics::measured(&replay.recording).unwrap();
+    let d = differences((&t, &path(&k, &t)), (&t, &path(&k, &t)));
+    assert_eq!(d.time, Some(0.0));
+    assert_eq!(d.stroke_frequency, Some(0.0));
+    assert_eq!(d.theta_takeoff, Some(0.0));
+    assert_eq!(d.power, Some(0.0));
+    assert!(
+        time_gap(&path(&k, &t), &path(&k, &t), 1.0)
+            .iter()
+            .all(|g| g.1 == 0.0)
+    );
+}
+
+#[test]
+fn doubled_ice_friction_loses_the_time_whatif_predicts() {
+    let base = Params::default();
+    let doubled = Params {
+        mu: 2.0 * base.mu,
+        ..base
+    };
+    let (a, b) = (Replay::new(session(base)), Replay::new(session(doubled)));
+    let (ta, tb) = (table(&a), table(&b));
+    let (ka, kb) = (
+        Kinematics::measured(&a.recording).unwrap(),
+        Kinematics::measured(&b.recording).unwrap(),
+    );
+    let d = differences((&ta, &path(&ka, &ta)), (&tb, &path(&kb, &tb)));
+    // `skater whatif --set mu=…` on A: its plan re-run with μ doubled, over A's distance.
+    let plan = truth(&a);
+    let mut changed = plan.clone();
+    changed.params = doubled;
+    let (run_a, run_b) = (simulate(plan).unwrap(), simulate(&changed).unwrap());
+    let distance = run_a.samples.last().unwrap().y_b - run_a.samples[0].y_b;
+    let whatif = time_to_cover(&run_b, distance).unwrap().time
+        - time_to_cover(&run_a, distance).unwrap().time;
+    let measured = d.time.expect("a time difference");
+    assert!(whatif > 0.05, "μ doubled loses time: {whatif}");
+    assert!(
+        (measured - whatif).abs() <= 0.01 * whatif,
+        "side by side {measured:.4} s against whatif {whatif:.4} s"
+    );
+    // Synced by distance, B falls behind as the straight goes on.
+    let gap = time_gap(&path(&ka, &ta), &path(&kb, &tb), 5.0);
+    assert!(gap.len() > 10);
+    assert!(gap.windows(2).all(|w| w[1].1 >= w[0].1 - 1e-6), "{gap:?}");
+}
+
+#[test]
+fn the_command_writes_the_table_as_json_and_csv_and_refuses_a_missing_straight() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/sample.mcap");
+    let (json, csv) = (dir.path().join("s.json"), dir.path().join("s.csv"));
+    let run = |args: &[&std::ffi::OsStr]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_skater"))
+            .arg("strokes")
+            .arg(&rec)
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let out = run(&[
+        "--straight".as_ref(),
+        "1".as_ref(),
+        "--json".as_ref(),
+        json.as_os_str(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let file: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(file["format"], "skater-strokes/1");
+    let stroke = &file["straights"][0]["strokes"][2];
+    for key in [
+        "side",
+        "start",
+        "duration",
+        "theta_takeoff",
+        "glide",
+        "push_off",
+        "work",
+    ] {
+        assert!(!stroke[key].is_null(), "{key} missing in {stroke}");
+        assert!(
+            !stroke["model"][key].is_null(),
+            "model {key} missing in {stroke}"
+        );
+    }
+    let out = run(&["--csv".as_ref(), csv.as_os_str()]);
+    assert!(out.status.success());
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("straight,stroke,side,complete,duration [s],"));
+    let out = run(&["--straight".as_ref(), "9".as_ref()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+}
