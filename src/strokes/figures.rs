@@ -24,7 +24,7 @@ const LOAD_SPAN: f64 = 0.1;
 const END_GAP: f64 = 0.25;
 /// The grid step of the losses' integral [s].
 const LOSS_STEP: f64 = 0.01;
-/// The span of the one-sided fits of the body's velocity at a stroke's ends [s].
+/// The half-span of the local fits of the body's and skate's velocities [s].
 const END_FIT_SPAN: f64 = 0.15;
 /// The span over which the skate's heading at take-off is fitted [s].
 const TAKE_OFF_SPAN: f64 = 0.1;
@@ -230,10 +230,9 @@ impl Kinematics {
     /// `μ m g |v_S|`, the skate's speed from its sensor where it has one).
     fn energy_taken(&self, skate: Option<&Track<3>>, a: f64, b: f64, p: &Params) -> Option<f64> {
         let m = Mechanics::new(p);
-        let inside = self.body.window(a, b);
         let energy = |t: f64| {
             let z = self.body.interpolate(t, END_GAP)?[2];
-            let v = velocity_within(&inside, t)?;
+            let v = velocity_within(&self.body, t, 2)?;
             Some(0.5 * m.m_body * v.length_squared() + m.m_body * m.g * z)
         };
         let change = energy(b)? - energy(a)?;
@@ -243,20 +242,24 @@ impl Kinematics {
         let grid: Vec<f64> = (0..=steps)
             .map(|k| a + (b - a) * k as f64 / steps as f64)
             .collect();
-        let loss = (grid.iter())
-            .map(|&t| {
-                let v = velocity_within(&inside, t)?.truncate();
+        let (at, loss): (Vec<f64>, Vec<f64>) = (grid.iter())
+            .filter_map(|&t| {
+                let v = velocity_within(&self.body, t, 2)?.truncate();
                 let body = v.length();
                 let on_ice = skate
-                    .and_then(|s| velocity_within(s, t))
+                    .and_then(|s| velocity_within(s, t, 2))
                     .map_or(body, |v| v.truncate().length());
-                Some(
-                    m.drag_body * body.powi(3)
-                        + (m.ice_friction + m.drag_skate * on_ice * on_ice) * on_ice,
-                )
+                let power = m.drag_body * body.powi(3)
+                    + (m.ice_friction + m.drag_skate * on_ice * on_ice) * on_ice;
+                Some((t, power))
             })
-            .collect::<Option<Vec<f64>>>()?;
-        Some(change + crate::model::summary::simpson(&grid, &loss))
+            .unzip();
+        // Across a gap in the sensor's samples the losses are integrated over their
+        // neighbours, up to `END_GAP`; longer gaps leave the work unknown.
+        let covered = at.first() == grid.first()
+            && at.last() == grid.last()
+            && at.windows(2).all(|w| w[1] - w[0] <= END_GAP);
+        covered.then(|| change + crate::model::summary::simpson(&at, &loss))
     }
 }
 
@@ -269,14 +272,14 @@ pub(super) fn at_or_end<const N: usize>(track: &Track<N>, t: f64) -> Option<[f64
     })
 }
 
-/// The 3D velocity at `t` from a local cubic through the samples of `track` (one stroke's)
-/// within `END_FIT_SPAN` of it: one-sided at the stroke's ends, so that the kink of the
-/// velocity at a stroke change does not bias it (a quadratic is biased by the late push's
-/// jerk: 2.4 % of a stroke's work on the bundled recipe).
-fn velocity_within(track: &Track<3>, t: f64) -> Option<glam::DVec3> {
+/// The 3D velocity at `t` from a local polynomial of `degree` through the samples of `track`
+/// within `END_FIT_SPAN` of it (two-sided: across a stroke change the bias of its kink is
+/// 0.4 % of a stroke's work on the bundled recipe, where a one-sided cubic's noise on 30 Hz
+/// iGPS is hundreds of joules).
+fn velocity_within(track: &Track<3>, t: f64, degree: usize) -> Option<glam::DVec3> {
     let from = track.t.partition_point(|&s| s < t - END_FIT_SPAN);
     let to = track.t.partition_point(|&s| s <= t + END_FIT_SPAN);
-    let fit = LocalPolynomial::new(&track.t[from..to], t, 3)?;
+    let fit = LocalPolynomial::new(&track.t[from..to], t, degree)?;
     let rate = |k: usize| Some(fit.coefficients(track.v[from..to].iter().map(|p| p[k]))?[1]);
     Some(glam::DVec3::new(rate(0)?, rate(1)?, rate(2)?))
 }
