@@ -44,12 +44,7 @@ fn the_stroke_table_matches_the_generating_plan() {
     let table = table(&replay);
     let plan = truth(&replay);
     let dt = 0.01;
-    let complete: Vec<&Stroke> = table
-        .strokes
-        .iter()
-        .map(|r| &r.measured)
-        .filter(|s| s.complete)
-        .collect();
+    let complete: Vec<&Stroke> = table.complete_strokes().collect();
     assert!(complete.len() >= 4, "{} complete strokes", complete.len());
     for row in table.strokes.iter().filter(|r| r.measured.complete) {
         let s = &row.measured;
@@ -131,13 +126,8 @@ fn identical_strokes_have_no_spread_and_the_ends_map_to_0_and_100_percent() {
     assert_eq!(time_at(2.0, 3.5, 100.0), 3.5);
 }
 
-fn path<'a>(k: &'a Kinematics, t: &StraightStrokes) -> BodyPath<'a> {
-    BodyPath {
-        body: &k.body,
-        velocity: &k.body_velocity,
-        t0: t.t0,
-        t1: t.t1,
-    }
+fn path(k: &Kinematics, t: &StraightStrokes) -> BodyPath {
+    BodyPath::new(&k.body, &k.body_velocity, t.t0, t.t1)
 }
 
 #[test]

@@ -190,13 +190,8 @@ fn print_table(t: &StraightStrokes) {
     }
 }
 
-fn path_of<'a>(kinematics: &'a Kinematics, t: &StraightStrokes) -> BodyPath<'a> {
-    BodyPath {
-        body: &kinematics.body,
-        velocity: &kinematics.body_velocity,
-        t0: t.t0,
-        t1: t.t1,
-    }
+fn path_of(kinematics: &Kinematics, t: &StraightStrokes) -> BodyPath {
+    BodyPath::new(&kinematics.body, &kinematics.body_velocity, t.t0, t.t1)
 }
 
 fn print_side_by_side(

@@ -73,6 +73,66 @@ pub struct Figures {
     pub speed_end: Option<f64>,
 }
 
+impl Figures {
+    /// The figures' names with their units, in the order of [`Figures::values`].
+    pub const NAMES: [&'static str; 10] = [
+        "duration [s]",
+        "theta_takeoff [rad]",
+        "glide [s]",
+        "push_off [s]",
+        "double_stance [s]",
+        "f_n_mean [N]",
+        "f_n_peak [N]",
+        "lean_peak [deg]",
+        "work [J]",
+        "speed_end [m/s]",
+    ];
+
+    /// Every figure, in the order of [`Figures::NAMES`].
+    pub fn values(&self) -> [Option<f64>; 10] {
+        [
+            Some(self.duration),
+            self.theta_takeoff,
+            self.glide,
+            self.push_off,
+            self.double_stance,
+            self.f_n_mean,
+            self.f_n_peak,
+            self.lean_peak,
+            self.work,
+            self.speed_end,
+        ]
+    }
+
+    /// The figures from their [`Figures::values`]; a missing duration is 0.
+    pub fn from_values(v: [Option<f64>; 10]) -> Self {
+        let [
+            duration,
+            theta_takeoff,
+            glide,
+            push_off,
+            double_stance,
+            f_n_mean,
+            f_n_peak,
+            lean_peak,
+            work,
+            speed_end,
+        ] = v;
+        Self {
+            duration: duration.unwrap_or(0.0),
+            theta_takeoff,
+            glide,
+            push_off,
+            double_stance,
+            f_n_mean,
+            f_n_peak,
+            lean_peak,
+            work,
+            speed_end,
+        }
+    }
+}
+
 pub(super) fn index(side: Side) -> usize {
     match side {
         Side::Left => 0,
@@ -193,21 +253,18 @@ impl Kinematics {
     /// Time in [a, b] with both skates loaded: from the force skates where both have
     /// forces, else from both skate sensors at the ice.
     fn double_stance(&self, a: f64, b: f64) -> Option<f64> {
-        let both = |grid: &[f64], loaded: &dyn Fn(usize, f64) -> Option<bool>| {
-            let period = Track::<1> {
-                t: grid.to_vec(),
-                v: vec![[0.0]; grid.len()],
-            }
-            .nominal_period()?;
-            let n = (grid.iter())
-                .filter(|&&t| loaded(0, t) == Some(true) && loaded(1, t) == Some(true))
-                .count();
-            Some(n as f64 * period)
-        };
+        // The left sensor's samples in the stroke, each standing for its nominal period.
+        let both =
+            |grid: &[f64], period: Option<f64>, loaded: &dyn Fn(usize, f64) -> Option<bool>| {
+                let n = (grid.iter())
+                    .filter(|&&t| loaded(0, t) == Some(true) && loaded(1, t) == Some(true))
+                    .count();
+                Some(n as f64 * period?)
+            };
         if let [Some(l), Some(r)] = &self.force {
-            let grid = l.window(a, b - 1e-9).t;
+            let grid = l.window(a, b - 1e-9);
             let tracks = [l, r];
-            return both(&grid, &|k, t| {
+            return both(&grid.t, grid.nominal_period(), &|k, t| {
                 let near = tracks[k].window(t - 0.5 * LOAD_SPAN, t + 0.5 * LOAD_SPAN);
                 let mut loads: Vec<f64> = near.v.iter().map(|v| v[0]).collect();
                 Some(median(&mut loads)? > LOADED_FORCE)
@@ -215,9 +272,9 @@ impl Kinematics {
         }
         if let [Some(l), Some(r)] = &self.skates {
             let ice = [ice_level(l)?, ice_level(r)?];
-            let grid = l.window(a, b - 1e-9).t;
+            let grid = l.window(a, b - 1e-9);
             let tracks = [l, r];
-            return both(&grid, &|k, t| {
+            return both(&grid.t, grid.nominal_period(), &|k, t| {
                 Some(tracks[k].interpolate(t, 0.1)?[2] - ice[k] <= CONTACT_HEIGHT)
             });
         }
@@ -232,7 +289,7 @@ impl Kinematics {
         let m = Mechanics::new(p);
         let energy = |t: f64| {
             let z = self.body.interpolate(t, END_GAP)?[2];
-            let v = velocity_within(&self.body, t, 2)?;
+            let v = velocity_within(&self.body, t, END_FIT_SPAN)?;
             Some(0.5 * m.m_body * v.length_squared() + m.m_body * m.g * z)
         };
         let change = energy(b)? - energy(a)?;
@@ -244,10 +301,10 @@ impl Kinematics {
             .collect();
         let (at, loss): (Vec<f64>, Vec<f64>) = (grid.iter())
             .filter_map(|&t| {
-                let v = velocity_within(&self.body, t, 2)?.truncate();
+                let v = velocity_within(&self.body, t, END_FIT_SPAN)?.truncate();
                 let body = v.length();
                 let on_ice = skate
-                    .and_then(|s| velocity_within(s, t, 2))
+                    .and_then(|s| velocity_within(s, t, END_FIT_SPAN))
                     .map_or(body, |v| v.truncate().length());
                 let power = m.drag_body * body.powi(3)
                     + (m.ice_friction + m.drag_skate * on_ice * on_ice) * on_ice;
@@ -272,14 +329,14 @@ pub(super) fn at_or_end<const N: usize>(track: &Track<N>, t: f64) -> Option<[f64
     })
 }
 
-/// The 3D velocity at `t` from a local polynomial of `degree` through the samples of `track`
-/// within `END_FIT_SPAN` of it (two-sided: across a stroke change the bias of its kink is
-/// 0.4 % of a stroke's work on the bundled recipe, where a one-sided cubic's noise on 30 Hz
-/// iGPS is hundreds of joules).
-fn velocity_within(track: &Track<3>, t: f64, degree: usize) -> Option<glam::DVec3> {
-    let from = track.t.partition_point(|&s| s < t - END_FIT_SPAN);
-    let to = track.t.partition_point(|&s| s <= t + END_FIT_SPAN);
-    let fit = LocalPolynomial::new(&track.t[from..to], t, degree)?;
+/// The 3D velocity at `t` from a local quadratic through the samples of `track` within
+/// `span` of it (for the body and skate, `END_FIT_SPAN` each side: across a stroke
+/// change the bias of its kink is 0.4 % of a stroke's work on the bundled recipe, where a
+/// one-sided cubic's noise on 30 Hz iGPS is hundreds of joules).
+fn velocity_within(track: &Track<3>, t: f64, span: f64) -> Option<glam::DVec3> {
+    let from = track.t.partition_point(|&s| s < t - span);
+    let to = track.t.partition_point(|&s| s <= t + span);
+    let fit = LocalPolynomial::new(&track.t[from..to], t, 2)?;
     let rate = |k: usize| Some(fit.coefficients(track.v[from..to].iter().map(|p| p[k]))?[1]);
     Some(glam::DVec3::new(rate(0)?, rate(1)?, rate(2)?))
 }
@@ -298,11 +355,8 @@ fn integral(f: &Track<1>) -> Option<f64> {
 /// R `atan2(vx, vy)`).
 fn take_off_heading(skate: &Track<3>, side: Side) -> Option<f64> {
     let end = *skate.t.last()?;
-    let from = skate.t.partition_point(|&t| t < end - TAKE_OFF_SPAN);
-    let times = &skate.t[from..];
-    let fit = LocalPolynomial::new(times, end, 2)?;
-    let rate = |k: usize| Some(fit.coefficients(skate.v[from..].iter().map(|p| p[k]))?[1]);
-    let (vx, vy) = (rate(0)?, rate(1)?);
+    let v = velocity_within(skate, end, TAKE_OFF_SPAN)?;
+    let (vx, vy) = (v.x, v.y);
     Some(match side {
         Side::Left => (-vx).atan2(vy),
         Side::Right => vx.atan2(vy),

@@ -174,43 +174,17 @@ fn statistics<'a>(strokes: impl Iterator<Item = &'a Stroke> + Clone) -> Statisti
 
 /// Mean and sample SD of each figure; a figure missing in any stroke is missing.
 fn side_statistics(figures: &[Figures]) -> SideStatistics {
-    let of = |f: fn(&Figures) -> Option<f64>| -> (Option<f64>, Option<f64>) {
-        let values: Option<Vec<f64>> = figures.iter().map(f).collect();
+    let of = |k: usize| -> (Option<f64>, Option<f64>) {
+        let values: Option<Vec<f64>> = figures.iter().map(|f| f.values()[k]).collect();
         values.as_deref().and_then(mean_sd).unzip()
     };
-    let (duration, duration_sd) = of(|f| Some(f.duration));
-    let mut mean = Figures {
-        duration: duration.unwrap_or(0.0),
-        ..Figures::default()
-    };
-    let mut sd = Figures {
-        duration: duration_sd.unwrap_or(0.0),
-        ..Figures::default()
-    };
-    type Field = (
-        fn(&Figures) -> Option<f64>,
-        fn(&mut Figures) -> &mut Option<f64>,
-    );
-    let fields: [Field; 9] = [
-        (|f| f.theta_takeoff, |f| &mut f.theta_takeoff),
-        (|f| f.glide, |f| &mut f.glide),
-        (|f| f.push_off, |f| &mut f.push_off),
-        (|f| f.double_stance, |f| &mut f.double_stance),
-        (|f| f.f_n_mean, |f| &mut f.f_n_mean),
-        (|f| f.f_n_peak, |f| &mut f.f_n_peak),
-        (|f| f.lean_peak, |f| &mut f.lean_peak),
-        (|f| f.work, |f| &mut f.work),
-        (|f| f.speed_end, |f| &mut f.speed_end),
-    ];
-    for (get, set) in fields {
-        let (m, s) = of(get);
-        *set(&mut mean) = m;
-        *set(&mut sd) = s;
-    }
+    let (mean, sd): (Vec<_>, Vec<_>) = (0..Figures::NAMES.len()).map(of).unzip();
+    let figures_of =
+        |v: Vec<Option<f64>>| Figures::from_values(v.try_into().expect("a value per name"));
     SideStatistics {
         count: figures.len(),
-        mean,
-        sd,
+        mean: figures_of(mean),
+        sd: figures_of(sd),
     }
 }
 
@@ -222,25 +196,21 @@ pub struct StrokesFile {
 }
 
 impl StraightStrokes {
+    /// The measured strokes both of whose ends are stroke changes.
+    pub fn complete_strokes(&self) -> impl Iterator<Item = &Stroke> {
+        self.strokes
+            .iter()
+            .map(|r| &r.measured)
+            .filter(|s| s.complete)
+    }
+
     /// The table as CSV: one row per stroke, measured then model columns, units in the
     /// header.
     pub fn csv(&self) -> String {
-        const COLUMNS: [&str; 11] = [
-            "duration [s]",
-            "theta_takeoff [rad]",
-            "glide [s]",
-            "push_off [s]",
-            "double_stance [s]",
-            "f_n_mean [N]",
-            "f_n_peak [N]",
-            "lean_peak [deg]",
-            "work [J]",
-            "speed_end [m/s]",
-            "start [s]",
-        ];
+        let columns = Figures::NAMES.iter().copied().chain(["start [s]"]);
         let mut out = String::from("straight,stroke,side,complete");
         for prefix in ["", "model "] {
-            for c in COLUMNS {
+            for c in columns.clone() {
                 out.push(',');
                 out.push_str(prefix);
                 out.push_str(c);
@@ -248,21 +218,11 @@ impl StraightStrokes {
         }
         out.push('\n');
         let cells = |s: Option<&Stroke>| -> Vec<String> {
-            let f = s.map(|s| s.figures);
             let num = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:.6}"));
-            vec![
-                num(f.map(|f| f.duration)),
-                num(f.and_then(|f| f.theta_takeoff)),
-                num(f.and_then(|f| f.glide)),
-                num(f.and_then(|f| f.push_off)),
-                num(f.and_then(|f| f.double_stance)),
-                num(f.and_then(|f| f.f_n_mean)),
-                num(f.and_then(|f| f.f_n_peak)),
-                num(f.and_then(|f| f.lean_peak)),
-                num(f.and_then(|f| f.work)),
-                num(f.and_then(|f| f.speed_end)),
-                num(s.map(|s| s.start)),
-            ]
+            let values = s.map_or([None; 10], |s| s.figures.values());
+            (values.into_iter().chain([s.map(|s| s.start)]))
+                .map(num)
+                .collect()
         };
         for (k, row) in self.strokes.iter().enumerate() {
             let mut line = vec![

@@ -7,7 +7,6 @@ use super::figures::{Kinematics, at_or_end, index};
 use crate::model::StrokePlan;
 use crate::model::plan::LegExtension;
 use crate::numeric::mean_sd;
-use crate::recording::Track;
 use serde::Serialize;
 
 /// Points of a normalised curve: 0, 1, …, 100 % of the stroke.
@@ -105,7 +104,6 @@ pub fn curves(
     kinematics: &Kinematics,
     plan: Option<&StrokePlan>,
 ) -> Vec<StrokeCurve> {
-    let one = |t: &Track<1>, at: f64| at_or_end(t, at);
     strokes
         .iter()
         .map(|&(k, s)| {
@@ -119,12 +117,12 @@ pub fn curves(
                 Quantity::NormalForce => normalise(a, b, |t| {
                     Some(at_or_end(kinematics.force[i].as_ref()?, t)?[0])
                 }),
-                Quantity::Lean => {
-                    normalise(a, b, |t| Some(one(kinematics.lean[i].as_ref()?, t)?[0]))
-                }
-                Quantity::LegPower => {
-                    normalise(a, b, |t| Some(one(kinematics.leg_power.as_ref()?, t)?[0]))
-                }
+                Quantity::Lean => normalise(a, b, |t| {
+                    Some(at_or_end(kinematics.lean[i].as_ref()?, t)?[0])
+                }),
+                Quantity::LegPower => normalise(a, b, |t| {
+                    Some(at_or_end(kinematics.leg_power.as_ref()?, t)?[0])
+                }),
                 _ => {
                     let stroke = plan.and_then(|p| {
                         p.strokes

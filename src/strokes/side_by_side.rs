@@ -4,6 +4,7 @@
 
 use super::{StraightStrokes, Stroke};
 use crate::model::summary::{TimeToCover, time_to_cover_along};
+use crate::numeric::mean_sd;
 use crate::recording::Track;
 use serde::Serialize;
 
@@ -37,24 +38,28 @@ pub struct Differences {
     pub power: Option<f64>,
 }
 
-/// A body track over one straight: times and y, and its end speed along y.
-pub struct Path<'a> {
-    pub body: &'a Track<3>,
-    pub velocity: &'a Track<2>,
-    pub t0: f64,
-    pub t1: f64,
+/// A straight's body path along y: its times and positions, and its end speed along y.
+pub struct Path {
+    t: Vec<f64>,
+    y: Vec<f64>,
+    end_speed: f64,
 }
 
-impl Path<'_> {
-    fn along(&self) -> (Vec<f64>, Vec<f64>, f64) {
-        let w = self.body.window(self.t0, self.t1);
-        let end_speed = (self.velocity.window(self.t0, self.t1).v.last()).map_or(0.0, |v| v[1]);
-        (w.t, w.v.iter().map(|p| p[1]).collect(), end_speed)
+impl Path {
+    /// The path of `body` (positions) over [t0, t1], with the last of `velocity` in it as its
+    /// end speed.
+    pub fn new(body: &Track<3>, velocity: &Track<2>, t0: f64, t1: f64) -> Self {
+        let w = body.window(t0, t1);
+        let end_speed = (velocity.window(t0, t1).v.last()).map_or(0.0, |v| v[1]);
+        Self {
+            y: w.v.iter().map(|p| p[1]).collect(),
+            t: w.t,
+            end_speed,
+        }
     }
 
     fn distance(&self) -> f64 {
-        let (_, y, _) = self.along();
-        match (y.first(), y.last()) {
+        match (self.y.first(), self.y.last()) {
             (Some(a), Some(b)) => b - a,
             _ => 0.0,
         }
@@ -62,22 +67,14 @@ impl Path<'_> {
 
     /// Time to cover `distance` from the straight's start.
     pub fn time_to_cover(&self, distance: f64) -> Option<TimeToCover> {
-        let (t, y, end_speed) = self.along();
-        time_to_cover_along(&t, &y, end_speed, distance)
+        time_to_cover_along(&self.t, &self.y, self.end_speed, distance)
     }
 }
 
 fn headline(strokes: &StraightStrokes, path: &Path) -> Headline {
-    let complete: Vec<&Stroke> = strokes
-        .strokes
-        .iter()
-        .map(|r| &r.measured)
-        .filter(|s| s.complete)
-        .collect();
     let mean = |f: &dyn Fn(&Stroke) -> Option<f64>| -> Option<f64> {
-        let v: Option<Vec<f64>> = complete.iter().map(|s| f(s)).collect();
-        v.filter(|v| !v.is_empty())
-            .map(|v| v.iter().sum::<f64>() / v.len() as f64)
+        let v: Option<Vec<f64>> = strokes.complete_strokes().map(f).collect();
+        Some(mean_sd(&v?)?.0)
     };
     let duration = mean(&|s| Some(s.figures.duration));
     Headline {
@@ -130,12 +127,5 @@ pub fn paired_strokes<'a>(
     a: &'a StraightStrokes,
     b: &'a StraightStrokes,
 ) -> Vec<(&'a Stroke, &'a Stroke)> {
-    let complete = |s: &'a StraightStrokes| {
-        s.strokes
-            .iter()
-            .map(|r| &r.measured)
-            .filter(|s| s.complete)
-            .collect::<Vec<_>>()
-    };
-    complete(a).into_iter().zip(complete(b)).collect()
+    a.complete_strokes().zip(b.complete_strokes()).collect()
 }
