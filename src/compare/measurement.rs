@@ -3,45 +3,139 @@
 //! interpolated to those samples.
 
 use super::{Comparison, Pairs, PerVariable, Variable, WEIGHTS};
-use crate::model::{Run, Sample, Side};
+#[cfg(test)]
+use crate::model::Sample;
+use crate::model::sensitivity::{Columns, DIRECTIONS, SampleTangent};
+use crate::model::{Run, Side};
 use crate::numeric::{LocalPolynomial, noise_level};
 use crate::recording::{Location, Recording, Track};
 
-/// The model sample interpolated at `t` (`None` outside the run). Between the last sample of
-/// a stroke and the first of the next, the skate on the ice (and its force) is the old one
-/// before the stroke change and the new one from it on; a time on a sample is that sample.
-pub(super) fn model_at(run: &Run, t: f64) -> Option<Sample> {
-    let s = &run.samples;
-    let i = s.partition_point(|x| x.t < t - 1e-9);
-    let b = s.get(i)?;
-    if (b.t - t).abs() <= 1e-9 {
-        return Some(*b);
-    }
-    if i == 0 {
-        return None;
-    }
-    let a = &s[i - 1];
-    let f = (t - a.t) / (b.t - a.t);
-    let lerp = |p: f64, q: f64| p + f * (q - p);
-    let on_ice = if a.side == b.side {
-        Sample {
-            f_n: lerp(a.f_n, b.f_n),
-            ..*a
+/// Where a time falls among a run's samples: at fraction `f` from sample `a` to sample `b`
+/// (the same sample on a sample's time) for the body's state, and whose skate is on the ice.
+#[derive(Clone, Copy, Debug)]
+struct Located {
+    a: usize,
+    b: usize,
+    f: f64,
+    on_ice: OnIce,
+}
+
+/// Where the force of the skate on the ice comes from.
+#[derive(Clone, Copy, Debug)]
+enum OnIce {
+    /// Both samples' skate: interpolated like the state.
+    Both,
+    /// One sample's skate alone (a stroke change lies between the two).
+    Sample(usize),
+}
+
+impl Located {
+    /// Where `t` falls in `run` (`None` outside it). Between the last sample of a stroke and
+    /// the first of the next, the skate on the ice (and its force) is the old one before the
+    /// stroke change and the new one from it on; a time on a sample is that sample.
+    fn new(run: &Run, t: f64) -> Option<Self> {
+        let s = &run.samples;
+        let i = s.partition_point(|x| x.t < t - 1e-9);
+        let b = s.get(i)?;
+        if (b.t - t).abs() <= 1e-9 {
+            return Some(Self {
+                a: i,
+                b: i,
+                f: 0.0,
+                on_ice: OnIce::Sample(i),
+            });
         }
-    } else {
-        let change = run
-            .strokes
-            .iter()
-            .find(|k| k.first_sample == i)
-            .map_or(b.t, |k| k.t0);
-        if t < change - 1e-9 { *a } else { *b }
+        if i == 0 {
+            return None;
+        }
+        let a = &s[i - 1];
+        let on_ice = if a.side == b.side {
+            OnIce::Both
+        } else {
+            let change = (run.strokes.iter())
+                .find(|k| k.first_sample == i)
+                .map_or(b.t, |k| k.t0);
+            OnIce::Sample(if t < change - 1e-9 { i - 1 } else { i })
+        };
+        Some(Self {
+            a: i - 1,
+            b: i,
+            f: (t - a.t) / (b.t - a.t),
+            on_ice,
+        })
+    }
+
+    /// The skate on the ice there.
+    fn side(&self, run: &Run) -> Side {
+        match self.on_ice {
+            OnIce::Both => run.samples[self.a].side,
+            OnIce::Sample(k) => run.samples[k].side,
+        }
+    }
+
+    /// `p + f (q - p)` of a quantity at the two samples.
+    fn lerp<T>(&self, p: T, q: T) -> T
+    where
+        T: Copy
+            + std::ops::Add<Output = T>
+            + std::ops::Sub<Output = T>
+            + std::ops::Mul<f64, Output = T>,
+    {
+        p + (q - p) * self.f
+    }
+
+    /// The model's value of `variable` there.
+    fn value(&self, run: &Run, variable: Variable) -> f64 {
+        let (a, b) = (&run.samples[self.a], &run.samples[self.b]);
+        match variable {
+            Variable::XB => self.lerp(a.x_b, b.x_b),
+            Variable::YB => self.lerp(a.y_b, b.y_b),
+            Variable::VxB => self.lerp(a.vx_b, b.vx_b),
+            Variable::VyB => self.lerp(a.vy_b, b.vy_b),
+            Variable::FN => match self.on_ice {
+                OnIce::Both => self.lerp(a.f_n, b.f_n),
+                OnIce::Sample(k) => run.samples[k].f_n,
+            },
+        }
+    }
+
+    /// The derivatives of [`Located::value`] in every direction of the run's `tangents`.
+    fn tangent(&self, tangents: &[SampleTangent], variable: Variable) -> [f64; DIRECTIONS] {
+        let (a, b) = (&tangents[self.a], &tangents[self.b]);
+        let columns = |p: &Columns, q: &Columns, axis: usize| {
+            std::array::from_fn(|j| self.lerp(p.0[j][axis], q.0[j][axis]))
+        };
+        match variable {
+            Variable::XB => columns(&a.position, &b.position, 0),
+            Variable::YB => columns(&a.position, &b.position, 1),
+            Variable::VxB => columns(&a.velocity, &b.velocity, 0),
+            Variable::VyB => columns(&a.velocity, &b.velocity, 1),
+            Variable::FN => match self.on_ice {
+                OnIce::Both => std::array::from_fn(|j| self.lerp(a.f_n[j], b.f_n[j])),
+                OnIce::Sample(k) => tangents[k].f_n,
+            },
+        }
+    }
+}
+
+/// The model sample interpolated at `t` (`None` outside the run), as [`Located`] says.
+#[cfg(test)]
+fn model_at(run: &Run, t: f64) -> Option<Sample> {
+    let at = Located::new(run, t)?;
+    if at.a == at.b {
+        return Some(run.samples[at.a]);
+    }
+    let on_ice = match at.on_ice {
+        OnIce::Both => run.samples[at.a],
+        OnIce::Sample(k) => run.samples[k],
     };
     Some(Sample {
         t,
-        x_b: lerp(a.x_b, b.x_b),
-        y_b: lerp(a.y_b, b.y_b),
-        vx_b: lerp(a.vx_b, b.vx_b),
-        vy_b: lerp(a.vy_b, b.vy_b),
+        x_b: at.value(run, Variable::XB),
+        y_b: at.value(run, Variable::YB),
+        vx_b: at.value(run, Variable::VxB),
+        vy_b: at.value(run, Variable::VyB),
+        f_n: at.value(run, Variable::FN),
         ..on_ice
     })
 }
@@ -166,26 +260,26 @@ impl Measurement {
         }
     }
 
-    /// Every measured sample in a fixed order, as `(variable, (model, measured))`, the model
-    /// value `None` where there is none (outside the run, or the other skate on the ice); the
-    /// force data are compared `shift` seconds later on the model clock (the time shift between
+    /// Every measured sample in a fixed order, as `(variable, (where, measured))`, where the
+    /// model has a value (`None` outside the run, or the other skate on the ice); the force
+    /// data are compared `shift` seconds later on the model clock (the time shift between
     /// position and force data, 5.3.2.2).
-    fn visit(&self, run: &Run, shift: f64, mut f: impl FnMut(Variable, Option<(f64, f64)>)) {
+    fn visit(&self, run: &Run, shift: f64, mut f: impl FnMut(Variable, Option<(Located, f64)>)) {
         for (t, p) in self.position.t.iter().zip(&self.position.v) {
-            let m = model_at(run, *t);
-            f(Variable::XB, m.map(|m| (m.x_b, p[0])));
-            f(Variable::YB, m.map(|m| (m.y_b, p[1])));
+            let at = Located::new(run, *t);
+            f(Variable::XB, at.map(|at| (at, p[0])));
+            f(Variable::YB, at.map(|at| (at, p[1])));
         }
         for (t, v) in self.velocity.t.iter().zip(&self.velocity.v) {
-            let m = model_at(run, *t);
-            f(Variable::VxB, m.map(|m| (m.vx_b, v[0])));
-            f(Variable::VyB, m.map(|m| (m.vy_b, v[1])));
+            let at = Located::new(run, *t);
+            f(Variable::VxB, at.map(|at| (at, v[0])));
+            f(Variable::VyB, at.map(|at| (at, v[1])));
         }
         for (side, track) in [Side::Left, Side::Right].into_iter().zip(&self.force) {
             for (t, force) in track.t.iter().zip(&track.v) {
                 // The local normal force of the skate the model has on the ice.
-                let on_ice = model_at(run, t + shift).filter(|m| m.side == side);
-                f(Variable::FN, on_ice.map(|m| (m.f_n, force[0])));
+                let on_ice = Located::new(run, t + shift).filter(|at| at.side(run) == side);
+                f(Variable::FN, on_ice.map(|at| (at, force[0])));
             }
         }
     }
@@ -193,7 +287,9 @@ impl Measurement {
     /// Pairs of model and measured values, where the model has one.
     pub fn pairs(&self, run: &Run, shift: f64) -> Pairs {
         let mut pairs = Pairs::default();
-        self.visit(run, shift, |v, pair| pairs.values[v.index()].extend(pair));
+        self.visit(run, shift, |v, pair| {
+            pairs.values[v.index()].extend(pair.map(|(at, y)| (at.value(run, v), y)))
+        });
         pairs
     }
 
@@ -208,7 +304,25 @@ impl Measurement {
         out: &mut Vec<f64>,
     ) {
         self.visit(run, shift, |v, pair| {
-            out.push(pair.map_or(0.0, |(m, y)| scales[v.index()] * (m - y)));
+            out.push(pair.map_or(0.0, |(at, y)| scales[v.index()] * (at.value(run, v) - y)));
+        });
+    }
+
+    /// The derivatives of [`Measurement::weighted_residuals`] in every direction of the run's
+    /// `tangents` ([`Schedule::run_with_tangents`](crate::model::Schedule::run_with_tangents)),
+    /// one row per residual in the same order.
+    pub fn weighted_residual_tangents(
+        &self,
+        run: &Run,
+        tangents: &[SampleTangent],
+        shift: f64,
+        scales: &PerVariable<f64>,
+        out: &mut Vec<[f64; DIRECTIONS]>,
+    ) {
+        self.visit(run, shift, |v, pair| {
+            out.push(pair.map_or([0.0; DIRECTIONS], |(at, _)| {
+                at.tangent(tangents, v).map(|d| scales[v.index()] * d)
+            }));
         });
     }
 

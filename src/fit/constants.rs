@@ -208,17 +208,25 @@ impl StartOffset {
 
     /// `initial` moved by this offset.
     pub fn apply_initial(&self, mut i: Initial) -> Initial {
-        let speed = i.vx.hypot(i.vy);
-        let (ux, uy) = if speed > 0.0 {
-            (i.vx / speed, i.vy / speed)
-        } else {
-            (0.0, 1.0)
-        };
+        let (ux, uy) = Self::speed_direction(&i);
         i.x += self.x;
         i.y += self.y;
         i.vx += self.speed * ux;
         i.vy += self.speed * uy;
         i
+    }
+}
+
+impl StartOffset {
+    /// The direction the speed offset moves `initial`'s velocity in: along it (+y where it
+    /// is zero).
+    pub(super) fn speed_direction(initial: &Initial) -> (f64, f64) {
+        let speed = initial.vx.hypot(initial.vy);
+        if speed > 0.0 {
+            (initial.vx / speed, initial.vy / speed)
+        } else {
+            (0.0, 1.0)
+        }
     }
 }
 

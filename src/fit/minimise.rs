@@ -4,15 +4,44 @@
 use super::constants::{Bounded, StartOffset, Trial};
 use super::objective::Problem;
 use super::{FitOptions, Fitter, Start};
-use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use levenberg_marquardt::LevenbergMarquardt;
+
+/// A descent's end: the trial and the segments' start offsets.
+type Descent = (Trial, Vec<StartOffset>);
+
+/// Relative change of J (or of the point) in one iteration below which a descent has
+/// converged. The intervals resolve a rise of J by `3.84 / N_eff` relative (0.09–0.38 on the
+/// bundled session's straights, N_eff 10–45; 0.01 would take N_eff = 384): points whose J
+/// differs by 1e-5 are a thousandth of that or less apart, as good as equal for these data.
+/// Along a direction the data hardly determine, Gauss–Newton steps shrink geometrically
+/// (its curvature there is mostly the residuals' own), so a tighter rule buys hundreds of
+/// runs that move the constants within their intervals (by 5 % of them on the bundled
+/// session at 1e-8) and J not at all.
+const CONVERGED: f64 = 1e-5;
+/// How close to a bound, as a fraction of the range, a converged constant is held on it.
+const ON_BOUND: f64 = 1e-3;
+
+/// Levenberg–Marquardt on `problem` until J or the point moves by less than `CONVERGED`
+/// relative in an iteration, or 20 iterations per parameter pass without progress.
+fn run_lm(problem: Problem) -> Problem {
+    if problem.x.is_empty() {
+        return problem;
+    }
+    LevenbergMarquardt::new()
+        .with_ftol(CONVERGED)
+        .with_xtol(CONVERGED)
+        .with_patience(20)
+        .minimize(problem)
+        .0
+}
 use rayon::prelude::*;
 
 impl Fitter<'_> {
     /// Minimises J over `free` constants (others as in `from`) and, per `options.start`, the
     /// segments' start offsets, by Levenberg–Marquardt from `options.starts` starting points
-    /// (the first at `from`, the others spread over the bounds); stops where J or the point
-    /// moves by less than 1e-8 relative, or after 20 iterations without progress per
-    /// parameter. Returns J, the trial and the offsets; `progress` hears of each finished start.
+    /// (the first at `from`, the others spread over the bounds), each in two stages
+    /// ([`Fitter::descend`]). Returns J, the trial and the offsets; `progress` hears of each
+    /// finished start.
     pub(super) fn minimise(
         &self,
         (start, offsets): (Trial, &[StartOffset]),
@@ -34,20 +63,12 @@ impl Fitter<'_> {
                         first.set(*c, lo + spread * (hi - lo));
                     }
                 }
-                let mut problem = Problem::new(self, start, free, options.weighting, fit_start);
-                let x0 = problem.encode(&first, offsets);
-                problem.set_params(&x0);
-                let solved = if n > 0 || fit_start {
-                    let (solved, _) = LevenbergMarquardt::new()
-                        .with_ftol(1e-8)
-                        .with_xtol(1e-8)
-                        .with_patience(20)
-                        .minimize(problem);
-                    solved
+                let problem = Problem::new(self, start, free, options.weighting, fit_start);
+                let (trial, starts) = if n > 0 || fit_start {
+                    self.descend(problem, (&first, offsets))
                 } else {
-                    problem
+                    (first, offsets.to_vec())
                 };
-                let (trial, starts) = solved.decode(&solved.x);
                 let j = self.objective(&trial, &starts).0;
                 progress(k + 1);
                 (j, trial, starts)
@@ -60,6 +81,32 @@ impl Fitter<'_> {
             }
         }
         best
+    }
+
+    /// One descent of `problem` from `from`: all its parameters until they converge; then,
+    /// where a constant has converged within `ON_BOUND` of its range from a bound, that
+    /// constant held on the bound and the others descended again. (A constant whose optimum
+    /// lies on a bound only creeps towards it: the bounds mapping leaves it no slope there,
+    /// and the trust region shrinks for every parameter with it.)
+    fn descend(&self, problem: Problem, (from, offsets): (&Trial, &[StartOffset])) -> Descent {
+        let settled = run_lm(problem.at(from, offsets));
+        let (mut trial, starts) = settled.decode(&settled.x);
+        let mut rest = Vec::with_capacity(settled.free().len());
+        for &(c, (lo, hi)) in settled.free() {
+            let value = trial.get(c);
+            if value - lo <= ON_BOUND * (hi - lo) {
+                trial.set(c, lo);
+            } else if hi - value <= ON_BOUND * (hi - lo) {
+                trial.set(c, hi);
+            } else {
+                rest.push((c, (lo, hi)));
+            }
+        }
+        if rest.len() == settled.free().len() {
+            return (trial, starts);
+        }
+        let polished = run_lm(settled.narrowed(trial, &rest).at(&trial, &starts));
+        polished.decode(&polished.x)
     }
 
     /// The constants re-fitted in one descent from the optimum moved off the bounds (where

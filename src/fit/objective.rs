@@ -1,9 +1,10 @@
 //! The objective: J (or its precision-weighted form) of one trial over all segments, and the
 //! same as a sum of squares of residuals for Levenberg–Marquardt.
 
-use super::constants::{Bounded, StartOffset, Trial};
+use super::constants::{Bounded, Constant, StartOffset, Trial};
 use super::{FAILED, Fitter, Segment, Weighting};
 use crate::compare::{Comparison, Pairs, PerVariable, WEIGHTS};
+use crate::model::sensitivity::Direction;
 use crate::model::{Run, Schedule, SimulationError, simulate};
 use levenberg_marquardt::LeastSquaresProblem;
 use nalgebra::storage::Owned;
@@ -152,6 +153,34 @@ impl<'a> Problem<'a> {
         }
     }
 
+    /// The same problem over `free` only, from `base` (the residuals scaled alike).
+    pub(super) fn narrowed<'b>(&self, base: Trial, free: &'b [Bounded]) -> Problem<'b>
+    where
+        'a: 'b,
+    {
+        Problem {
+            fitter: self.fitter,
+            base,
+            free,
+            fit_start: self.fit_start,
+            scales: self.scales,
+            x: DVector::zeros(0),
+            rows: Vec::new(),
+        }
+    }
+
+    /// The constants the problem varies.
+    pub(super) fn free(&self) -> &[Bounded] {
+        self.free
+    }
+
+    /// This problem set at `trial` with the segments started at `starts`.
+    pub(super) fn at(mut self, trial: &Trial, starts: &[StartOffset]) -> Self {
+        let x = self.encode(trial, starts);
+        self.set_params(&x);
+        self
+    }
+
     pub(super) fn encode(&self, trial: &Trial, starts: &[StartOffset]) -> DVector<f64> {
         let mut x: Vec<f64> = self
             .free
@@ -221,6 +250,66 @@ impl<'a> Problem<'a> {
     }
 }
 
+impl Problem<'_> {
+    /// The Jacobian from one run with tangents per segment ([`Schedule::run_with_tangents`]):
+    /// a constant's column through `dc/dx = (hi - lo)/2 cos x`, a start offset's through the
+    /// initial state it moves. `None` where that does not apply (another constant free, a
+    /// simulated vertical motion, a plan without a schedule) or a run fails.
+    fn sensitivity_jacobian(&self) -> Option<DMatrix<f64>> {
+        if self.base.upper_body.is_some() {
+            return None;
+        }
+        let directions: Vec<Direction> = (self.free.iter())
+            .map(|(c, _)| match c {
+                Constant::Alpha => Some(Direction::Alpha),
+                Constant::K1 => Some(Direction::K1),
+                Constant::Mu => Some(Direction::Mu),
+                _ => None,
+            })
+            .collect::<Option<_>>()?;
+        let (trial, starts) = self.decode(&self.x);
+        let m: usize = self.rows.iter().map(Vec::len).sum();
+        let mut jac = DMatrix::zeros(m, self.x.len());
+        let mut row = 0;
+        let mut tangent_rows = Vec::new();
+        for (k, (segment, start)) in self.fitter.segments.iter().zip(&starts).enumerate() {
+            let schedule = self.fitter.schedules[k].as_deref()?;
+            let initial = start.apply_initial(segment.plan.initial);
+            self.fitter.count(1);
+            let (run, tangents) = schedule.run_with_tangents(&trial.params, &initial).ok()?;
+            tangent_rows.clear();
+            (segment.measurement).weighted_residual_tangents(
+                &run,
+                &tangents,
+                trial.shift,
+                &self.scales,
+                &mut tangent_rows,
+            );
+            if tangent_rows.len() != self.rows[k].len() {
+                return None;
+            }
+            let (ux, uy) = StartOffset::speed_direction(&segment.plan.initial);
+            for (i, d) in tangent_rows.iter().enumerate() {
+                for (col, (direction, (_, (lo, hi)))) in
+                    directions.iter().zip(self.free).enumerate()
+                {
+                    let dc_dx = 0.5 * (hi - lo) * self.x[col].cos();
+                    jac[(row + i, col)] = d[direction.index()] * dc_dx;
+                }
+                if self.fit_start {
+                    let o = self.free.len() + 3 * k;
+                    jac[(row + i, o)] = d[Direction::X0.index()];
+                    jac[(row + i, o + 1)] = d[Direction::Y0.index()];
+                    jac[(row + i, o + 2)] =
+                        d[Direction::Vx0.index()] * ux + d[Direction::Vy0.index()] * uy;
+                }
+            }
+            row += tangent_rows.len();
+        }
+        Some(jac)
+    }
+}
+
 impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
     type ResidualStorage = Owned<f64, Dyn>;
     type JacobianStorage = Owned<f64, Dyn, Dyn>;
@@ -245,8 +334,13 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
         ))
     }
 
-    /// Forward differences; a start offset moves only its own segment's rows.
+    /// From the runs' forward sensitivities where every free constant is one of α, k1, μ and
+    /// the segments keep their plans' vertical motion ([`Problem::sensitivity_jacobian`]),
+    /// else forward differences; a start offset moves only its own segment's rows.
     fn jacobian(&self) -> Option<DMatrix<f64>> {
+        if let Some(jac) = self.sensitivity_jacobian() {
+            return Some(jac);
+        }
         let m: usize = self.rows.iter().map(Vec::len).sum();
         let mut jac = DMatrix::zeros(m, self.x.len());
         let mut first_row = Vec::with_capacity(self.rows.len());

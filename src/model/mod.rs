@@ -8,6 +8,7 @@ pub mod dynamics;
 pub mod example;
 pub mod plan;
 pub mod schedule;
+pub mod sensitivity;
 pub mod series;
 pub mod simulate;
 pub mod summary;

@@ -5,8 +5,10 @@
 
 use super::dynamics::{Blade, Mechanics};
 use super::plan::{Initial, Params, Side, StrokePlan};
+use super::sensitivity::{Columns, Linearised, SampleTangent, StateTangent};
 use super::simulate::{Run, Sample, SimulationError, StrokeRun};
 use glam::DVec2;
+use std::ops::{Add, Mul};
 
 /// One thing the integration does, in order.
 #[derive(Clone, Copy, Debug)]
@@ -100,6 +102,28 @@ impl Schedule {
     /// projected onto the first skate's constraint ((1.7.2)), classic RK4 with the projection
     /// after every step, an impulsive projection at each stroke change.
     pub fn run(&self, params: &Params, initial: &Initial) -> Result<Run, SimulationError> {
+        self.run_traced(params, initial, None)
+    }
+
+    /// [`Schedule::run`] with the forward sensitivities of every output sample
+    /// ([`SampleTangent`], in the order of the run's samples): the same run, bit for bit.
+    pub fn run_with_tangents(
+        &self,
+        params: &Params,
+        initial: &Initial,
+    ) -> Result<(Run, Vec<SampleTangent>), SimulationError> {
+        let mut tangents = Vec::with_capacity(self.samples);
+        let run = self.run_traced(params, initial, Some(&mut tangents))?;
+        Ok((run, tangents))
+    }
+
+    /// The run, and where `tangents` is given the samples' tangents pushed onto it.
+    fn run_traced(
+        &self,
+        params: &Params,
+        initial: &Initial,
+        mut tangents: Option<&mut Vec<SampleTangent>>,
+    ) -> Result<Run, SimulationError> {
         params.validate()?;
         initial.validate()?;
         let mech = Mechanics::new(params);
@@ -108,10 +132,17 @@ impl Schedule {
         let mut blade = &self.blades[0];
         let mut p = DVec2::new(initial.x, initial.y);
         let mut v = blade.project(DVec2::new(initial.vx, initial.vy));
+        let mut state = tangents.is_some().then(|| StateTangent::initial(blade));
         let mut first_sample = 0;
         for op in &self.ops {
             match *op {
-                Op::Sample { t } => samples.push(Sample::new(&mech, blade, t, p, v)),
+                Op::Sample { t } => {
+                    let sample = Sample::new(&mech, blade, t, p, v);
+                    if let (Some(out), Some(state)) = (tangents.as_deref_mut(), &state) {
+                        out.push(SampleTangent::new(&mech, blade, v, &sample, state));
+                    }
+                    samples.push(sample);
+                }
                 Op::Step {
                     t_next,
                     h,
@@ -119,7 +150,7 @@ impl Schedule {
                     end,
                 } => {
                     let (mid, end) = (&self.blades[mid], &self.blades[end]);
-                    (p, v) = step(&mech, blade, mid, end, h, p, v);
+                    (p, v) = step(&mech, [blade, mid, end], h, (p, v), state.as_mut());
                     if !(p.is_finite() && v.is_finite()) {
                         return Err(SimulationError::Diverged { t: t_next });
                     }
@@ -130,6 +161,9 @@ impl Schedule {
                     let transition_loss = next.map(|next| {
                         blade = &self.blades[next];
                         v = blade.project(v);
+                        if let Some(state) = &mut state {
+                            state.v = state.v.projected(blade.n_out);
+                        }
                         end.ke - Sample::new(&mech, blade, t1, p, v).ke
                     });
                     let (side, t0, t1) = self.strokes[k];
@@ -150,16 +184,15 @@ impl Schedule {
     }
 }
 
-/// One RK4 step of length `h` from the state (`p`, `v`) under `start`, through the blades
-/// at the middle and at the end, followed by the velocity projection at the end.
+/// One RK4 step of length `h` from the state (`p`, `v`) under the blades at its start, middle
+/// and end, followed by the velocity projection at the end; where `tangent` is given, its
+/// state's tangent taken through the same stages ([`Linearised`]).
 fn step(
     mech: &Mechanics,
-    start: &Blade,
-    mid: &Blade,
-    end: &Blade,
+    [start, mid, end]: [&Blade; 3],
     h: f64,
-    p: DVec2,
-    v: DVec2,
+    (p, v): (DVec2, DVec2),
+    tangent: Option<&mut StateTangent>,
 ) -> (DVec2, DVec2) {
     let a1 = mech.acceleration(start, v);
     let v2 = v + 0.5 * h * a1;
@@ -168,7 +201,29 @@ fn step(
     let a3 = mech.acceleration(mid, v3);
     let v4 = v + h * a3;
     let a4 = mech.acceleration(end, v4);
-    let p_next = p + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
-    let v_next = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+    if let Some(tangent) = tangent {
+        let stage =
+            |blade, v, dv: &Columns| Linearised::new(mech, blade, v).acceleration_tangent(dv);
+        let dv1 = tangent.v;
+        let da1 = stage(start, v, &dv1);
+        let dv2 = dv1 + da1 * (0.5 * h);
+        let da2 = stage(mid, v2, &dv2);
+        let dv3 = dv1 + da2 * (0.5 * h);
+        let da3 = stage(mid, v3, &dv3);
+        let dv4 = dv1 + da3 * h;
+        let da4 = stage(end, v4, &dv4);
+        tangent.p = rk4_sum(tangent.p, [dv1, dv2, dv3, dv4], h);
+        tangent.v = rk4_sum(dv1, [da1, da2, da3, da4], h).projected(end.n_out);
+    }
+    let p_next = rk4_sum(p, [v, v2, v3, v4], h);
+    let v_next = rk4_sum(v, [a1, a2, a3, a4], h);
     (p_next, end.project(v_next))
+}
+
+/// The classic RK4 update `y + h/6 (k1 + 2 k2 + 2 k3 + k4)` (appendix C).
+fn rk4_sum<T>(y: T, [k1, k2, k3, k4]: [T; 4], h: f64) -> T
+where
+    T: Copy + Add<Output = T> + Mul<f64, Output = T>,
+{
+    y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
 }
