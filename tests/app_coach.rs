@@ -292,3 +292,54 @@ fn scrolling_on_the_timeline_zooms_it() {
     );
     assert!(after.0 >= before.0 - 1e-9 && after.1 <= before.1 + 1e-9);
 }
+
+#[test]
+fn the_stroke_table_sorts_by_a_column_and_a_row_jumps_to_its_stroke() {
+    let mut h = bundled();
+    h.get_by_label("View").click();
+    h.run();
+    h.get_by_label("Strokes: table and curves").click();
+    h.run();
+    h.key_press(Key::Escape);
+    h.run();
+    assert!(
+        h.state().strokes_window.open,
+        "View ▸ Strokes opens the window"
+    );
+    // Twice on a column's name: sorted by it, then the other way round.
+    h.get_by_label("theta_takeoff [rad]").click();
+    h.run();
+    h.get_by_label("theta_takeoff [rad] (asc)").click();
+    h.run();
+    let table = (h.state().session().replay.stroke_table(0, None))
+        .expect("straight 0")
+        .expect("its strokes");
+    let order = h.state().strokes_window.order(&table);
+    let thetas: Vec<f64> = (order.iter())
+        .filter_map(|&i| table.strokes[i].measured.figures.theta_takeoff)
+        .collect();
+    assert_eq!(order.len(), table.strokes.len(), "every stroke listed once");
+    assert!(
+        thetas.windows(2).all(|w| w[0] >= w[1]),
+        "descending θ at take-off: {thetas:?}"
+    );
+    h.get_by_label("theta_takeoff [rad] (desc)");
+    // A row's cell: the cursor jumps to that stroke's start (the model's figures under it are
+    // plain labels, so the first cell reading its start is the measured row's).
+    let fourth = table.strokes[3].measured.start;
+    h.get_all_by_label(&format!("{fourth:.2}"))
+        .next()
+        .expect("the fourth stroke's start in the table")
+        .click();
+    h.run();
+    let t = h.state().timeline().t;
+    assert!((t - fourth).abs() < 1e-9, "jumped to {t}, not {fourth}");
+    // Its curves over the stroke draw without a panic for every quantity.
+    h.get_by_label("Curves over the stroke").click();
+    h.run();
+    h.get_by_label("model (dashed)");
+    for quantity in skater::strokes::normalised::Quantity::ALL {
+        h.state_mut().strokes_window.quantity = quantity;
+        h.run();
+    }
+}

@@ -105,6 +105,9 @@ impl Viewer {
     }
 
     fn view_menu(&mut self, ui: &mut Ui) {
+        ui.checkbox(&mut self.strokes_window.open, "Strokes: table and curves")
+            .on_hover_text("the straight's strokes measured beside the model, sortable; their curves over 0–100 % of each stroke");
+        ui.separator();
         super::legend_toggles(ui, &mut self.view, false);
         let v = &mut self.view;
         let mut whole = v.trail.is_none();

@@ -21,6 +21,7 @@ mod plots;
 mod recent;
 mod scrub;
 pub mod session;
+pub mod strokes_window;
 pub mod timeline;
 mod viewport;
 mod window;
@@ -46,6 +47,7 @@ use file_picker::FilePicker;
 use jobs::Jobs;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, mpsc};
+use strokes_window::StrokesWindow;
 use viewport::Viewport;
 
 /// How speeds are shown.
@@ -94,6 +96,7 @@ pub struct Viewer {
     panel: ModelPanel,
     fit_panel: FitPanel,
     plots: PlotsPanel,
+    pub strokes_window: StrokesWindow,
     bookmarks: BookmarksPanel,
     timeline_bar: TimelineBar,
     /// The straight the panel and plots are showing.
@@ -127,6 +130,7 @@ impl Viewer {
             timeline,
             fit_panel: FitPanel,
             plots: PlotsPanel::default(),
+            strokes_window: StrokesWindow::default(),
             bookmarks: BookmarksPanel::default(),
             timeline_bar: TimelineBar::default(),
             straight: 0,
@@ -282,6 +286,9 @@ impl Viewer {
         egui::CentralPanel::default()
             .frame(egui::Frame::NONE)
             .show(ui, |ui| self.viewport_ui(ui, gpu));
+        let t = self.timeline.t;
+        let seek = (self.strokes_window).ui(&ctx, &mut self.session, self.straight, t);
+        self.jump(seek);
         self.dialogs(&ctx);
         if self.timeline.playing || self.jobs.busy() {
             ctx.request_repaint();

@@ -6,6 +6,7 @@ use crate::fit::{FitReport, saved_constants};
 use crate::model::{Params, Run, Side};
 use crate::recording::{Event, Recording, store};
 use crate::replay::{Overrides, Replay, ReplayError};
+use crate::strokes::{Kinematics, StraightStrokes};
 
 /// Why a session could not be saved.
 #[derive(Debug, thiserror::Error)]
@@ -45,6 +46,10 @@ pub struct Session {
     /// else the recording's saved one.
     pub fit: Option<FitReport>,
     fit_runs: Vec<Run>,
+    /// Each straight's stroke table of its current run, made on first use after a run.
+    strokes: Vec<Option<Result<StraightStrokes, String>>>,
+    /// The measured kinematics of the whole recording, for stroke curves; made on first use.
+    measured_kinematics: Option<Option<Kinematics>>,
 }
 
 impl Session {
@@ -74,6 +79,8 @@ impl Session {
             unsaved: false,
             fit,
             fit_runs: Vec::new(),
+            strokes: vec![None; n],
+            measured_kinematics: None,
         }
     }
 
@@ -126,6 +133,7 @@ impl Session {
         let previous = self.replay.rerun(k, &self.overrides)?;
         self.applied[k] = self.overrides;
         self.comparisons[k] = None;
+        self.strokes[k] = None;
         Some(previous)
     }
 
@@ -154,6 +162,26 @@ impl Session {
         let c = self.measurements[k].as_ref()?.compare(run, 0.0);
         self.comparisons[k] = Some(c.clone());
         Some(c)
+    }
+
+    /// The stroke table of straight `k`'s current run (`skater strokes`), or why there is
+    /// none; made on first use after each run.
+    pub fn strokes(&mut self, k: usize) -> Option<&Result<StraightStrokes, String>> {
+        let slot = self.strokes.get(k)?;
+        if slot.is_none() {
+            let table = (self.replay.stroke_table(k, None)?).map_err(|e| e.to_string());
+            self.strokes[k] = Some(table);
+        }
+        self.strokes[k].as_ref()
+    }
+
+    /// The measured kinematics of the recording (body, skates, forces, lean), for stroke
+    /// curves; `None` without body positions.
+    pub fn measured_kinematics(&mut self) -> Option<&Kinematics> {
+        let recording = &self.replay.recording;
+        (self.measured_kinematics)
+            .get_or_insert_with(|| Kinematics::measured(recording))
+            .as_ref()
     }
 
     /// Stroke start times: the recording's stroke events, else the model's strokes.

@@ -125,11 +125,11 @@ fn cell(v: Option<f64>, decimals: usize) -> String {
 
 fn print_table(t: &StraightStrokes) {
     say!(
-        "straight {} ({:.2}–{:.2} s), strokes from {:?}; model in brackets; * incomplete (cut by the straight's ends, not in the means)",
+        "straight {} ({:.2}–{:.2} s), strokes from {}; model in brackets; * incomplete (cut by the straight's ends, not in the means)",
         t.index,
         t.t0,
         t.t1,
-        t.segmentation
+        t.segmentation.description()
     );
     say!(
         "{:>3} {:<5} {:>7} {:>15} {:>13} {:>13} {:>11} {:>15} {:>13} {:>15} {:>13}",

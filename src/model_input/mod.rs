@@ -49,6 +49,15 @@ pub enum Segmentation {
 }
 
 impl Segmentation {
+    /// What separated the strokes, in words.
+    pub fn description(self) -> &'static str {
+        match self {
+            Segmentation::Events => "stored stroke events",
+            Segmentation::Forces => "the normal forces' crossing",
+            Segmentation::Kinematics => "the skates' take-off",
+        }
+    }
+
     /// The best evidence `rec` offers: stored stroke events, else the normal forces where
     /// both skates have them, else the skates' kinematics.
     pub fn best(rec: &Recording) -> Self {

@@ -1,0 +1,354 @@
+//! The strokes window: the current straight's stroke table (`skater strokes`: each measured
+//! stroke with the model's beside it, the per-side mean ± SD; click a column's name to sort
+//! by it, a row to jump to its stroke) and its strokes' curves over 0–100 % of each stroke
+//! (left and right in their colours, mean ± SD, measured and model; hovering a curve names
+//! its stroke).
+
+use super::plots::color32;
+use super::session::Session;
+use crate::model::Side;
+use crate::scene::palette;
+use crate::strokes::normalised::{self, Band, POINTS, Quantity};
+use crate::strokes::{Figures, Kinematics, SideStatistics, StraightStrokes, Stroke};
+use egui::{Color32, RichText, Ui};
+use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints};
+
+/// What the window shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Tab {
+    #[default]
+    Table,
+    Curves,
+}
+
+/// A column of the table: the side, the start, or one of the [`Figures`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Column {
+    Side,
+    Start,
+    Figure(usize),
+}
+
+/// The window's state.
+#[derive(Debug)]
+pub struct StrokesWindow {
+    pub open: bool,
+    pub tab: Tab,
+    /// The column the rows are sorted by and whether descending; `None`: in time order.
+    pub sort: Option<(Column, bool)>,
+    pub quantity: Quantity,
+    pub model: bool,
+}
+
+impl Default for StrokesWindow {
+    fn default() -> Self {
+        Self {
+            open: false,
+            tab: Tab::Table,
+            sort: None,
+            quantity: Quantity::Speed,
+            model: true,
+        }
+    }
+}
+
+/// The colour of a skate's strokes.
+fn side_color(side: Side) -> Color32 {
+    color32(match side {
+        Side::Left => palette::LEFT,
+        Side::Right => palette::RIGHT,
+    })
+}
+
+/// A figure as the table shows it, by its unit.
+fn format_figure(name: &str, value: Option<f64>) -> String {
+    let Some(v) = value else {
+        return "–".into();
+    };
+    let digits = match name.rsplit('[').next() {
+        Some("rad]") => 3,
+        Some("N]") | Some("J]") => 0,
+        Some("deg]") => 1,
+        _ => 2,
+    };
+    format!("{v:.digits$}")
+}
+
+impl StrokesWindow {
+    /// Shows the window for straight `k` with the cursor at `t`; returns a time to jump to.
+    pub fn ui(
+        &mut self,
+        ctx: &egui::Context,
+        session: &mut Session,
+        k: usize,
+        t: f64,
+    ) -> Option<f64> {
+        if !self.open {
+            return None;
+        }
+        let mut open = self.open;
+        let mut seek = None;
+        egui::Window::new("Strokes")
+            .open(&mut open)
+            .default_size([820.0, 440.0])
+            .show(ctx, |ui| {
+                ui.horizontal(|ui| {
+                    ui.selectable_value(&mut self.tab, Tab::Table, "Table");
+                    ui.selectable_value(&mut self.tab, Tab::Curves, "Curves over the stroke");
+                });
+                ui.separator();
+                let table = match session.strokes(k) {
+                    None => {
+                        ui.label("no straight under the cursor");
+                        return;
+                    }
+                    Some(Err(why)) => {
+                        ui.label(format!("no stroke table: {why}"));
+                        return;
+                    }
+                    Some(Ok(table)) => table.clone(),
+                };
+                match self.tab {
+                    Tab::Table => seek = self.table(ui, &table, t),
+                    Tab::Curves => self.curves(ui, session, k, &table),
+                }
+            });
+        self.open = open;
+        seek
+    }
+
+    /// The rows of `table` in the chosen order (indices into its strokes).
+    pub fn order(&self, table: &StraightStrokes) -> Vec<usize> {
+        let mut rows: Vec<usize> = (0..table.strokes.len()).collect();
+        let Some((column, descending)) = self.sort else {
+            return rows;
+        };
+        let key = |i: usize| -> Option<f64> {
+            let s = &table.strokes[i].measured;
+            match column {
+                Column::Side => Some(if s.side == Side::Left { 0.0 } else { 1.0 }),
+                Column::Start => Some(s.start),
+                Column::Figure(f) => s.figures.values()[f],
+            }
+        };
+        // Missing values last whichever way; ties in time order.
+        rows.sort_by(|&a, &b| match (key(a), key(b)) {
+            (Some(x), Some(y)) => {
+                let o = x.total_cmp(&y);
+                if descending { o.reverse() } else { o }
+            }
+            (Some(_), None) => std::cmp::Ordering::Less,
+            (None, Some(_)) => std::cmp::Ordering::Greater,
+            (None, None) => std::cmp::Ordering::Equal,
+        });
+        rows
+    }
+
+    /// A column's header: its name, clicked to sort by it (again: the other way).
+    fn header(&mut self, ui: &mut Ui, column: Column, name: &str) {
+        let arrow = match self.sort {
+            Some((c, true)) if c == column => " (desc)",
+            Some((c, false)) if c == column => " (asc)",
+            _ => "",
+        };
+        let button =
+            egui::Button::new(RichText::new(format!("{name}{arrow}")).strong()).frame(false);
+        if ui
+            .add(button)
+            .on_hover_text("sort by this column")
+            .clicked()
+        {
+            self.sort = match self.sort {
+                Some((c, descending)) if c == column => Some((column, !descending)),
+                _ => Some((column, false)),
+            };
+        }
+    }
+
+    fn table(&mut self, ui: &mut Ui, table: &StraightStrokes, t: f64) -> Option<f64> {
+        let mut seek = None;
+        ui.label(format!(
+            "straight {} ({:.2}–{:.2} s), strokes from {}; each stroke's model figures under it; * cut by the straight's ends (left out of the means)",
+            table.index, table.t0, table.t1, table.segmentation.description()
+        ));
+        egui::ScrollArea::both().show(ui, |ui| {
+            egui::Grid::new("stroke table")
+                .striped(true)
+                .spacing([10.0, 2.0])
+                .show(ui, |ui| {
+                    ui.label("");
+                    self.header(ui, Column::Side, "side");
+                    self.header(ui, Column::Start, "start [s]");
+                    for (f, name) in Figures::NAMES.iter().enumerate() {
+                        self.header(ui, Column::Figure(f), name);
+                    }
+                    ui.end_row();
+                    for i in self.order(table) {
+                        let row = &table.strokes[i];
+                        let s = &row.measured;
+                        let end = s.start + s.figures.duration;
+                        let here = s.start <= t && t < end;
+                        let mark = if s.complete { "" } else { "*" };
+                        let mut cells = vec![
+                            RichText::new(format!("{}{mark}", i + 1)),
+                            RichText::new(s.side.name()).color(side_color(s.side)),
+                            RichText::new(format!("{:.2}", s.start)),
+                        ];
+                        for (name, v) in Figures::NAMES.iter().zip(s.figures.values()) {
+                            cells.push(RichText::new(format_figure(name, v)));
+                        }
+                        let mut clicked = false;
+                        for cell in cells {
+                            clicked |= ui
+                                .selectable_label(here, cell)
+                                .on_hover_text("jump to this stroke")
+                                .clicked();
+                        }
+                        ui.end_row();
+                        if let Some(m) = &row.model {
+                            ui.label("");
+                            ui.weak("model");
+                            ui.weak(format!("{:.2}", m.start));
+                            for (name, v) in Figures::NAMES.iter().zip(m.figures.values()) {
+                                ui.weak(format_figure(name, v));
+                            }
+                            ui.end_row();
+                        }
+                        if clicked {
+                            seek = Some(s.start);
+                        }
+                    }
+                    let sides = [("left", Side::Left), ("right", Side::Right)];
+                    let mut statistics = vec![("measured", &table.measured)];
+                    statistics.extend(table.model.as_ref().map(|m| ("model", m)));
+                    for (source, stats) in statistics {
+                        for (name, side) in sides {
+                            let side_stats: &SideStatistics = match side {
+                                Side::Left => &stats.left,
+                                Side::Right => &stats.right,
+                            };
+                            ui.strong(format!("{source} {name}"));
+                            ui.label(RichText::new("mean ± SD").color(side_color(side)));
+                            ui.label(format!("n = {}", side_stats.count));
+                            let (mean, sd) = (side_stats.mean.values(), side_stats.sd.values());
+                            for ((f, m), s) in Figures::NAMES.iter().zip(mean).zip(sd) {
+                                let text = match (m, s) {
+                                    (Some(_), Some(_)) if side_stats.count > 0 => {
+                                        format!("{} ± {}", format_figure(f, m), format_figure(f, s))
+                                    }
+                                    _ => "–".into(),
+                                };
+                                ui.label(text);
+                            }
+                            ui.end_row();
+                        }
+                    }
+                });
+        });
+        seek
+    }
+
+    fn curves(&mut self, ui: &mut Ui, session: &mut Session, k: usize, table: &StraightStrokes) {
+        ui.horizontal(|ui| {
+            egui::ComboBox::from_label("quantity")
+                .selected_text(self.quantity.label())
+                .show_ui(ui, |ui| {
+                    for q in Quantity::ALL {
+                        ui.selectable_value(&mut self.quantity, q, q.label());
+                    }
+                });
+            ui.checkbox(&mut self.model, "model (dashed)");
+        });
+        let measured: Vec<(usize, Stroke)> = (table.strokes.iter().enumerate())
+            .filter(|(_, r)| r.measured.complete)
+            .map(|(i, r)| (i, r.measured))
+            .collect();
+        let model: Vec<(usize, Stroke)> = (table.strokes.iter().enumerate())
+            .filter(|(_, r)| r.measured.complete)
+            .filter_map(|(i, r)| Some((i, r.model?)))
+            .collect();
+        let plan = session
+            .replay
+            .straights
+            .get(k)
+            .and_then(|s| s.plan.clone().ok());
+        let mut series = Vec::new();
+        if let Some(kinematics) = session.measured_kinematics() {
+            let curves = normalised::curves(self.quantity, &measured, kinematics, plan.as_ref());
+            series.push(("measured", curves, LineStyle::Solid));
+        }
+        if self.model
+            && let Some(run) = session
+                .replay
+                .straights
+                .get(k)
+                .and_then(|s| s.run.as_ref().ok())
+        {
+            let kinematics = Kinematics::simulated(run);
+            let curves = normalised::curves(self.quantity, &model, &kinematics, plan.as_ref());
+            series.push(("model", curves, LineStyle::dashed_loose()));
+        }
+        let quantity = self.quantity;
+        Plot::new("stroke curves")
+            .legend(Legend::default())
+            .x_axis_label("% of the stroke")
+            .y_axis_label(quantity.label())
+            .show(ui, |plot| {
+                for (source, curves, style) in &series {
+                    for side in [Side::Left, Side::Right] {
+                        let own = || curves.iter().filter(move |c| c.side == side);
+                        for curve in own() {
+                            let name =
+                                format!("{source} {} stroke {}", side.name(), curve.stroke + 1);
+                            for points in runs(&curve.values) {
+                                plot.line(
+                                    Line::new(name.clone(), points)
+                                        .color(side_color(side).gamma_multiply(0.45))
+                                        .style(*style),
+                                );
+                            }
+                        }
+                        let Band { mean, sd } = normalised::band(own());
+                        let name = format!("{source} {} mean ± SD", side.name());
+                        let shifted = |sign: f64| -> Vec<Option<f64>> {
+                            (mean.iter().zip(&sd))
+                                .map(|(m, s)| Some(m.as_ref()? + sign * s.as_ref()?))
+                                .collect()
+                        };
+                        for (values, width) in [
+                            (mean.clone(), 3.0),
+                            (shifted(1.0), 1.0),
+                            (shifted(-1.0), 1.0),
+                        ] {
+                            for points in runs(&values) {
+                                plot.line(
+                                    Line::new(name.clone(), points)
+                                        .color(side_color(side))
+                                        .width(width)
+                                        .style(*style),
+                                );
+                            }
+                        }
+                    }
+                }
+            });
+    }
+}
+
+/// The stretches of `values` without gaps, as plot points over 0–100 %.
+fn runs(values: &[Option<f64>]) -> Vec<PlotPoints<'static>> {
+    let percent = |i: usize| i as f64 * 100.0 / (POINTS - 1) as f64;
+    let mut out = Vec::new();
+    let mut current: Vec<[f64; 2]> = Vec::new();
+    for (i, v) in values.iter().enumerate() {
+        match v {
+            Some(v) => current.push([percent(i), *v]),
+            None if !current.is_empty() => out.push(std::mem::take(&mut current).into()),
+            None => {}
+        }
+    }
+    if !current.is_empty() {
+        out.push(current.into());
+    }
+    out
+}
