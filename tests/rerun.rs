@@ -182,6 +182,9 @@ fn the_session_exports_to_rrd_atomically_with_the_documented_entities() {
         "plots/power/p_w",
         "plots/residuals/f_n",
         "plots/J",
+        "strokes/measured/left/duration",
+        "strokes/measured/right/theta_takeoff",
+        "strokes/model/left/work",
     ] {
         assert!(
             logged.entities.iter().any(|e| e == entity),

@@ -1,7 +1,7 @@
 //! Rerun out: a session with its model runs as Rerun entities (see the module index for the
 //! paths), logged column-wise, with a default blueprint (the 3D view beside the plots).
 
-use super::{RerunError, TIMELINE, WALL_CLOCK, entity_name};
+use super::{RerunError, STROKE_TIMELINE, TIMELINE, WALL_CLOCK, entity_name};
 use crate::compare::{Measurement, measured_velocity};
 use crate::files::write_atomic;
 use crate::model::{Run, Side};
@@ -10,6 +10,7 @@ use crate::recording::{Location, Recording, StreamId, Track};
 use crate::replay::Replay;
 use crate::scene::palette;
 use crate::scene::rink::{LANE_WIDTH, Rink};
+use crate::strokes::{Figures, StraightStrokes};
 use re_sdk::blueprint::{
     Blueprint, BlueprintActivation, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
 };
@@ -186,6 +187,37 @@ impl Logger<'_> {
         )?;
         let columns = Scalars::new(values).columns_of_unit_batches()?;
         self.send(path, t, columns)
+    }
+
+    /// Scalars at the starts `t` of strokes numbered `strokes` (the stroke timeline beside
+    /// the session's).
+    fn stroke_scalars(
+        &mut self,
+        path: &str,
+        (name, color): (&str, [f32; 4]),
+        (t, strokes): (&[f64], &[i64]),
+        values: &[f64],
+    ) -> Result<(), RerunError> {
+        if t.is_empty() {
+            return Ok(());
+        }
+        self.stream.log_static(
+            path,
+            &SeriesLines::new()
+                .with_colors([rgb(color)])
+                .with_names([name])
+                .with_widths([1.5]),
+        )?;
+        let mut times = self.times(t);
+        times.push(TimeColumn::new_sequence(
+            STROKE_TIMELINE,
+            strokes.iter().copied(),
+        ));
+        let columns = Scalars::new(values.iter().copied()).columns_of_unit_batches()?;
+        self.stream.send_columns(path, times, columns)?;
+        self.logged.rows += t.len();
+        self.note(path);
+        Ok(())
     }
 
     fn points(
@@ -437,6 +469,8 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
         comparisons.iter().map(|(_, c)| c.j),
     )?;
 
+    log_strokes(&mut log, replay)?;
+
     let plots = ["speed", "f_n", "lean", "power"].map(|p| {
         TimeSeriesView::new(p)
             .with_origin(format!("plots/{p}"))
@@ -460,4 +494,62 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
         },
     )?;
     Ok(log.logged)
+}
+
+/// The stroke tables (`skater strokes`) of every straight: `strokes/{measured,model}/{left,
+/// right}/{figure}` (duration, theta_takeoff, glide, …), one value per stroke at its start
+/// on the session's timeline and at its number on the `stroke` timeline; figures a stroke
+/// has no value for are left out.
+fn log_strokes(log: &mut Logger, replay: &Replay) -> Result<(), RerunError> {
+    let tables: Vec<StraightStrokes> = (0..replay.straights.len())
+        .filter_map(|k| replay.stroke_table(k, None)?.ok())
+        .collect();
+    let mut number = 0i64;
+    // (source, side) → per figure: (start times, stroke numbers, values).
+    type Columns = Vec<(Vec<f64>, Vec<i64>, Vec<f64>)>;
+    let mut series: Vec<((&str, Side), Columns)> = Vec::new();
+    let mut column = |source, side, f: usize, t: f64, n: i64, v: f64| {
+        let i = match series.iter().position(|(key, _)| *key == (source, side)) {
+            Some(i) => i,
+            None => {
+                let empty = vec![(Vec::new(), Vec::new(), Vec::new()); Figures::NAMES.len()];
+                series.push(((source, side), empty));
+                series.len() - 1
+            }
+        };
+        let (ts, ns, vs) = &mut series[i].1[f];
+        ts.push(t);
+        ns.push(n);
+        vs.push(v);
+    };
+    for table in &tables {
+        for row in &table.strokes {
+            number += 1;
+            let measured = [
+                ("measured", Some(&row.measured)),
+                ("model", row.model.as_ref()),
+            ];
+            for (source, stroke) in measured {
+                let Some(stroke) = stroke else { continue };
+                for (f, value) in stroke.figures.values().into_iter().enumerate() {
+                    if let Some(v) = value.filter(|v| v.is_finite()) {
+                        column(source, stroke.side, f, row.measured.start, number, v);
+                    }
+                }
+            }
+        }
+    }
+    for ((source, side), figures) in &series {
+        let color = match side {
+            Side::Left => palette::LEFT,
+            Side::Right => palette::RIGHT,
+        };
+        for (name, (t, n, v)) in Figures::NAMES.iter().zip(figures) {
+            let bare = name.split(' ').next().unwrap_or(name);
+            let path = format!("strokes/{source}/{}/{bare}", side.name());
+            let label = format!("{source} {} {name}", side.name());
+            log.stroke_scalars(&path, (&label, color), (t, n), v)?;
+        }
+    }
+    Ok(())
 }

@@ -26,6 +26,8 @@ use crate::recording::Location;
 pub const TIMELINE: &str = "time";
 /// Name of the wall-clock timeline (where the session has a start time).
 pub const WALL_CLOCK: &str = "wall_clock";
+/// Name of the sequence timeline of the stroke tables: each stroke's number in the session.
+pub const STROKE_TIMELINE: &str = "stroke";
 
 /// The entity-path part of a sensor location (`upper_body`, `left_skate`, `right_skate`), in
 /// and out alike.
