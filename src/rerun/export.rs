@@ -167,6 +167,18 @@ impl Logger<'_> {
         Ok(())
     }
 
+    /// The static line style of the time series at `path`.
+    fn series_style(&self, path: &str, name: &str, color: [f32; 4]) -> Result<(), RerunError> {
+        self.stream.log_static(
+            path,
+            &SeriesLines::new()
+                .with_colors([rgb(color)])
+                .with_names([name])
+                .with_widths([1.5]),
+        )?;
+        Ok(())
+    }
+
     fn scalars(
         &mut self,
         path: &str,
@@ -178,13 +190,7 @@ impl Logger<'_> {
         if t.is_empty() {
             return Ok(());
         }
-        self.stream.log_static(
-            path,
-            &SeriesLines::new()
-                .with_colors([rgb(color)])
-                .with_names([name])
-                .with_widths([1.5]),
-        )?;
+        self.series_style(path, name, color)?;
         let columns = Scalars::new(values).columns_of_unit_batches()?;
         self.send(path, t, columns)
     }
@@ -201,13 +207,7 @@ impl Logger<'_> {
         if t.is_empty() {
             return Ok(());
         }
-        self.stream.log_static(
-            path,
-            &SeriesLines::new()
-                .with_colors([rgb(color)])
-                .with_names([name])
-                .with_widths([1.5]),
-        )?;
+        self.series_style(path, name, color)?;
         let mut times = self.times(t);
         times.push(TimeColumn::new_sequence(
             STROKE_TIMELINE,
