@@ -287,7 +287,7 @@ impl Viewer {
             .frame(egui::Frame::NONE)
             .show(ui, |ui| self.viewport_ui(ui, gpu));
         let t = self.timeline.t;
-        let seek = (self.strokes_window).ui(&ctx, &mut self.session, self.straight, t);
+        let seek = (self.strokes_window).ui(&ctx, &self.session, self.straight, t);
         self.jump(seek);
         self.dialogs(&ctx);
         if self.timeline.playing || self.jobs.busy() {

@@ -19,6 +19,7 @@ pub enum SaveError {
     Store(#[from] store::StoreError),
 }
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 /// A recording open in the viewer.
 pub struct Session {
@@ -47,9 +48,9 @@ pub struct Session {
     pub fit: Option<FitReport>,
     fit_runs: Vec<Run>,
     /// Each straight's stroke table of its current run, made on first use after a run.
-    strokes: Vec<Option<Result<StraightStrokes, String>>>,
+    strokes: Vec<OnceLock<Result<StraightStrokes, String>>>,
     /// The measured kinematics of the whole recording, for stroke curves; made on first use.
-    measured_kinematics: Option<Option<Kinematics>>,
+    measured_kinematics: OnceLock<Option<Kinematics>>,
 }
 
 impl Session {
@@ -79,8 +80,8 @@ impl Session {
             unsaved: false,
             fit,
             fit_runs: Vec::new(),
-            strokes: vec![None; n],
-            measured_kinematics: None,
+            strokes: (0..n).map(|_| OnceLock::new()).collect(),
+            measured_kinematics: OnceLock::new(),
         }
     }
 
@@ -133,7 +134,7 @@ impl Session {
         let previous = self.replay.rerun(k, &self.overrides)?;
         self.applied[k] = self.overrides;
         self.comparisons[k] = None;
-        self.strokes[k] = None;
+        self.strokes[k] = OnceLock::new();
         Some(previous)
     }
 
@@ -166,21 +167,21 @@ impl Session {
 
     /// The stroke table of straight `k`'s current run (`skater strokes`), or why there is
     /// none; made on first use after each run.
-    pub fn strokes(&mut self, k: usize) -> Option<&Result<StraightStrokes, String>> {
+    pub fn strokes(&self, k: usize) -> Option<&Result<StraightStrokes, String>> {
         let slot = self.strokes.get(k)?;
-        if slot.is_none() {
-            let table = (self.replay.stroke_table(k, None)?).map_err(|e| e.to_string());
-            self.strokes[k] = Some(table);
-        }
-        self.strokes[k].as_ref()
+        Some(slot.get_or_init(|| {
+            (self.replay.stroke_table(k, None)).map_or_else(
+                || Err(format!("no straight {k}")),
+                |t| t.map_err(|e| e.to_string()),
+            )
+        }))
     }
 
     /// The measured kinematics of the recording (body, skates, forces, lean), for stroke
     /// curves; `None` without body positions.
-    pub fn measured_kinematics(&mut self) -> Option<&Kinematics> {
-        let recording = &self.replay.recording;
+    pub fn measured_kinematics(&self) -> Option<&Kinematics> {
         (self.measured_kinematics)
-            .get_or_insert_with(|| Kinematics::measured(recording))
+            .get_or_init(|| Kinematics::measured(&self.replay.recording))
             .as_ref()
     }
 

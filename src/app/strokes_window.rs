@@ -54,10 +54,7 @@ impl Default for StrokesWindow {
 
 /// The colour of a skate's strokes.
 fn side_color(side: Side) -> Color32 {
-    color32(match side {
-        Side::Left => palette::LEFT,
-        Side::Right => palette::RIGHT,
-    })
+    color32(palette::of_side(side))
 }
 
 /// A figure as the table shows it, by its unit.
@@ -76,13 +73,7 @@ fn format_figure(name: &str, value: Option<f64>) -> String {
 
 impl StrokesWindow {
     /// Shows the window for straight `k` with the cursor at `t`; returns a time to jump to.
-    pub fn ui(
-        &mut self,
-        ctx: &egui::Context,
-        session: &mut Session,
-        k: usize,
-        t: f64,
-    ) -> Option<f64> {
+    pub fn ui(&mut self, ctx: &egui::Context, session: &Session, k: usize, t: f64) -> Option<f64> {
         if !self.open {
             return None;
         }
@@ -106,11 +97,11 @@ impl StrokesWindow {
                         ui.label(format!("no stroke table: {why}"));
                         return;
                     }
-                    Some(Ok(table)) => table.clone(),
+                    Some(Ok(table)) => table,
                 };
                 match self.tab {
-                    Tab::Table => seek = self.table(ui, &table, t),
-                    Tab::Curves => self.curves(ui, session, k, &table),
+                    Tab::Table => seek = self.table(ui, table, t),
+                    Tab::Curves => self.curves(ui, session, k, table),
                 }
             });
         self.open = open;
@@ -248,7 +239,7 @@ impl StrokesWindow {
         seek
     }
 
-    fn curves(&mut self, ui: &mut Ui, session: &mut Session, k: usize, table: &StraightStrokes) {
+    fn curves(&mut self, ui: &mut Ui, session: &Session, k: usize, table: &StraightStrokes) {
         ui.horizontal(|ui| {
             egui::ComboBox::from_label("quantity")
                 .selected_text(self.quantity.label())
@@ -267,25 +258,18 @@ impl StrokesWindow {
             .filter(|(_, r)| r.measured.complete)
             .filter_map(|(i, r)| Some((i, r.model?)))
             .collect();
-        let plan = session
-            .replay
-            .straights
-            .get(k)
-            .and_then(|s| s.plan.clone().ok());
+        let straight = session.replay.straights.get(k);
+        let plan = straight.and_then(|s| s.plan.as_ref().ok());
         let mut series = Vec::new();
         if let Some(kinematics) = session.measured_kinematics() {
-            let curves = normalised::curves(self.quantity, &measured, kinematics, plan.as_ref());
+            let curves = normalised::curves(self.quantity, &measured, kinematics, plan);
             series.push(("measured", curves, LineStyle::Solid));
         }
         if self.model
-            && let Some(run) = session
-                .replay
-                .straights
-                .get(k)
-                .and_then(|s| s.run.as_ref().ok())
+            && let Some(run) = straight.and_then(|s| s.run.as_ref().ok())
         {
             let kinematics = Kinematics::simulated(run);
-            let curves = normalised::curves(self.quantity, &model, &kinematics, plan.as_ref());
+            let curves = normalised::curves(self.quantity, &model, &kinematics, plan);
             series.push(("model", curves, LineStyle::dashed_loose()));
         }
         let quantity = self.quantity;

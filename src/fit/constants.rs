@@ -215,9 +215,7 @@ impl StartOffset {
         i.vy += self.speed * uy;
         i
     }
-}
 
-impl StartOffset {
     /// The direction the speed offset moves `initial`'s velocity in: along it (+y where it
     /// is zero).
     pub(super) fn speed_direction(initial: &Initial) -> (f64, f64) {

@@ -5,6 +5,7 @@ use super::constants::{Bounded, StartOffset, Trial};
 use super::objective::Problem;
 use super::{FitOptions, Fitter, Start};
 use levenberg_marquardt::LevenbergMarquardt;
+use rayon::prelude::*;
 
 /// A descent's end: the trial and the segments' start offsets.
 type Descent = (Trial, Vec<StartOffset>);
@@ -34,7 +35,6 @@ fn run_lm(problem: Problem) -> Problem {
         .minimize(problem)
         .0
 }
-use rayon::prelude::*;
 
 impl Fitter<'_> {
     /// Minimises J over `free` constants (others as in `from`) and, per `options.start`, the

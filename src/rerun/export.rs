@@ -10,13 +10,14 @@ use crate::recording::{Location, Recording, StreamId, Track};
 use crate::replay::Replay;
 use crate::scene::palette;
 use crate::scene::rink::{LANE_WIDTH, Rink};
-use crate::strokes::{Figures, StraightStrokes};
+use crate::strokes::Figures;
 use re_sdk::blueprint::{
     Blueprint, BlueprintActivation, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
 };
 use re_sdk::log::TimeColumn;
 use re_sdk::{RecordingStream, RecordingStreamBuilder};
 use re_sdk_types::archetypes::{Arrows3D, LineStrips3D, Points3D, Scalars, SeriesLines};
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 /// Arrow length per newton [m/N], as in the 3D view.
@@ -501,55 +502,34 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
 /// on the session's timeline and at its number on the `stroke` timeline; figures a stroke
 /// has no value for are left out.
 fn log_strokes(log: &mut Logger, replay: &Replay) -> Result<(), RerunError> {
-    let tables: Vec<StraightStrokes> = (0..replay.straights.len())
-        .filter_map(|k| replay.stroke_table(k, None)?.ok())
-        .collect();
-    let mut number = 0i64;
-    // (source, side) → per figure: (start times, stroke numbers, values).
-    type Columns = Vec<(Vec<f64>, Vec<i64>, Vec<f64>)>;
-    let mut series: Vec<((&str, Side), Columns)> = Vec::new();
-    let mut column = |source, side, f: usize, t: f64, n: i64, v: f64| {
-        let i = match series.iter().position(|(key, _)| *key == (source, side)) {
-            Some(i) => i,
-            None => {
-                let empty = vec![(Vec::new(), Vec::new(), Vec::new()); Figures::NAMES.len()];
-                series.push(((source, side), empty));
-                series.len() - 1
-            }
-        };
-        let (ts, ns, vs) = &mut series[i].1[f];
-        ts.push(t);
-        ns.push(n);
-        vs.push(v);
-    };
-    for table in &tables {
-        for row in &table.strokes {
-            number += 1;
-            let measured = [
-                ("measured", Some(&row.measured)),
-                ("model", row.model.as_ref()),
-            ];
-            for (source, stroke) in measured {
-                let Some(stroke) = stroke else { continue };
-                for (f, value) in stroke.figures.values().into_iter().enumerate() {
-                    if let Some(v) = value.filter(|v| v.is_finite()) {
-                        column(source, stroke.side, f, row.measured.start, number, v);
-                    }
+    // (source, side, figure) → (start times, stroke numbers, values).
+    type Column = (Vec<f64>, Vec<i64>, Vec<f64>);
+    let mut series: BTreeMap<(&str, Side, usize), Column> = BTreeMap::new();
+    let tables = (0..replay.straights.len()).filter_map(|k| replay.stroke_table(k, None)?.ok());
+    let rows = tables.flat_map(|table| table.strokes);
+    for (number, row) in (1i64..).zip(rows) {
+        let strokes = [
+            ("measured", Some(&row.measured)),
+            ("model", row.model.as_ref()),
+        ];
+        for (source, stroke) in strokes {
+            let Some(stroke) = stroke else { continue };
+            for (f, value) in stroke.figures.values().into_iter().enumerate() {
+                if let Some(v) = value.filter(|v| v.is_finite()) {
+                    let (ts, ns, vs) = series.entry((source, stroke.side, f)).or_default();
+                    ts.push(row.measured.start);
+                    ns.push(number);
+                    vs.push(v);
                 }
             }
         }
     }
-    for ((source, side), figures) in &series {
-        let color = match side {
-            Side::Left => palette::LEFT,
-            Side::Right => palette::RIGHT,
-        };
-        for (name, (t, n, v)) in Figures::NAMES.iter().zip(figures) {
-            let bare = name.split(' ').next().unwrap_or(name);
-            let path = format!("strokes/{source}/{}/{bare}", side.name());
-            let label = format!("{source} {} {name}", side.name());
-            log.stroke_scalars(&path, (&label, color), (t, n), v)?;
-        }
+    for ((source, side, f), (t, n, v)) in &series {
+        let name = Figures::NAMES[*f];
+        let bare = name.split(' ').next().unwrap_or(name);
+        let path = format!("strokes/{source}/{}/{bare}", side.name());
+        let label = format!("{source} {} {name}", side.name());
+        log.stroke_scalars(&path, (&label, palette::of_side(*side)), (t, n), v)?;
     }
     Ok(())
 }

@@ -33,5 +33,13 @@ pub const MOCAP: Color = [0.55, 0.25, 0.85, 1.0];
 pub const LEFT: Color = IGPS;
 /// The right skate's measured curves in plots.
 pub const RIGHT: Color = LPM;
+
+/// A skate's colour: [`LEFT`] or [`RIGHT`].
+pub fn of_side(side: crate::model::Side) -> Color {
+    match side {
+        crate::model::Side::Left => LEFT,
+        crate::model::Side::Right => RIGHT,
+    }
+}
 /// Friction power in plots.
 pub const FRICTION: Color = [0.78, 0.24, 0.08, 1.0];
