@@ -343,3 +343,102 @@ fn the_stroke_table_sorts_by_a_column_and_a_row_jumps_to_its_stroke() {
         h.run();
     }
 }
+
+/// A one-straight synthetic session at `mu`, without noise.
+fn steady_session(mu: f64) -> skater::recording::Recording {
+    use skater::model::example::SteadyStraight;
+    use skater::recording::synth::{SynthOptions, synthesize};
+    let base = skater::model::Params::default();
+    synthesize(&SynthOptions {
+        noise: false,
+        straights: 1,
+        recipe: SteadyStraight {
+            params: skater::model::Params { mu, ..base },
+            ..SteadyStraight::default()
+        },
+        ..SynthOptions::default()
+    })
+    .expect("synthesizes")
+}
+
+#[test]
+fn a_second_straight_beside_this_one_shows_its_skater_its_curves_and_the_time_it_loses() {
+    use skater::app::side_by_side::SideBySide;
+    use skater::scene::{Beside, Scene, ViewOptions, palette};
+    use skater::strokes::side_by_side::SyncBy;
+    let mu = skater::model::Params::default().mu;
+    let dir = tempfile::tempdir().unwrap();
+    let slower = dir.path().join("slower.mcap");
+    skater::recording::store::save(&steady_session(2.0 * mu), &slower).unwrap();
+    let mut h = harness(Session::new(steady_session(mu), None));
+    h.run();
+    h.get_by_label("View").click();
+    h.run();
+    h.get_by_label("Compare two straights").click();
+    h.run();
+    h.key_press(Key::Escape);
+    h.run();
+    assert!(
+        h.state().side_by_side.open,
+        "View ▸ Compare opens the window"
+    );
+    h.get_by_label("synced by");
+    h.state_mut().side_by_side.load(&slower).unwrap();
+    h.run();
+    // The table: B (μ doubled) needs longer for A's distance.
+    let time = {
+        let viewer = h.state_mut();
+        let session = Session::new(steady_session(mu), None);
+        let prepared = viewer.side_by_side.prepared(&session, 0).unwrap();
+        prepared.as_ref().unwrap().differences.time.unwrap()
+    };
+    assert!(time > 0.05, "B loses time: {time}");
+    h.get_by_label(&format!("{time:+.3}"));
+    // The plots carry B's curves.
+    h.get_by_label("B measured");
+    h.get_by_label("stroke number").click();
+    h.run();
+    assert_eq!(h.state().side_by_side.sync, SyncBy::Stroke);
+    // The 3D view: B's skater in its colour beside A's, labelled with how far behind it is.
+    let session = Session::new(steady_session(mu), None);
+    let mut side_by_side = SideBySide::default();
+    side_by_side.load(&slower).unwrap();
+    assert!(side_by_side.open && side_by_side.sync == SyncBy::Distance);
+    let t = session.replay.straights[0].t1 - 0.5;
+    let second = side_by_side.second_skater(&session, 0, t).expect("B shown");
+    let t_b = second.t.expect("B has the distance A covered by then");
+    assert!(
+        t_b > t,
+        "B reaches A's distance later: {t_b} s against {t} s"
+    );
+    assert!(second.label.contains("s behind"), "{}", second.label);
+    let view = ViewOptions::default();
+    let with = |second| {
+        let beside = Beside {
+            ghost: None,
+            second,
+        };
+        Scene::build_beside(&session.replay, t, &view, beside)
+    };
+    let (alone, both) = (with(None), with(Some(&second)));
+    let gold = |s: &Scene| {
+        (s.mesh.vertices.iter())
+            .filter(|v| v.color == palette::SECOND_SUIT)
+            .count()
+    };
+    assert_eq!(gold(&alone), 0);
+    assert!(gold(&both) > 100, "B's figure is drawn");
+    assert!(both.labels.iter().any(|l| l.text == second.label));
+    let hidden = ViewOptions {
+        second: false,
+        ..view
+    };
+    let beside = Beside {
+        ghost: None,
+        second: Some(&second),
+    };
+    assert_eq!(
+        gold(&Scene::build_beside(&session.replay, t, &hidden, beside)),
+        0
+    );
+}

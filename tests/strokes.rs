@@ -9,7 +9,9 @@ use skater::recording::Recording;
 use skater::recording::synth::{SynthOptions, synthesize};
 use skater::replay::Replay;
 use skater::strokes::normalised::{self, Quantity, band, curves, time_at};
-use skater::strokes::side_by_side::{Path as BodyPath, differences, time_gap};
+use skater::strokes::side_by_side::{
+    Path as BodyPath, Straight, SyncBy, Synced, differences, time_gap,
+};
 use skater::strokes::{Kinematics, StraightStrokes, Stroke};
 use std::path::Path;
 
@@ -182,6 +184,68 @@ fn doubled_ice_friction_loses_the_time_whatif_predicts() {
 }
 
 #[test]
+fn synced_times_go_to_the_same_distance_the_same_stroke_phase_and_back() {
+    let base = Params::default();
+    let slower = Params {
+        mu: 2.0 * base.mu,
+        ..base
+    };
+    let (a, b) = (Replay::new(session(base)), Replay::new(session(slower)));
+    let (ta, tb) = (table(&a), table(&b));
+    let (ka, kb) = (
+        Kinematics::measured(&a.recording).unwrap(),
+        Kinematics::measured(&b.recording).unwrap(),
+    );
+    let synced = |by| Synced {
+        by,
+        a: Straight::new(path(&ka, &ta), &ta),
+        b: Straight::new(path(&kb, &tb), &tb),
+    };
+    // By distance: B at the time it has covered what A has, and back to A's time.
+    let by_distance = synced(SyncBy::Distance);
+    let (pa, pb) = (&by_distance.a.path, &by_distance.b.path);
+    let mut checked = 0;
+    for i in 1..40 {
+        let t_a = ta.t0 + 0.1 * i as f64;
+        let Some(t_b) = by_distance.b_time(t_a) else {
+            continue;
+        };
+        checked += 1;
+        let (da, db) = (pa.covered_at(t_a).unwrap(), pb.covered_at(t_b).unwrap());
+        assert!((da - db).abs() < 1e-9, "{da} m against {db} m");
+        // μ doubled: B is slower, so it needs longer for the same distance.
+        assert!(t_b - tb.t0 >= t_a - ta.t0 - 1e-9);
+        let back = by_distance.a_time(t_b).unwrap();
+        assert!((back - t_a).abs() < 1e-9, "{t_a} s -> {t_b} s -> {back} s");
+    }
+    assert!(checked > 20, "{checked} times synced");
+    // By stroke: the same point of the same-numbered complete stroke.
+    let by_stroke = synced(SyncBy::Stroke);
+    let (sa, sb) = (&by_stroke.a.strokes, &by_stroke.b.strokes);
+    assert!(sa.len() >= 3 && sb.len() >= 3);
+    for j in 0..sa.len().min(sb.len()) {
+        let (start_a, dur_a) = sa[j];
+        let (start_b, dur_b) = sb[j];
+        let t_b = by_stroke.b_time(start_a + 0.25 * dur_a).unwrap();
+        assert!((t_b - (start_b + 0.25 * dur_b)).abs() < 1e-9);
+    }
+    // By time: the same time since each start; none past B's end.
+    let by_time = synced(SyncBy::Time);
+    let t_b = by_time.b_time(ta.t0 + 1.0).unwrap();
+    assert!((t_b - tb.t0 - 1.0).abs() < 0.011);
+    assert_eq!(by_time.b_time(ta.t1 + 100.0), None);
+    assert_eq!(by_time.b_time(f64::NAN), None);
+    // One straight against itself: every time maps to itself and it lies on itself.
+    let same = Synced {
+        by: SyncBy::Stroke,
+        a: Straight::new(path(&ka, &ta), &ta),
+        b: Straight::new(path(&ka, &ta), &ta),
+    };
+    assert_eq!(same.b_time(sa[1].0 + 0.1), Some(sa[1].0 + 0.1));
+    assert_eq!(same.offset(0.0), [0.0; 3]);
+}
+
+#[test]
 fn the_command_writes_the_table_as_json_and_csv_and_refuses_a_missing_straight() {
     let dir = tempfile::tempdir().unwrap();
     let rec = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/sample.mcap");
@@ -231,4 +295,52 @@ fn the_command_writes_the_table_as_json_and_csv_and_refuses_a_missing_straight()
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.lines().count(), 1, "{err}");
+}
+
+#[cfg(feature = "app")]
+#[test]
+fn the_overlays_are_drawn_off_screen_as_pictures_with_both_sides_in_their_colours() {
+    use skater::scene::palette;
+    use skater::strokes::normalised::Quantity;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("overlays");
+    let rec = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/sample.mcap");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_skater"))
+        .arg("strokes")
+        .arg(&rec)
+        .args(["--straight", "0", "--png"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    for quantity in Quantity::ALL {
+        let path = out.join(format!("straight0-{}.png", quantity.key()));
+        let picture = image::open(&path)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+            .to_rgba8();
+        assert_eq!(picture.dimensions(), (1200, 700));
+        // The mean lines are drawn in each side's colour, opaque.
+        let of = |c: palette::Color| {
+            let want = c.map(|x| (x * 255.0).round() as i32);
+            (picture.pixels())
+                .filter(|p| (0..3).all(|i| (i32::from(p[i]) - want[i]).abs() <= 6))
+                .count()
+        };
+        let (left, right) = (of(palette::LEFT), of(palette::RIGHT));
+        // Both sides where they differ (the leg extension may be the same on both, drawn
+        // one over the other).
+        let both = matches!(
+            quantity,
+            Quantity::Speed | Quantity::NormalForce | Quantity::Lean
+        );
+        assert!(
+            (left > 300 && right > 300) || (!both && left + right > 300),
+            "{}: {left} left and {right} right pixels",
+            quantity.key()
+        );
+    }
 }

@@ -1,8 +1,8 @@
 //! The app's windows over the main view: the keyboard help, the file picker, and the
 //! question about unsaved bookmarks before opening another file or closing.
 
-use super::Viewer;
 use super::command::{HELP, help_keys};
+use super::{Picking, Viewer};
 use std::path::PathBuf;
 
 /// An action held back until the user decides about unsaved bookmarks.
@@ -33,10 +33,21 @@ impl Viewer {
                 });
         }
         if let Some(path) = self.picker.ui(ctx) {
-            self.open(&path);
+            match std::mem::replace(&mut self.picking, Picking::Session) {
+                Picking::Session => self.open(&path),
+                Picking::SecondStraight => self.load_second(&path),
+            }
         }
         if let Some(pending) = self.pending.clone() {
             self.unsaved_dialog(ctx, &pending);
+        }
+    }
+
+    /// Takes the recording at `path` as the second straight's (the Compare window).
+    pub(super) fn load_second(&mut self, path: &std::path::Path) {
+        match self.side_by_side.load(path) {
+            Ok(()) => self.info(format!("comparing with {}", path.display())),
+            Err(e) => self.error(format!("could not open the recording to compare: {e}")),
         }
     }
 

@@ -107,6 +107,8 @@ impl Viewer {
     fn view_menu(&mut self, ui: &mut Ui) {
         ui.checkbox(&mut self.strokes_window.open, "Strokes: table and curves")
             .on_hover_text("the straight's strokes measured beside the model, sortable; their curves over 0–100 % of each stroke");
+        ui.checkbox(&mut self.side_by_side.open, "Compare two straights")
+            .on_hover_text("another straight of this or another recording beside this one: in the 3D view, the plots and a table of differences");
         ui.separator();
         super::legend_toggles(ui, &mut self.view, false);
         let v = &mut self.view;

@@ -21,6 +21,8 @@ mod plots;
 mod recent;
 mod scrub;
 pub mod session;
+pub mod side_by_side;
+pub mod stroke_curves;
 pub mod strokes_window;
 pub mod timeline;
 mod viewport;
@@ -40,15 +42,25 @@ pub use window::{ViewError, check_display, run};
 use crate::render::export;
 use crate::scene::camera::SmoothCamera;
 use crate::scene::legend::LEGEND;
-use crate::scene::{Scene, ViewOptions};
+use crate::scene::{Beside, Scene, ViewOptions};
 use dialogs::Pending;
 use egui::Ui;
 use file_picker::FilePicker;
 use jobs::Jobs;
+use side_by_side::SideBySide;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, mpsc};
 use strokes_window::StrokesWindow;
 use viewport::Viewport;
+
+/// What a file picked in the app's picker is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Picking {
+    /// To open as the session.
+    Session,
+    /// As the second straight's recording (the Compare window).
+    SecondStraight,
+}
 
 /// How speeds are shown.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -97,6 +109,8 @@ pub struct Viewer {
     fit_panel: FitPanel,
     plots: PlotsPanel,
     pub strokes_window: StrokesWindow,
+    /// Two straights side by side (the Compare window).
+    pub side_by_side: SideBySide,
     bookmarks: BookmarksPanel,
     timeline_bar: TimelineBar,
     /// The straight the panel and plots are showing.
@@ -108,6 +122,8 @@ pub struct Viewer {
     recent: RecentFiles,
     /// The app's own file picker (File ▸ Open path, or Open without a desktop dialog).
     picker: FilePicker,
+    /// What the picked file is for.
+    picking: Picking,
     /// What waits for the user's decision about unsaved bookmarks.
     pending: Option<Pending>,
     jobs: Jobs,
@@ -131,6 +147,7 @@ impl Viewer {
             fit_panel: FitPanel,
             plots: PlotsPanel::default(),
             strokes_window: StrokesWindow::default(),
+            side_by_side: SideBySide::default(),
             bookmarks: BookmarksPanel::default(),
             timeline_bar: TimelineBar::default(),
             straight: 0,
@@ -140,6 +157,7 @@ impl Viewer {
             help: false,
             recent,
             picker: FilePicker::default(),
+            picking: Picking::Session,
             pending: None,
             jobs: Jobs::default(),
             camera: SmoothCamera::default(),
@@ -274,12 +292,21 @@ impl Viewer {
         egui::Panel::right("plots")
             .default_size(420.0)
             .show(ui, |ui| {
-                let seek = self.plots.ui(
+                let k = self.straight;
+                let second = match self.side_by_side.active() {
+                    true => match self.side_by_side.prepared(&self.session, k) {
+                        Some(Ok(p)) => p.series.as_slice(),
+                        _ => &[],
+                    },
+                    false => &[],
+                };
+                let seek = (self.plots).ui(
                     ui,
                     &mut self.session,
-                    self.straight,
+                    k,
                     self.timeline.t,
                     self.units,
+                    second,
                 );
                 self.jump(seek);
             });
@@ -289,6 +316,12 @@ impl Viewer {
         let t = self.timeline.t;
         let seek = (self.strokes_window).ui(&ctx, &self.session, self.straight, t);
         self.jump(seek);
+        let request = (self.side_by_side).ui(&ctx, &self.session, self.straight);
+        if request == Some(side_by_side::Request::PickRecording) {
+            self.picking = Picking::SecondStraight;
+            let folder = self.folder();
+            self.picker.show_in(&folder);
+        }
         self.dialogs(&ctx);
         if self.timeline.playing || self.jobs.busy() {
             ctx.request_repaint();
@@ -360,6 +393,7 @@ impl Viewer {
 
     /// Open: the desktop's file dialog where there is one, else the app's own picker.
     pub(super) fn open_dialog(&mut self) {
+        self.picking = Picking::Session;
         let folder = self.folder();
         if !file_picker::desktop_dialog_available() {
             self.picker.show_in(&folder);
@@ -381,6 +415,7 @@ impl Viewer {
 
     /// File ▸ Open path: the app's picker with its path field focused.
     pub(super) fn open_path(&mut self) {
+        self.picking = Picking::Session;
         let folder = self.folder();
         self.picker.show_in(&folder);
     }
@@ -462,8 +497,13 @@ impl Viewer {
             legend: false,
             ..self.view
         };
-        let mut scene =
-            Scene::build_with_ghost(&self.session.replay, self.timeline.t, &view, ghost);
+        let t = self.timeline.t;
+        let second = (self.side_by_side).second_skater(&self.session, k, t);
+        let beside = Beside {
+            ghost,
+            second: second.as_ref(),
+        };
+        let mut scene = Scene::build_beside(&self.session.replay, t, &view, beside);
         let goal = scene.camera;
         scene.camera = self.camera.update(goal, ui.input(|i| i.stable_dt));
         let easing = (scene.camera.eye - goal.eye).length() > 1e-3;

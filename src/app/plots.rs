@@ -6,6 +6,7 @@
 use super::Units;
 use super::scrub::{CURSOR, round_step, tick_step};
 use super::session::Session;
+use super::side_by_side::SecondSeries;
 use crate::compare::Measurement;
 use crate::model::{Run, Sample, Side};
 use crate::recording::{Location, Track};
@@ -96,10 +97,12 @@ impl PlotsPanel {
         k: usize,
         t: f64,
         units: Units,
+        second: &[SecondSeries],
     ) -> Option<f64> {
         let straight = session.replay.straights.get(k);
         let (t0, t1) = straight.map_or((t - LAST_SECONDS, t), |s| (s.t0, s.t1));
-        let specs = plot_specs(session, k, t, units);
+        let mut specs = plot_specs(session, k, t, units);
+        add_second(&mut specs, second, units);
         let height = ((ui.available_height() - 8.0) / specs.len() as f32 - 8.0).max(80.0);
         let group = egui::Id::unique("plots");
         let hover = self.hover.take();
@@ -175,11 +178,17 @@ fn read_out(ui: &Ui, plot: egui::Rect, x: f32, t: f64, spec: &PlotSpec) {
     painter.vline(x, plot.y_range(), (1.0, Color32::from_white_alpha(90)));
     let decimals = spec.decimals;
     let mut lines = vec![(format!("{t:.2} s"), ui.visuals().text_color())];
+    // A curve in stretches (B across a gap in its sync) is one line of the read-out.
+    let mut named: Vec<(&str, Color, Option<f64>)> = Vec::new();
     for c in &spec.curves {
-        let value = c
-            .at(t)
-            .map_or("–".into(), |v| format!("{v:.decimals$} {}", spec.unit));
-        lines.push((format!("{}: {value}", c.name), color32(c.color).to_opaque()));
+        match named.iter_mut().find(|(name, _, _)| *name == c.name) {
+            Some(entry) => entry.2 = entry.2.or(c.at(t)),
+            None => named.push((&c.name, c.color, c.at(t))),
+        }
+    }
+    for (name, color, value) in named {
+        let value = value.map_or("–".into(), |v| format!("{v:.decimals$} {}", spec.unit));
+        lines.push((format!("{name}: {value}"), color32(color).to_opaque()));
     }
     let galleys: Vec<_> = lines
         .into_iter()
@@ -287,6 +296,36 @@ fn plot_specs(session: &mut Session, k: usize, t: f64, units: Units) -> Vec<Plot
             curves: power,
         },
     ]
+}
+
+/// The second straight's curves (two straights side by side) into the plots they belong
+/// to, in its colour.
+fn add_second(specs: &mut [PlotSpec], second: &[SecondSeries], units: Units) {
+    for series in second {
+        let Some(spec) = specs.iter_mut().find(|s| s.id == series.plot) else {
+            continue;
+        };
+        for run in &series.runs {
+            let points = run
+                .iter()
+                .map(|&[t, v]| {
+                    [
+                        t,
+                        if spec.id == "speed" {
+                            units.speed_value(v)
+                        } else {
+                            v
+                        },
+                    ]
+                })
+                .collect();
+            (spec.curves).push(Curve::new(
+                series.name.clone(),
+                palette::SECOND_SUIT,
+                points,
+            ));
+        }
+    }
 }
 
 /// `f` of every sample of `run` (none without a run).

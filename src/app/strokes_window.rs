@@ -4,14 +4,12 @@
 //! (left and right in their colours, mean ± SD, measured and model; hovering a curve names
 //! its stroke).
 
-use super::plots::color32;
 use super::session::Session;
+use super::stroke_curves::{self, side_color};
 use crate::model::Side;
-use crate::scene::palette;
-use crate::strokes::normalised::{self, Band, POINTS, Quantity};
-use crate::strokes::{Figures, Kinematics, SideStatistics, StraightStrokes, Stroke};
-use egui::{Color32, RichText, Ui};
-use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints};
+use crate::strokes::normalised::{self, Quantity};
+use crate::strokes::{Figures, SideStatistics, StraightStrokes};
+use egui::{RichText, Ui};
 
 /// What the window shows.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -50,11 +48,6 @@ impl Default for StrokesWindow {
             model: true,
         }
     }
-}
-
-/// The colour of a skate's strokes.
-fn side_color(side: Side) -> Color32 {
-    color32(palette::of_side(side))
 }
 
 /// A figure as the table shows it, by its unit.
@@ -250,89 +243,16 @@ impl StrokesWindow {
                 });
             ui.checkbox(&mut self.model, "model (dashed)");
         });
-        let measured: Vec<(usize, Stroke)> = (table.strokes.iter().enumerate())
-            .filter(|(_, r)| r.measured.complete)
-            .map(|(i, r)| (i, r.measured))
-            .collect();
-        let model: Vec<(usize, Stroke)> = (table.strokes.iter().enumerate())
-            .filter(|(_, r)| r.measured.complete)
-            .filter_map(|(i, r)| Some((i, r.model?)))
-            .collect();
         let straight = session.replay.straights.get(k);
         let plan = straight.and_then(|s| s.plan.as_ref().ok());
-        let mut series = Vec::new();
-        if let Some(kinematics) = session.measured_kinematics() {
-            let curves = normalised::curves(self.quantity, &measured, kinematics, plan);
-            series.push(("measured", curves, LineStyle::Solid));
-        }
-        if self.model
-            && let Some(run) = straight.and_then(|s| s.run.as_ref().ok())
-        {
-            let kinematics = Kinematics::simulated(run);
-            let curves = normalised::curves(self.quantity, &model, &kinematics, plan);
-            series.push(("model", curves, LineStyle::dashed_loose()));
-        }
-        let quantity = self.quantity;
-        Plot::new("stroke curves")
-            .legend(Legend::default())
-            .x_axis_label("% of the stroke")
-            .y_axis_label(quantity.label())
-            .show(ui, |plot| {
-                for (source, curves, style) in &series {
-                    for side in [Side::Left, Side::Right] {
-                        let own = || curves.iter().filter(move |c| c.side == side);
-                        for curve in own() {
-                            let name =
-                                format!("{source} {} stroke {}", side.name(), curve.stroke + 1);
-                            for points in runs(&curve.values) {
-                                plot.line(
-                                    Line::new(name.clone(), points)
-                                        .color(side_color(side).gamma_multiply(0.45))
-                                        .style(*style),
-                                );
-                            }
-                        }
-                        let Band { mean, sd } = normalised::band(own());
-                        let name = format!("{source} {} mean ± SD", side.name());
-                        let shifted = |sign: f64| -> Vec<Option<f64>> {
-                            (mean.iter().zip(&sd))
-                                .map(|(m, s)| Some(m.as_ref()? + sign * s.as_ref()?))
-                                .collect()
-                        };
-                        for (values, width) in [
-                            (mean.clone(), 3.0),
-                            (shifted(1.0), 1.0),
-                            (shifted(-1.0), 1.0),
-                        ] {
-                            for points in runs(&values) {
-                                plot.line(
-                                    Line::new(name.clone(), points)
-                                        .color(side_color(side))
-                                        .width(width)
-                                        .style(*style),
-                                );
-                            }
-                        }
-                    }
-                }
-            });
+        let run = straight.and_then(|s| s.run.as_ref().ok());
+        let overlay = normalised::overlay(
+            self.quantity,
+            table,
+            session.measured_kinematics(),
+            run.filter(|_| self.model),
+            plan,
+        );
+        stroke_curves::plot(ui, &overlay, true);
     }
-}
-
-/// The stretches of `values` without gaps, as plot points over 0–100 %.
-fn runs(values: &[Option<f64>]) -> Vec<PlotPoints<'static>> {
-    let percent = |i: usize| i as f64 * 100.0 / (POINTS - 1) as f64;
-    let mut out = Vec::new();
-    let mut current: Vec<[f64; 2]> = Vec::new();
-    for (i, v) in values.iter().enumerate() {
-        match v {
-            Some(v) => current.push([percent(i), *v]),
-            None if !current.is_empty() => out.push(std::mem::take(&mut current).into()),
-            None => {}
-        }
-    }
-    if !current.is_empty() {
-        out.push(current.into());
-    }
-    out
 }

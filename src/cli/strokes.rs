@@ -28,6 +28,11 @@ pub struct StrokesArgs {
     /// What separates the strokes; default: stored events, else forces, else kinematics.
     #[arg(long, value_enum)]
     segmentation: Option<SegmentationArg>,
+    /// Draw each straight's stroke-normalised curves of every quantity (measured and model,
+    /// mean ± SD per side) as `straight<N>-<quantity>.png` into this folder.
+    #[cfg(feature = "app")]
+    #[arg(long)]
+    png: Option<PathBuf>,
     /// Compare with a straight of this recording (the same file for two of its straights).
     #[arg(long)]
     against: Option<PathBuf>,
@@ -96,6 +101,10 @@ pub fn strokes(args: StrokesArgs) -> Result<(), Failure> {
             .expect("the table of --straight");
         print_side_by_side((&replay, a), (&other, &b), path);
     }
+    #[cfg(feature = "app")]
+    if let Some(dir) = &args.png {
+        write_pictures(&replay, &tables, dir)?;
+    }
     if let Some(path) = &args.csv {
         let text: String = tables.iter().map(|t| t.csv()).collect::<Vec<_>>().join("");
         write(path, &text)?;
@@ -107,6 +116,42 @@ pub fn strokes(args: StrokesArgs) -> Result<(), Failure> {
         };
         let json = serde_json::to_string_pretty(&file).map_err(Failure::other)?;
         write(path, &json)?;
+    }
+    Ok(())
+}
+
+/// Size of an overlay picture [px].
+#[cfg(feature = "app")]
+const PICTURE: [u32; 2] = [1200, 700];
+
+/// Each table's overlays of every quantity as PNGs in `dir` (made if missing).
+#[cfg(feature = "app")]
+fn write_pictures(replay: &Replay, tables: &[StraightStrokes], dir: &Path) -> Result<(), Failure> {
+    use skater::strokes::normalised::{Quantity, overlay};
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot make the folder {}", dir.display()))
+        .map_err(Failure::other)?;
+    let mut offscreen =
+        skater::render::Offscreen::new(PICTURE[0], PICTURE[1]).map_err(Failure::other)?;
+    let measured = Kinematics::measured(&replay.recording);
+    for table in tables {
+        let straight = &replay.straights[table.index];
+        let (plan, run) = (straight.plan.as_ref().ok(), straight.run.as_ref().ok());
+        for quantity in Quantity::ALL {
+            let drawn = overlay(quantity, table, measured.as_ref(), run, plan);
+            let title = format!(
+                "straight {}: {} over each complete stroke; measured solid, model dashed; thick: mean, thin: ±SD and each stroke",
+                table.index,
+                quantity.label()
+            );
+            let picture = skater::app::stroke_curves::picture(&mut offscreen, &drawn, &title)
+                .map_err(Failure::other)?;
+            let path = dir.join(format!("straight{}-{}.png", table.index, quantity.key()));
+            skater::render::export::save_png(&picture, &path)
+                .with_context(|| format!("cannot write {}", path.display()))
+                .map_err(Failure::other)?;
+            say!("wrote {}", path.display());
+        }
     }
     Ok(())
 }

@@ -111,7 +111,7 @@ fn label_anchor(scene: &Scene, label: &Label, w: f32, h: f32) -> Option<glam::Ve
 type Shown<'a> = (&'a Label, glam::Vec2, std::sync::Arc<egui::Galley>);
 
 /// An egui frame the size of the target.
-fn screen_input(w: f32, h: f32) -> egui::RawInput {
+pub(super) fn screen_input(w: f32, h: f32) -> egui::RawInput {
     egui::RawInput {
         screen_rect: Some(egui::Rect::from_min_size(
             egui::Pos2::ZERO,

@@ -8,6 +8,7 @@ pub mod export;
 mod labels;
 mod offscreen;
 mod pipelines;
+mod ui_picture;
 
 pub use offscreen::{FrameTextures, Gpu, Offscreen, supported_samples};
 

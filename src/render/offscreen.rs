@@ -149,8 +149,8 @@ impl FrameTextures {
 /// Renders scenes into an off-screen texture and reads them back as RGBA images.
 pub struct Offscreen {
     pub gpu: Gpu,
-    renderer: Renderer,
-    frame: FrameTextures,
+    pub(super) renderer: Renderer,
+    pub(super) frame: FrameTextures,
     readback: wgpu::Buffer,
     padded_row: u32,
 }
@@ -230,7 +230,6 @@ impl Offscreen {
 
     /// Renders `scene` and returns the frame.
     pub fn render(&mut self, scene: &Scene) -> Result<image::RgbaImage, RenderError> {
-        let [width, height] = self.frame.size();
         let device = &self.gpu.device;
         let mut encoder = device.create_command_encoder(&Default::default());
         self.frame.draw(
@@ -240,6 +239,17 @@ impl Offscreen {
             &mut encoder,
             scene,
         );
+        self.read_back(encoder)
+    }
+
+    /// Submits `encoder` with a copy of the frame's colour texture after its work, and
+    /// returns the frame.
+    pub(super) fn read_back(
+        &mut self,
+        mut encoder: wgpu::CommandEncoder,
+    ) -> Result<image::RgbaImage, RenderError> {
+        let [width, height] = self.frame.size();
+        let device = &self.gpu.device;
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture: &self.frame.color,

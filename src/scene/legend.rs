@@ -15,63 +15,81 @@ pub struct LegendItem {
     pub color: Color,
     /// The view option that shows it.
     pub toggle: fn(&mut ViewOptions) -> &mut bool,
+    /// Listed in frames only where a second straight is drawn.
+    pub needs_second: bool,
 }
 
 /// Every item, in the order listed.
-pub const LEGEND: [LegendItem; 9] = [
+pub const LEGEND: [LegendItem; 10] = [
     LegendItem {
         name: "model: body track (line), skate tracks (band)",
         short: "model tracks",
         color: palette::MODEL_TRACK,
         toggle: |v| &mut v.model_track,
+        needs_second: false,
     },
     LegendItem {
         name: "iGPS samples (diamonds) and track",
         short: "iGPS",
         color: palette::IGPS,
         toggle: |v| &mut v.igps,
+        needs_second: false,
     },
     LegendItem {
         name: "motion-capture markers and tracks",
         short: "mocap",
         color: palette::MOCAP,
         toggle: |v| &mut v.mocap,
+        needs_second: false,
     },
     LegendItem {
         name: "LPM lines",
         short: "LPM",
         color: palette::LPM,
         toggle: |v| &mut v.lpm,
+        needs_second: false,
     },
     LegendItem {
         name: "ice force (arrow) and lean arcs: model green, Xsens magenta",
         short: "ice force, lean",
         color: palette::ICE_FORCE,
         toggle: |v| &mut v.glyphs,
+        needs_second: false,
     },
     LegendItem {
         name: "leg force (arrow)",
         short: "leg force",
         color: palette::LEG_FORCE,
         toggle: |v| &mut v.leg_force,
+        needs_second: false,
     },
     LegendItem {
         name: "skater: body, skate on the ice (yellow), swing skate (grey)",
         short: "skater",
         color: palette::BODY,
         toggle: |v| &mut v.skater,
+        needs_second: false,
     },
     LegendItem {
         name: "ghost: the run before the last change",
         short: "ghost (before the change)",
         color: palette::GHOST,
         toggle: |v| &mut v.ghost,
+        needs_second: false,
+    },
+    LegendItem {
+        name: "second straight: its skater beside this one, synced (Compare window)",
+        short: "second straight",
+        color: palette::SECOND_SUIT,
+        toggle: |v| &mut v.second,
+        needs_second: true,
     },
     LegendItem {
         name: "rink: lanes, lane line, finish and 500 m start",
         short: "rink",
         color: palette::LANE_LINE,
         toggle: |v| &mut v.rink_markings,
+        needs_second: false,
     },
 ];
 
@@ -80,14 +98,15 @@ const LINE: f32 = 24.0;
 
 impl Frame<'_> {
     /// The legend's shown items as screen labels in the bottom left corner.
-    pub(super) fn legend(&mut self) {
+    /// `second`: whether a second straight's skater is drawn.
+    pub(super) fn legend(&mut self, second: bool) {
         if !self.view.legend {
             return;
         }
         let mut view = *self.view;
         let shown: Vec<&LegendItem> = LEGEND
             .iter()
-            .filter(|item| *(item.toggle)(&mut view))
+            .filter(|item| *(item.toggle)(&mut view) && (second || !item.needs_second))
             .collect();
         let n = shown.len();
         for (k, item) in shown.into_iter().enumerate() {

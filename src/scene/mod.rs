@@ -65,6 +65,8 @@ pub struct ViewOptions {
     pub skater: bool,
     /// The previous model run as a faint ghost, where one is given (default on).
     pub ghost: bool,
+    /// The second straight's skater beside this one, where one is given (default on).
+    pub second: bool,
     /// Seconds of track behind the cursor; `None` shows the whole straight (default 3 s).
     pub trail: Option<f64>,
     /// Arrow length per newton [m/N] (default 1 m per 1000 N).
@@ -88,6 +90,7 @@ impl Default for ViewOptions {
             rink_markings: true,
             skater: true,
             ghost: true,
+            second: true,
             trail: Some(3.0),
             force_scale: 1.0 / 1000.0,
             legend: true,
@@ -110,6 +113,26 @@ pub struct Scene {
     pub labels: Vec<Label>,
     pub camera: CameraPose,
     pub background: Color,
+}
+
+/// What is drawn beside the current straight: the run before the last change (the ghost)
+/// and a second straight's skater.
+#[derive(Clone, Copy, Default)]
+pub struct Beside<'a> {
+    pub ghost: Option<&'a Run>,
+    pub second: Option<&'a SecondSkater<'a>>,
+}
+
+/// Another straight's skater drawn beside this one (two straights side by side): its replay
+/// at the time synced with the cursor, moved onto this straight by `offset`.
+pub struct SecondSkater<'a> {
+    pub replay: &'a Replay,
+    /// Its time [s]; `None` where it has no moment synced with the cursor (not drawn).
+    pub t: Option<f64>,
+    /// Added to its positions [m].
+    pub offset: Vec3,
+    /// Its label (which straight, how far behind).
+    pub label: String,
 }
 
 /// Radius of the upper-body sphere: a sphere of water of the body mass [m].
@@ -180,6 +203,20 @@ impl Scene {
         view: &ViewOptions,
         ghost: Option<&Run>,
     ) -> Scene {
+        Self::build_beside(
+            replay,
+            t,
+            view,
+            Beside {
+                ghost,
+                second: None,
+            },
+        )
+    }
+
+    /// The scene of `replay` at time `t` with what `beside` adds: the ghost, a second
+    /// straight's skater.
+    pub fn build_beside(replay: &Replay, t: f64, view: &ViewOptions, beside: Beside) -> Scene {
         let rec = &replay.recording;
         let straight = replay.straight_at(t);
         let sample = replay.sample_at(t);
@@ -214,13 +251,16 @@ impl Scene {
         };
         frame.rink();
         frame.model_tracks();
-        if let Some(run) = ghost {
+        if let Some(run) = beside.ghost {
             frame.ghost(run);
         }
         frame.measured_tracks();
         frame.skater();
+        if let Some(second) = beside.second {
+            frame.second_skater(second);
+        }
         frame.glyphs();
-        frame.legend();
+        frame.legend(beside.second.is_some());
         frame.scale_bar();
         Scene {
             mesh: frame.mesh,

@@ -15,6 +15,9 @@ pub const SWING_SKATE: Color = [0.35, 0.35, 0.40, 1.0];
 pub const LEG: Color = [0.30, 0.30, 0.30, 1.0];
 /// The skater's figure: trunk, head and legs (a skin suit).
 pub const SUIT: Color = [0.16, 0.22, 0.45, 1.0];
+/// The second straight (two straights side by side): its skater's suit and its curves, a
+/// gold that no other thing has.
+pub const SECOND_SUIT: Color = [0.80, 0.62, 0.12, 1.0];
 pub const MODEL_TRACK: Color = [0.05, 0.55, 0.20, 1.0];
 pub const MODEL_SKATE_TRACK: Color = [0.25, 0.70, 0.35, 1.0];
 pub const IGPS: Color = [0.80, 0.05, 0.55, 1.0];

@@ -2,10 +2,11 @@
 //! lean (measured where there is a lean sensor), the active one highlighted, and its leg.
 
 use super::mesh::{BLADE, v3};
-use super::{Frame, body_radius, palette};
-use crate::model::Side;
+use super::{Frame, Label, SecondSkater, body_radius, palette};
 use crate::model::dynamics::BladeFrame;
+use crate::model::{Sample, Side};
 use crate::recording::Location;
+use crate::replay::Replay;
 use glam::Vec3;
 
 /// A blade's heading and outward normal in the scene (spec "Inputs", [`BladeFrame`]).
@@ -17,14 +18,67 @@ pub(super) fn blade_axes(side: Side, theta: f64) -> (Vec3, Vec3) {
     )
 }
 
+/// The colours of a skater's figure: its suit and the marker of its upper-body point.
+struct Dress {
+    suit: palette::Color,
+    hip: palette::Color,
+}
+
+const CURRENT: Dress = Dress {
+    suit: palette::SUIT,
+    hip: palette::BODY,
+};
+const SECOND: Dress = Dress {
+    suit: palette::SECOND_SUIT,
+    hip: palette::SECOND_SUIT,
+};
+
 impl Frame<'_> {
     pub(super) fn skater(&mut self) {
         if !self.view.skater {
             return;
         }
         let Some(s) = self.sample else { return };
-        let rec = &self.replay.recording;
-        let t = self.t;
+        self.skater_of(self.replay, s, self.t, self.body, Vec3::ZERO, &CURRENT);
+    }
+
+    /// The second straight's skater at its synced time, moved beside this one, labelled.
+    pub(super) fn second_skater(&mut self, second: &SecondSkater) {
+        if !self.view.second {
+            return;
+        }
+        let Some((t, s)) = (second.t).and_then(|t| Some((t, second.replay.sample_at(t)?))) else {
+            // Said in the top right corner (negative offsets count from the right).
+            self.labels.push(Label {
+                anchor: Vec3::ZERO,
+                screen: Some(glam::Vec2::new(-360.0, 44.0)),
+                text: second.label.clone(),
+                color: palette::SECOND_SUIT,
+            });
+            return;
+        };
+        let body = v3(s.x_b, s.y_b, s.z_b) + second.offset;
+        self.skater_of(second.replay, s, t, body, second.offset, &SECOND);
+        self.labels.push(Label {
+            anchor: body + Vec3::Z * 0.8,
+            screen: None,
+            text: second.label.clone(),
+            color: palette::SECOND_SUIT,
+        });
+    }
+
+    /// A skater from the model sample `s` of `replay` at `t` with its upper body at `body`,
+    /// its skates moved by `offset`.
+    fn skater_of(
+        &mut self,
+        replay: &Replay,
+        s: &Sample,
+        t: f64,
+        body: Vec3,
+        offset: Vec3,
+        dress: &Dress,
+    ) {
+        let rec = &replay.recording;
         let active = s.side;
         let mut feet = Vec::new();
         for side in [Side::Left, Side::Right] {
@@ -51,6 +105,7 @@ impl Frame<'_> {
                     palette::SWING_SKATE,
                 )
             };
+            let position = position + offset;
             let (h, n_out) = blade_axes(side, theta);
             let n_in = -n_out;
             let tilt = lean.to_radians();
@@ -65,31 +120,29 @@ impl Frame<'_> {
             feet.push(position + up * BLADE.z);
         }
         let heading = Vec3::new(s.vx_b as f32, s.vy_b as f32, 0.0).normalize_or(Vec3::Y);
-        self.figure(heading, &feet);
+        self.figure(body, heading, &feet, dress);
         let radius = body_radius(rec.meta.params().mass);
-        self.keep_out
-            .push((self.body + heading * 0.2, radius.max(0.45)));
+        self.keep_out.push((body + heading * 0.2, radius.max(0.45)));
     }
 
-    /// The skater's figure around the upper-body point B (the model's upper-body mass,
-    /// marked by a small sphere in its colour): a trunk bent forward along the direction of
-    /// travel, a head, and a leg bent at the knee to each foot (the skate on the ice and,
-    /// where measured, the swing skate). Adult proportions; only B and the feet are data.
-    fn figure(&mut self, heading: Vec3, feet: &[Vec3]) {
-        let b = self.body;
+    /// The skater's figure around the upper-body point `b` (the model's upper-body mass,
+    /// marked by a small sphere): a trunk bent forward along the direction of travel, a
+    /// head, and a leg bent at the knee to each foot (the skate on the ice and, where
+    /// measured, the swing skate). Adult proportions; only B and the feet are data.
+    fn figure(&mut self, b: Vec3, heading: Vec3, feet: &[Vec3], dress: &Dress) {
         let shoulders = b + heading * TRUNK.x + Vec3::Z * TRUNK.y;
-        self.limb(b - Vec3::Z * 0.05, shoulders, 0.15, palette::SUIT);
+        self.limb(b - Vec3::Z * 0.05, shoulders, 0.15, dress.suit);
         (self.mesh).sphere(
             shoulders + heading * 0.14 + Vec3::Z * 0.09,
             HEAD,
-            palette::SUIT,
+            dress.suit,
         );
         for &foot in feet {
             let knee = (b + foot) * 0.5 + heading * 0.18 + Vec3::Z * 0.04;
-            self.limb(b, knee, 0.08, palette::SUIT);
-            self.limb(knee, foot, 0.06, palette::SUIT);
+            self.limb(b, knee, 0.08, dress.suit);
+            self.limb(knee, foot, 0.06, dress.suit);
         }
-        (self.mesh).sphere(b, HIP, palette::BODY);
+        (self.mesh).sphere(b, HIP, dress.hip);
     }
 
     /// A box of half thickness `half` from `a` to `b`.

@@ -43,6 +43,21 @@ impl Quantity {
         Quantity::Theta,
     ];
 
+    /// A short name without spaces (file names, JSON): `speed`, `normal_force`, `lean`,
+    /// `leg_power`, `u`, `v`, `w`, `theta`.
+    pub fn key(self) -> &'static str {
+        match self {
+            Quantity::Speed => "speed",
+            Quantity::NormalForce => "normal_force",
+            Quantity::Lean => "lean",
+            Quantity::LegPower => "leg_power",
+            Quantity::U => "u",
+            Quantity::V => "v",
+            Quantity::W => "w",
+            Quantity::Theta => "theta",
+        }
+    }
+
     /// Name and unit, as on a plot's axis.
     pub fn label(self) -> &'static str {
         match self {
@@ -149,4 +164,57 @@ pub fn band<'a>(curves: impl Iterator<Item = &'a StrokeCurve> + Clone) -> Band {
     };
     let (mean, sd) = (0..POINTS).map(at).unzip();
     Band { mean, sd }
+}
+
+/// One source's curves in an overlay: the measured strokes or the model's.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct OverlaySeries {
+    /// `measured` or `model`.
+    pub source: &'static str,
+    pub curves: Vec<StrokeCurve>,
+}
+
+/// A straight's stroke-normalised overlay of one quantity: the complete strokes' curves,
+/// measured and (where given) the model's, as the app's Strokes window and
+/// `skater strokes --png` draw them.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Overlay {
+    pub quantity: Quantity,
+    /// The straight it is of.
+    pub straight: usize,
+    pub series: Vec<OverlaySeries>,
+}
+
+/// The overlay of `quantity` over the complete strokes of `table`: measured from
+/// `measured`, and the model's from `run` where given (u, v, w, θ from `plan`).
+pub fn overlay(
+    quantity: Quantity,
+    table: &super::StraightStrokes,
+    measured: Option<&Kinematics>,
+    run: Option<&crate::model::Run>,
+    plan: Option<&StrokePlan>,
+) -> Overlay {
+    let complete = || (table.strokes.iter().enumerate()).filter(|(_, r)| r.measured.complete);
+    let mut series = Vec::new();
+    if let Some(kinematics) = measured {
+        let strokes: Vec<(usize, Stroke)> = complete().map(|(i, r)| (i, r.measured)).collect();
+        series.push(OverlaySeries {
+            source: "measured",
+            curves: curves(quantity, &strokes, kinematics, plan),
+        });
+    }
+    if let Some(run) = run {
+        let strokes: Vec<(usize, Stroke)> = complete()
+            .filter_map(|(i, r)| Some((i, r.model?)))
+            .collect();
+        series.push(OverlaySeries {
+            source: "model",
+            curves: curves(quantity, &strokes, &Kinematics::simulated(run), plan),
+        });
+    }
+    Overlay {
+        quantity,
+        straight: table.index,
+        series,
+    }
 }

@@ -43,6 +43,8 @@ pub struct Path {
     t: Vec<f64>,
     y: Vec<f64>,
     end_speed: f64,
+    /// Where the body is at the straight's start (x, y, z) [m].
+    start: [f64; 3],
 }
 
 impl Path {
@@ -52,10 +54,51 @@ impl Path {
         let w = body.window(t0, t1);
         let end_speed = (velocity.window(t0, t1).v.last()).map_or(0.0, |v| v[1]);
         Self {
+            start: w.v.first().copied().unwrap_or_default(),
             y: w.v.iter().map(|p| p[1]).collect(),
             t: w.t,
             end_speed,
         }
+    }
+
+    /// Where the body is at the straight's start (x, y, z) [m].
+    pub fn start(&self) -> [f64; 3] {
+        self.start
+    }
+
+    /// The span of the path's samples [s]; `None` without any.
+    pub fn span(&self) -> Option<(f64, f64)> {
+        Some((*self.t.first()?, *self.t.last()?))
+    }
+
+    /// The distance covered along y from the start by time `t`, between the samples either
+    /// side; `None` outside the path's span.
+    pub fn covered_at(&self, t: f64) -> Option<f64> {
+        let (t0, t1) = self.span()?;
+        if !(t0..=t1).contains(&t) {
+            return None;
+        }
+        let i = self.t.partition_point(|&s| s < t);
+        let y = match i {
+            0 => self.y[0],
+            _ => {
+                let (ta, tb) = (self.t[i - 1], self.t[i]);
+                let f = if tb > ta { (t - ta) / (tb - ta) } else { 1.0 };
+                self.y[i - 1] + f * (self.y[i] - self.y[i - 1])
+            }
+        };
+        Some(y - self.y[0])
+    }
+
+    /// The time at which the body has covered `distance` from the start, within the path
+    /// (not extrapolated); the start for a distance of zero or less.
+    fn time_at_distance(&self, distance: f64) -> Option<f64> {
+        let (t0, _) = self.span()?;
+        if distance <= 0.0 {
+            return Some(t0);
+        }
+        let cover = self.time_to_cover(distance)?;
+        (cover.extrapolated == 0.0).then_some(t0 + cover.time)
     }
 
     fn distance(&self) -> f64 {
@@ -128,4 +171,96 @@ pub fn paired_strokes<'a>(
     b: &'a StraightStrokes,
 ) -> Vec<(&'a Stroke, &'a Stroke)> {
     a.complete_strokes().zip(b.complete_strokes()).collect()
+}
+
+/// How the second straight is lined up with the first.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SyncBy {
+    /// The same time since each straight's start (a race: who is ahead).
+    Time,
+    /// The same distance along the straight (the same place: how differently each skates it).
+    #[default]
+    Distance,
+    /// The same point of the same-numbered complete stroke (the same phase of the stroke).
+    Stroke,
+}
+
+impl SyncBy {
+    pub const ALL: [SyncBy; 3] = [SyncBy::Time, SyncBy::Distance, SyncBy::Stroke];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SyncBy::Time => "time",
+            SyncBy::Distance => "distance",
+            SyncBy::Stroke => "stroke number",
+        }
+    }
+}
+
+/// One straight for the side by side: its body path and its complete strokes' spans
+/// (start, duration) [s] in order.
+pub struct Straight {
+    pub path: Path,
+    pub strokes: Vec<(f64, f64)>,
+}
+
+impl Straight {
+    pub fn new(path: Path, strokes: &StraightStrokes) -> Self {
+        let strokes = (strokes.complete_strokes())
+            .map(|s| (s.start, s.figures.duration))
+            .collect();
+        Self { path, strokes }
+    }
+
+    /// Which complete stroke `t` is in and how far through it (0–1).
+    fn stroke_phase(&self, t: f64) -> Option<(usize, f64)> {
+        (self.strokes.iter().enumerate())
+            .find(|(_, (start, duration))| *start <= t && t < start + duration)
+            .map(|(j, (start, duration))| (j, (t - start) / duration))
+    }
+}
+
+/// Two straights lined up by time, distance or stroke number: B's time that goes with a
+/// time of A, and back.
+pub struct Synced {
+    pub by: SyncBy,
+    pub a: Straight,
+    pub b: Straight,
+}
+
+impl Synced {
+    /// The time of `to` that goes with time `t` of `from`; `None` where `to` has no such
+    /// moment (past its end, outside its paired strokes).
+    fn map(by: SyncBy, from: &Straight, to: &Straight, t: f64) -> Option<f64> {
+        let (f0, _) = from.path.span()?;
+        let (t0, t1) = to.path.span()?;
+        let mapped = match by {
+            SyncBy::Time => t0 + (t - f0),
+            SyncBy::Distance => to.path.time_at_distance(from.path.covered_at(t)?)?,
+            SyncBy::Stroke => {
+                let (j, phase) = from.stroke_phase(t)?;
+                let (start, duration) = *to.strokes.get(j)?;
+                start + phase * duration
+            }
+        };
+        (t0..=t1).contains(&mapped).then_some(mapped)
+    }
+
+    /// B's time that goes with A's time `t_a`.
+    pub fn b_time(&self, t_a: f64) -> Option<f64> {
+        Self::map(self.by, &self.a, &self.b, t_a)
+    }
+
+    /// A's time that goes with B's time `t_b`.
+    pub fn a_time(&self, t_b: f64) -> Option<f64> {
+        Self::map(self.by, &self.b, &self.a, t_b)
+    }
+
+    /// What moves B's positions onto A's straight: B's start onto A's, `lateral` metres to
+    /// the side (x), so that the two skaters are next to each other [m].
+    pub fn offset(&self, lateral: f64) -> [f64; 3] {
+        let (a, b) = (self.a.path.start(), self.b.path.start());
+        [a[0] - b[0] + lateral, a[1] - b[1], 0.0]
+    }
 }

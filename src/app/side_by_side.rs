@@ -1,0 +1,422 @@
+//! Two straights side by side (the Compare window): the current straight (A) beside another
+//! straight (B) of this recording or of another one (a skater before and after a change, two
+//! skaters), synced by time, distance or stroke number. B is drawn as a second skater in the
+//! 3D view and as second series in the plots; the window lists the differences (time over
+//! the distance, stroke frequency, push-off angle, power) as `skater strokes --against` does.
+
+use super::session::Session;
+use crate::compare::Measurement;
+use crate::model::Side;
+use crate::recording::store;
+use crate::replay::Replay;
+use crate::scene::SecondSkater;
+use crate::strokes::side_by_side::{
+    Differences, Path as BodyPath, Straight, SyncBy, Synced, differences,
+};
+use crate::strokes::{Kinematics, StraightStrokes};
+use egui::Ui;
+use std::path::{Path, PathBuf};
+
+/// How far to the side B is drawn from A [m]: next to each other, not on top.
+const LATERAL: f64 = 1.2;
+
+/// Where B comes from.
+pub enum Source {
+    ThisRecording,
+    Other { path: PathBuf, replay: Box<Replay> },
+}
+
+/// What the side by side needs, made once per choice of straights and sync.
+pub struct Prepared {
+    pub synced: Synced,
+    pub differences: Differences,
+    /// B's curves on A's time axis, for the plots.
+    pub series: Vec<SecondSeries>,
+}
+
+/// One of B's curves on A's time axis: the stretches that have a synced time of A.
+pub struct SecondSeries {
+    /// The id of the plot it goes in (`speed`, `normal force`, `lean`, `power`).
+    pub plot: &'static str,
+    pub name: String,
+    /// (A's time [s], value in SI units) in stretches without a gap.
+    pub runs: Vec<Vec<[f64; 2]>>,
+}
+
+/// The choice that `Prepared` was made for: A's straight, B's straight, the sync, B's
+/// source (counted up each time another file is loaded).
+type Key = (usize, usize, SyncBy, u64);
+
+/// The Compare window's state.
+pub struct SideBySide {
+    pub open: bool,
+    /// Whether B is drawn in the 3D view and the plots.
+    pub shown: bool,
+    pub source: Source,
+    /// B's straight.
+    pub straight: usize,
+    pub sync: SyncBy,
+    generation: u64,
+    prepared: Option<(Key, Result<Prepared, String>)>,
+}
+
+impl Default for SideBySide {
+    fn default() -> Self {
+        Self {
+            open: false,
+            shown: true,
+            source: Source::ThisRecording,
+            straight: 1,
+            sync: SyncBy::Distance,
+            generation: 0,
+            prepared: None,
+        }
+    }
+}
+
+/// What the window asks the app to do.
+#[derive(Debug, PartialEq, Eq)]
+pub enum Request {
+    /// Let the user pick another recording for B.
+    PickRecording,
+}
+
+impl SideBySide {
+    /// Whether B is drawn: the window open (comparing) and B ticked to show.
+    pub fn active(&self) -> bool {
+        self.open && self.shown
+    }
+
+    /// B's replay.
+    pub fn replay<'a>(&'a self, session: &'a Session) -> &'a Replay {
+        match &self.source {
+            Source::ThisRecording => &session.replay,
+            Source::Other { replay, .. } => replay,
+        }
+    }
+
+    /// Takes B from the recording at `path`, its first straight.
+    pub fn load(&mut self, path: &Path) -> Result<(), store::StoreError> {
+        let (recording, _) = store::load(path)?;
+        self.source = Source::Other {
+            path: path.to_owned(),
+            replay: Box::new(Replay::new(recording)),
+        };
+        self.straight = 0;
+        self.generation += 1;
+        self.open = true;
+        self.shown = true;
+        Ok(())
+    }
+
+    /// The side by side of A = straight `k` of `session` and B as chosen, made on first use
+    /// after a change of either.
+    pub fn prepared(&mut self, session: &Session, k: usize) -> Option<&Result<Prepared, String>> {
+        let key = (k, self.straight, self.sync, self.generation);
+        if self.prepared.as_ref().is_none_or(|(made, _)| *made != key) {
+            let made = prepare(session, k, self.replay(session), self.straight, self.sync);
+            self.prepared = Some((key, made));
+        }
+        self.prepared.as_ref().map(|(_, p)| p)
+    }
+
+    /// B's skater for the 3D view with the cursor at A's time `t`; `None` when not shown.
+    pub fn second_skater<'a>(
+        &'a mut self,
+        session: &'a Session,
+        k: usize,
+        t: f64,
+    ) -> Option<SecondSkater<'a>> {
+        if !self.active() {
+            return None;
+        }
+        let m = self.straight;
+        self.prepared(session, k)?;
+        let Some((_, Ok(p))) = &self.prepared else {
+            return None;
+        };
+        let t_b = p.synced.b_time(t);
+        let label = match t_b {
+            Some(t_b) => format!("B (straight {m}): {}", gap(&p.synced, t, t_b)),
+            None => format!("B (straight {m}): no synced moment"),
+        };
+        let [x, y, z] = p.synced.offset(LATERAL).map(|v| v as f32);
+        Some(SecondSkater {
+            replay: self.replay(session),
+            t: t_b,
+            offset: glam::Vec3::new(x, y, z),
+            label,
+        })
+    }
+
+    /// Shows the window for A = straight `k`; returns what it asks of the app.
+    pub fn ui(&mut self, ctx: &egui::Context, session: &Session, k: usize) -> Option<Request> {
+        if !self.open {
+            return None;
+        }
+        let mut open = self.open;
+        let mut request = None;
+        egui::Window::new("Compare two straights")
+            .open(&mut open)
+            .default_size([520.0, 360.0])
+            .show(ctx, |ui| request = self.contents(ui, session, k));
+        self.open = open;
+        request
+    }
+
+    fn contents(&mut self, ui: &mut Ui, session: &Session, k: usize) -> Option<Request> {
+        let mut request = None;
+        ui.label(format!("A: straight {k} of this recording (the cursor's)"));
+        ui.horizontal(|ui| {
+            let from = match &self.source {
+                Source::ThisRecording => "this recording".to_owned(),
+                Source::Other { path, .. } => path.display().to_string(),
+            };
+            let mut this = matches!(self.source, Source::ThisRecording);
+            egui::ComboBox::from_label("B's recording")
+                .selected_text(from)
+                .show_ui(ui, |ui| {
+                    if ui
+                        .selectable_value(&mut this, true, "this recording")
+                        .clicked()
+                    {
+                        self.source = Source::ThisRecording;
+                        self.generation += 1;
+                    }
+                    if ui.button("another recording...").clicked() {
+                        request = Some(Request::PickRecording);
+                    }
+                });
+            let n = self.replay(session).straights.len();
+            self.straight = self.straight.min(n.saturating_sub(1));
+            egui::ComboBox::from_label("B's straight")
+                .selected_text(format!("straight {}", self.straight))
+                .show_ui(ui, |ui| {
+                    for m in 0..n {
+                        ui.selectable_value(&mut self.straight, m, format!("straight {m}"));
+                    }
+                });
+        });
+        ui.horizontal(|ui| {
+            ui.label("synced by");
+            for by in SyncBy::ALL {
+                ui.radio_value(&mut self.sync, by, by.name());
+            }
+        });
+        ui.checkbox(&mut self.shown, "B in the 3D view and the plots");
+        ui.separator();
+        match self.prepared(session, k) {
+            None => {}
+            Some(Err(why)) => {
+                ui.colored_label(ui.visuals().error_fg_color, why);
+            }
+            Some(Ok(p)) => differences_table(ui, p),
+        }
+        request
+    }
+}
+
+/// How far B is behind A: in time for the same distance, in metres for the same time or
+/// the same stroke phase.
+fn gap(synced: &Synced, t_a: f64, t_b: f64) -> String {
+    match synced.by {
+        SyncBy::Time | SyncBy::Stroke => {
+            let along = |s: &Straight, t| s.path.covered_at(t);
+            match (along(&synced.a, t_a), along(&synced.b, t_b)) {
+                (Some(a), Some(b)) => behind_or_ahead(a - b, "m"),
+                _ => "–".into(),
+            }
+        }
+        SyncBy::Distance => {
+            let since = |s: &Straight, t: f64| s.path.span().map(|(t0, _)| t - t0);
+            match (since(&synced.a, t_a), since(&synced.b, t_b)) {
+                (Some(a), Some(b)) => behind_or_ahead(b - a, "s"),
+                _ => "–".into(),
+            }
+        }
+    }
+}
+
+fn behind_or_ahead(behind: f64, unit: &str) -> String {
+    let decimals = if unit == "s" { 3 } else { 2 };
+    let shown = format!("{:.decimals$}", behind.abs());
+    if shown.bytes().all(|b| b == b'0' || b == b'.') {
+        return "level".into();
+    }
+    let word = if behind > 0.0 { "behind" } else { "ahead" };
+    format!("{shown} {unit} {word}")
+}
+
+/// `v` with its sign, `+0` for what rounds to zero (no "-0.000").
+fn signed(v: Option<f64>, decimals: usize) -> String {
+    v.map_or_else(
+        || "–".into(),
+        |v| {
+            let shown = format!("{v:+.decimals$}");
+            match shown
+                .trim_start_matches(['+', '-'])
+                .bytes()
+                .all(|b| b == b'0' || b == b'.')
+            {
+                true => format!("+{}", &shown[1..]),
+                false => shown,
+            }
+        },
+    )
+}
+
+fn prepare(
+    session: &Session,
+    k: usize,
+    b: &Replay,
+    m: usize,
+    by: SyncBy,
+) -> Result<Prepared, String> {
+    let a_table = match session.strokes(k) {
+        Some(Ok(t)) => t,
+        Some(Err(why)) => return Err(format!("A has no stroke table: {why}")),
+        None => return Err(format!("no straight {k}")),
+    };
+    let a_kinematics = (session.measured_kinematics()).ok_or("A has no body positions")?;
+    let b_table = match b.stroke_table(m, None) {
+        Some(Ok(t)) => t,
+        Some(Err(why)) => return Err(format!("B has no stroke table: {why}")),
+        None => return Err(format!("B has no straight {m}")),
+    };
+    let b_kinematics = Kinematics::measured(&b.recording).ok_or("B has no body positions")?;
+    let path =
+        |k: &Kinematics, t: &StraightStrokes| BodyPath::new(&k.body, &k.body_velocity, t.t0, t.t1);
+    let (path_a, path_b) = (path(a_kinematics, a_table), path(&b_kinematics, &b_table));
+    let differences = differences((a_table, &path_a), (&b_table, &path_b));
+    let synced = Synced {
+        by,
+        a: Straight::new(path_a, a_table),
+        b: Straight::new(path_b, &b_table),
+    };
+    let series = second_series(b, &b_table, &synced);
+    Ok(Prepared {
+        synced,
+        differences,
+        series,
+    })
+}
+
+/// B's measured speed, normal forces and lean and its model's leg power, on A's time axis.
+fn second_series(b: &Replay, table: &StraightStrokes, synced: &Synced) -> Vec<SecondSeries> {
+    let (t0, t1) = (table.t0, table.t1);
+    let measurement = Measurement::new(&b.recording, t0, t1);
+    let on_a = |plot, name: String, points: &mut dyn Iterator<Item = (f64, f64)>| {
+        let mut runs: Vec<Vec<[f64; 2]>> = vec![Vec::new()];
+        for (t_b, v) in points {
+            match synced.a_time(t_b) {
+                Some(t_a) => runs.last_mut().expect("one run").push([t_a, v]),
+                None if runs.last().is_some_and(|r| !r.is_empty()) => runs.push(Vec::new()),
+                None => {}
+            }
+        }
+        runs.retain(|r| !r.is_empty());
+        SecondSeries { plot, name, runs }
+    };
+    let velocity = &measurement.velocity;
+    let mut out = vec![on_a(
+        "speed",
+        "B measured".into(),
+        &mut velocity
+            .t
+            .iter()
+            .zip(&velocity.v)
+            .map(|(t, v)| (*t, v[0].hypot(v[1]))),
+    )];
+    for (side, force) in [Side::Left, Side::Right]
+        .into_iter()
+        .zip(&measurement.force)
+    {
+        out.push(on_a(
+            "normal force",
+            format!("B {} (measured)", side.name()),
+            &mut force.t.iter().zip(&force.v).map(|(t, f)| (*t, f[0])),
+        ));
+    }
+    for side in [Side::Left, Side::Right] {
+        if let Some(lean) = b.recording.lean.get(&side) {
+            let w = lean.window(t0, t1 + 1e-6);
+            out.push(on_a(
+                "lean",
+                format!("B {} (Xsens)", side.name()),
+                &mut w.t.iter().zip(&w.v).map(|(t, v)| (*t, v[0])),
+            ));
+        }
+    }
+    if let Some(Ok(run)) = b.straights.get(table.index).map(|s| &s.run) {
+        out.push(on_a(
+            "power",
+            "B leg power P_h".into(),
+            &mut run.samples.iter().map(|s| (s.t, s.p_h)),
+        ));
+    }
+    out.retain(|s| !s.runs.is_empty());
+    out
+}
+
+fn differences_table(ui: &mut Ui, p: &Prepared) {
+    let d = &p.differences;
+    let cell = |v: Option<f64>, decimals: usize| {
+        v.map_or_else(|| "–".into(), |v| format!("{v:.decimals$}"))
+    };
+    egui::Grid::new("compare differences")
+        .striped(true)
+        .num_columns(4)
+        .show(ui, |ui| {
+            for h in ["", "A", "B", "B - A"] {
+                ui.strong(h);
+            }
+            ui.end_row();
+            let mut row = |name: &str, a: Option<f64>, b: Option<f64>, diff: Option<f64>, dec| {
+                ui.label(name);
+                ui.label(cell(a, dec));
+                ui.label(cell(b, dec));
+                ui.label(signed(diff, dec));
+                ui.end_row();
+            };
+            row(
+                "distance [m]",
+                Some(d.a.distance),
+                Some(d.b.distance),
+                Some(d.b.distance - d.a.distance),
+                2,
+            );
+            row(
+                &format!("time for {:.1} m [s]", d.distance),
+                None,
+                None,
+                d.time,
+                3,
+            );
+            row(
+                "stroke frequency [1/s]",
+                d.a.stroke_frequency,
+                d.b.stroke_frequency,
+                d.stroke_frequency,
+                3,
+            );
+            row(
+                "push-off angle [rad]",
+                d.a.theta_takeoff,
+                d.b.theta_takeoff,
+                d.theta_takeoff,
+                3,
+            );
+            row("power per stroke [W]", d.a.power, d.b.power, d.power, 0);
+        });
+    if d.extrapolated > 0.0 {
+        ui.weak(format!(
+            "B ends {:.2} m short: its time covers those at its end speed",
+            d.extrapolated
+        ));
+    }
+    let (na, nb) = (p.synced.a.strokes.len(), p.synced.b.strokes.len());
+    ui.weak(format!(
+        "{na} and {nb} complete strokes; by stroke number, the first {} are paired",
+        na.min(nb)
+    ));
+}
