@@ -290,7 +290,7 @@ fn print_tables(reports: &[SegmentReport]) {
         );
     }
     say!(
-        "Residuals R_j (Tables 19/21/22): x_b [m], y_b [m], vx_b [m/s], vy_b [m/s], f_n [N] (% of range; f_n % of mean), J, χ² (precision-weighted error)"
+        "Residuals R_j (Tables 19/21/22): x_b [m], y_b [m], vx_b [m/s], vy_b [m/s], f_n [N] (% as Table 23: x_b of the stroke width, y_b of the distance covered, velocities and f_n of their mean magnitude), J, χ² (precision-weighted error)"
     );
     for r in reports {
         let (a, p) = (r.residuals.to_array(), r.residuals_percent.to_array());

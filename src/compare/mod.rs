@@ -95,7 +95,8 @@ pub struct Comparison {
     /// Mean absolute differences R_j [m, m/s, N].
     pub residuals: Residuals,
     /// R_j as a percentage of what was measured, as in Table 23: of the area covered for the
-    /// positions (measured range), of the average magnitude for the velocities and the force.
+    /// positions (the measured range: the strokes' width for x_B, the distance covered for
+    /// y_B), of the mean magnitude for the velocities and the force.
     pub percent: Residuals,
     /// Samples compared per variable.
     pub samples: PerVariable<usize>,

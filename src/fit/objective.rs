@@ -237,6 +237,7 @@ impl<'a> Problem<'a> {
                     &Run {
                         samples: Vec::new(),
                         strokes: Vec::new(),
+                        second: Vec::new(),
                     },
                     0.0,
                     &self.scales,

@@ -98,7 +98,9 @@ pub struct SegmentReport {
     /// Only the fitted constants.
     pub constants: BTreeMap<String, ConstantReport>,
     pub residuals: crate::compare::Residuals,
-    /// Residuals as percentages of the measured ranges (means for f_n), Table 23.
+    /// Residuals as percentages as Table 23 defines them: x_B of the stroke width (the
+    /// measured lateral range), y_B of the distance covered, the velocities and f_n of their
+    /// mean magnitude.
     pub residuals_percent: crate::compare::Residuals,
     /// Net error J (5.2.2).
     #[serde(rename = "J")]

@@ -2,6 +2,7 @@
 //! (spec "Inputs", "Constraints (2.5)", "Forces (2.6, 1.5.13, 1.5.18)" and
 //! "Equations of motion", the reduced form of (1.6.4)).
 
+use super::double_stance::Secondary;
 use super::plan::{LegExtension, Params, Side};
 use glam::{DVec2, DVec3};
 
@@ -135,9 +136,28 @@ impl Mechanics {
 
     /// Solves the equations of motion at one instant for body velocity `v_b`.
     pub fn solve(&self, blade: &Blade, v_b: DVec2) -> Forces {
+        self.solve_with(blade, None, v_b).0
+    }
+
+    /// [`Mechanics::solve`] with a secondary skate on the ice (double stance,
+    /// `docs/model-double-stance.md`): its ice force `F2` on B joins the air drag in the
+    /// momentum and `λ_lat` lines and takes `F2z` off `λ_n`; returns `F2` with the forces.
+    /// Without one, the spec's equations exactly.
+    pub fn solve_with(
+        &self,
+        blade: &Blade,
+        secondary: Option<&Secondary>,
+        v_b: DVec2,
+    ) -> (Forces, Option<DVec3>) {
         let v_s = blade.skate_velocity(v_b);
         let r_ddot = blade.r_ddot.truncate();
         let f_body = -self.drag_body * v_b.length() * v_b;
+        let f2 = secondary.map(|s| s.force(self, blade, v_b));
+        // The horizontal external forces on B: the drag, and F2 in double stance.
+        let on_body = match f2 {
+            Some(f2) => f_body + f2.truncate(),
+            None => f_body,
+        };
         // Along the blade, against the skate's motion. The constraint makes v_S parallel to h;
         // using h itself (not v_S/|v_S|) keeps F_S exactly tangential, so the closed form
         // for lambda_lat below needs no n_out·F_S term.
@@ -149,22 +169,37 @@ impl Mechanics {
         };
         let n_out = blade.n_out;
         let lambda_lat = self.m * (n_out.dot(r_ddot) + v_s.dot(blade.n_out_dot()))
-            + n_out.dot(f_body - self.m_skate * r_ddot);
-        let a_b = (f_body + f_skate - lambda_lat * n_out - self.m_skate * r_ddot) / self.m;
-        let lambda_n = self.m_body * (blade.leg.w.accel + self.g) + self.m_skate * self.g;
-        Forces {
+            + n_out.dot(on_body - self.m_skate * r_ddot);
+        let a_b = (on_body + f_skate - lambda_lat * n_out - self.m_skate * r_ddot) / self.m;
+        let weight = self.m_body * (blade.leg.w.accel + self.g) + self.m_skate * self.g;
+        let lambda_n = match f2 {
+            Some(f2) => weight - f2.z,
+            None => weight,
+        };
+        let forces = Forces {
             a_b,
             v_s,
             f_body,
             f_skate,
             lambda_lat,
             lambda_n,
-        }
+        };
+        (forces, f2)
     }
 
     /// Horizontal acceleration of B only (the right-hand side of the ODE).
     pub fn acceleration(&self, blade: &Blade, v_b: DVec2) -> DVec2 {
         self.solve(blade, v_b).a_b
+    }
+
+    /// [`Mechanics::acceleration`] with a secondary skate on the ice, where there is one.
+    pub fn acceleration_with(
+        &self,
+        blade: &Blade,
+        secondary: Option<&Secondary>,
+        v_b: DVec2,
+    ) -> DVec2 {
+        self.solve_with(blade, secondary, v_b).0.a_b
     }
 }
 

@@ -90,6 +90,7 @@ impl SteadyStraight {
                 vy: self.speed * cos,
             },
             dt: self.dt,
+            double_stance: None,
             strokes,
         }
     }

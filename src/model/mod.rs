@@ -4,6 +4,7 @@
 //! Data flow: [`plan::StrokePlan`] → [`simulate::simulate`] → [`simulate::Run`] →
 //! [`summary::Summary`].
 
+pub mod double_stance;
 pub mod dynamics;
 pub mod example;
 pub mod plan;

@@ -1,6 +1,7 @@
 //! The stroke plan: the model input exchanged as `skater-stroke-plan/1` JSON
 //! (spec "The stroke-plan exchange file"), with its validation.
 
+use super::double_stance::DoubleStance;
 use super::series::{Jet, Series};
 use serde::{Deserialize, Serialize};
 
@@ -196,6 +197,10 @@ pub struct StrokePlan {
     pub dt: f64,
     /// Contiguous strokes on alternating skates.
     pub strokes: Vec<Stroke>,
+    /// Both skates on the ice around the stroke changes (`docs/model-double-stance.md`);
+    /// absent: the spec's single stance.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub double_stance: Option<DoubleStance>,
 }
 
 fn default_dt() -> f64 {
@@ -301,6 +306,9 @@ impl StrokePlan {
                 }
             }
         }
+        if let Some(double_stance) = &self.double_stance {
+            double_stance.validate(&self.strokes)?;
+        }
         let samples = (self.t_end() - self.t_start()) / self.dt;
         if samples > MAX_SAMPLES {
             return Err(invalid(
@@ -326,6 +334,13 @@ impl StrokePlan {
         let mut plan = self.clone();
         for s in &mut plan.strokes {
             s.t0 += offset;
+        }
+        for o in plan.double_stance.iter_mut().flat_map(|d| &mut d.overlaps) {
+            o.touchdown += offset;
+            o.lift_off += offset;
+            for t in o.force.iter_mut().flat_map(|f| &mut f.t) {
+                *t += offset;
+            }
         }
         plan
     }

@@ -3,8 +3,9 @@
 //! RK4 stage), worked out once. Runs with other constants or another start replay it: a fit
 //! varies those hundreds of times over one plan.
 
+use super::double_stance::Secondary;
 use super::dynamics::{Blade, Mechanics};
-use super::plan::{Initial, Params, Side, StrokePlan};
+use super::plan::{Initial, Params, PlanError, Side, StrokePlan};
 use super::sensitivity::{Columns, Linearised, SampleTangent, StateTangent};
 use super::simulate::{Run, Sample, SimulationError, StrokeRun};
 use glam::DVec2;
@@ -35,6 +36,9 @@ enum Op {
 #[derive(Clone, Debug)]
 pub struct Schedule {
     blades: Vec<Blade>,
+    /// The secondary skate at each blade's instant, in double stance (parallel to `blades`;
+    /// empty without double stance).
+    seconds: Vec<Option<Secondary>>,
     ops: Vec<Op>,
     /// Side, start and end of each stroke.
     strokes: Vec<(Side, f64, f64)>,
@@ -52,6 +56,18 @@ impl Schedule {
         let snap = 1e-6 * dt;
         let first = &plan.strokes[0];
         let mut blades = vec![Blade::new(first.side, first.leg_at(t_start))];
+        let secondary = |k: usize, t: f64| {
+            let d = plan.double_stance.as_ref()?;
+            d.secondary(&plan.strokes, k, t, (dt, plan.params.mass))
+        };
+        let double = plan.double_stance.is_some();
+        let mut seconds = Vec::new();
+        let mut second_at = |k: usize, t: f64| {
+            if double {
+                seconds.push(secondary(k, t));
+            }
+        };
+        second_at(0, t_start);
         let mut ops = Vec::with_capacity(3 * ((plan.t_end() - t_start) / dt) as usize + 8);
         let mut strokes = Vec::with_capacity(plan.strokes.len());
         let (mut t, mut n, mut samples) = (t_start, 0usize, 0usize);
@@ -71,7 +87,9 @@ impl Schedule {
                 let next = if grid(n) < t1 - snap { grid(n) } else { t1 };
                 let h = next - t;
                 blades.push(Blade::new(stroke.side, stroke.leg_at(t + 0.5 * h)));
+                second_at(k, t + 0.5 * h);
                 blades.push(Blade::new(stroke.side, stroke.leg_at(t + h)));
+                second_at(k, t + h);
                 ops.push(Op::Step {
                     t_next: next,
                     h,
@@ -85,6 +103,7 @@ impl Schedule {
             }
             let next = plan.strokes.get(k + 1).map(|next| {
                 blades.push(Blade::new(next.side, next.leg_at(t1)));
+                second_at(k + 1, t1);
                 blades.len() - 1
             });
             ops.push(Op::StrokeEnd { k, t1, next });
@@ -92,6 +111,7 @@ impl Schedule {
         }
         Ok(Self {
             blades,
+            seconds,
             ops,
             strokes,
             samples,
@@ -112,6 +132,12 @@ impl Schedule {
         params: &Params,
         initial: &Initial,
     ) -> Result<(Run, Vec<SampleTangent>), SimulationError> {
+        if !self.seconds.is_empty() {
+            return Err(SimulationError::Plan(PlanError::Invalid {
+                field: "double_stance".into(),
+                problem: "forward sensitivities are derived for single stance only".into(),
+            }));
+        }
         let mut tangents = Vec::with_capacity(self.samples);
         let run = self.run_traced(params, initial, Some(&mut tangents))?;
         Ok((run, tangents))
@@ -130,6 +156,12 @@ impl Schedule {
         let mut samples = Vec::with_capacity(self.samples);
         let mut strokes: Vec<StrokeRun> = Vec::with_capacity(self.strokes.len());
         let mut blade = &self.blades[0];
+        let mut second = self.second(0);
+        let mut seconds = Vec::with_capacity(if self.seconds.is_empty() {
+            0
+        } else {
+            self.samples
+        });
         let mut p = DVec2::new(initial.x, initial.y);
         let mut v = blade.project(DVec2::new(initial.vx, initial.vy));
         let mut state = tangents.is_some().then(|| StateTangent::initial(blade));
@@ -137,7 +169,10 @@ impl Schedule {
         for op in &self.ops {
             match *op {
                 Op::Sample { t } => {
-                    let sample = Sample::new(&mech, blade, t, p, v);
+                    let (sample, secondary) = Sample::with_secondary(&mech, blade, second, t, p, v);
+                    if !self.seconds.is_empty() {
+                        seconds.push(secondary);
+                    }
                     if let (Some(out), Some(state)) = (tangents.as_deref_mut(), &state) {
                         out.push(SampleTangent::new(&mech, blade, v, &sample, state));
                     }
@@ -149,17 +184,23 @@ impl Schedule {
                     mid,
                     end,
                 } => {
-                    let (mid, end) = (&self.blades[mid], &self.blades[end]);
-                    (p, v) = step(&mech, [blade, mid, end], h, (p, v), state.as_mut());
+                    let stages = [
+                        (blade, second),
+                        (&self.blades[mid], self.second(mid)),
+                        (&self.blades[end], self.second(end)),
+                    ];
+                    (p, v) = step(&mech, stages, h, (p, v), state.as_mut());
                     if !(p.is_finite() && v.is_finite()) {
                         return Err(SimulationError::Diverged { t: t_next });
                     }
-                    blade = end;
+                    blade = &self.blades[end];
+                    second = self.second(end);
                 }
                 Op::StrokeEnd { k, t1, next } => {
-                    let end = Sample::new(&mech, blade, t1, p, v);
+                    let (end, end_second) = Sample::with_secondary(&mech, blade, second, t1, p, v);
                     let transition_loss = next.map(|next| {
                         blade = &self.blades[next];
+                        second = self.second(next);
                         v = blade.project(v);
                         if let Some(state) = &mut state {
                             state.v = state.v.projected(blade.n_out);
@@ -174,33 +215,43 @@ impl Schedule {
                         first_sample,
                         sample_count: samples.len() - first_sample,
                         end,
+                        end_second,
                         transition_loss,
                     });
                     first_sample = samples.len();
                 }
             }
         }
-        Ok(Run { samples, strokes })
+        Ok(Run {
+            samples,
+            strokes,
+            second: seconds,
+        })
+    }
+
+    /// The secondary skate at blade `i`'s instant, in double stance.
+    fn second(&self, i: usize) -> Option<&Secondary> {
+        self.seconds.get(i).and_then(Option::as_ref)
     }
 }
 
-/// One RK4 step of length `h` from the state (`p`, `v`) under the blades at its start, middle
-/// and end, followed by the velocity projection at the end; where `tangent` is given, its
+/// One RK4 step of length `h` from the state (`p`, `v`) under the blades (and secondary skates,
+/// in double stance) at its start, middle and end, followed by the velocity projection at the end; where `tangent` is given, its
 /// state's tangent taken through the same stages ([`Linearised`]).
 fn step(
     mech: &Mechanics,
-    [start, mid, end]: [&Blade; 3],
+    [(start, s1), (mid, s2), (end, s3)]: [(&Blade, Option<&Secondary>); 3],
     h: f64,
     (p, v): (DVec2, DVec2),
     tangent: Option<&mut StateTangent>,
 ) -> (DVec2, DVec2) {
-    let a1 = mech.acceleration(start, v);
+    let a1 = mech.acceleration_with(start, s1, v);
     let v2 = v + 0.5 * h * a1;
-    let a2 = mech.acceleration(mid, v2);
+    let a2 = mech.acceleration_with(mid, s2, v2);
     let v3 = v + 0.5 * h * a2;
-    let a3 = mech.acceleration(mid, v3);
+    let a3 = mech.acceleration_with(mid, s2, v3);
     let v4 = v + h * a3;
-    let a4 = mech.acceleration(end, v4);
+    let a4 = mech.acceleration_with(end, s3, v4);
     if let Some(tangent) = tangent {
         let stage =
             |blade, v, dv: &Columns| Linearised::new(mech, blade, v).acceleration_tangent(dv);

@@ -2,6 +2,7 @@
 //! `y = (x_B, y_B, vx_B, vy_B)` with the velocity projection after every step and an
 //! impulsive projection at each stroke change, sampled on the plan's grid.
 
+use super::double_stance::{SecondSample, Secondary};
 use super::dynamics::{Blade, Mechanics};
 use super::dynamics::{BladeFrame, Forces};
 use super::plan::{PlanError, Side, StrokePlan};
@@ -139,7 +140,26 @@ impl Sample {
 
     /// Evaluates every output for body state (`p_b`, `v_b`) under `blade` at time `t`.
     pub fn new(mech: &Mechanics, blade: &Blade, t: f64, p_b: DVec2, v_b: DVec2) -> Self {
-        let f: Forces = mech.solve(blade, v_b);
+        Self::with_secondary(mech, blade, None, t, p_b, v_b).0
+    }
+
+    /// [`Sample::new`] with a secondary skate on the ice (double stance): the primary
+    /// skate's outputs under its force, and the secondary skate's ([`SecondSample`]).
+    pub fn with_secondary(
+        mech: &Mechanics,
+        blade: &Blade,
+        secondary: Option<&Secondary>,
+        t: f64,
+        p_b: DVec2,
+        v_b: DVec2,
+    ) -> (Self, Option<SecondSample>) {
+        let (f, f2): (Forces, _) = mech.solve_with(blade, secondary, v_b);
+        let second =
+            (secondary.zip(f2)).map(|(s, f2)| SecondSample::new(s, f2, v_b, blade.leg.w.rate));
+        (Self::of(mech, blade, &f, t, p_b, v_b), second)
+    }
+
+    fn of(mech: &Mechanics, blade: &Blade, f: &Forces, t: f64, p_b: DVec2, v_b: DVec2) -> Self {
         let leg = blade.leg;
         let f_leg = f.leg_force(mech, blade);
         let v_b3 = v_b.extend(leg.w.rate);
@@ -218,6 +238,8 @@ pub struct StrokeRun {
     pub sample_count: usize,
     /// The state at `t1` with this stroke still active (before any switch).
     pub end: Sample,
+    /// The secondary skate at `t1`, in double stance.
+    pub end_second: Option<SecondSample>,
     /// `ke` just before minus just after the switch to the next stroke; `None` for the last.
     pub transition_loss: Option<f64>,
 }
@@ -229,6 +251,9 @@ pub struct Run {
     pub samples: Vec<Sample>,
     /// What happened over each stroke.
     pub strokes: Vec<StrokeRun>,
+    /// In double stance, the secondary skate at each sample (`None` in single stance there);
+    /// empty for a plan without double stance.
+    pub second: Vec<Option<SecondSample>>,
 }
 
 impl Run {
@@ -251,10 +276,24 @@ impl Run {
 
     /// The samples of stroke `k` followed by its end state: the whole closed interval [t0, t1].
     pub fn stroke_interval(&self, k: usize) -> impl Iterator<Item = &Sample> {
+        self.stroke_interval_with_second(k).map(|(s, _)| s)
+    }
+
+    /// [`Run::stroke_interval`] with the secondary skate at each of its samples (double
+    /// stance; `None` in single stance).
+    pub fn stroke_interval_with_second(
+        &self,
+        k: usize,
+    ) -> impl Iterator<Item = (&Sample, Option<&SecondSample>)> {
         let s = &self.strokes[k];
-        let own = &self.samples[s.first_sample..s.first_sample + s.sample_count];
+        let range = s.first_sample..s.first_sample + s.sample_count;
+        let own = &self.samples[range.clone()];
+        let second = |i: usize| self.second.get(i).and_then(Option::as_ref);
         let end_is_sampled = own.last().is_some_and(|last| last.t == s.t1);
-        own.iter().chain((!end_is_sampled).then_some(&s.end))
+        (own.iter()
+            .zip(range)
+            .map(move |(sample, i)| (sample, second(i))))
+        .chain((!end_is_sampled).then_some((&s.end, s.end_second.as_ref())))
     }
 }
 

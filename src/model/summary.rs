@@ -1,6 +1,7 @@
 //! The run summary: means and peaks over the straight, the power budget (5.5.3, 5.5.4),
 //! per-stroke energy balance and transition losses.
 
+use super::double_stance::SecondSample;
 use super::plan::Side;
 use super::simulate::{Run, Sample};
 use serde::{Deserialize, Serialize};
@@ -73,7 +74,7 @@ impl Summary {
                 side: st.side,
                 t0: st.t0,
                 t1: st.t1,
-                energy_residual: energy_residual(run.stroke_interval(k)),
+                energy_residual: energy_residual(run.stroke_interval_with_second(k)),
                 transition_loss: st.transition_loss,
             })
             .collect();
@@ -157,12 +158,19 @@ pub fn time_to_cover_along(
     })
 }
 
-/// `Δ(ke + pe) - ∫(p_h - p_w) dt` over consecutive samples of one stroke.
-pub fn energy_residual<'a>(interval: impl Iterator<Item = &'a Sample>) -> f64 {
+/// `Δ(ke + pe) - ∫(p_h + p_ext - p_w) dt` over consecutive samples of one stroke, `p_ext`
+/// the power of the secondary skate's ice force in double stance
+/// (`docs/model-double-stance.md`, "Energy"; zero in single stance).
+pub fn energy_residual<'a>(
+    interval: impl Iterator<Item = (&'a Sample, Option<&'a SecondSample>)>,
+) -> f64 {
     let (mut t, mut net, mut energy) = (Vec::new(), Vec::new(), Vec::new());
-    for s in interval {
+    for (s, second) in interval {
         t.push(s.t);
-        net.push(s.p_h - s.p_w);
+        net.push(match second {
+            Some(x) => s.p_h + x.p_ext - s.p_w,
+            None => s.p_h - s.p_w,
+        });
         energy.push(s.ke + s.pe);
     }
     match (energy.first(), energy.last()) {

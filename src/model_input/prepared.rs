@@ -120,6 +120,7 @@ impl Prepared {
             },
             dt: options.dt,
             strokes,
+            double_stance: None,
         };
         plan.validate()?;
         Ok(StraightInput {

@@ -40,6 +40,8 @@ pub fn stroke_plans(rec: &Recording, plan: &StrokePlan) -> Vec<StrokePlan> {
                     vy: v[1],
                 },
                 strokes: vec![s.clone()],
+                // One stroke: no change to overlap.
+                double_stance: None,
                 ..plan.clone()
             })
         })

@@ -14,8 +14,11 @@ impl Offscreen {
         let size = self.frame.size();
         let [w, h] = size.map(|x| x as f32);
         let ctx = egui::Context::default();
-        let _ = ctx.run_ui(screen_input(w, h), &mut ui);
-        let output = ctx.run_ui(screen_input(w, h), &mut ui);
+        let first = ctx.run_ui(screen_input(w, h), &mut ui);
+        let mut output = ctx.run_ui(screen_input(w, h), &mut ui);
+        // The first pass's textures (the font atlas) are the ones the second builds on.
+        let mut textures = first.textures_delta;
+        textures.append(std::mem::take(&mut output.textures_delta));
         let background = ctx.global_style().visuals.panel_fill;
         let device = &self.gpu.device;
         let queue = &self.gpu.queue;
@@ -31,11 +34,12 @@ impl Offscreen {
             },
         );
         let jobs = ctx.tessellate(output.shapes, 1.0);
-        for (id, deltas) in &output.textures_delta.set {
+        for (id, deltas) in textures.set.drain() {
             for delta in deltas {
-                painter.update_texture(device, queue, *id, delta);
+                painter.update_texture(device, queue, id, &delta);
             }
         }
+        textures.clear();
         let screen = egui_wgpu::ScreenDescriptor {
             size_in_pixels: size,
             pixels_per_point: 1.0,

@@ -1,0 +1,298 @@
+//! Double stance (`docs/model-double-stance.md`): around each stroke change both skates on the
+//! ice. The primary skate (the stroke whose interval holds `t`) keeps the spec's exact
+//! constraints; the secondary skate's ice force `F2` acts on B, either the measured force of
+//! that skate (`measured_force`) or a compliant lateral constraint with a linear load transfer
+//! (`compliant`). Without overlaps the model is the spec's, bit for bit.
+
+use super::dynamics::{Blade, Mechanics};
+use super::plan::{PlanError, Side, Stroke};
+use glam::{DVec2, DVec3};
+use serde::{Deserialize, Serialize};
+
+/// How the secondary skate acts on the body.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Variant {
+    /// Its measured normal force, leaned by its measured lean: an input.
+    MeasuredForce,
+    /// A stiff, damped lateral-slip law `λ_lat2 = c s2 (n_out2 · v_S2)`, `s2` the skate's
+    /// share of the weight, which moves linearly over the overlap: from kinematics alone.
+    #[default]
+    Compliant,
+}
+
+impl Variant {
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::MeasuredForce => "measured_force",
+            Variant::Compliant => "compliant",
+        }
+    }
+}
+
+/// The default lateral stiffness of the compliant law [N s/m].
+pub const STIFFNESS: f64 = 2.0e4;
+
+/// The part of a stroke plan that adds double stance.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DoubleStance {
+    pub variant: Variant,
+    /// The compliant law's lateral stiffness `c` [N s/m] (capped at `2.5 m / dt` for RK4's
+    /// stability).
+    #[serde(default = "default_stiffness")]
+    pub stiffness: f64,
+    /// One per stroke change, in order.
+    pub overlaps: Vec<Overlap>,
+}
+
+fn default_stiffness() -> f64 {
+    STIFFNESS
+}
+
+/// Both skates on the ice around one stroke change: from the new skate's touchdown to the
+/// old skate's lift-off.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Overlap {
+    pub touchdown: f64,
+    pub lift_off: f64,
+    /// The secondary skate's measured force over the overlap (`measured_force`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force: Option<SecondForce>,
+}
+
+/// Samples of a skate's measured normal force and lean.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SecondForce {
+    /// Times [s], increasing.
+    pub t: Vec<f64>,
+    /// Normal force in the plane of the leaned blade [N].
+    pub f_n: Vec<f64>,
+    /// Lean, inward positive [rad]; empty: upright.
+    #[serde(default)]
+    pub lean: Vec<f64>,
+}
+
+impl SecondForce {
+    /// (f_n, lean) at `t`, linear between the samples, held at the ends.
+    fn at(&self, t: f64) -> (f64, f64) {
+        let lerp = |v: &[f64]| -> f64 {
+            let i = self.t.partition_point(|&s| s < t);
+            match (i.checked_sub(1), v.get(i)) {
+                (None, _) => v.first().copied().unwrap_or(0.0),
+                (Some(j), None) => v.get(j).copied().unwrap_or(0.0),
+                (Some(j), Some(&b)) => {
+                    let (ta, tb) = (self.t[j], self.t[i]);
+                    let f = if tb > ta { (t - ta) / (tb - ta) } else { 1.0 };
+                    v[j] + f * (b - v[j])
+                }
+            }
+        };
+        let lean = if self.lean.is_empty() {
+            0.0
+        } else {
+            lerp(&self.lean)
+        };
+        (lerp(&self.f_n), lean)
+    }
+}
+
+/// What the secondary skate's force follows at one instant.
+#[derive(Clone, Copy, Debug)]
+pub enum Law {
+    Measured {
+        f_n: f64,
+        lean: f64,
+    },
+    /// `c` the stiffness, `share` the secondary skate's part of the weight.
+    Compliant {
+        c: f64,
+        share: f64,
+    },
+}
+
+/// The secondary skate at one instant: its blade (from its own stroke's extension) and law.
+#[derive(Clone, Copy, Debug)]
+pub struct Secondary {
+    pub blade: Blade,
+    pub law: Law,
+}
+
+impl Secondary {
+    /// The ice force on the secondary skate `F2` for body velocity `v_b`, with the primary
+    /// blade's vertical motion giving the weight to share (`W = M_B (ẅ + g) + M_S g`).
+    pub fn force(&self, mech: &Mechanics, primary: &Blade, v_b: DVec2) -> DVec3 {
+        let n_in = -self.blade.n_out;
+        match self.law {
+            Law::Measured { f_n, lean } => {
+                let (sin, cos) = lean.sin_cos();
+                (f_n * sin * n_in).extend(f_n * cos)
+            }
+            Law::Compliant { c, share } => {
+                // The lateral grip grows with the skate's load: no jump at touchdown or
+                // lift-off, where its share is zero.
+                let slip = self.slip(v_b);
+                let weight = mech.m_body * (primary.leg.w.accel + mech.g) + mech.m_skate * mech.g;
+                (c * share * slip * n_in).extend(share * weight)
+            }
+        }
+    }
+
+    /// Lateral slip velocity of the secondary skate, `n_out2 · v_S2` [m/s].
+    pub fn slip(&self, v_b: DVec2) -> f64 {
+        self.blade.n_out.dot(self.blade.skate_velocity(v_b))
+    }
+}
+
+/// The secondary skate's outputs at one sample.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct SecondSample {
+    pub side: Side,
+    /// Its ice force `F2` [N] in the rink frame.
+    pub force: [f64; 3],
+    /// Its local normal force `|F2|` [N].
+    pub f_n: f64,
+    /// Power of `F2` on the body, `F2 · v_B` [W].
+    pub p_ext: f64,
+    /// The second leg's power `-F2 · ṙ2` [W].
+    pub p_h2: f64,
+    /// Power lost to its lateral slip, `-F2 · v_S2` [W].
+    pub p_slip: f64,
+    /// Its lateral slip velocity `n_out2 · v_S2` [m/s].
+    pub slip: f64,
+}
+
+impl SecondSample {
+    pub fn new(secondary: &Secondary, force: DVec3, v_b: DVec2, w_rate: f64) -> Self {
+        let blade = &secondary.blade;
+        let v_b3 = v_b.extend(w_rate);
+        let v_s2 = blade.skate_velocity(v_b).extend(0.0);
+        Self {
+            side: blade.side,
+            force: force.to_array(),
+            f_n: force.length(),
+            p_ext: force.dot(v_b3),
+            p_h2: -force.dot(blade.r_dot),
+            p_slip: -force.dot(v_s2),
+            slip: secondary.slip(v_b),
+        }
+    }
+}
+
+impl DoubleStance {
+    /// The secondary skate at time `t` within stroke `k` of `strokes`: the next stroke's skate
+    /// after its touchdown, the previous stroke's before its lift-off; `None` in single
+    /// stance. `dt` and the total mass `mass` cap the compliant stiffness.
+    pub fn secondary(
+        &self,
+        strokes: &[Stroke],
+        k: usize,
+        t: f64,
+        (dt, mass): (f64, f64),
+    ) -> Option<Secondary> {
+        // Open intervals: an overlap of zero length is single stance.
+        let (other, overlap) = if let Some(o) = k.checked_sub(1).and_then(|j| self.overlaps.get(j))
+            && t < o.lift_off
+            && o.touchdown < o.lift_off
+        {
+            (k - 1, o)
+        } else {
+            let o =
+                (self.overlaps.get(k)).filter(|o| t > o.touchdown && o.touchdown < o.lift_off)?;
+            (k + 1, o)
+        };
+        let stroke = strokes.get(other)?;
+        let blade = Blade::new(stroke.side, stroke.leg_at(t));
+        let law = match self.variant {
+            Variant::MeasuredForce => {
+                let (f_n, lean) = overlap.force.as_ref().map_or((0.0, 0.0), |f| f.at(t));
+                Law::Measured { f_n, lean }
+            }
+            Variant::Compliant => {
+                let span = overlap.lift_off - overlap.touchdown;
+                let new_share = ((t - overlap.touchdown) / span).clamp(0.0, 1.0);
+                // The secondary is the new skate before the change, the old one after it.
+                let share = if other > k {
+                    new_share
+                } else {
+                    1.0 - new_share
+                };
+                Law::Compliant {
+                    c: self.stiffness_at(mass, dt),
+                    share,
+                }
+            }
+        };
+        Some(Secondary { blade, law })
+    }
+
+    /// The stiffness used at step `dt`: the stated one, at most `2.5 m / dt` for a body of
+    /// mass `m` (RK4 is stable for `c h / m` up to about 2.78).
+    pub fn stiffness_at(&self, m: f64, dt: f64) -> f64 {
+        self.stiffness.min(2.5 * m / dt)
+    }
+
+    /// Checks the overlaps against the strokes: one per change, each containing its change and
+    /// within the neighbouring strokes; forces where the variant needs them.
+    pub fn validate(&self, strokes: &[Stroke]) -> Result<(), PlanError> {
+        let invalid = |field: String, problem: String| PlanError::Invalid { field, problem };
+        if !(self.stiffness.is_finite() && self.stiffness > 0.0) {
+            return Err(invalid(
+                "double_stance.stiffness".into(),
+                format!("must be positive, got {}", self.stiffness),
+            ));
+        }
+        let changes = strokes.len().saturating_sub(1);
+        if self.overlaps.len() != changes {
+            return Err(invalid(
+                "double_stance.overlaps".into(),
+                format!(
+                    "needs one overlap per stroke change ({changes}), got {}",
+                    self.overlaps.len()
+                ),
+            ));
+        }
+        for (k, o) in self.overlaps.iter().enumerate() {
+            let at = |f: &str| format!("double_stance.overlaps[{k}].{f}");
+            let (old, new) = (&strokes[k], &strokes[k + 1]);
+            let change = old.t1();
+            let inside = o.touchdown.is_finite()
+                && o.lift_off.is_finite()
+                && o.touchdown >= old.t0
+                && o.touchdown <= change
+                && o.lift_off >= change
+                && o.lift_off <= new.t1();
+            if !inside {
+                return Err(invalid(
+                    at("touchdown"),
+                    format!(
+                        "needs {} ≤ touchdown ≤ {change} ≤ lift_off ≤ {}, got {} and {}",
+                        old.t0,
+                        new.t1(),
+                        o.touchdown,
+                        o.lift_off
+                    ),
+                ));
+            }
+            if let Some(f) = &o.force {
+                let lean_ok = f.lean.is_empty() || f.lean.len() == f.t.len();
+                let ordered = f.t.windows(2).all(|w| w[0] < w[1]);
+                let finite = (f.t.iter().chain(&f.f_n).chain(&f.lean)).all(|x| x.is_finite());
+                if f.t.is_empty() || f.f_n.len() != f.t.len() || !lean_ok || !ordered || !finite {
+                    return Err(invalid(
+                        at("force"),
+                        "needs increasing finite times with one f_n (and lean, if any) each".into(),
+                    ));
+                }
+            } else if self.variant == Variant::MeasuredForce && o.lift_off > o.touchdown {
+                return Err(invalid(
+                    at("force"),
+                    "the measured_force variant needs the secondary skate's force".into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,199 @@
+//! Double stance (`docs/model-double-stance.md`): the energy balance with both legs' powers
+//! for each variant, the compliant law converging to the exact constraint as its stiffness
+//! grows, and zero overlaps giving the single-stance model bit for bit.
+
+use skater::model::double_stance::{DoubleStance, Overlap, SecondForce, Variant};
+use skater::model::example::SteadyStraight;
+use skater::model::summary::energy_residual;
+use skater::model::{Run, StrokePlan, simulate};
+
+fn example(dt: f64) -> StrokePlan {
+    StrokePlan {
+        dt,
+        ..SteadyStraight::default().plan()
+    }
+}
+
+/// Overlaps of `before` seconds before and `after` after each change.
+fn overlaps(plan: &StrokePlan, before: f64, after: f64) -> Vec<Overlap> {
+    (plan.strokes.iter().skip(1))
+        .map(|s| Overlap {
+            touchdown: s.t0 - before,
+            lift_off: s.t0 + after,
+            force: None,
+        })
+        .collect()
+}
+
+fn with(plan: &StrokePlan, double_stance: DoubleStance) -> StrokePlan {
+    let plan = StrokePlan {
+        double_stance: Some(double_stance),
+        ..plan.clone()
+    };
+    plan.validate().expect("a valid double-stance plan");
+    plan
+}
+
+fn compliant(plan: &StrokePlan, stiffness: f64) -> StrokePlan {
+    with(
+        plan,
+        DoubleStance {
+            variant: Variant::Compliant,
+            stiffness,
+            overlaps: overlaps(plan, 0.1, 0.12),
+        },
+    )
+}
+
+/// The secondary skate's measured force: the new skate loading up to 450 N before the change,
+/// the old one unloading from 450 N after it, leaned 0.3 rad.
+fn measured(plan: &StrokePlan) -> StrokePlan {
+    let mut list = overlaps(plan, 0.1, 0.12);
+    for o in &mut list {
+        let change = 0.5 * (o.touchdown + o.lift_off);
+        let t: Vec<f64> = (0..=22).map(|i| o.touchdown + 0.01 * i as f64).collect();
+        let f_n = (t.iter())
+            .map(|&t| 450.0 * (1.0 - (t - change).abs() / 0.11).max(0.0))
+            .collect();
+        o.force = Some(SecondForce {
+            lean: vec![0.3; t.len()],
+            t,
+            f_n,
+        });
+    }
+    with(
+        plan,
+        DoubleStance {
+            variant: Variant::MeasuredForce,
+            stiffness: skater::model::double_stance::STIFFNESS,
+            overlaps: list,
+        },
+    )
+}
+
+fn run(plan: &StrokePlan) -> Run {
+    simulate(plan).expect("the plan simulates")
+}
+
+#[test]
+fn the_energy_balance_holds_with_both_legs_in_each_variant() {
+    let base = example(0.001);
+    for (label, plan) in [
+        ("compliant", compliant(&base, 2.0e4)),
+        ("measured force", measured(&base)),
+    ] {
+        let run = run(&plan);
+        let in_double = run.second.iter().flatten().count();
+        assert!(
+            in_double > 1000,
+            "{label}: {in_double} samples in double stance"
+        );
+        let mut external = 0.0;
+        for k in 0..run.strokes.len() {
+            let residual = energy_residual(run.stroke_interval_with_second(k));
+            assert!(
+                residual.abs() <= 1e-3,
+                "{label}: stroke {k}: Δ(ke + pe) - ∫(p_h + p_ext - p_w) = {residual} J"
+            );
+            external += (run.stroke_interval_with_second(k))
+                .filter_map(|(_, s)| s.map(|s| s.p_ext.abs()))
+                .sum::<f64>();
+        }
+        assert!(
+            external * plan.dt > 1.0,
+            "{label}: the second skate does work"
+        );
+        // Its power splits into the second leg's and the slip's.
+        for s in run.second.iter().flatten() {
+            assert!((s.p_ext - (s.p_h2 - s.p_slip)).abs() <= 1e-9 * (1.0 + s.p_ext.abs()));
+        }
+    }
+}
+
+#[test]
+fn the_compliant_skate_converges_to_the_exact_constraint_as_its_stiffness_grows() {
+    // A step that keeps RK4 stable up to c = 2.5 m / dt ≈ 1.9e6 N s/m.
+    let base = example(1e-4);
+    let weight = 77.0 * 9.81;
+    // How far the secondary skate slips sideways over all overlaps [m], its largest slip
+    // velocity while it carries 30 % of the weight or more [m/s], the energy its slip takes.
+    let slip = |stiffness: f64| {
+        let run = run(&compliant(&base, stiffness));
+        let seconds: Vec<_> = run.second.iter().flatten().collect();
+        let distance: f64 = seconds.iter().map(|s| s.slip.abs() * base.dt).sum();
+        let loaded = (seconds.iter())
+            .filter(|s| s.force[2] > 0.3 * weight)
+            .map(|s| s.slip.abs())
+            .fold(0.0, f64::max);
+        let loss: f64 = seconds.iter().map(|s| s.p_slip * base.dt).sum();
+        (distance, loaded, loss)
+    };
+    let slips: Vec<(f64, f64, f64)> = [1.0e4, 1.0e5, 1.0e6].into_iter().map(slip).collect();
+    for w in slips.windows(2) {
+        assert!(w[1].0 < w[0].0 && w[1].1 < w[0].1, "{slips:?}");
+    }
+    let (first, last) = (slips[0], slips[2]);
+    assert!(
+        last.1 < 0.2 * first.1 && last.1 < 0.01,
+        "loaded slip: {slips:?}"
+    );
+    assert!(last.0 < 0.3 * first.0, "slip distance: {slips:?}");
+    println!("slip distance [m], loaded slip [m/s], slip loss [J] at c = 1e4, 1e5, 1e6: {slips:?}");
+    // The slip loss stays a dissipation: c s2 slip² ≥ 0.
+    let run = run(&compliant(&example(0.001), 1.0e4));
+    assert!(run.second.iter().flatten().all(|s| s.p_slip >= -1e-9));
+}
+
+#[test]
+fn zero_overlaps_are_the_single_stance_model_bit_for_bit() {
+    let base = example(0.01);
+    let single = run(&base);
+    for variant in [Variant::Compliant, Variant::MeasuredForce] {
+        let plan = with(
+            &base,
+            DoubleStance {
+                variant,
+                stiffness: 1.0e4,
+                overlaps: overlaps(&base, 0.0, 0.0),
+            },
+        );
+        let double = run(&plan);
+        assert_eq!(double.samples.len(), single.samples.len());
+        for (a, b) in double.samples.iter().zip(&single.samples) {
+            assert_eq!(format!("{a:?}"), format!("{b:?}"));
+        }
+        assert!(double.second.iter().all(Option::is_none));
+        let ends = |r: &Run| format!("{:?}", r.strokes.iter().map(|s| s.end).collect::<Vec<_>>());
+        assert_eq!(ends(&double), ends(&single));
+    }
+}
+
+#[test]
+fn overlaps_that_do_not_contain_their_change_are_refused() {
+    let base = example(0.01);
+    let mut list = overlaps(&base, 0.1, 0.1);
+    list[1].lift_off = list[1].touchdown - 0.01;
+    let plan = StrokePlan {
+        double_stance: Some(DoubleStance {
+            variant: Variant::Compliant,
+            stiffness: 1.0e4,
+            overlaps: list,
+        }),
+        ..base.clone()
+    };
+    let err = plan.validate().unwrap_err().to_string();
+    assert!(err.contains("overlaps[1]"), "{err}");
+    let missing = StrokePlan {
+        double_stance: Some(DoubleStance {
+            variant: Variant::MeasuredForce,
+            stiffness: 1.0e4,
+            overlaps: overlaps(&base, 0.1, 0.1),
+        }),
+        ..base
+    };
+    let err = missing.validate().unwrap_err().to_string();
+    assert!(err.contains("force"), "{err}");
+    // The plan file round-trips with its overlaps.
+    let plan = measured(&example(0.01));
+    assert_eq!(StrokePlan::from_json(&plan.to_json()).unwrap(), plan);
+}
