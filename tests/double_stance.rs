@@ -20,7 +20,8 @@ fn overlaps(plan: &StrokePlan, before: f64, after: f64) -> Vec<Overlap> {
         .map(|s| Overlap {
             touchdown: s.t0 - before,
             lift_off: s.t0 + after,
-            force: None,
+            new_force: None,
+            old_force: None,
         })
         .collect()
 }
@@ -50,16 +51,21 @@ fn compliant(plan: &StrokePlan, stiffness: f64) -> StrokePlan {
 fn measured(plan: &StrokePlan) -> StrokePlan {
     let mut list = overlaps(plan, 0.1, 0.12);
     for o in &mut list {
-        let change = 0.5 * (o.touchdown + o.lift_off);
-        let t: Vec<f64> = (0..=22).map(|i| o.touchdown + 0.01 * i as f64).collect();
-        let f_n = (t.iter())
-            .map(|&t| 450.0 * (1.0 - (t - change).abs() / 0.11).max(0.0))
-            .collect();
-        o.force = Some(SecondForce {
-            lean: vec![0.3; t.len()],
-            t,
-            f_n,
-        });
+        let change = o.touchdown + 0.1;
+        let ramp = |a: f64, b: f64, rising: bool| {
+            let t: Vec<f64> = (0..=10).map(|i| a + (b - a) * i as f64 / 10.0).collect();
+            let f_n = (t.iter())
+                .map(|&t| 450.0 * if rising { t - a } else { b - t } / (b - a))
+                .collect();
+            SecondForce {
+                lean: vec![0.3; t.len()],
+                t,
+                f_n,
+                heading: Vec::new(),
+            }
+        };
+        o.new_force = Some(ramp(o.touchdown, change, true));
+        o.old_force = Some(ramp(change, o.lift_off, false));
     }
     with(
         plan,

@@ -11,7 +11,7 @@ use skater::fit::{
 };
 use skater::model::example::SteadyStraight;
 use skater::model::{Params, SimulatedUpperBody, StrokePlan, simulate};
-use skater::model_input::{InputOptions, straight_input, stroke_plans};
+use skater::model_input::{InputOptions, Stance, straight_input, stroke_plans};
 use skater::recording::store::load;
 use skater::recording::synth::{SynthOptions, synthesize};
 use skater::recording::{Location, Recording};
@@ -37,6 +37,7 @@ fn session(seed: u64, noise: bool) -> Recording {
         noise,
         speed_spread: 0.0,
         mocap: false,
+        double_stance: None,
     })
     .unwrap()
 }
@@ -61,6 +62,7 @@ fn noisy_laps(seed: u64, straights: usize) -> Recording {
         noise: true,
         speed_spread: 0.08,
         mocap: false,
+        double_stance: None,
     })
     .unwrap()
 }
@@ -97,7 +99,7 @@ fn lap_segments(rec: &Recording, positions: Positions) -> Vec<Segment> {
 /// Each straight of `rec` with the model input built from its measurement, the session at
 /// once (as `skater fit` does).
 fn measured_segments(rec: &Recording) -> Vec<Segment> {
-    let straights = straight_segments(rec, truth(), Positions::Tracked);
+    let straights = straight_segments(rec, truth(), Positions::Tracked, Stance::default());
     assert!(straights.left_out.is_empty(), "{:?}", straights.left_out);
     straights.segments.into_iter().map(|(_, s)| s).collect()
 }
@@ -106,7 +108,7 @@ fn measured_segments(rec: &Recording) -> Vec<Segment> {
 /// iGPS noise added once more, as `skater fit --input-replicates` does (other seeds).
 fn input_replicates(rec: &Recording, count: u64) -> Vec<Vec<StrokePlan>> {
     let all: std::collections::BTreeSet<usize> = (0..rec.straights().len()).collect();
-    (replicates_of(rec, truth(), 100..100 + count, &all).into_iter())
+    (replicates_of(rec, (truth(), Stance::default()), 100..100 + count, &all).into_iter())
         .map(|plans| plans.into_values().collect())
         .collect()
 }
@@ -610,7 +612,12 @@ fn curvature_and_profile_intervals_agree_where_j_is_flat_between_k1_and_mu() {
     // [0.10, 0.36]; the curvature, profiled within the same bounds, finds the same interval
     // (where its plain quadratic said NOT IDENTIFIABLE over [0.10, 0.60]).
     let rec = load(&common::sample()).unwrap().0;
-    let straights = straight_segments(&rec, rec.meta.params(), Positions::Tracked);
+    let straights = straight_segments(
+        &rec,
+        rec.meta.params(),
+        Positions::Tracked,
+        Stance::default(),
+    );
     let segments = [straights.segments[0].1.clone()];
     let constants = three_constants();
     let intervals = |intervals: Intervals| {

@@ -3,6 +3,7 @@
 
 use super::Failure;
 use super::recording::open;
+use super::stance::StanceArgs;
 use anyhow::{Context, anyhow};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -75,6 +76,8 @@ pub struct FitArgs {
     /// iGPS), or `lpm` (2D, smoothed, ~130 mm: the intervals show how little it determines).
     #[arg(long, value_enum, default_value_t = PositionsArg::Tracked)]
     positions: PositionsArg,
+    #[command(flatten)]
+    stance: StanceArgs,
     /// Write the skater-fit/1 report.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -207,6 +210,7 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
         },
         upper_body,
         sensitivity: args.sensitivity.is_some(),
+        stance: args.stance.stance()?,
     };
     let jobs = match request.scope {
         Scope::EachStraight => straights(&rec).len(),

@@ -8,6 +8,7 @@ macro_rules! say {
     }};
 }
 
+mod audit;
 mod fit;
 mod import;
 mod recording;
@@ -16,6 +17,7 @@ mod render;
 #[cfg(feature = "rerun")]
 mod rerun;
 mod simulate;
+mod stance;
 mod strokes;
 #[cfg(feature = "app")]
 mod view;
@@ -49,6 +51,7 @@ enum Command {
     Fit(fit::FitArgs),
     Whatif(whatif::WhatifArgs),
     Strokes(strokes::StrokesArgs),
+    Audit(audit::AuditArgs),
     #[cfg(feature = "render")]
     Render(render::RenderArgs),
     #[cfg(feature = "rerun")]
@@ -96,6 +99,7 @@ pub fn main() -> ExitCode {
         Command::Fit(args) => fit::fit_command(args),
         Command::Whatif(args) => whatif::whatif(args),
         Command::Strokes(args) => strokes::strokes(args),
+        Command::Audit(args) => audit::audit(args),
         #[cfg(feature = "render")]
         Command::Render(args) => render::render(args),
         #[cfg(feature = "rerun")]

@@ -42,6 +42,13 @@ pub struct SynthArgs {
     /// Measure with motion capture (100 Hz markers) instead of iGPS and LPM.
     #[arg(long)]
     mocap: bool,
+    /// Both skates on the ice around every stroke change: the truth runs the compliant double
+    /// stance (docs/model-double-stance.md) over `--overlap`.
+    #[arg(long)]
+    double_stance: bool,
+    /// The double stance before and after each change [s].
+    #[arg(long, default_value = "0.10:0.12", requires = "double_stance")]
+    overlap: String,
 }
 
 /// Describe a recording: sensors, rates, coverage, gaps, cleaning, strokes, straights.
@@ -60,6 +67,19 @@ pub struct ExportArgs {
     /// Output directory: an existing one, or a new one in an existing folder.
     #[arg(long)]
     csv: PathBuf,
+}
+
+/// `BEFORE:AFTER` in seconds, each in [0, 0.5].
+fn overlap(text: &str) -> Result<(f64, f64), Failure> {
+    let parsed = text.split_once(':').and_then(|(a, b)| {
+        let (a, b) = (a.trim().parse::<f64>().ok()?, b.trim().parse::<f64>().ok()?);
+        ((0.0..=0.5).contains(&a) && (0.0..=0.5).contains(&b)).then_some((a, b))
+    });
+    parsed.ok_or_else(|| {
+        Failure::input(anyhow!(
+            "--overlap: expected BEFORE:AFTER in seconds, each within 0–0.5, got `{text}`"
+        ))
+    })
 }
 
 pub fn synth(args: SynthArgs) -> Result<(), Failure> {
@@ -85,6 +105,10 @@ pub fn synth(args: SynthArgs) -> Result<(), Failure> {
         noise: !args.ideal,
         speed_spread: args.speed_spread,
         mocap: args.mocap,
+        double_stance: match args.double_stance {
+            true => Some(overlap(&args.overlap)?),
+            false => None,
+        },
     };
     let rec = synthesize(&options).map_err(Failure::input)?;
     save(&rec, &args.out).map_err(Failure::other)?;
@@ -294,6 +318,8 @@ pub struct PlanArgs {
     /// instead of using the measured body height.
     #[arg(long, value_name = "AMPLITUDE")]
     simulated_w: Option<f64>,
+    #[command(flatten)]
+    stance: super::stance::StanceArgs,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -316,6 +342,7 @@ pub fn plan(args: PlanArgs) -> Result<(), Failure> {
         )));
     };
     let mut options = InputOptions::new(rec.meta.params());
+    options.stance = args.stance.stance()?;
     options.segmentation = args.segmentation.map(|s| match s {
         SegmentationArg::Events => Segmentation::Events,
         SegmentationArg::Forces => Segmentation::Forces,

@@ -21,7 +21,7 @@ pub struct WhatifArgs {
     set: Vec<String>,
 }
 
-fn apply(params: &mut Params, change: &str) -> Result<(), Failure> {
+pub(super) fn apply(params: &mut Params, change: &str) -> Result<(), Failure> {
     let bad = || {
         Failure::input(anyhow!(
             "--set: expected NAME=VALUE (mass, alpha, k1, mu; e.g. mu=0.006, mu=+20%, mass=-3), got `{change}`"

@@ -6,7 +6,7 @@ use super::Segment;
 use crate::compare::{Measurement, Positions};
 use crate::model::{Params, StrokePlan};
 use crate::model_input::{
-    InputError, InputOptions, noise_again, session_input, straights, stroke_plans,
+    InputError, InputOptions, Stance, noise_again, session_input, straights, stroke_plans,
 };
 use crate::recording::Recording;
 use rayon::prelude::*;
@@ -74,9 +74,10 @@ pub fn straight_segments(
     rec: &Recording,
     params: Params,
     positions: Positions,
+    stance: Stance,
 ) -> StraightSegments {
     let spans = straights(rec);
-    let inputs = session_input(rec, &spans, &InputOptions::new(params));
+    let inputs = session_input(rec, &spans, &input_options(params, stance));
     let mut segments = Vec::new();
     let mut left_out = Vec::new();
     for (k, ((t0, t1), input)) in spans.into_iter().zip(inputs).enumerate() {
@@ -100,11 +101,12 @@ pub fn select(
     scope: Scope,
     params: Params,
     positions: Positions,
+    stance: Stance,
 ) -> Result<Selection, SelectError> {
     let StraightSegments {
         segments: all,
         left_out,
-    } = straight_segments(rec, params, positions);
+    } = straight_segments(rec, params, positions, stance);
     let stroke_segments = || -> Vec<Segment> {
         (all.iter())
             .flat_map(|(_, s)| stroke_plans(rec, &s.plan))
@@ -166,6 +168,14 @@ pub fn select(
     Ok(Selection { jobs, left_out })
 }
 
+/// The model input's options: the defaults with constants `params` and `stance`.
+fn input_options(params: Params, stance: Stance) -> InputOptions {
+    InputOptions {
+        stance,
+        ..InputOptions::new(params)
+    }
+}
+
 /// A stroke's plan with the measurement over its span.
 fn stroke_segment(rec: &Recording, plan: StrokePlan, positions: Positions) -> Segment {
     let measurement =
@@ -178,7 +188,7 @@ fn stroke_segment(rec: &Recording, plan: StrokePlan, positions: Positions) -> Se
 /// ([`noise_again`]); none where no straight is wanted.
 pub fn input_replicates(
     rec: &Recording,
-    params: Params,
+    (params, stance): (Params, Stance),
     seeds: Range<u64>,
     wanted: &BTreeSet<usize>,
 ) -> Vec<BTreeMap<usize, StrokePlan>> {
@@ -190,7 +200,7 @@ pub fn input_replicates(
         .into_par_iter()
         .map(|seed| {
             let again = noise_again(rec, seed);
-            let inputs = session_input(&again, &spans, &InputOptions::new(params));
+            let inputs = session_input(&again, &spans, &input_options(params, stance));
             (inputs.into_iter().enumerate())
                 .filter(|(k, _)| wanted.contains(k))
                 .filter_map(|(k, input)| Some((k, input.ok()?.plan)))

@@ -9,7 +9,7 @@ use super::{
 };
 use crate::compare::Positions;
 use crate::model::{Run, SimulatedUpperBody};
-use crate::model_input::InputError;
+use crate::model_input::{InputError, Stance};
 use crate::recording::Recording;
 use rayon::prelude::*;
 use std::collections::BTreeSet;
@@ -33,6 +33,8 @@ pub struct FitRequest {
     pub upper_body: Option<SimulatedUpperBody>,
     /// Also the sensitivity curves (fig. 40) of each job.
     pub sensitivity: bool,
+    /// The model input's switch rule and double stance (default: crossover, single stance).
+    pub stance: Stance,
 }
 
 impl Default for FitRequest {
@@ -48,6 +50,7 @@ impl Default for FitRequest {
             positions: Positions::Tracked,
             upper_body: None,
             sensitivity: false,
+            stance: Stance::default(),
         }
     }
 }
@@ -108,14 +111,20 @@ pub fn fit_recording(
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<RecordingFit, RecordingFitError> {
     let params = recording.meta.params();
-    let selection = select(recording, request.scope, params, request.positions)?;
+    let selection = select(
+        recording,
+        request.scope,
+        params,
+        request.positions,
+        request.stance,
+    )?;
     let jobs = selection.jobs;
     let start = start_trial(request, &jobs, params);
     let wanted: BTreeSet<usize> = (jobs.iter())
         .flat_map(|job| job.straights.iter().copied())
         .collect();
     let seeds = 0..request.input_replicates as u64;
-    let again = input_replicates(recording, params, seeds, &wanted);
+    let again = input_replicates(recording, (params, request.stance), seeds, &wanted);
     let fitted = jobs
         .par_iter()
         .map(|job| {

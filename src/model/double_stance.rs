@@ -57,9 +57,12 @@ fn default_stiffness() -> f64 {
 pub struct Overlap {
     pub touchdown: f64,
     pub lift_off: f64,
-    /// The secondary skate's measured force over the overlap (`measured_force`).
+    /// The new skate's measured force from its touchdown to the change (`measured_force`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub force: Option<SecondForce>,
+    pub new_force: Option<SecondForce>,
+    /// The old skate's measured force from the change to its lift-off (`measured_force`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub old_force: Option<SecondForce>,
 }
 
 /// Samples of a skate's measured normal force and lean.
@@ -73,11 +76,15 @@ pub struct SecondForce {
     /// Lean, inward positive [rad]; empty: upright.
     #[serde(default)]
     pub lean: Vec<f64>,
+    /// The skate's heading from its measured velocity, positive outward [rad] (spec
+    /// "Measured data → model input"); empty: its stroke's θ series.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub heading: Vec<f64>,
 }
 
 impl SecondForce {
-    /// (f_n, lean) at `t`, linear between the samples, held at the ends.
-    fn at(&self, t: f64) -> (f64, f64) {
+    /// (f_n, lean, heading) at `t`, linear between the samples, held at the ends.
+    fn at(&self, t: f64) -> (f64, f64, Option<f64>) {
         let lerp = |v: &[f64]| -> f64 {
             let i = self.t.partition_point(|&s| s < t);
             match (i.checked_sub(1), v.get(i)) {
@@ -95,22 +102,18 @@ impl SecondForce {
         } else {
             lerp(&self.lean)
         };
-        (lerp(&self.f_n), lean)
+        let heading = (!self.heading.is_empty()).then(|| lerp(&self.heading));
+        (lerp(&self.f_n), lean, heading)
     }
 }
 
 /// What the secondary skate's force follows at one instant.
 #[derive(Clone, Copy, Debug)]
 pub enum Law {
-    Measured {
-        f_n: f64,
-        lean: f64,
-    },
+    /// The measured force along the measured blade's inward normal `n_in` and up.
+    Measured { f_n: f64, lean: f64, n_in: DVec2 },
     /// `c` the stiffness, `share` the secondary skate's part of the weight.
-    Compliant {
-        c: f64,
-        share: f64,
-    },
+    Compliant { c: f64, share: f64 },
 }
 
 /// The secondary skate at one instant: its blade (from its own stroke's extension) and law.
@@ -124,9 +127,8 @@ impl Secondary {
     /// The ice force on the secondary skate `F2` for body velocity `v_b`, with the primary
     /// blade's vertical motion giving the weight to share (`W = M_B (ẅ + g) + M_S g`).
     pub fn force(&self, mech: &Mechanics, primary: &Blade, v_b: DVec2) -> DVec3 {
-        let n_in = -self.blade.n_out;
         match self.law {
-            Law::Measured { f_n, lean } => {
+            Law::Measured { f_n, lean, n_in } => {
                 let (sin, cos) = lean.sin_cos();
                 (f_n * sin * n_in).extend(f_n * cos)
             }
@@ -135,7 +137,7 @@ impl Secondary {
                 // lift-off, where its share is zero.
                 let slip = self.slip(v_b);
                 let weight = mech.m_body * (primary.leg.w.accel + mech.g) + mech.m_skate * mech.g;
-                (c * share * slip * n_in).extend(share * weight)
+                (c * share * slip * -self.blade.n_out).extend(share * weight)
             }
         }
     }
@@ -150,10 +152,16 @@ impl Secondary {
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct SecondSample {
     pub side: Side,
+    /// Its position on the ice, `p_B + r2` (horizontal) [m].
+    pub position: [f64; 2],
+    /// Its velocity, `v_B + ṙ2` (horizontal) [m/s].
+    pub velocity: [f64; 2],
     /// Its ice force `F2` [N] in the rink frame.
     pub force: [f64; 3],
     /// Its local normal force `|F2|` [N].
     pub f_n: f64,
+    /// Its lean, `atan2(F2 · n_in2, F2z)`, inward positive [deg].
+    pub lean_deg: f64,
     /// Power of `F2` on the body, `F2 · v_B` [W].
     pub p_ext: f64,
     /// The second leg's power `-F2 · ṙ2` [W].
@@ -165,14 +173,23 @@ pub struct SecondSample {
 }
 
 impl SecondSample {
-    pub fn new(secondary: &Secondary, force: DVec3, v_b: DVec2, w_rate: f64) -> Self {
+    pub fn new(
+        secondary: &Secondary,
+        force: DVec3,
+        (p_b, v_b): (DVec2, DVec2),
+        w_rate: f64,
+    ) -> Self {
         let blade = &secondary.blade;
         let v_b3 = v_b.extend(w_rate);
         let v_s2 = blade.skate_velocity(v_b).extend(0.0);
+        let inward = force.truncate().dot(-blade.n_out);
         Self {
             side: blade.side,
+            position: (p_b + blade.r.truncate()).to_array(),
+            velocity: v_s2.truncate().to_array(),
             force: force.to_array(),
             f_n: force.length(),
+            lean_deg: inward.atan2(force.z).to_degrees(),
             p_ext: force.dot(v_b3),
             p_h2: -force.dot(blade.r_dot),
             p_slip: -force.dot(v_s2),
@@ -207,8 +224,21 @@ impl DoubleStance {
         let blade = Blade::new(stroke.side, stroke.leg_at(t));
         let law = match self.variant {
             Variant::MeasuredForce => {
-                let (f_n, lean) = overlap.force.as_ref().map_or((0.0, 0.0), |f| f.at(t));
-                Law::Measured { f_n, lean }
+                let force = if other > k {
+                    &overlap.new_force
+                } else {
+                    &overlap.old_force
+                };
+                let (f_n, lean, heading) = force.as_ref().map_or((0.0, 0.0, None), |f| f.at(t));
+                let n_out = match heading {
+                    Some(theta) => super::dynamics::BladeFrame::new(stroke.side, theta).n_out,
+                    None => blade.n_out,
+                };
+                Law::Measured {
+                    f_n,
+                    lean,
+                    n_in: -n_out,
+                }
             }
             Variant::Compliant => {
                 let span = overlap.lift_off - overlap.touchdown;
@@ -276,21 +306,38 @@ impl DoubleStance {
                     ),
                 ));
             }
-            if let Some(f) = &o.force {
-                let lean_ok = f.lean.is_empty() || f.lean.len() == f.t.len();
-                let ordered = f.t.windows(2).all(|w| w[0] < w[1]);
-                let finite = (f.t.iter().chain(&f.f_n).chain(&f.lean)).all(|x| x.is_finite());
-                if f.t.is_empty() || f.f_n.len() != f.t.len() || !lean_ok || !ordered || !finite {
-                    return Err(invalid(
-                        at("force"),
-                        "needs increasing finite times with one f_n (and lean, if any) each".into(),
-                    ));
+            for (name, force, needed) in [
+                ("new_force", &o.new_force, o.touchdown < change),
+                ("old_force", &o.old_force, change < o.lift_off),
+            ] {
+                match force {
+                    Some(f) => {
+                        let lean_ok = (f.lean.is_empty() || f.lean.len() == f.t.len())
+                            && (f.heading.is_empty() || f.heading.len() == f.t.len());
+                        let ordered = f.t.windows(2).all(|w| w[0] < w[1]);
+                        let finite = (f.t.iter().chain(&f.f_n).chain(&f.lean).chain(&f.heading))
+                            .all(|x| x.is_finite());
+                        if f.t.is_empty()
+                            || f.f_n.len() != f.t.len()
+                            || !lean_ok
+                            || !ordered
+                            || !finite
+                        {
+                            return Err(invalid(
+                                at(name),
+                                "needs increasing finite times with one f_n (and lean, if any) each"
+                                    .into(),
+                            ));
+                        }
+                    }
+                    None if needed && self.variant == Variant::MeasuredForce => {
+                        return Err(invalid(
+                            at(name),
+                            "the measured_force variant needs the secondary skate's force".into(),
+                        ));
+                    }
+                    None => {}
                 }
-            } else if self.variant == Variant::MeasuredForce && o.lift_off > o.touchdown {
-                return Err(invalid(
-                    at("force"),
-                    "the measured_force variant needs the secondary skate's force".into(),
-                ));
             }
         }
         Ok(())

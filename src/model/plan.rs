@@ -338,7 +338,8 @@ impl StrokePlan {
         for o in plan.double_stance.iter_mut().flat_map(|d| &mut d.overlaps) {
             o.touchdown += offset;
             o.lift_off += offset;
-            for t in o.force.iter_mut().flat_map(|f| &mut f.t) {
+            let forces = [&mut o.new_force, &mut o.old_force];
+            for t in forces.into_iter().flatten().flat_map(|f| &mut f.t) {
                 *t += offset;
             }
         }

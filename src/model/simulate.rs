@@ -154,8 +154,8 @@ impl Sample {
         v_b: DVec2,
     ) -> (Self, Option<SecondSample>) {
         let (f, f2): (Forces, _) = mech.solve_with(blade, secondary, v_b);
-        let second =
-            (secondary.zip(f2)).map(|(s, f2)| SecondSample::new(s, f2, v_b, blade.leg.w.rate));
+        let second = (secondary.zip(f2))
+            .map(|(s, f2)| SecondSample::new(s, f2, (p_b, v_b), blade.leg.w.rate));
         (Self::of(mech, blade, &f, t, p_b, v_b), second)
     }
 

@@ -11,12 +11,14 @@ mod rows;
 mod samples;
 mod segmentation;
 mod stroke_plans;
+mod switching;
 mod template;
 
 pub use replicates::noise_again;
 pub use samples::BODY_BRIDGE;
 pub use segmentation::{CONTACT_HEIGHT, MIN_STROKE, ice_level, straights, stroke_starts};
 pub use stroke_plans::stroke_plans;
+pub use switching::{Change, F_ON, Stance, SwitchRule, changes};
 
 use crate::model::{Params, Side, SimulatedUpperBody, StrokePlan};
 use crate::recording::{Location, Recording, Track};
@@ -83,6 +85,9 @@ pub struct InputOptions {
     pub params: Params,
     /// The plan's integration step and sample interval [s] (default 0.01).
     pub dt: f64,
+    /// Where the strokes switch and whether both skates act over the overlaps (default:
+    /// the crossover, single stance).
+    pub stance: Stance,
 }
 
 impl InputOptions {
@@ -93,6 +98,7 @@ impl InputOptions {
             segmentation: None,
             params,
             dt: 0.01,
+            stance: Stance::default(),
         }
     }
 }

@@ -4,6 +4,7 @@
 use super::samples::{Noise, StrokeSamples};
 use super::segmentation::{TIME_TOLERANCE, stroke_starts};
 use super::stroke_plans::{VELOCITY_REACH, local_fit};
+use super::switching::{self, Change, SwitchRule};
 use super::template::Fitted;
 use super::{InputError, InputOptions, Segmentation, StraightInput, StrokeFit, body_track};
 use crate::model::Side;
@@ -17,6 +18,9 @@ pub(super) struct Prepared {
     pub(super) samples: Vec<StrokeSamples>,
     /// Time from the first stroke's start to the first body sample, where the plan starts.
     pub(super) trim: f64,
+    /// The measured stroke changes (touchdown, crossover, lift-off), one per change, where
+    /// the stance asks for them (another switch rule, double stance); else empty.
+    pub(super) changes: Vec<Change>,
 }
 
 impl Prepared {
@@ -28,19 +32,31 @@ impl Prepared {
     ) -> Result<Self, InputError> {
         let body = body_track(rec)?;
         let how = options.segmentation.unwrap_or(Segmentation::best(rec));
-        let starts = stroke_starts(rec, t0, t1, how)?;
+        let mut starts = stroke_starts(rec, t0, t1, how)?;
         let end = body
             .window(t0, t1 + TIME_TOLERANCE)
             .t
             .last()
             .copied()
             .unwrap_or(t1);
+        let stance = options.stance;
+        let mut changes = Vec::new();
+        if stance.switch != SwitchRule::Crossover || stance.double.is_some() {
+            changes = switching::changes(rec, &starts, end);
+            for (start, change) in starts.iter_mut().skip(1).zip(&changes) {
+                start.0 = change.at(stance.switch);
+            }
+        }
         let mut bounds: Vec<(f64, f64, Side)> = starts
             .iter()
             .enumerate()
             .map(|(k, (t, side))| (*t, starts.get(k + 1).map_or(end, |n| n.0), *side))
             .filter(|(a, b, _)| b - a > 1e-9)
             .collect();
+        if bounds.len() != starts.len() {
+            // A stroke of no length dropped: the changes no longer pair with the strokes.
+            changes.clear();
+        }
         // The simulation starts from the measured body state: where the body sensor missed
         // the first stroke's start, the plan starts at its first body sample.
         let Some(first) = bounds.first_mut() else {
@@ -73,7 +89,12 @@ impl Prepared {
             let last = samples.last_mut().expect("more than two strokes");
             last.nominal = last.duration.max(typical);
         }
-        Ok(Self { how, samples, trim })
+        Ok(Self {
+            how,
+            samples,
+            trim,
+            changes,
+        })
     }
 
     /// The plan from the fitted series of every stroke.
@@ -119,8 +140,12 @@ impl Prepared {
                 vy: v[1],
             },
             dt: options.dt,
+            double_stance: (options.stance.double)
+                .filter(|_| self.changes.len() + 1 == strokes.len())
+                .map(|double| {
+                    switching::double_stance(rec, &strokes, &self.changes, double, options.dt)
+                }),
             strokes,
-            double_stance: None,
         };
         plan.validate()?;
         Ok(StraightInput {

@@ -26,6 +26,7 @@
 
 use super::clean::{CleanOptions, clean};
 use super::{Event, Location, Recording, SessionMeta, StreamId};
+use crate::model::double_stance::{DoubleStance, Overlap, STIFFNESS, Variant};
 use crate::model::example::SteadyStraight;
 use crate::model::{Run, Side, SimulationError, simulate};
 use rand::rngs::ChaCha8Rng;
@@ -55,6 +56,9 @@ pub struct SynthOptions {
     pub speed_spread: f64,
     /// Motion capture (markers on the body and both skates) in place of iGPS and LPM.
     pub mocap: bool,
+    /// Both skates on the ice this long before and after each stroke change [s]: the truth
+    /// runs the compliant double stance (`docs/model-double-stance.md`); `None`: single stance.
+    pub double_stance: Option<(f64, f64)>,
 }
 
 impl Default for SynthOptions {
@@ -66,6 +70,7 @@ impl Default for SynthOptions {
             noise: true,
             speed_spread: 0.0,
             mocap: false,
+            double_stance: None,
         }
     }
 }
@@ -103,6 +108,8 @@ impl Truth {
             truth.lean[k][i] = x.lean_deg;
             truth.f_n[k][i] = x.f_n;
         }
+        // The secondary skate in double stance: on the ice where the model has it.
+        let second = |i: usize| run.second.get(i).copied().flatten();
         // Swing phases: from each take-off to the same skate's next landing.
         for side in [Side::Left, Side::Right] {
             let k = side_index(side);
@@ -110,19 +117,38 @@ impl Truth {
                 .filter(|&j| run.strokes[j].side == side)
                 .collect();
             let stroke_time = run.strokes[0].t1 - run.strokes[0].t0;
-            for (i, x) in s.iter().enumerate().filter(|(_, x)| x.side != side) {
+            // Where this skate is the secondary one (double stance), and its state there.
+            let on_ice: Vec<(usize, f64, [f64; 2], [f64; 2])> = (0..n)
+                .filter_map(|i| {
+                    let x = second(i).filter(|x| x.side == side)?;
+                    Some((i, s[i].t, x.position, x.velocity))
+                })
+                .collect();
+            for &(i, _, p, _) in &on_ice {
+                let x = second(i).expect("a secondary skate");
+                truth.skates[k][i] = [p[0], p[1], 0.0];
+                truth.lean[k][i] = x.lean_deg;
+                truth.f_n[k][i] = x.f_n;
+            }
+            let secondary = |i: usize| on_ice.binary_search_by_key(&i, |e| e.0).is_ok();
+            for (i, x) in (s.iter().enumerate()).filter(|(i, x)| x.side != side && !secondary(*i)) {
                 let before = contacts
                     .iter()
                     .rev()
                     .find(|&&j| run.strokes[j].t1 <= x.t + 1e-12);
                 let after = contacts.iter().find(|&&j| run.strokes[j].t0 > x.t);
+                // The swing runs from the skate's lift-off (the end of its stroke, or of its
+                // double stance after it) to its touchdown (the start of its next stroke, or
+                // of the double stance before it).
                 let off = before.map(|&j| {
                     let e = &run.strokes[j].end;
-                    (e.t, [e.x_s, e.y_s], [e.vx_s, e.vy_s])
+                    let last = on_ice.iter().rev().find(|o| o.1 >= e.t && o.1 <= x.t);
+                    last.map_or((e.t, [e.x_s, e.y_s], [e.vx_s, e.vy_s]), |o| (o.1, o.2, o.3))
                 });
                 let on = after.map(|&j| {
                     let f = &s[run.strokes[j].first_sample];
-                    (f.t, [f.x_s, f.y_s], [f.vx_s, f.vy_s])
+                    let first = on_ice.iter().find(|o| o.1 > x.t && o.1 <= f.t);
+                    first.map_or((f.t, [f.x_s, f.y_s], [f.vx_s, f.vy_s]), |o| (o.1, o.2, o.3))
                 });
                 truth.skates[k][i] = match (off, on) {
                     (Some(a), Some(b)) => hermite(a, b, x.t),
@@ -283,9 +309,24 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
             recipe
         };
         // Straights start on whole milliseconds, so sensor clocks hit them exactly.
-        let plan = lap_recipe
+        let mut plan = lap_recipe
             .plan()
             .shifted((k as f64 * lap_time * 1e3).round() / 1e3);
+        if let Some((before, after)) = options.double_stance {
+            plan.double_stance = Some(DoubleStance {
+                variant: Variant::Compliant,
+                stiffness: STIFFNESS,
+                overlaps: (plan.strokes.iter().skip(1))
+                    .map(|s| Overlap {
+                        touchdown: s.t0 - before,
+                        lift_off: s.t0 + after,
+                        new_force: None,
+                        old_force: None,
+                    })
+                    .collect(),
+            });
+            plan.validate()?;
+        }
         let mut fine = plan.clone();
         fine.dt = TRUTH_DT;
         let run = simulate(&fine)?;

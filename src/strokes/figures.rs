@@ -286,6 +286,18 @@ impl Kinematics {
     /// `M_B = (1 - α/2) m`) plus what air and ice friction take (`(1 - α/2) k1 |v_B|³` and
     /// `μ m g |v_S|`, the skate's speed from its sensor where it has one).
     fn energy_taken(&self, skate: Option<&Track<3>>, a: f64, b: f64, p: &Params) -> Option<f64> {
+        self.energy_audit(skate, a, b, p).map(|e| e.taken())
+    }
+
+    /// [`Kinematics::energy_taken`] in its parts: the change of energy and the air and ice
+    /// losses over [a, b]; `None` where the body's samples do not cover it.
+    pub fn energy_audit(
+        &self,
+        skate: Option<&Track<3>>,
+        a: f64,
+        b: f64,
+        p: &Params,
+    ) -> Option<EnergyTaken> {
         let m = Mechanics::new(p);
         let energy = |t: f64| {
             let z = self.body.interpolate(t, END_GAP)?[2];
@@ -299,24 +311,52 @@ impl Kinematics {
         let grid: Vec<f64> = (0..=steps)
             .map(|k| a + (b - a) * k as f64 / steps as f64)
             .collect();
-        let (at, loss): (Vec<f64>, Vec<f64>) = (grid.iter())
-            .filter_map(|&t| {
-                let v = velocity_within(&self.body, t, END_FIT_SPAN)?.truncate();
-                let body = v.length();
-                let on_ice = skate
-                    .and_then(|s| velocity_within(s, t, END_FIT_SPAN))
-                    .map_or(body, |v| v.truncate().length());
-                let power = m.drag_body * body.powi(3)
-                    + (m.ice_friction + m.drag_skate * on_ice * on_ice) * on_ice;
-                Some((t, power))
-            })
-            .unzip();
+        let mut at = Vec::with_capacity(grid.len());
+        let (mut air, mut ice) = (
+            Vec::with_capacity(grid.len()),
+            Vec::with_capacity(grid.len()),
+        );
+        for &t in &grid {
+            let Some(v) = velocity_within(&self.body, t, END_FIT_SPAN) else {
+                continue;
+            };
+            let body = v.truncate().length();
+            let on_ice = skate
+                .and_then(|s| velocity_within(s, t, END_FIT_SPAN))
+                .map_or(body, |v| v.truncate().length());
+            at.push(t);
+            air.push(m.drag_body * body.powi(3) + m.drag_skate * on_ice.powi(3));
+            ice.push(m.ice_friction * on_ice);
+        }
         // Across a gap in the sensor's samples the losses are integrated over their
         // neighbours, up to `END_GAP`; longer gaps leave the work unknown.
         let covered = at.first() == grid.first()
             && at.last() == grid.last()
             && at.windows(2).all(|w| w[1] - w[0] <= END_GAP);
-        covered.then(|| change + crate::model::summary::simpson(&at, &loss))
+        let simpson = crate::model::summary::simpson;
+        covered.then(|| EnergyTaken {
+            change,
+            air: simpson(&at, &air),
+            ice: simpson(&at, &ice),
+        })
+    }
+}
+
+/// The energy measured kinematics say a span took: its change and its losses [J].
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct EnergyTaken {
+    /// `Δ(½ M_B |v_B|² + M_B g z_B)`.
+    pub change: f64,
+    /// Air drag, `∫ ((1 - α/2) k1 |v_B|³ + (α/2) k1 |v_S|³) dt`.
+    pub air: f64,
+    /// Ice friction, `∫ μ m g |v_S| dt`.
+    pub ice: f64,
+}
+
+impl EnergyTaken {
+    /// What the legs must have put in: the change plus the losses.
+    pub fn taken(&self) -> f64 {
+        self.change + self.air + self.ice
     }
 }
 

@@ -8,6 +8,7 @@
 //! and last strokes of a straight are cut by its ends unless stored events mark them: they
 //! are listed as incomplete and left out of the means.
 
+pub mod audit;
 pub mod figures;
 pub mod normalised;
 pub mod side_by_side;

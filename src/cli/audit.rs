@@ -1,0 +1,157 @@
+//! `skater audit`: where the model lacks propulsion. Per stroke and phase (single, double
+//! stance) the energy the measured kinematics say was taken (Δ(E_kin + E_pot) plus air and
+//! ice losses at the constants) against the model's leg work; as text or `skater-audit/1`.
+
+use super::Failure;
+use super::recording::open;
+use super::stance::StanceArgs;
+use super::whatif::apply;
+use anyhow::{Context, anyhow};
+use clap::Args;
+use skater::strokes::audit::{AuditFile, FORMAT, Phase, StraightAudit, audit_straight};
+use std::path::PathBuf;
+
+/// Audit the propulsion of each stroke: measured energy taken against the model's leg work.
+#[derive(Args)]
+pub struct AuditArgs {
+    recording: PathBuf,
+    /// Only this straight (0-based); default: every straight.
+    #[arg(long)]
+    straight: Option<usize>,
+    /// Constants for the losses and the model run, NAME=VALUE (mass, alpha, k1, mu; absolute
+    /// or relative as in `skater whatif`); default: the recording's.
+    #[arg(long = "set")]
+    set: Vec<String>,
+    #[command(flatten)]
+    stance: StanceArgs,
+    /// Write the audit as `skater-audit/1` JSON here.
+    #[arg(long)]
+    json: Option<PathBuf>,
+}
+
+pub fn audit(args: AuditArgs) -> Result<(), Failure> {
+    if let Some(out) = &args.json {
+        skater::files::not_an_input(out, &[&args.recording])
+            .map_err(|e| Failure::input(anyhow!(e)))?;
+    }
+    let rec = open(&args.recording)?;
+    let mut params = rec.meta.params();
+    for change in &args.set {
+        apply(&mut params, change)?;
+    }
+    params
+        .validate()
+        .map_err(|e| Failure::input(anyhow!("--set: {e}")))?;
+    let stance = args.stance.stance()?;
+    let count = skater::model_input::straights(&rec).len();
+    let indices: Vec<usize> = match args.straight {
+        Some(k) => vec![k],
+        None => (0..count).collect(),
+    };
+    if indices.is_empty() {
+        return Err(Failure::input(anyhow!(
+            "{}: no straights found",
+            args.recording.display()
+        )));
+    }
+    let mut straights = Vec::new();
+    for k in indices {
+        let audit = audit_straight(&rec, k, stance, &params)
+            .with_context(|| format!("{}: straight {k}", args.recording.display()))
+            .map_err(Failure::input)?;
+        print_audit(&audit);
+        straights.push(audit);
+    }
+    if let Some(path) = &args.json {
+        let file = AuditFile {
+            format: FORMAT,
+            straights,
+        };
+        let json = serde_json::to_string_pretty(&file).map_err(Failure::other)?;
+        skater::files::write_atomic(path, |w| writeln!(w, "{json}"))
+            .with_context(|| format!("cannot write {}", path.display()))
+            .map_err(Failure::other)?;
+        say!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn print_audit(a: &StraightAudit) {
+    let p = &a.params;
+    say!(
+        "straight {} ({:.2}–{:.2} s) at k1 {}, mu {}, alpha {}, mass {} kg; energies in J: required = Δ(E_kin+E_pot) + air + ice (measured), model = ∫P_h (+ ∫p_ext of the second skate, − the transition loss at the change ending a span), deficit = required − model",
+        a.index,
+        a.t0,
+        a.t1,
+        p.k1,
+        p.mu,
+        p.alpha,
+        p.mass
+    );
+    say!(
+        "{:>3} {:<5} {:<6} {:>13} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "#",
+        "side",
+        "phase",
+        "span s",
+        "ΔE",
+        "air",
+        "ice",
+        "required",
+        "model",
+        "second",
+        "switch",
+        "deficit"
+    );
+    for s in &a.strokes {
+        for phase in &s.phases {
+            let name = match phase.phase {
+                Phase::Single => "single",
+                Phase::Double => "double",
+            };
+            let span = format!("{:.2}–{:.2}", phase.t0, phase.t1);
+            match &phase.account {
+                Some(x) => say!(
+                    "{:>3} {:<5} {:<6} {:>13} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1}",
+                    s.index,
+                    s.side.name(),
+                    name,
+                    span,
+                    x.change,
+                    x.air,
+                    x.ice,
+                    x.required,
+                    x.model_leg,
+                    x.model_second,
+                    -x.model_transition,
+                    x.deficit
+                ),
+                None => say!(
+                    "{:>3} {:<5} {:<6} {:>13}   (a gap in the body samples: not audited)",
+                    s.index,
+                    s.side.name(),
+                    name,
+                    span
+                ),
+            }
+        }
+    }
+    for (name, x) in [("single stance", &a.single), ("double stance", &a.double)] {
+        say!(
+            "  {name}: {:.2} s, required {:.0} J, model {:.0} J (second skate {:+.0} J, switches {:+.0} J), deficit {:.0} J",
+            x.duration,
+            x.required,
+            x.model_leg,
+            x.model_second,
+            -x.model_transition,
+            x.deficit
+        );
+    }
+    if let Some(f) = a.missing_force {
+        say!(
+            "  over {:.1} m: the model lacks {f:.1} N of mean propulsion ({:.0} W at the mean speed)",
+            a.distance,
+            f * a.distance / (a.t1 - a.t0).max(1e-9)
+        );
+    }
+}
