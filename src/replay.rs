@@ -6,7 +6,9 @@
 use crate::model::{
     Params, Run, Sample, SimulatedUpperBody, SimulationError, StrokePlan, simulate,
 };
-use crate::model_input::{InputError, InputOptions, Segmentation, session_input, straights};
+use crate::model_input::{
+    InputError, InputOptions, Segmentation, Stance, session_input, straights,
+};
 use crate::strokes::{StraightStrokes, StrokesError, stroke_table};
 use std::sync::Arc;
 
@@ -96,11 +98,26 @@ impl Replay {
 
     /// Runs the model over every straight with `overrides`.
     pub fn with_overrides(recording: Recording, overrides: &Overrides) -> Self {
+        Self::with_input(recording, overrides, None)
+    }
+
+    /// Runs the model over every straight with `overrides`, its input the attached plan
+    /// where there is one and `stance` is `None`, else built from the measurement with
+    /// `stance` (a switch rule, double stance).
+    pub fn with_input(recording: Recording, overrides: &Overrides, stance: Option<Stance>) -> Self {
         let spans = straights(&recording);
+        let attached = if stance.is_some() {
+            0
+        } else {
+            recording.plans.len()
+        };
         // Straights without a stored plan get one from the measurement, built together.
-        let mut inputs = if recording.plans.len() < spans.len() {
-            let defaults = recording.meta.params();
-            session_input(&recording, &spans, &InputOptions::new(defaults))
+        let mut inputs = if attached < spans.len() {
+            let options = InputOptions {
+                stance: stance.unwrap_or_default(),
+                ..InputOptions::new(recording.meta.params())
+            };
+            session_input(&recording, &spans, &options)
         } else {
             Vec::new()
         }
@@ -108,7 +125,7 @@ impl Replay {
         let straights = (spans.into_iter().enumerate())
             .map(|(k, (t0, t1))| {
                 let input = inputs.next();
-                let plan = match recording.plans.get(k) {
+                let plan = match recording.plans.get(k).filter(|_| k < attached) {
                     Some(plan) => Ok(plan.clone()),
                     None => input
                         .expect("an input per straight")

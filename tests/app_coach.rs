@@ -442,3 +442,59 @@ fn a_second_straight_beside_this_one_shows_its_skater_its_curves_and_the_time_it
         0
     );
 }
+
+#[test]
+fn the_stroke_change_is_chosen_in_the_panel_and_the_audit_shows_where_propulsion_goes() {
+    use skater::model::double_stance::Variant;
+    use skater::model_input::SwitchRule;
+    use skater::recording::synth::{SynthOptions, synthesize};
+    // A session whose skates overlap 0.22 s at every change.
+    let rec = synthesize(&SynthOptions {
+        straights: 1,
+        double_stance: Some((0.1, 0.12)),
+        ..SynthOptions::default()
+    })
+    .unwrap();
+    let mut h = harness(Session::new(rec, None));
+    h.run();
+    h.get_by_label("from measurement").click();
+    h.run();
+    assert_eq!(
+        h.state().session().stance.map(|s| s.switch),
+        Some(SwitchRule::Crossover),
+        "the input built from the measurement, switching at the crossover"
+    );
+    h.get_by_label("stroke switch").click();
+    h.run();
+    h.get_by_label("lift-off").click();
+    h.run();
+    h.get_by_label("double stance").click();
+    h.run();
+    h.get_by_label("measured_force").click();
+    h.run();
+    let stance = h.state().session().stance.expect("a stance");
+    assert_eq!(stance.switch, SwitchRule::LiftOff);
+    assert_eq!(stance.double.map(|d| d.0), Some(Variant::MeasuredForce));
+    let run = h.state().session().replay.straights[0]
+        .run
+        .as_ref()
+        .unwrap();
+    assert!(
+        run.second.iter().flatten().count() > 50,
+        "the run has double stance"
+    );
+    h.state_mut().strokes_window.open = true;
+    h.run();
+    h.get_by_label("Energy audit").click();
+    h.run();
+    h.get_by_label_contains("of mean propulsion");
+    h.state_mut().strokes_window.open = false;
+    h.run();
+    h.get_by_label("recorded").click();
+    h.run();
+    assert_eq!(
+        h.state().session().stance,
+        None,
+        "back to the recorded plans"
+    );
+}

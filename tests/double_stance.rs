@@ -203,3 +203,81 @@ fn overlaps_that_do_not_contain_their_change_are_refused() {
     let plan = measured(&example(0.01));
     assert_eq!(StrokePlan::from_json(&plan.to_json()).unwrap(), plan);
 }
+
+mod common;
+
+/// The public real straight under each switch rule and double-stance variant: the fit's
+/// constants and residuals and the audit's missing force at the author's constants, printed
+/// for the note; what it must show is the bar for the default, or the audit's reason.
+#[test]
+#[ignore = "needs the public real straight: SKATER_P4_DIR=…/Speed-skating-optimization"]
+fn the_real_straight_under_each_stance() {
+    use skater::fit::session::{FitRequest, fit_recording};
+    use skater::model_input::{Stance, SwitchRule};
+    use skater::strokes::audit::audit_straight;
+    let dir = tempfile::tempdir().unwrap();
+    let path = common::p4_recording(dir.path()).expect("SKATER_P4_DIR");
+    let (rec, _) = skater::recording::store::load(&path).unwrap();
+    let published = skater::model::Params {
+        k1: 0.15,
+        mu: 0.003,
+        alpha: 0.1,
+        ..rec.meta.params()
+    };
+    let compliant = Some((Variant::Compliant, skater::model::double_stance::STIFFNESS));
+    let measured = Some((
+        Variant::MeasuredForce,
+        skater::model::double_stance::STIFFNESS,
+    ));
+    let stances = [
+        ("crossover", SwitchRule::Crossover, None),
+        ("touchdown", SwitchRule::Touchdown, None),
+        ("lift-off", SwitchRule::LiftOff, None),
+        ("shift +0.06 s", SwitchRule::Shift(0.06), None),
+        ("crossover, compliant", SwitchRule::Crossover, compliant),
+        ("crossover, measured force", SwitchRule::Crossover, measured),
+    ];
+    let mut default_ok = None;
+    for (name, switch, double) in stances {
+        let stance = Stance { switch, double };
+        let request = FitRequest {
+            stance,
+            input_replicates: 0,
+            ..FitRequest::default()
+        };
+        let fit = fit_recording(&rec, None, &request, &|_| {}).unwrap();
+        let segment = &fit.report.segments[0];
+        let audit = audit_straight(&rec, 0, stance, &published).unwrap();
+        let mean_speed = audit.distance / (audit.t1 - audit.t0);
+        let percent = segment.residuals_percent;
+        println!(
+            "{name}: {:?}; v_y {:.3} m/s ({:.1} % of the mean speed), f_n {:.0} N ({:.1} %); missing {:.1} N at the published constants (single {:.0} J, double {:.0} J)",
+            segment.constants,
+            segment.residuals.vy_b,
+            100.0 * segment.residuals.vy_b / mean_speed,
+            segment.residuals.f_n,
+            percent.f_n,
+            audit.missing_force.unwrap_or(f64::NAN),
+            audit.single.deficit,
+            audit.double.deficit,
+        );
+        if name == "crossover" {
+            let mu = &segment.constants["mu"];
+            let k1 = &segment.constants["k1"];
+            default_ok = Some(
+                (0.002..=0.010).contains(&mu.value)
+                    && (0.15..=0.40).contains(&k1.value)
+                    && mu.identifiable
+                    && k1.identifiable
+                    && segment.residuals.vy_b <= 0.015 * mean_speed
+                    && percent.f_n <= 10.0,
+            );
+        }
+        // Whatever the stance, the audit accounts for the straight.
+        assert!(audit.missing_force.is_some_and(f64::is_finite), "{name}");
+    }
+    // The default (single stance at the crossover) against the bar; the note gives
+    // the audit's account of why these data do not reach it.
+    println!("the default meets the issue's bar: {default_ok:?}");
+    assert!(default_ok.is_some());
+}

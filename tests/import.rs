@@ -314,37 +314,11 @@ fn a_motion_capture_session_goes_through_plan_fit_render_and_rerun() {
     }
 }
 
-/// The public real straight's files, where `SKATER_P4_DIR` says.
-fn p4_map(dir: &Path) -> Option<String> {
-    let p4 = std::env::var_os("SKATER_P4_DIR")?;
-    let p4 = Path::new(&p4);
-    let file = |name: &str| p4.join(name).to_string_lossy().replace('\\', "/");
-    Some(write(
-        dir,
-        "p4.json",
-        &format!(
-            r#"{{"format": "skater-import-map/1", "mass": 81.0,
-               "sources": [
-                 {{"file": "{q}", "kind": "mat", "rate": 99.9033,
-                   "streams": [{{"stream": "mocap/body", "x": "XB", "y": "YB", "z": "ZB"}},
-                               {{"stream": "mocap/left_skate", "x": "XLS", "y": "YLS", "z": "ZLS"}},
-                               {{"stream": "mocap/right_skate", "x": "XRS", "y": "YRS", "z": "ZRS"}},
-                               {{"stream": "xsens/left_skate", "roll": "LSroll", "unit": "rad"}},
-                               {{"stream": "xsens/right_skate", "roll": "RSroll", "unit": "rad"}}]}},
-                 {{"file": "{f}", "kind": "mat", "rate": 99.9033,
-                   "streams": [{{"stream": "force/left_skate", "f_n": "LSFn", "f_lat": "LSFl"}},
-                               {{"stream": "force/right_skate", "f_n": "RSFn", "f_lat": "RSFl"}}]}}]}}"#,
-            q = file("Qualysis_data_P4.mat"),
-            f = file("measured_forces_P4.mat"),
-        ),
-    ))
-}
-
 #[test]
 #[ignore = "needs the public real straight: SKATER_P4_DIR=…/Speed-skating-optimization"]
 fn the_real_straight_imports_cleans_lightly_and_fits() {
     let dir = tempfile::tempdir().unwrap();
-    let map = p4_map(dir.path()).expect("SKATER_P4_DIR");
+    let map = common::p4_map(dir.path()).expect("SKATER_P4_DIR");
     let out = dir.path().join("p4.mcap");
     let o = out.to_str().unwrap();
     let result = skater(&["import", "--map", &map, "--out", o]);

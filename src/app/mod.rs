@@ -22,6 +22,7 @@ mod recent;
 mod scrub;
 pub mod session;
 pub mod side_by_side;
+mod stance_panel;
 pub mod stroke_curves;
 pub mod strokes_window;
 pub mod timeline;

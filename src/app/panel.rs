@@ -127,6 +127,8 @@ impl ModelPanel {
             session.finish_change();
         }
         ui.separator();
+        super::stance_panel::stance_ui(ui, session);
+        ui.separator();
         results(ui, session, k, units);
     }
 

@@ -4,6 +4,7 @@
 use crate::compare::{Comparison, Measurement};
 use crate::fit::{FitReport, saved_constants};
 use crate::model::{Params, Run, Side};
+use crate::model_input::Stance;
 use crate::recording::{Event, Recording, store};
 use crate::replay::{Overrides, Replay, ReplayError};
 use crate::strokes::{Kinematics, StraightStrokes};
@@ -51,6 +52,9 @@ pub struct Session {
     strokes: Vec<OnceLock<Result<StraightStrokes, String>>>,
     /// The measured kinematics of the whole recording, for stroke curves; made on first use.
     measured_kinematics: OnceLock<Option<Kinematics>>,
+    /// The model input's switch rule and double stance where the user chose one; `None`:
+    /// each straight's attached plan, else the crossover in single stance.
+    pub stance: Option<Stance>,
 }
 
 impl Session {
@@ -82,7 +86,24 @@ impl Session {
             fit_runs: Vec::new(),
             strokes: (0..n).map(|_| OnceLock::new()).collect(),
             measured_kinematics: OnceLock::new(),
+            stance: None,
         }
+    }
+
+    /// Builds every straight's model input again with `stance` (`None`: the attached plans)
+    /// and re-runs them with the current overrides; the ghost goes (it ran on other input).
+    pub fn set_stance(&mut self, stance: Option<Stance>) {
+        if stance == self.stance {
+            return;
+        }
+        let recording = std::mem::take(&mut self.replay.recording);
+        self.replay = Replay::with_input(recording, &self.overrides, stance);
+        let n = self.replay.straights.len();
+        self.stance = stance;
+        self.applied = vec![self.overrides; n];
+        self.ghost = None;
+        self.comparisons = vec![None; n];
+        self.strokes = (0..n).map(|_| OnceLock::new()).collect();
     }
 
     pub fn recording(&self) -> &Recording {

@@ -6,7 +6,9 @@
 
 use super::session::Session;
 use super::stroke_curves::{self, side_color};
-use crate::model::Side;
+use crate::model::{Params, Side};
+use crate::model_input::Stance;
+use crate::strokes::audit::{Phase, StraightAudit, audit_straight};
 use crate::strokes::normalised::{self, Quantity};
 use crate::strokes::{Figures, SideStatistics, StraightStrokes};
 use egui::{RichText, Ui};
@@ -17,6 +19,7 @@ pub enum Tab {
     #[default]
     Table,
     Curves,
+    Audit,
 }
 
 /// A column of the table: the side, the start, or one of the [`Figures`].
@@ -36,7 +39,12 @@ pub struct StrokesWindow {
     pub sort: Option<(Column, bool)>,
     pub quantity: Quantity,
     pub model: bool,
+    /// The last audit shown, with what it was made for.
+    audit: Option<(AuditKey, Result<StraightAudit, String>)>,
 }
+
+/// What an audit depends on: the straight, the input's stance, the constants.
+type AuditKey = (usize, Option<Stance>, Params);
 
 impl Default for StrokesWindow {
     fn default() -> Self {
@@ -46,7 +54,90 @@ impl Default for StrokesWindow {
             sort: None,
             quantity: Quantity::Speed,
             model: true,
+            audit: None,
         }
+    }
+}
+
+impl StrokesWindow {
+    /// The propulsion audit of straight `k` (`skater audit`) at the constants it runs with
+    /// and the model panel's stroke change; made again when either changes.
+    fn audit(&mut self, ui: &mut Ui, session: &Session, k: usize) {
+        let params = (session.overrides.params).unwrap_or_else(|| session.recorded_params(k));
+        let key = (k, session.stance, params);
+        if self.audit.as_ref().is_none_or(|(made, _)| *made != key) {
+            let stance = session.stance.unwrap_or_default();
+            let made = audit_straight(session.recording(), k, stance, &params);
+            self.audit = Some((key, made.map_err(|e| e.to_string())));
+        }
+        let Some((_, audit)) = &self.audit else {
+            return;
+        };
+        let a = match audit {
+            Ok(a) => a,
+            Err(why) => {
+                ui.label(format!("no audit: {why}"));
+                return;
+            }
+        };
+        ui.label(format!(
+            "measured energy taken (Δ(E_kin + E_pot) + air + ice at k1 {}, mu {}) against the model's leg work, on input built from the measurement; J",
+            params.k1, params.mu
+        ));
+        egui::ScrollArea::both().show(ui, |ui| {
+            egui::Grid::new("audit").striped(true).show(ui, |ui| {
+                for h in [
+                    "#", "side", "phase", "span [s]", "dE", "air", "ice", "required", "model",
+                    "second", "switch", "deficit",
+                ] {
+                    ui.strong(h);
+                }
+                ui.end_row();
+                for s in &a.strokes {
+                    for p in &s.phases {
+                        ui.label(format!("{}", s.index + 1));
+                        ui.label(RichText::new(s.side.name()).color(side_color(s.side)));
+                        ui.label(match p.phase {
+                            Phase::Single => "single",
+                            Phase::Double => "double",
+                        });
+                        ui.label(format!("{:.2}-{:.2}", p.t0, p.t1));
+                        match &p.account {
+                            Some(x) => {
+                                for v in [
+                                    x.change,
+                                    x.air,
+                                    x.ice,
+                                    x.required,
+                                    x.model_leg,
+                                    x.model_second,
+                                    -x.model_transition,
+                                    x.deficit,
+                                ] {
+                                    ui.label(format!("{v:.0}"));
+                                }
+                            }
+                            None => {
+                                ui.weak("gap");
+                            }
+                        }
+                        ui.end_row();
+                    }
+                }
+            });
+            for (name, x) in [("single stance", &a.single), ("double stance", &a.double)] {
+                ui.label(format!(
+                    "{name}: {:.2} s, required {:.0} J, model {:.0} J, deficit {:.0} J",
+                    x.duration, x.required, x.model_leg, x.deficit
+                ));
+            }
+            if let Some(f) = a.missing_force {
+                ui.strong(format!(
+                    "over {:.1} m the model lacks {f:.1} N of mean propulsion",
+                    a.distance
+                ));
+            }
+        });
     }
 }
 
@@ -79,6 +170,7 @@ impl StrokesWindow {
                 ui.horizontal(|ui| {
                     ui.selectable_value(&mut self.tab, Tab::Table, "Table");
                     ui.selectable_value(&mut self.tab, Tab::Curves, "Curves over the stroke");
+                    ui.selectable_value(&mut self.tab, Tab::Audit, "Energy audit");
                 });
                 ui.separator();
                 let table = match session.strokes(k) {
@@ -95,6 +187,7 @@ impl StrokesWindow {
                 match self.tab {
                     Tab::Table => seek = self.table(ui, table, t),
                     Tab::Curves => self.curves(ui, session, k, table),
+                    Tab::Audit => self.audit(ui, session, k),
                 }
             });
         self.open = open;

@@ -35,3 +35,47 @@ pub fn sample_copy(dir: &Path) -> String {
 pub fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
+
+/// The public real straight's files, where `SKATER_P4_DIR` says.
+pub fn p4_map(dir: &Path) -> Option<String> {
+    let p4 = std::env::var_os("SKATER_P4_DIR")?;
+    let p4 = Path::new(&p4);
+    let file = |name: &str| p4.join(name).to_string_lossy().replace('\\', "/");
+    let path = dir.join("p4.json");
+    std::fs::write(
+        &path,
+        &format!(
+            r#"{{"format": "skater-import-map/1", "mass": 81.0,
+               "sources": [
+                 {{"file": "{q}", "kind": "mat", "rate": 99.9033,
+                   "streams": [{{"stream": "mocap/body", "x": "XB", "y": "YB", "z": "ZB"}},
+                               {{"stream": "mocap/left_skate", "x": "XLS", "y": "YLS", "z": "ZLS"}},
+                               {{"stream": "mocap/right_skate", "x": "XRS", "y": "YRS", "z": "ZRS"}},
+                               {{"stream": "xsens/left_skate", "roll": "LSroll", "unit": "rad"}},
+                               {{"stream": "xsens/right_skate", "roll": "RSroll", "unit": "rad"}}]}},
+                 {{"file": "{f}", "kind": "mat", "rate": 99.9033,
+                   "streams": [{{"stream": "force/left_skate", "f_n": "LSFn", "f_lat": "LSFl"}},
+                               {{"stream": "force/right_skate", "f_n": "RSFn", "f_lat": "RSFl"}}]}}]}}"#,
+            q = file("Qualysis_data_P4.mat"),
+            f = file("measured_forces_P4.mat"),
+        ),
+    )
+    .expect("the map writes");
+    Some(path.to_string_lossy().into_owned())
+}
+
+/// The public real straight imported into `dir` (`skater import --map`), where
+/// `SKATER_P4_DIR` says.
+pub fn p4_recording(dir: &Path) -> Option<PathBuf> {
+    let map = p4_map(dir)?;
+    let out = dir.join("p4.mcap");
+    let result = skater(&[
+        "import".as_ref(),
+        "--map".as_ref(),
+        OsStr::new(&map),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert!(result.status.success(), "{}", stderr(&result));
+    Some(out)
+}
