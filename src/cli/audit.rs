@@ -42,7 +42,7 @@ pub fn audit(args: AuditArgs) -> Result<(), Failure> {
     params
         .validate()
         .map_err(|e| Failure::input(anyhow!("--set: {e}")))?;
-    let stance = args.stance.stance()?;
+    let stance = args.stance.fixed_stance()?;
     let count = skater::model_input::straights(&rec).len();
     let indices: Vec<usize> = match args.straight {
         Some(k) => vec![k],

@@ -13,6 +13,7 @@ use skater::fit::select::Scope;
 use skater::fit::session::{FitRequest, fit_recording};
 use skater::fit::{Bounded, Constant, FitOptions, Intervals, SegmentReport, Start, Weighting};
 use skater::model::SimulatedUpperBody;
+use skater::model_input::SwitchRule;
 use skater::model_input::straights;
 use skater::recording::store::save;
 use std::path::PathBuf;
@@ -155,6 +156,49 @@ fn constants(args: &FitArgs) -> Result<Vec<Bounded>, Failure> {
     Ok(out)
 }
 
+/// The switch shifts scanned by `--switch fitted` [s].
+const SHIFTS: [f64; 11] = [
+    -0.15, -0.12, -0.09, -0.06, -0.03, 0.0, 0.03, 0.06, 0.09, 0.12, 0.15,
+];
+
+/// `--switch fitted`: the shift of the crossover that gives the least J (the sum over the
+/// fit's jobs), each scanned with one start and no input replicates; prints the profile.
+fn fitted_switch(
+    rec: &skater::recording::Recording,
+    request: &FitRequest,
+) -> Result<SwitchRule, Failure> {
+    let scan = FitRequest {
+        options: FitOptions {
+            starts: 1,
+            ..request.options
+        },
+        input_replicates: 0,
+        sensitivity: false,
+        ..request.clone()
+    };
+    let mut profile = Vec::new();
+    for shift in SHIFTS {
+        let mut at = scan.clone();
+        at.stance.switch = SwitchRule::Shift(shift);
+        if let Ok(fit) = fit_recording(rec, None, &at, &|_| {}) {
+            let j: f64 = fit.report.segments.iter().map(|s| s.j).sum();
+            profile.push((shift, j));
+        }
+    }
+    let best = (profile.iter())
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .ok_or_else(|| Failure::input(anyhow!("--switch fitted: no shift could be fitted")))?;
+    let text: Vec<String> = (profile.iter())
+        .map(|(s, j)| format!("{s:+.2} s: {j:.3e}"))
+        .collect();
+    say!(
+        "--switch fitted: J over the shift of the crossover: {}",
+        text.join(", ")
+    );
+    say!("--switch fitted: shift {:+.2} s", best.0);
+    Ok(SwitchRule::Shift(best.0))
+}
+
 fn scope(args: &FitArgs) -> Scope {
     match (args.strokes, args.stroke, args.straight, args.joint) {
         (true, _, _, _) => Scope::Strokes,
@@ -221,6 +265,10 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
         ProgressStyle::with_template("{bar:40} {pos}/{len} starts, {elapsed}")
             .expect("valid template"),
     );
+    let mut request = request;
+    if args.stance.fitted() {
+        request.stance.switch = fitted_switch(&rec, &request)?;
+    }
     let fitted = fit_recording(&rec, Some(&args.recording), &request, &|_| progress.inc(1))
         .map_err(|e| Failure::input(anyhow!("{}: {e}", args.recording.display())))?;
     progress.finish_and_clear();

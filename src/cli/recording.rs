@@ -342,7 +342,7 @@ pub fn plan(args: PlanArgs) -> Result<(), Failure> {
         )));
     };
     let mut options = InputOptions::new(rec.meta.params());
-    options.stance = args.stance.stance()?;
+    options.stance = args.stance.fixed_stance()?;
     options.segmentation = args.segmentation.map(|s| match s {
         SegmentationArg::Events => Segmentation::Events,
         SegmentationArg::Forces => Segmentation::Forces,

@@ -12,7 +12,8 @@ use skater::model_input::{Stance, SwitchRule};
 pub struct StanceArgs {
     /// Where a stroke ends: `crossover` (the normal forces cross, the thesis' rule),
     /// `touchdown` (the new skate lands), `lift-off` (the old one leaves) or `shift=SECONDS`
-    /// (the crossover moved, within touchdown and lift-off).
+    /// (the crossover moved, within touchdown and lift-off); `skater fit` also takes
+    /// `fitted` (the shift that gives the least J, from a scan over ±0.15 s).
     #[arg(long, default_value = "crossover")]
     pub switch: String,
     /// Both skates on the ice from touchdown to lift-off: `compliant` (a stiff lateral
@@ -32,10 +33,29 @@ pub enum VariantArg {
 }
 
 impl StanceArgs {
-    /// The stance asked for, or why the options make none.
+    /// [`StanceArgs::stance`] for a command that cannot fit the switch.
+    pub fn fixed_stance(&self) -> Result<Stance, Failure> {
+        if self.fitted() {
+            return Err(Failure::input(anyhow!(
+                "--switch fitted: only `skater fit` fits the switch; give touchdown, crossover, lift-off or shift=SECONDS"
+            )));
+        }
+        self.stance()
+    }
+
+    /// Whether the switch is to be fitted (`--switch fitted`).
+    pub fn fitted(&self) -> bool {
+        self.switch.trim() == "fitted"
+    }
+
+    /// The stance asked for, or why the options make none; `--switch fitted` gives the
+    /// crossover (the fit scans the shifts from there; other commands refuse it).
     pub fn stance(&self) -> Result<Stance, Failure> {
-        let switch = SwitchRule::parse(&self.switch)
-            .map_err(|e| Failure::input(anyhow!("--switch: {e}")))?;
+        let switch = match self.fitted() {
+            true => SwitchRule::Crossover,
+            false => SwitchRule::parse(&self.switch)
+                .map_err(|e| Failure::input(anyhow!("--switch: {e}")))?,
+        };
         if !(self.stiffness.is_finite() && self.stiffness > 0.0) {
             return Err(Failure::input(anyhow!(
                 "--stiffness: must be a positive number of N s/m, got {}",

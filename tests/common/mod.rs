@@ -44,7 +44,7 @@ pub fn p4_map(dir: &Path) -> Option<String> {
     let path = dir.join("p4.json");
     std::fs::write(
         &path,
-        &format!(
+        format!(
             r#"{{"format": "skater-import-map/1", "mass": 81.0,
                "sources": [
                  {{"file": "{q}", "kind": "mat", "rate": 99.9033,
