@@ -281,3 +281,151 @@ fn the_real_straight_under_each_stance() {
     println!("the default meets the issue's bar: {default_ok:?}");
     assert!(default_ok.is_some());
 }
+
+/// Four noisy laps at speeds ±8 % apart whose skates overlap 0.10 s before to 0.12 s after
+/// each change (the truth runs the compliant double stance), as the fit tests' sessions.
+fn overlapping_laps(seed: u64) -> skater::recording::Recording {
+    use skater::recording::synth::{SynthOptions, synthesize};
+    synthesize(&SynthOptions {
+        seed,
+        straights: 4,
+        speed_spread: 0.08,
+        double_stance: Some((0.1, 0.12)),
+        ..SynthOptions::default()
+    })
+    .expect("synthesizes")
+}
+
+fn three_constants() -> Vec<skater::fit::Bounded> {
+    use skater::fit::Constant;
+    [Constant::Alpha, Constant::K1, Constant::Mu]
+        .iter()
+        .map(|c| (*c, c.default_bounds()))
+        .collect()
+}
+
+fn default_start() -> skater::fit::Trial {
+    skater::fit::Trial {
+        params: skater::model::Params::default(),
+        shift: 0.0,
+        upper_body: None,
+    }
+}
+
+/// The truth of a constant and the fit tests' tolerance for it (α 0.05, k1 5 %, μ 0.001).
+fn truth_of(c: &skater::fit::Constant, truth: &skater::model::Params) -> (f64, f64) {
+    use skater::fit::Constant;
+    match c {
+        Constant::Alpha => (truth.alpha, 0.05),
+        Constant::K1 => (truth.k1, 0.05 * truth.k1),
+        _ => (truth.mu, 0.001),
+    }
+}
+
+#[test]
+fn the_fit_recovers_the_constants_of_sessions_with_double_stance() {
+    use skater::compare::{Measurement, Positions};
+    use skater::fit::{FitOptions, Intervals, Segment, fit};
+    // With their true (double-stance) plans, α, k1 and μ come back within the fit tests'
+    // tolerances: the fit takes a double-stance plan as it takes any (forward differences
+    // for its Jacobian, the sensitivities being single-stance).
+    for seed in [1, 2] {
+        let rec = overlapping_laps(seed);
+        let truth = rec.plans[0].params;
+        let segments: Vec<Segment> = (rec.straights().iter().zip(&rec.plans))
+            .map(|((t0, t1), plan)| Segment {
+                plan: plan.clone(),
+                measurement: Measurement::with_positions(&rec, *t0, *t1, Positions::Tracked),
+            })
+            .collect();
+        assert!(segments.iter().all(|s| s.plan.double_stance.is_some()));
+        let options = FitOptions {
+            starts: 2,
+            intervals: Intervals::Curvature,
+            ..FitOptions::default()
+        };
+        let f = fit(
+            &segments,
+            default_start(),
+            &three_constants(),
+            &options,
+            |_| {},
+        )
+        .unwrap();
+        for (c, e) in &f.estimates {
+            let (t, tolerance) = truth_of(c, &truth);
+            assert!(
+                (e.value - t).abs() < tolerance,
+                "seed {seed}, {}: {e:?} vs truth {t}",
+                c.name()
+            );
+        }
+    }
+}
+
+#[test]
+fn from_measurement_the_measured_force_variant_undoes_the_bias_of_single_stance() {
+    use skater::compare::Positions;
+    use skater::fit::select::straight_segments;
+    use skater::fit::{Constant, FitOptions, Intervals, fit};
+    use skater::model_input::Stance;
+    // The model input built from the measurement, once in single stance and once with the
+    // second skate's measured force over the measured overlaps: single stance biases μ (the
+    // overlaps' forces go unexplained; measured: μ 0.0153 for 0.0046, α at its bound 0.4),
+    // the measured force brings the truth inside the intervals.
+    let rec = overlapping_laps(1);
+    let truth = rec.plans[0].params;
+    let fitted = |stance: Stance| {
+        let segments: Vec<_> = straight_segments(&rec, truth, Positions::Tracked, stance)
+            .segments
+            .into_iter()
+            .map(|(_, s)| s)
+            .collect();
+        assert_eq!(segments.len(), 4);
+        let options = FitOptions {
+            starts: 2,
+            intervals: Intervals::Curvature,
+            ..FitOptions::default()
+        };
+        fit(
+            &segments,
+            default_start(),
+            &three_constants(),
+            &options,
+            |_| {},
+        )
+        .unwrap()
+    };
+    let single = fitted(Stance::default());
+    let measured = fitted(Stance {
+        double: Some((
+            Variant::MeasuredForce,
+            skater::model::double_stance::STIFFNESS,
+        )),
+        ..Stance::default()
+    });
+    let estimate = |f: &skater::fit::Fit, c: Constant| {
+        *f.estimates
+            .iter()
+            .find(|(x, _)| *x == c)
+            .map(|(_, e)| e)
+            .unwrap()
+    };
+    let (mu_single, mu_measured) = (
+        estimate(&single, Constant::Mu),
+        estimate(&measured, Constant::Mu),
+    );
+    println!("μ single {mu_single:?}, measured force {mu_measured:?}");
+    assert!(
+        (mu_measured.value - truth.mu).abs() * 3.0 < (mu_single.value - truth.mu).abs(),
+        "μ {} with the measured force, {} in single stance, truth {}",
+        mu_measured.value,
+        mu_single.value,
+        truth.mu
+    );
+    for c in [Constant::K1, Constant::Mu] {
+        let e = estimate(&measured, c);
+        let (t, _) = truth_of(&c, &truth);
+        assert!(e.lo <= t && t <= e.hi, "{}: {e:?} vs truth {t}", c.name());
+    }
+}
