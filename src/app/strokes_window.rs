@@ -87,8 +87,8 @@ impl StrokesWindow {
         egui::ScrollArea::both().show(ui, |ui| {
             egui::Grid::new("audit").striped(true).show(ui, |ui| {
                 for h in [
-                    "#", "side", "phase", "span [s]", "dE", "air", "ice", "required", "model",
-                    "second", "switch", "deficit",
+                    "#", "side", "phase", "span [s]", "dE", "skates", "air", "ice", "required",
+                    "model", "second", "switch", "deficit",
                 ] {
                     ui.strong(h);
                 }
@@ -106,6 +106,7 @@ impl StrokesWindow {
                             Some(x) => {
                                 for v in [
                                     x.change,
+                                    x.skates,
                                     x.air,
                                     x.ice,
                                     x.required,

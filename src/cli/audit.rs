@@ -79,7 +79,7 @@ pub fn audit(args: AuditArgs) -> Result<(), Failure> {
 fn print_audit(a: &StraightAudit) {
     let p = &a.params;
     say!(
-        "straight {} ({:.2}–{:.2} s) at k1 {}, mu {}, alpha {}, mass {} kg; energies in J: required = Δ(E_kin+E_pot) + air + ice (measured), model = ∫P_h (+ ∫p_ext of the second skate, − the transition loss at the change ending a span), deficit = required − model",
+        "straight {} ({:.2}–{:.2} s) at k1 {}, mu {}, alpha {}, mass {} kg; energies in J: required = Δ(E_kin+E_pot) of the body and of the skates beyond the model's lumping + air + ice (measured), model = ∫P_h (+ ∫p_ext of the second skate, − the transition loss at the change ending a span), deficit = required − model",
         a.index,
         a.t0,
         a.t1,
@@ -89,12 +89,13 @@ fn print_audit(a: &StraightAudit) {
         p.mass
     );
     say!(
-        "{:>3} {:<5} {:<6} {:>13} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "{:>3} {:<5} {:<6} {:>13} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
         "#",
         "side",
         "phase",
         "span s",
         "ΔE",
+        "skates",
         "air",
         "ice",
         "required",
@@ -112,12 +113,13 @@ fn print_audit(a: &StraightAudit) {
             let span = format!("{:.2}–{:.2}", phase.t0, phase.t1);
             match &phase.account {
                 Some(x) => say!(
-                    "{:>3} {:<5} {:<6} {:>13} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1}",
+                    "{:>3} {:<5} {:<6} {:>13} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1}",
                     s.index,
                     s.side.name(),
                     name,
                     span,
                     x.change,
+                    x.skates,
                     x.air,
                     x.ice,
                     x.required,

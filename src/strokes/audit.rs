@@ -28,10 +28,13 @@ pub struct Account {
     pub duration: f64,
     /// Measured `Δ(E_kin + E_pot)` of the body.
     pub change: f64,
+    /// Measured change of the skates' own energy beyond the model's lumping (the swing leg's
+    /// momentum, `α m / 2` at each skate; zero at α = 0 or without skate sensors).
+    pub skates: f64,
     /// Air drag and ice friction at the constants.
     pub air: f64,
     pub ice: f64,
-    /// What the legs must have done: change + losses.
+    /// What the legs must have done: change (body and skates) + losses.
     pub required: f64,
     /// The model's leg work `∫ P_h dt`.
     pub model_leg: f64,
@@ -48,6 +51,7 @@ impl Account {
     fn add(&mut self, other: &Account) {
         self.duration += other.duration;
         self.change += other.change;
+        self.skates += other.skates;
         self.air += other.air;
         self.ice += other.ice;
         self.required += other.required;
@@ -196,16 +200,22 @@ pub fn audit(
                             false => 0.0,
                         };
                         let done = model_leg + model_second - model_transition;
+                        let skates = (params.alpha > 0.0)
+                            .then(|| kinematics.skate_energy_change(a, b, params))
+                            .flatten()
+                            .unwrap_or(0.0);
+                        let required = e.taken() + skates;
                         Account {
                             duration: b - a,
                             change: e.change,
+                            skates,
                             air: e.air,
                             ice: e.ice,
-                            required: e.taken(),
+                            required,
                             model_leg,
                             model_second,
                             model_transition,
-                            deficit: e.taken() - done,
+                            deficit: required - done,
                         }
                     });
                     if let Some(a) = &account {

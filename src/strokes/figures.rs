@@ -342,6 +342,30 @@ impl Kinematics {
     }
 }
 
+impl Kinematics {
+    /// The skates' own energy beyond what the model lumps (the swing skate carried at B's
+    /// velocity and height, the active one on the ice): `½ m_s (|v_L|² + |v_R|² - |v_B|²) +
+    /// m_s g (z_L + z_R - z_B)`, `m_s = α m / 2`, from the measured skate sensors; its change
+    /// over [a, b] [J], `None` without both skates' samples there.
+    pub fn skate_energy_change(&self, a: f64, b: f64, p: &Params) -> Option<f64> {
+        let m = Mechanics::new(p);
+        let [Some(l), Some(r)] = &self.skates else {
+            return None;
+        };
+        let energy = |t: f64| {
+            let v_b = velocity_within(&self.body, t, END_FIT_SPAN)?;
+            let z_b = self.body.interpolate(t, END_GAP)?[2];
+            let mut e = -0.5 * v_b.length_squared() - m.g * z_b;
+            for skate in [l, r] {
+                let v = velocity_within(skate, t, END_FIT_SPAN)?;
+                e += 0.5 * v.length_squared() + m.g * skate.interpolate(t, END_GAP)?[2];
+            }
+            Some(m.m_skate * e)
+        };
+        Some(energy(b)? - energy(a)?)
+    }
+}
+
 /// The energy measured kinematics say a span took: its change and its losses [J].
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct EnergyTaken {
