@@ -251,7 +251,7 @@ fn the_real_straight_under_each_stance() {
         let mean_speed = audit.distance / (audit.t1 - audit.t0);
         let percent = segment.residuals_percent;
         println!(
-            "{name}: {:?}; v_y {:.3} m/s ({:.1} % of the mean speed), f_n {:.0} N ({:.1} %); missing {:.1} N at the published constants (single {:.0} J, double {:.0} J)",
+            "{name}: {:?}; v_y {:.3} m/s ({:.1} % of the mean speed), f_n {:.0} N ({:.1} %); missing {:.1} N at the published constants (single {:.0} J, double {:.0} J), end speed {:?}",
             segment.constants,
             segment.residuals.vy_b,
             100.0 * segment.residuals.vy_b / mean_speed,
@@ -260,6 +260,7 @@ fn the_real_straight_under_each_stance() {
             audit.missing_force.unwrap_or(f64::NAN),
             audit.single.deficit,
             audit.double.deficit,
+            audit.speed_end,
         );
         if name == "crossover" {
             let mu = &segment.constants["mu"];

@@ -149,6 +149,12 @@ fn print_audit(a: &StraightAudit) {
             x.deficit
         );
     }
+    if let (Some(measured), model) = a.speed_end {
+        say!(
+            "  end speed: measured {measured:.2} m/s, model {model:.2} m/s ({:+.2} m/s)",
+            model - measured
+        );
+    }
     if let Some(f) = a.missing_force {
         say!(
             "  over {:.1} m: the model lacks {f:.1} N of mean propulsion ({:.0} W at the mean speed)",

@@ -98,6 +98,8 @@ pub struct StraightAudit {
     pub distance: f64,
     /// The total deficit over the distance: the mean propulsive force the model lacks [N].
     pub missing_force: Option<f64>,
+    /// Horizontal body speed at the model run's end, measured and the model's [m/s].
+    pub speed_end: (Option<f64>, f64),
 }
 
 /// The `skater-audit/1` file.
@@ -247,7 +249,20 @@ pub fn audit(
         _ => 0.0,
     };
     let deficit = single.deficit + double.deficit;
+    let end = run.samples.last();
+    // The measured velocity's last sample within 0.1 s of the run's end (its estimate stops
+    // short of the track's ends).
+    let measured_end = end.and_then(|e| {
+        let track = &kinematics.body_velocity;
+        let i = track
+            .t
+            .partition_point(|&t| t <= e.t + 1e-9)
+            .checked_sub(1)?;
+        let v = track.v[i];
+        (e.t - track.t[i] <= 0.1).then(|| v[0].hypot(v[1]))
+    });
     StraightAudit {
+        speed_end: (measured_end, end.map_or(0.0, |e| e.speed())),
         index,
         t0,
         t1,
