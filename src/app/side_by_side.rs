@@ -371,42 +371,13 @@ fn differences_table(ui: &mut Ui, p: &Prepared) {
                 ui.strong(h);
             }
             ui.end_row();
-            let mut row = |name: &str, a: Option<f64>, b: Option<f64>, diff: Option<f64>, dec| {
+            for (name, a, b, diff, decimals) in d.rows() {
                 ui.label(name);
-                ui.label(cell(a, dec));
-                ui.label(cell(b, dec));
-                ui.label(signed(diff, dec));
+                ui.label(cell(a, decimals));
+                ui.label(cell(b, decimals));
+                ui.label(signed(diff, decimals));
                 ui.end_row();
-            };
-            row(
-                "distance [m]",
-                Some(d.a.distance),
-                Some(d.b.distance),
-                Some(d.b.distance - d.a.distance),
-                2,
-            );
-            row(
-                &format!("time for {:.1} m [s]", d.distance),
-                None,
-                None,
-                d.time,
-                3,
-            );
-            row(
-                "stroke frequency [1/s]",
-                d.a.stroke_frequency,
-                d.b.stroke_frequency,
-                d.stroke_frequency,
-                3,
-            );
-            row(
-                "push-off angle [rad]",
-                d.a.theta_takeoff,
-                d.b.theta_takeoff,
-                d.theta_takeoff,
-                3,
-            );
-            row("power per stroke [W]", d.a.power, d.b.power, d.power, 0);
+            }
         });
     if d.extrapolated > 0.0 {
         ui.weak(format!(

@@ -8,7 +8,7 @@ use super::session::Session;
 use super::stroke_curves::{self, side_color};
 use crate::model::{Params, Side};
 use crate::model_input::Stance;
-use crate::strokes::audit::{Phase, StraightAudit, audit_straight};
+use crate::strokes::audit::{Account, Phase, StraightAudit, audit_straight};
 use crate::strokes::normalised::{self, Quantity};
 use crate::strokes::{Figures, SideStatistics, StraightStrokes};
 use egui::{RichText, Ui};
@@ -86,10 +86,10 @@ impl StrokesWindow {
         ));
         egui::ScrollArea::both().show(ui, |ui| {
             egui::Grid::new("audit").striped(true).show(ui, |ui| {
-                for h in [
-                    "#", "side", "phase", "span [s]", "dE", "skates", "air", "ice", "required",
-                    "model", "second", "switch", "deficit",
-                ] {
+                for h in ["#", "side", "phase", "span [s]"] {
+                    ui.strong(h);
+                }
+                for (h, _) in Account::default().columns() {
                     ui.strong(h);
                 }
                 ui.end_row();
@@ -104,17 +104,7 @@ impl StrokesWindow {
                         ui.label(format!("{:.2}-{:.2}", p.t0, p.t1));
                         match &p.account {
                             Some(x) => {
-                                for v in [
-                                    x.change,
-                                    x.skates,
-                                    x.air,
-                                    x.ice,
-                                    x.required,
-                                    x.model_leg,
-                                    x.model_second,
-                                    -x.model_transition,
-                                    x.deficit,
-                                ] {
+                                for (_, v) in x.columns() {
                                     ui.label(format!("{v:.0}"));
                                 }
                             }

@@ -8,7 +8,7 @@ use super::stance::StanceArgs;
 use super::whatif::apply;
 use anyhow::{Context, anyhow};
 use clap::Args;
-use skater::strokes::audit::{AuditFile, FORMAT, Phase, StraightAudit, audit_straight};
+use skater::strokes::audit::{Account, AuditFile, FORMAT, Phase, StraightAudit, audit_straight};
 use std::path::PathBuf;
 
 /// Audit the propulsion of each stroke: measured energy taken against the model's leg work.
@@ -88,21 +88,16 @@ fn print_audit(a: &StraightAudit) {
         p.alpha,
         p.mass
     );
+    let names: Vec<String> = (Account::default().columns().iter())
+        .map(|(name, _)| format!("{name:>9}"))
+        .collect();
     say!(
-        "{:>3} {:<5} {:<6} {:>13} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "{:>3} {:<5} {:<6} {:>13}{}",
         "#",
         "side",
         "phase",
         "span s",
-        "ΔE",
-        "skates",
-        "air",
-        "ice",
-        "required",
-        "model",
-        "second",
-        "switch",
-        "deficit"
+        names.join("")
     );
     for s in &a.strokes {
         for phase in &s.phases {
@@ -111,31 +106,20 @@ fn print_audit(a: &StraightAudit) {
                 Phase::Double => "double",
             };
             let span = format!("{:.2}–{:.2}", phase.t0, phase.t1);
-            match &phase.account {
-                Some(x) => say!(
-                    "{:>3} {:<5} {:<6} {:>13} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1}",
-                    s.index,
-                    s.side.name(),
-                    name,
-                    span,
-                    x.change,
-                    x.skates,
-                    x.air,
-                    x.ice,
-                    x.required,
-                    x.model_leg,
-                    x.model_second,
-                    -x.model_transition,
-                    x.deficit
-                ),
-                None => say!(
-                    "{:>3} {:<5} {:<6} {:>13}   (a gap in the body samples: not audited)",
-                    s.index,
-                    s.side.name(),
-                    name,
-                    span
-                ),
-            }
+            let cells = match &phase.account {
+                Some(x) => (x.columns().iter())
+                    .map(|(_, v)| format!("{v:>9.1}"))
+                    .collect::<Vec<_>>()
+                    .join(""),
+                None => "   (a gap in the body samples: not audited)".into(),
+            };
+            say!(
+                "{:>3} {:<5} {:<6} {:>13}{cells}",
+                s.index,
+                s.side.name(),
+                name,
+                span
+            );
         }
     }
     for (name, x) in [("single stance", &a.single), ("double stance", &a.double)] {

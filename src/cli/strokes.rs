@@ -266,36 +266,15 @@ fn print_side_by_side(
         );
     };
     say!("  {:<26}{:>10} {:>10} {:>10}", "", "A", "B", "B − A");
-    row(
-        "distance [m]",
-        Some(d.a.distance),
-        Some(d.b.distance),
-        Some(d.b.distance - d.a.distance),
-        2,
-    );
-    let time = format!("time for {:.1} m [s]", d.distance);
-    row(&time, None, None, d.time, 3);
+    for (label, x, y, diff, decimals) in d.rows() {
+        row(&label, x, y, diff, decimals);
+    }
     if d.extrapolated > 0.0 {
         say!(
             "    B ends {:.2} m short: its time covers those at its end speed",
             d.extrapolated
         );
     }
-    row(
-        "stroke frequency [1/s]",
-        d.a.stroke_frequency,
-        d.b.stroke_frequency,
-        d.stroke_frequency,
-        3,
-    );
-    row(
-        "push-off angle θ [rad]",
-        d.a.theta_takeoff,
-        d.b.theta_takeoff,
-        d.theta_takeoff,
-        3,
-    );
-    row("power per stroke [W]", d.a.power, d.b.power, d.power, 1);
     let pairs = skater::strokes::side_by_side::paired_strokes(a, b);
     let duration = |s: &Stroke| s.figures.duration;
     for (k, (x, y)) in pairs.iter().enumerate() {

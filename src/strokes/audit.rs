@@ -48,6 +48,22 @@ pub struct Account {
 }
 
 impl Account {
+    /// The columns of an audit table, names and values [J], in the order shown: ΔE, skates,
+    /// air, ice, required, model, second, switch (the model's gain at the change), deficit.
+    pub fn columns(&self) -> [(&'static str, f64); 9] {
+        [
+            ("dE", self.change),
+            ("skates", self.skates),
+            ("air", self.air),
+            ("ice", self.ice),
+            ("required", self.required),
+            ("model", self.model_leg),
+            ("second", self.model_second),
+            ("switch", -self.model_transition),
+            ("deficit", self.deficit),
+        ]
+    }
+
     fn add(&mut self, other: &Account) {
         self.duration += other.duration;
         self.change += other.change;

@@ -38,6 +38,53 @@ pub struct Differences {
     pub power: Option<f64>,
 }
 
+/// One row of the differences table: its name with unit, A, B, B − A, decimals shown.
+pub type DifferenceRow = (String, Option<f64>, Option<f64>, Option<f64>, usize);
+
+impl Differences {
+    /// The table `skater strokes --against` prints and the app's Compare window shows.
+    pub fn rows(&self) -> Vec<DifferenceRow> {
+        let (a, b) = (&self.a, &self.b);
+        vec![
+            (
+                "distance [m]".into(),
+                Some(a.distance),
+                Some(b.distance),
+                Some(b.distance - a.distance),
+                2,
+            ),
+            (
+                format!("time for {:.1} m [s]", self.distance),
+                None,
+                None,
+                self.time,
+                3,
+            ),
+            (
+                "stroke frequency [1/s]".into(),
+                a.stroke_frequency,
+                b.stroke_frequency,
+                self.stroke_frequency,
+                3,
+            ),
+            (
+                "push-off angle [rad]".into(),
+                a.theta_takeoff,
+                b.theta_takeoff,
+                self.theta_takeoff,
+                3,
+            ),
+            (
+                "power per stroke [W]".into(),
+                a.power,
+                b.power,
+                self.power,
+                0,
+            ),
+        ]
+    }
+}
+
 /// A straight's body path along y: its times and positions, and its end speed along y.
 pub struct Path {
     t: Vec<f64>,
