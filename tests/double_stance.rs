@@ -62,6 +62,7 @@ fn measured(plan: &StrokePlan) -> StrokePlan {
                 t,
                 f_n,
                 heading: Vec::new(),
+                relative_velocity: Vec::new(),
             }
         };
         o.new_force = Some(ramp(o.touchdown, change, true));

@@ -80,11 +80,24 @@ pub struct SecondForce {
     /// "Measured data → model input"); empty: its stroke's θ series.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub heading: Vec<f64>,
+    /// The skate's horizontal velocity relative to B, measured [m/s] (the compliant law's
+    /// `ṙ2`); empty: from its stroke's series.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub relative_velocity: Vec<[f64; 2]>,
+}
+
+/// What a skate's samples say at one time.
+#[derive(Clone, Copy, Debug)]
+struct SampledSkate {
+    f_n: f64,
+    lean: f64,
+    heading: Option<f64>,
+    relative_velocity: Option<DVec2>,
 }
 
 impl SecondForce {
-    /// (f_n, lean, heading) at `t`, linear between the samples, held at the ends.
-    fn at(&self, t: f64) -> (f64, f64, Option<f64>) {
+    /// The samples at `t`, linear between them, held at the ends.
+    fn at(&self, t: f64) -> SampledSkate {
         let lerp = |v: &[f64]| -> f64 {
             let i = self.t.partition_point(|&s| s < t);
             match (i.checked_sub(1), v.get(i)) {
@@ -103,7 +116,17 @@ impl SecondForce {
             lerp(&self.lean)
         };
         let heading = (!self.heading.is_empty()).then(|| lerp(&self.heading));
-        (lerp(&self.f_n), lean, heading)
+        let relative_velocity = (!self.relative_velocity.is_empty()).then(|| {
+            let x: Vec<f64> = self.relative_velocity.iter().map(|v| v[0]).collect();
+            let y: Vec<f64> = self.relative_velocity.iter().map(|v| v[1]).collect();
+            DVec2::new(lerp(&x), lerp(&y))
+        });
+        SampledSkate {
+            f_n: lerp(&self.f_n),
+            lean,
+            heading,
+            relative_velocity,
+        }
     }
 }
 
@@ -221,26 +244,33 @@ impl DoubleStance {
             (k + 1, o)
         };
         let stroke = strokes.get(other)?;
-        let blade = Blade::new(stroke.side, stroke.leg_at(t));
+        let mut blade = Blade::new(stroke.side, stroke.leg_at(t));
+        let samples = match other > k {
+            true => &overlap.new_force,
+            false => &overlap.old_force,
+        };
+        let sampled = samples.as_ref().map(|f| f.at(t));
+        let measured_frame = (sampled.and_then(|s| s.heading))
+            .map(|theta| super::dynamics::BladeFrame::new(stroke.side, theta));
         let law = match self.variant {
             Variant::MeasuredForce => {
-                let force = if other > k {
-                    &overlap.new_force
-                } else {
-                    &overlap.old_force
-                };
-                let (f_n, lean, heading) = force.as_ref().map_or((0.0, 0.0, None), |f| f.at(t));
-                let n_out = match heading {
-                    Some(theta) => super::dynamics::BladeFrame::new(stroke.side, theta).n_out,
-                    None => blade.n_out,
-                };
+                let n_out = measured_frame.map_or(blade.n_out, |f| f.n_out);
                 Law::Measured {
-                    f_n,
-                    lean,
+                    f_n: sampled.map_or(0.0, |s| s.f_n),
+                    lean: sampled.map_or(0.0, |s| s.lean),
                     n_in: -n_out,
                 }
             }
             Variant::Compliant => {
+                // Where the skate's heading and velocity relative to B were measured, its
+                // blade is the measured one, not its stroke's series extrapolated.
+                if let (Some(frame), Some(relative)) =
+                    (measured_frame, sampled.and_then(|s| s.relative_velocity))
+                {
+                    blade.h = frame.h;
+                    blade.n_out = frame.n_out;
+                    blade.r_dot = relative.extend(blade.r_dot.z);
+                }
                 let span = overlap.lift_off - overlap.touchdown;
                 let new_share = ((t - overlap.touchdown) / span).clamp(0.0, 1.0);
                 // The secondary is the new skate before the change, the old one after it.
@@ -313,7 +343,9 @@ impl DoubleStance {
                 match force {
                     Some(f) => {
                         let lean_ok = (f.lean.is_empty() || f.lean.len() == f.t.len())
-                            && (f.heading.is_empty() || f.heading.len() == f.t.len());
+                            && (f.heading.is_empty() || f.heading.len() == f.t.len())
+                            && (f.relative_velocity.is_empty()
+                                || f.relative_velocity.len() == f.t.len());
                         let ordered = f.t.windows(2).all(|w| w[0] < w[1]);
                         let finite = (f.t.iter().chain(&f.f_n).chain(&f.lean).chain(&f.heading))
                             .all(|x| x.is_finite());

@@ -179,9 +179,9 @@ pub fn double_stance(
             let at = pair[0].t1();
             let touchdown = c.touchdown.clamp(pair[0].t0, at);
             let lift_off = c.lift_off.clamp(at, pair[1].t1());
-            let measured = |side: Side, a: f64, b: f64| {
-                (variant == Variant::MeasuredForce).then(|| measured_force(rec, side, a, b, dt))
-            };
+            // Both variants take the skate's measured heading (and the compliant one its
+            // velocity relative to B); the measured force is the measured variant's input.
+            let measured = |side: Side, a: f64, b: f64| Some(measured_force(rec, side, a, b, dt));
             Overlap {
                 touchdown,
                 lift_off,
@@ -224,24 +224,38 @@ fn measured_force(rec: &Recording, side: Side, a: f64, b: f64, dt: f64) -> Secon
             .collect(),
         None => Vec::new(),
     };
-    // The heading from the skate's velocity (a central difference over ±HEADING_SPAN).
-    let heading: Option<Vec<f64>> = rec.positions(Location::skate(side)).and_then(|track| {
-        (t.iter())
-            .map(|&t| {
-                let a = track.interpolate(t - HEADING_SPAN, max_gap)?;
-                let b = track.interpolate(t + HEADING_SPAN, max_gap)?;
-                let (vx, vy) = (b[0] - a[0], b[1] - a[1]);
-                Some(match side {
-                    Side::Left => (-vx).atan2(vy),
-                    Side::Right => vx.atan2(vy),
-                })
+    // Velocities as central differences over ±HEADING_SPAN: the skate's heading, and its
+    // velocity relative to the body.
+    let velocity = |location: Location, t: f64| {
+        let track = rec.positions(location)?;
+        let a = track.interpolate(t - HEADING_SPAN, max_gap)?;
+        let b = track.interpolate(t + HEADING_SPAN, max_gap)?;
+        let h = 2.0 * HEADING_SPAN;
+        Some([(b[0] - a[0]) / h, (b[1] - a[1]) / h])
+    };
+    let heading: Option<Vec<f64>> = (t.iter())
+        .map(|&t| {
+            let [vx, vy] = velocity(Location::skate(side), t)?;
+            Some(match side {
+                Side::Left => (-vx).atan2(vy),
+                Side::Right => vx.atan2(vy),
             })
-            .collect()
-    });
+        })
+        .collect();
+    let relative_velocity: Option<Vec<[f64; 2]>> = (t.iter())
+        .map(|&t| {
+            let (s, b) = (
+                velocity(Location::skate(side), t)?,
+                velocity(Location::Body, t)?,
+            );
+            Some([s[0] - b[0], s[1] - b[1]])
+        })
+        .collect();
     SecondForce {
         t,
         f_n,
         lean,
         heading: heading.unwrap_or_default(),
+        relative_velocity: relative_velocity.unwrap_or_default(),
     }
 }
