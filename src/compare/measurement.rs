@@ -27,6 +27,8 @@ enum OnIce {
     Both,
     /// One sample's skate alone (a stroke change lies between the two).
     Sample(usize),
+    /// The secondary skate at that sample (double stance): its force `|F2|`.
+    Second(usize),
 }
 
 impl Located {
@@ -70,7 +72,19 @@ impl Located {
         match self.on_ice {
             OnIce::Both => run.samples[self.a].side,
             OnIce::Sample(k) => run.samples[k].side,
+            OnIce::Second(k) => run.second[k].map_or(run.samples[k].side, |s| s.side),
         }
+    }
+
+    /// Here, the secondary skate `side` of a double-stance run at the nearer sample; `None`
+    /// where that skate is not on the ice in the model (and always in single stance).
+    fn secondary(&self, run: &Run, side: Side) -> Option<Self> {
+        let k = if self.f < 0.5 { self.a } else { self.b };
+        let second = run.second.get(k).copied().flatten()?;
+        (second.side == side).then_some(Self {
+            on_ice: OnIce::Second(k),
+            ..*self
+        })
     }
 
     /// `p + f (q - p)` of a quantity at the two samples.
@@ -95,6 +109,7 @@ impl Located {
             Variable::FN => match self.on_ice {
                 OnIce::Both => self.lerp(a.f_n, b.f_n),
                 OnIce::Sample(k) => run.samples[k].f_n,
+                OnIce::Second(k) => run.second[k].map_or(f64::NAN, |s| s.f_n),
             },
         }
     }
@@ -113,6 +128,8 @@ impl Located {
             Variable::FN => match self.on_ice {
                 OnIce::Both => std::array::from_fn(|j| self.lerp(a.f_n[j], b.f_n[j])),
                 OnIce::Sample(k) => tangents[k].f_n,
+                // Double stance has no tangents (`Schedule::run_with_tangents` refuses it).
+                OnIce::Second(_) => [0.0; DIRECTIONS],
             },
         }
     }
@@ -127,7 +144,7 @@ fn model_at(run: &Run, t: f64) -> Option<Sample> {
     }
     let on_ice = match at.on_ice {
         OnIce::Both => run.samples[at.a],
-        OnIce::Sample(k) => run.samples[k],
+        OnIce::Sample(k) | OnIce::Second(k) => run.samples[k],
     };
     Some(Sample {
         t,
@@ -277,8 +294,12 @@ impl Measurement {
         }
         for (side, track) in [Side::Left, Side::Right].into_iter().zip(&self.force) {
             for (t, force) in track.t.iter().zip(&track.v) {
-                // The local normal force of the skate the model has on the ice.
-                let on_ice = Located::new(run, t + shift).filter(|at| at.side(run) == side);
+                // The local normal force of the skate the model has on the ice, or of its
+                // secondary skate in double stance.
+                let on_ice = Located::new(run, t + shift).and_then(|at| match at.side(run) {
+                    s if s == side => Some(at),
+                    _ => at.secondary(run, side),
+                });
                 f(Variable::FN, on_ice.map(|at| (at, force[0])));
             }
         }
