@@ -194,7 +194,7 @@ impl StrokesWindow {
         let key = |i: usize| -> Option<f64> {
             let s = &table.strokes[i].measured;
             match column {
-                Column::Side => Some(if s.side == Side::Left { 0.0 } else { 1.0 }),
+                Column::Side => Some(s.side.index() as f64),
                 Column::Start => Some(s.start),
                 Column::Figure(f) => s.figures.values()[f],
             }

@@ -38,6 +38,14 @@ impl Side {
         }
     }
 
+    /// Its place in `[left, right]` arrays: 0 or 1.
+    pub fn index(self) -> usize {
+        match self {
+            Side::Left => 0,
+            Side::Right => 1,
+        }
+    }
+
     /// `L` or `R`, as in the CSV output.
     pub fn letter(self) -> &'static str {
         match self {

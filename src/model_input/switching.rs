@@ -117,13 +117,9 @@ impl<'a> Contact<'a> {
         if let Some(force) = self.rec.force.get(&side) {
             return Some(force.interpolate(t, self.max_gap)?[0] >= F_ON);
         }
-        let i = match side {
-            Side::Left => 0,
-            Side::Right => 1,
-        };
         let track = self.rec.positions(Location::skate(side))?;
         let p = track.interpolate(t, self.max_gap)?;
-        Some(p[2] - self.ice[i]? <= CONTACT_HEIGHT)
+        Some(p[2] - self.ice[side.index()]? <= CONTACT_HEIGHT)
     }
 
     /// From `t` in steps of `step` (negative: backwards) while `side` stays on the ice, at

@@ -84,13 +84,6 @@ struct Truth {
     f_n: [Vec<f64>; 2],
 }
 
-fn side_index(side: Side) -> usize {
-    match side {
-        Side::Left => 0,
-        Side::Right => 1,
-    }
-}
-
 impl Truth {
     fn new(run: &Run) -> Self {
         let s = &run.samples;
@@ -103,7 +96,7 @@ impl Truth {
             f_n: [vec![0.0; n], vec![0.0; n]],
         };
         for (i, x) in s.iter().enumerate() {
-            let k = side_index(x.side);
+            let k = x.side.index();
             truth.skates[k][i] = [x.x_s, x.y_s, 0.0];
             truth.lean[k][i] = x.lean_deg;
             truth.f_n[k][i] = x.f_n;
@@ -112,7 +105,7 @@ impl Truth {
         let second = |i: usize| run.second.get(i).copied().flatten();
         // Swing phases: from each take-off to the same skate's next landing.
         for side in [Side::Left, Side::Right] {
-            let k = side_index(side);
+            let k = side.index();
             let contacts: Vec<usize> = (0..run.strokes.len())
                 .filter(|&j| run.strokes[j].side == side)
                 .collect();
@@ -399,7 +392,7 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
             }
         }
         for side in [Side::Left, Side::Right] {
-            let si = side_index(side);
+            let si = side.index();
             let mut dropout_until = f64::NEG_INFINITY;
             for t in clock(t0, t1, 100.0, 0.0, &mut rng) {
                 let [mut lean] = truth.at(|i| [truth.lean[si][i]], t);
@@ -450,7 +443,7 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
     }
     let plain = CleanOptions::default();
     for side in [Side::Left, Side::Right] {
-        let si = side_index(side);
+        let si = side.index();
         let lean = clean(std::mem::take(&mut raw_lean[si]), &plain);
         rec.reports.insert(StreamId::Lean(side).path(), lean.report);
         rec.lean.insert(side, lean.track);

@@ -199,11 +199,7 @@ pub fn audit(
     let mut double = Account::default();
     let strokes = (run.strokes.iter().zip(phases(run, changes)).enumerate())
         .map(|(j, (stroke, spans))| {
-            let skate = kinematics.skates[match stroke.side {
-                Side::Left => 0,
-                Side::Right => 1,
-            }]
-            .as_ref();
+            let skate = kinematics.skates[stroke.side.index()].as_ref();
             let phases = (spans.into_iter())
                 .map(|(phase, a, b)| {
                     let window = skate.map(|s| s.window(a, b));

@@ -133,13 +133,6 @@ impl Figures {
     }
 }
 
-pub(super) fn index(side: Side) -> usize {
-    match side {
-        Side::Left => 0,
-        Side::Right => 1,
-    }
-}
-
 impl Kinematics {
     /// The recording's measurement (motion capture or iGPS positions, force skates, Xsens).
     pub fn measured(rec: &Recording) -> Option<Self> {
@@ -170,7 +163,7 @@ impl Kinematics {
                 if body.t.last().is_some_and(|&t| s.t <= t) {
                     continue;
                 }
-                let (active, other) = (index(s.side), index(s.side.other()));
+                let (active, other) = (s.side.index(), s.side.other().index());
                 body.push(s.t, [s.x_b, s.y_b, s.z_b]);
                 body_velocity.push(s.t, [s.vx_b, s.vy_b]);
                 skates[active].push(s.t, [s.x_s, s.y_s, s.z_s]);
@@ -192,7 +185,7 @@ impl Kinematics {
 
     /// The figures of the stroke of `side` over [a, b] at constants `params`.
     pub fn figures(&self, side: Side, a: f64, b: f64, params: &Params) -> Figures {
-        let i = index(side);
+        let i = side.index();
         let skate = self.skates[i].as_ref().map(|s| s.window(a, b));
         let force = self.force[i].as_ref().map(|f| f.window(a, b));
         let (glide, push_off) = skate

@@ -3,7 +3,7 @@
 //! biomechanics software shows gait or stroke cycles.
 
 use super::Stroke;
-use super::figures::{Kinematics, at_or_end, index};
+use super::figures::{Kinematics, at_or_end};
 use crate::model::StrokePlan;
 use crate::model::plan::LegExtension;
 use crate::numeric::mean_sd;
@@ -123,7 +123,7 @@ pub fn curves(
         .iter()
         .map(|&(k, s)| {
             let (a, b) = (s.start, s.start + s.figures.duration);
-            let i = index(s.side);
+            let i = s.side.index();
             let values = match quantity {
                 Quantity::Speed => normalise(a, b, |t| {
                     let v = at_or_end(&kinematics.body_velocity, t)?;
