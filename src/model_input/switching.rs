@@ -11,7 +11,10 @@ use crate::model::plan::Stroke;
 use crate::recording::{Location, Recording};
 use serde::Serialize;
 
-/// A skate carries load above this normal force [N].
+/// A skate carries load above this normal force [N] (double stance: both loaded; the stroke
+/// table's double-stance time and the switch rules' touchdown and lift-off): well above the
+/// force skates' noise (42 N RMS, van der Kruk et al. 2016) after a 0.1 s median, well below
+/// a gliding skate's load.
 pub const F_ON: f64 = 50.0;
 /// Half the span of the central difference that gives a skate's heading [s].
 const HEADING_SPAN: f64 = 0.02;

@@ -5,20 +5,16 @@
 use crate::compare::measured_velocity;
 use crate::model::dynamics::Mechanics;
 use crate::model::{Params, Run, Side};
-use crate::model_input::{CONTACT_HEIGHT, ice_level};
+use crate::model_input::{CONTACT_HEIGHT, F_ON, ice_level};
 use crate::numeric::{LocalPolynomial, median};
 use crate::recording::{Location, Recording, Track};
 use serde::Serialize;
 
-/// A skate counts as loaded above this normal force [N] (double stance: both loaded): well
-/// above the force skates' noise (42 N RMS, van der Kruk et al. 2016) after a 0.1 s median,
-/// well below a gliding skate's load.
-pub const LOADED_FORCE: f64 = 50.0;
 /// The push-off starts where the skate leaves, for good, the lowest tenth of its range of
 /// distances from under the body.
 const PUSH_OFF_ONSET: f64 = 0.1;
 /// A load is the median over this span (noise averaged out, a step kept where it is) before
-/// it is compared with `LOADED_FORCE` [s].
+/// it is compared with [`F_ON`] [s].
 const LOAD_SPAN: f64 = 0.1;
 /// The state at a stroke's ends (energy, speed) is read across gaps up to this long [s].
 const END_GAP: f64 = 0.25;
@@ -260,7 +256,7 @@ impl Kinematics {
             return both(&grid.t, grid.nominal_period(), &|k, t| {
                 let near = tracks[k].window(t - 0.5 * LOAD_SPAN, t + 0.5 * LOAD_SPAN);
                 let mut loads: Vec<f64> = near.v.iter().map(|v| v[0]).collect();
-                Some(median(&mut loads)? > LOADED_FORCE)
+                Some(median(&mut loads)? > F_ON)
             });
         }
         if let [Some(l), Some(r)] = &self.skates {
