@@ -159,7 +159,7 @@ impl Secondary {
                 // The lateral grip grows with the skate's load: no jump at touchdown or
                 // lift-off, where its share is zero.
                 let slip = self.slip(v_b);
-                let weight = mech.m_body * (primary.leg.w.accel + mech.g) + mech.m_skate * mech.g;
+                let weight = mech.vertical_load(primary);
                 (c * share * slip * -self.blade.n_out).extend(share * weight)
             }
         }

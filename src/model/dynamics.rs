@@ -171,7 +171,7 @@ impl Mechanics {
         let lambda_lat = self.m * (n_out.dot(r_ddot) + v_s.dot(blade.n_out_dot()))
             + n_out.dot(on_body - self.m_skate * r_ddot);
         let a_b = (on_body + f_skate - lambda_lat * n_out - self.m_skate * r_ddot) / self.m;
-        let weight = self.m_body * (blade.leg.w.accel + self.g) + self.m_skate * self.g;
+        let weight = self.vertical_load(blade);
         let lambda_n = match f2 {
             Some(f2) => weight - f2.z,
             None => weight,
@@ -185,6 +185,12 @@ impl Mechanics {
             lambda_n,
         };
         (forces, f2)
+    }
+
+    /// The vertical load the skates carry under `blade`'s vertical motion, `M_B (ẅ + g) +
+    /// M_S g`: `λ_n` in single stance, shared in double stance.
+    pub fn vertical_load(&self, blade: &Blade) -> f64 {
+        self.m_body * (blade.leg.w.accel + self.g) + self.m_skate * self.g
     }
 
     /// Horizontal acceleration of B only (the right-hand side of the ODE).
