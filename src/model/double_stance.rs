@@ -98,33 +98,31 @@ struct SampledSkate {
 impl SecondForce {
     /// The samples at `t`, linear between them, held at the ends.
     fn at(&self, t: f64) -> SampledSkate {
-        let lerp = |v: &[f64]| -> f64 {
-            let i = self.t.partition_point(|&s| s < t);
-            match (i.checked_sub(1), v.get(i)) {
-                (None, _) => v.first().copied().unwrap_or(0.0),
-                (Some(j), None) => v.get(j).copied().unwrap_or(0.0),
-                (Some(j), Some(&b)) => {
-                    let (ta, tb) = (self.t[j], self.t[i]);
-                    let f = if tb > ta { (t - ta) / (tb - ta) } else { 1.0 };
-                    v[j] + f * (b - v[j])
-                }
-            }
+        // Where `t` falls: between samples `j` and `i` at fraction `f`.
+        let Some(last) = self.t.len().checked_sub(1) else {
+            return SampledSkate {
+                f_n: 0.0,
+                lean: 0.0,
+                heading: None,
+                relative_velocity: None,
+            };
         };
-        let lean = if self.lean.is_empty() {
-            0.0
-        } else {
-            lerp(&self.lean)
+        let i = self.t.partition_point(|&s| s < t).min(last);
+        let j = i.saturating_sub(1);
+        let f = match self.t[i] - self.t[j] {
+            span if span > 0.0 => ((t - self.t[j]) / span).clamp(0.0, 1.0),
+            _ => 1.0,
         };
-        let heading = (!self.heading.is_empty()).then(|| lerp(&self.heading));
+        let lerp = |p: f64, q: f64| p + f * (q - p);
+        let series = |v: &[f64]| (!v.is_empty()).then(|| lerp(v[j], v[i]));
         let relative_velocity = (!self.relative_velocity.is_empty()).then(|| {
-            let x: Vec<f64> = self.relative_velocity.iter().map(|v| v[0]).collect();
-            let y: Vec<f64> = self.relative_velocity.iter().map(|v| v[1]).collect();
-            DVec2::new(lerp(&x), lerp(&y))
+            let (p, q) = (self.relative_velocity[j], self.relative_velocity[i]);
+            DVec2::new(lerp(p[0], q[0]), lerp(p[1], q[1]))
         });
         SampledSkate {
-            f_n: lerp(&self.f_n),
-            lean,
-            heading,
+            f_n: series(&self.f_n).unwrap_or(0.0),
+            lean: series(&self.lean).unwrap_or(0.0),
+            heading: series(&self.heading),
             relative_velocity,
         }
     }
@@ -348,6 +346,7 @@ impl DoubleStance {
                                 || f.relative_velocity.len() == f.t.len());
                         let ordered = f.t.windows(2).all(|w| w[0] < w[1]);
                         let finite = (f.t.iter().chain(&f.f_n).chain(&f.lean).chain(&f.heading))
+                            .chain(f.relative_velocity.iter().flatten())
                             .all(|x| x.is_finite());
                         if f.t.is_empty()
                             || f.f_n.len() != f.t.len()
