@@ -232,24 +232,26 @@ fn measured_force(rec: &Recording, side: Side, a: f64, b: f64, dt: f64) -> Secon
         let h = 2.0 * HEADING_SPAN;
         Some([(b[0] - a[0]) / h, (b[1] - a[1]) / h])
     };
-    let heading: Option<Vec<f64>> = (t.iter())
-        .map(|&t| {
-            let [vx, vy] = velocity(Location::skate(side), t)?;
-            Some(match side {
+    // Each time's skate velocity once, for its heading and its velocity relative to B.
+    let skate: Option<Vec<[f64; 2]>> = (t.iter())
+        .map(|&t| velocity(Location::skate(side), t))
+        .collect();
+    let heading: Option<Vec<f64>> = skate.as_ref().map(|v| {
+        (v.iter())
+            .map(|&[vx, vy]| match side {
                 Side::Left => (-vx).atan2(vy),
                 Side::Right => vx.atan2(vy),
             })
-        })
-        .collect();
-    let relative_velocity: Option<Vec<[f64; 2]>> = (t.iter())
-        .map(|&t| {
-            let (s, b) = (
-                velocity(Location::skate(side), t)?,
-                velocity(Location::Body, t)?,
-            );
-            Some([s[0] - b[0], s[1] - b[1]])
-        })
-        .collect();
+            .collect()
+    });
+    let relative_velocity: Option<Vec<[f64; 2]>> = skate.as_ref().and_then(|v| {
+        (v.iter().zip(&t))
+            .map(|(s, &t)| {
+                let b = velocity(Location::Body, t)?;
+                Some([s[0] - b[0], s[1] - b[1]])
+            })
+            .collect()
+    });
     SecondForce {
         t,
         f_n,
