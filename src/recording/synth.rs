@@ -26,7 +26,7 @@
 
 use super::clean::{CleanOptions, clean};
 use super::{Event, Location, Recording, SessionMeta, StreamId};
-use crate::model::double_stance::{DoubleStance, Overlap, STIFFNESS, Variant};
+use crate::model::double_stance::{DoubleStance, Overlap, STIFFNESS, SecondSample, Variant};
 use crate::model::example::SteadyStraight;
 use crate::model::{Run, Side, SimulationError, simulate};
 use rand::rngs::ChaCha8Rng;
@@ -111,18 +111,16 @@ impl Truth {
                 .collect();
             let stroke_time = run.strokes[0].t1 - run.strokes[0].t0;
             // Where this skate is the secondary one (double stance), and its state there.
-            let on_ice: Vec<(usize, f64, [f64; 2], [f64; 2])> = (0..n)
-                .filter_map(|i| {
-                    let x = second(i).filter(|x| x.side == side)?;
-                    Some((i, s[i].t, x.position, x.velocity))
-                })
+            let on_ice: Vec<(usize, SecondSample)> = (0..n)
+                .filter_map(|i| Some((i, second(i).filter(|x| x.side == side)?)))
                 .collect();
-            for &(i, _, p, _) in &on_ice {
-                let x = second(i).expect("a secondary skate");
-                truth.skates[k][i] = [p[0], p[1], 0.0];
-                truth.lean[k][i] = x.lean_deg;
-                truth.f_n[k][i] = x.f_n;
+            for (i, x) in &on_ice {
+                truth.skates[k][*i] = [x.position[0], x.position[1], 0.0];
+                truth.lean[k][*i] = x.lean_deg;
+                truth.f_n[k][*i] = x.f_n;
             }
+            // A swing's end there: time, position, velocity.
+            let state = |(i, x): &(usize, SecondSample)| (s[*i].t, x.position, x.velocity);
             let secondary = |i: usize| on_ice.binary_search_by_key(&i, |e| e.0).is_ok();
             for (i, x) in (s.iter().enumerate()).filter(|(i, x)| x.side != side && !secondary(*i)) {
                 let before = contacts
@@ -135,13 +133,15 @@ impl Truth {
                 // of the double stance before it).
                 let off = before.map(|&j| {
                     let e = &run.strokes[j].end;
-                    let last = on_ice.iter().rev().find(|o| o.1 >= e.t && o.1 <= x.t);
-                    last.map_or((e.t, [e.x_s, e.y_s], [e.vx_s, e.vy_s]), |o| (o.1, o.2, o.3))
+                    let last = (on_ice.iter().map(state))
+                        .rev()
+                        .find(|o| o.0 >= e.t && o.0 <= x.t);
+                    last.unwrap_or((e.t, [e.x_s, e.y_s], [e.vx_s, e.vy_s]))
                 });
                 let on = after.map(|&j| {
                     let f = &s[run.strokes[j].first_sample];
-                    let first = on_ice.iter().find(|o| o.1 > x.t && o.1 <= f.t);
-                    first.map_or((f.t, [f.x_s, f.y_s], [f.vx_s, f.vy_s]), |o| (o.1, o.2, o.3))
+                    let first = (on_ice.iter().map(state)).find(|o| o.0 > x.t && o.0 <= f.t);
+                    first.unwrap_or((f.t, [f.x_s, f.y_s], [f.vx_s, f.vy_s]))
                 });
                 truth.skates[k][i] = match (off, on) {
                     (Some(a), Some(b)) => hermite(a, b, x.t),
