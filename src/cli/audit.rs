@@ -8,7 +8,7 @@ use super::stance::StanceArgs;
 use super::whatif::apply;
 use anyhow::{Context, anyhow};
 use clap::Args;
-use skater::strokes::audit::{Account, AuditFile, FORMAT, Phase, StraightAudit, audit_straight};
+use skater::strokes::audit::{Account, AuditFile, FORMAT, Phase, StraightAudit, audit_straights};
 use std::path::PathBuf;
 
 /// Audit the propulsion of each stroke: measured energy taken against the model's leg work.
@@ -55,8 +55,11 @@ pub fn audit(args: AuditArgs) -> Result<(), Failure> {
         )));
     }
     let mut straights = Vec::new();
-    for k in indices {
-        let audit = audit_straight(&rec, k, stance, &params)
+    for (k, audit) in indices
+        .iter()
+        .zip(audit_straights(&rec, &indices, stance, &params))
+    {
+        let audit = audit
             .with_context(|| format!("{}: straight {k}", args.recording.display()))
             .map_err(Failure::input)?;
         print_audit(&audit);

@@ -294,49 +294,73 @@ pub enum AuditError {
     NoStraight { index: usize, count: usize },
     #[error("no body positions to audit")]
     NoBody,
+    /// The straight has no model input (the input error's words).
+    #[error("{0}")]
+    NoInput(String),
     #[error(transparent)]
     Input(#[from] crate::model_input::InputError),
     #[error(transparent)]
     Simulation(#[from] crate::model::SimulationError),
 }
 
-/// The audit of straight `index` of `rec`: its model input built from the measurement with
-/// `stance` (the session's straights together, as the fit does), run at `params`, its
-/// double-stance spans from the measured stroke changes.
+/// The audit of straight `index` of `rec` ([`audit_straights`] for one).
 pub fn audit_straight(
     rec: &crate::recording::Recording,
     index: usize,
     stance: crate::model_input::Stance,
     params: &Params,
 ) -> Result<StraightAudit, AuditError> {
+    (audit_straights(rec, &[index], stance, params).pop()).expect("one audit per index")
+}
+
+/// The audits of straights `indices` of `rec`, one per index: their model input built from
+/// the measurement with `stance` (the session's straights together, once, as the fit does),
+/// run at `params`, their double-stance spans from the measured stroke changes.
+pub fn audit_straights(
+    rec: &crate::recording::Recording,
+    indices: &[usize],
+    stance: crate::model_input::Stance,
+    params: &Params,
+) -> Vec<Result<StraightAudit, AuditError>> {
     use crate::model_input::{InputOptions, Segmentation, session_input, straights};
     let spans = straights(rec);
     let count = spans.len();
-    let &(t0, t1) = spans
-        .get(index)
-        .ok_or(AuditError::NoStraight { index, count })?;
     let options = InputOptions {
         stance,
         ..InputOptions::new(*params)
     };
-    let mut plan = session_input(rec, &spans, &options)
-        .swap_remove(index)?
-        .plan;
-    plan.params = *params;
-    let run = crate::model::simulate(&plan)?;
-    let kinematics = Kinematics::measured(rec).ok_or(AuditError::NoBody)?;
-    let starts = crate::model_input::stroke_starts(rec, t0, t1, Segmentation::best(rec))?;
-    let end = kinematics
-        .body
-        .window(t0, t1 + 1e-6)
-        .t
-        .last()
-        .copied()
-        .unwrap_or(t1);
-    let mut changes = crate::model_input::changes(rec, &starts, end);
-    if changes.len() + 1 != run.strokes.len() {
-        // The plan's strokes do not pair with the measured changes: no double-stance spans.
-        changes.clear();
-    }
-    Ok(audit(&kinematics, (index, t0, t1), &run, &changes, params))
+    let inputs = (indices.iter().any(|&k| k < count))
+        .then(|| session_input(rec, &spans, &options))
+        .unwrap_or_default();
+    let kinematics = Kinematics::measured(rec);
+    (indices.iter())
+        .map(|&index| {
+            let &(t0, t1) = spans
+                .get(index)
+                .ok_or(AuditError::NoStraight { index, count })?;
+            let mut plan = match &inputs[index] {
+                Ok(input) => input.plan.clone(),
+                Err(e) => return Err(AuditError::NoInput(e.to_string())),
+            };
+            plan.params = *params;
+            let run = crate::model::simulate(&plan)?;
+            let kinematics = kinematics.as_ref().ok_or(AuditError::NoBody)?;
+            let how = Segmentation::best(rec);
+            let starts = crate::model_input::stroke_starts(rec, t0, t1, how)?;
+            let end = kinematics
+                .body
+                .window(t0, t1 + 1e-6)
+                .t
+                .last()
+                .copied()
+                .unwrap_or(t1);
+            let mut changes = crate::model_input::changes(rec, &starts, end);
+            if changes.len() + 1 != run.strokes.len() {
+                // The plan's strokes do not pair with the measured changes: no double-stance
+                // spans.
+                changes.clear();
+            }
+            Ok(audit(kinematics, (index, t0, t1), &run, &changes, params))
+        })
+        .collect()
 }
