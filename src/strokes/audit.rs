@@ -329,9 +329,11 @@ pub fn audit_straights(
         stance,
         ..InputOptions::new(*params)
     };
-    let inputs = (indices.iter().any(|&k| k < count))
-        .then(|| session_input(rec, &spans, &options))
-        .unwrap_or_default();
+    let inputs = if indices.iter().any(|&k| k < count) {
+        session_input(rec, &spans, &options)
+    } else {
+        Vec::new()
+    };
     let kinematics = Kinematics::measured(rec);
     (indices.iter())
         .map(|&index| {
