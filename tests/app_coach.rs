@@ -399,6 +399,16 @@ fn a_second_straight_beside_this_one_shows_its_skater_its_curves_and_the_time_it
     h.get_by_label("stroke number").click();
     h.run();
     assert_eq!(h.state().side_by_side.sync, SyncBy::Stroke);
+    // Opening B's file as the session: A is now B, and the comparison is made again.
+    h.state_mut().open(&slower);
+    h.run();
+    let time = {
+        let viewer = h.state_mut();
+        let session = Session::open(&slower).unwrap();
+        let prepared = viewer.side_by_side.prepared(&session, 0).unwrap();
+        prepared.as_ref().unwrap().differences.time.unwrap()
+    };
+    assert_eq!(time, 0.0, "the same straight against itself");
     // The 3D view: B's skater in its colour beside A's, labelled with how far behind it is.
     let session = Session::new(steady_session(mu), None);
     let mut side_by_side = SideBySide::default();

@@ -207,6 +207,7 @@ impl Viewer {
                 self.timeline_bar = TimelineBar::default();
                 self.panel = ModelPanel::recorded(&session, 0);
                 self.session = session;
+                self.side_by_side.forget_session();
                 self.straight = 0;
                 self.message = None;
                 self.recent.push(path);

@@ -109,6 +109,11 @@ impl SideBySide {
         Ok(())
     }
 
+    /// Drops what was prepared for the session before (another file opened in its place).
+    pub fn forget_session(&mut self) {
+        self.prepared = None;
+    }
+
     /// The side by side of A = straight `k` of `session` and B as chosen, made on first use
     /// after a change of either.
     pub fn prepared(&mut self, session: &Session, k: usize) -> Option<&Result<Prepared, String>> {

@@ -235,9 +235,10 @@ impl Schedule {
     }
 }
 
-/// One RK4 step of length `h` from the state (`p`, `v`) under the blades (and secondary skates,
-/// in double stance) at its start, middle and end, followed by the velocity projection at the end; where `tangent` is given, its
-/// state's tangent taken through the same stages ([`Linearised`]).
+/// One RK4 step of length `h` from the state (`p`, `v`) under the blades (and secondary
+/// skates, in double stance) at its start, middle and end, followed by the velocity
+/// projection at the end; where `tangent` is given, its state's tangent taken through the same
+/// stages ([`Linearised`]).
 fn step(
     mech: &Mechanics,
     [(start, s1), (mid, s2), (end, s3)]: [(&Blade, Option<&Secondary>); 3],
