@@ -38,7 +38,7 @@ pub use recent::RecentFiles;
 pub use scrub::TimelineBar;
 pub use session::Session;
 pub use timeline::Timeline;
-pub use window::{ViewError, check_display, run};
+pub use window::{CLEAR_COLOR, ViewError, check_display, run};
 
 use crate::render::export;
 use crate::scene::camera::SmoothCamera;

@@ -1,29 +1,28 @@
-//! The 3D viewport: the renderer draws the scene into a texture on eframe's own wgpu device,
-//! and egui shows that texture; dragging orbits the camera, scrolling zooms.
+//! The 3D viewport: the renderer draws the scene straight into the window's pass, inside
+//! the viewport's rectangle (an egui paint callback), and the labels are painted over it
+//! by egui; dragging orbits the camera, scrolling zooms.
+//!
+//! Drawing into the window itself, rather than into a texture that egui then copies onto
+//! the window, spares a software rasteriser a whole pass over the view's pixels every frame.
+//! The pass has the window's format, one sample and a depth buffer (see
+//! [`crate::app::window`]); the window's clear colour is the scene's sky.
 
-use crate::render::{FrameTextures, Renderer};
+use crate::render::{Renderer, SceneDraws, paint_labels};
 use crate::scene::Scene;
 use crate::scene::camera::{CameraMode, Orbit};
 use egui_wgpu::RenderState;
 
-/// Format of the viewport texture: display values, as in off-screen frames; egui draws them
-/// unchanged onto the (non-sRGB) window surface, so the window shows the PNG's pixels.
-const FORMAT: wgpu::TextureFormat = crate::render::OFFSCREEN_FORMAT;
-
-/// The renderer and the texture egui shows.
+/// The renderer for the window's format.
 pub struct Viewport {
     renderer: Renderer,
-    frame: Option<(FrameTextures, egui::TextureId)>,
 }
 
 impl Viewport {
     pub fn new(gpu: &RenderState) -> Self {
-        // Lines are anti-aliased in the shader: no multisampling, four times fewer samples
-        // to shade and resolve every frame.
+        // Lines are anti-aliased in the shader: no multisampling, as in the window's pass.
         let samples = 1;
         Self {
-            renderer: Renderer::new(&gpu.device, FORMAT, samples),
-            frame: None,
+            renderer: Renderer::new(&gpu.device, gpu.target_format, samples),
         }
     }
 
@@ -33,53 +32,29 @@ impl Viewport {
         let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
         let ppp = ui.pixels_per_point();
         let pixels = [(size.x * ppp).round() as u32, (size.y * ppp).round() as u32];
-        let resized = self.frame.as_ref().is_none_or(|(f, _)| f.size() != pixels);
-        if resized {
-            let textures = FrameTextures::new(
-                &gpu.device,
-                &self.renderer,
-                pixels,
-                wgpu::TextureUsages::TEXTURE_BINDING,
-            );
-            let view = textures.color.create_view(&Default::default());
-            let mut egui_renderer = gpu.renderer.write();
-            // Shown pixel for pixel: no filtering to pay for.
-            let id = match self.frame.take() {
-                Some((_, id)) => {
-                    egui_renderer.update_egui_texture_from_wgpu_texture(
-                        &gpu.device,
-                        &view,
-                        wgpu::FilterMode::Nearest,
-                        id,
-                    );
-                    id
-                }
-                None => egui_renderer.register_native_texture(
-                    &gpu.device,
-                    &view,
-                    wgpu::FilterMode::Nearest,
-                ),
-            };
-            self.frame = Some((textures, id));
-        }
-        if let Some((textures, id)) = &self.frame {
-            let mut encoder = gpu.device.create_command_encoder(&Default::default());
-            textures.draw(
-                &mut self.renderer,
-                &gpu.device,
-                &gpu.queue,
-                &mut encoder,
-                scene,
-            );
-            gpu.queue.submit([encoder.finish()]);
-            ui.painter().image(
-                *id,
-                rect,
-                egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
-                egui::Color32::WHITE,
-            );
-        }
+        let draws = self
+            .renderer
+            .prepare(&gpu.device, &gpu.queue, pixels, scene);
+        ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+            rect,
+            SceneCallback(draws),
+        ));
+        paint_labels(&ui.painter_at(rect), scene, rect);
         response
+    }
+}
+
+/// The scene's draws, painted in the window's pass where egui reaches the viewport.
+struct SceneCallback(SceneDraws);
+
+impl egui_wgpu::CallbackTrait for SceneCallback {
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        pass: &mut wgpu::RenderPass<'static>,
+        _resources: &egui_wgpu::CallbackResources,
+    ) {
+        self.0.paint(pass);
     }
 }
 

@@ -14,6 +14,10 @@ pub enum ViewError {
     Window(String),
 }
 
+/// What the window's pass is cleared to (display values): the scene's sky, since the 3D
+/// view is drawn straight into that pass, over it.
+pub const CLEAR_COLOR: [f32; 4] = crate::scene::palette::SKY;
+
 /// The eframe application: the viewer with eframe's wgpu device.
 struct App {
     viewer: Viewer,
@@ -22,6 +26,10 @@ struct App {
 impl eframe::App for App {
     fn ui(&mut self, ui: &mut Ui, frame: &mut eframe::Frame) {
         self.viewer.ui(ui, frame.wgpu_render_state());
+    }
+
+    fn clear_color(&self, _visuals: &egui::Visuals) -> [f32; 4] {
+        CLEAR_COLOR
     }
 }
 
@@ -46,6 +54,9 @@ pub fn run(viewer: Viewer) -> Result<(), ViewError> {
         // The UI has no gradients to band; dithering costs every pixel of every frame on
         // a software rasteriser.
         dithering: false,
+        // The 3D view draws into the window's pass (`viewport`): it needs the renderer's
+        // depth buffer there, 24 bits (`render::DEPTH_FORMAT`).
+        depth_buffer: 24,
         ..Default::default()
     };
     eframe::run_native(

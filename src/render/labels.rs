@@ -27,23 +27,8 @@ impl Renderer {
         let [w, h] = size.map(|x| x as f32);
         let output = self.egui_ctx.run_pass(screen_input(w, h), |ctx| {
             let painter = ctx.layer_painter(egui::LayerId::background());
-            let shown = shown_labels(&painter, scene, w, h);
-            for ((label, _, galley), placed) in shown.iter().zip(layout(scene, &shown, w, h)) {
-                let min = egui::pos2(placed.rect.min.x + PAD, placed.rect.min.y + PAD);
-                let rect = egui::Rect::from_min_size(
-                    egui::pos2(placed.rect.min.x, placed.rect.min.y),
-                    egui::vec2(placed.rect.size.x, placed.rect.size.y),
-                );
-                if let Some(to) = placed.leader {
-                    let from = rect.clamp(egui::pos2(to.x, to.y));
-                    painter.line_segment(
-                        [from, egui::pos2(to.x, to.y)],
-                        egui::Stroke::new(1.0, color32(label.color)),
-                    );
-                }
-                painter.rect_filled(rect, 3.0, egui::Color32::from_white_alpha(200));
-                painter.galley(min, galley.clone(), color32(label.color));
-            }
+            let screen = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(w, h));
+            paint_labels(&painter, scene, screen);
         });
         let screen = ScreenDescriptor {
             size_in_pixels: size,
@@ -86,6 +71,36 @@ impl Renderer {
 
 /// Padding around a label's text [px].
 const PAD: f32 = 3.0;
+
+/// Paints the labels of `scene` with `painter` over the part of the screen where the scene
+/// is drawn (`view`, in points): laid out without overlapping each other or the skater,
+/// each on a light box in its colour, with a leader line to its anchor where it had to
+/// move. The off-screen frames and the app's window paint them by this one function.
+pub fn paint_labels(painter: &egui::Painter, scene: &Scene, view: egui::Rect) {
+    let (w, h) = (view.width(), view.height());
+    let offset = view.min.to_vec2();
+    let shown = shown_labels(painter, scene, w, h);
+    for ((label, _, galley), placed) in shown.iter().zip(layout(scene, &shown, w, h)) {
+        let rect = egui::Rect::from_min_size(
+            egui::pos2(placed.rect.min.x, placed.rect.min.y),
+            egui::vec2(placed.rect.size.x, placed.rect.size.y),
+        )
+        .translate(offset);
+        if let Some(to) = placed.leader {
+            let to = egui::pos2(to.x, to.y) + offset;
+            painter.line_segment(
+                [rect.clamp(to), to],
+                egui::Stroke::new(1.0, color32(label.color)),
+            );
+        }
+        painter.rect_filled(rect, 3.0, egui::Color32::from_white_alpha(200));
+        painter.galley(
+            rect.min + egui::vec2(PAD, PAD),
+            galley.clone(),
+            color32(label.color),
+        );
+    }
+}
 
 fn color32(c: crate::scene::Color) -> egui::Color32 {
     egui::Color32::from_rgb(

@@ -10,7 +10,9 @@ mod offscreen;
 mod pipelines;
 mod ui_picture;
 
+pub use labels::paint_labels;
 pub use offscreen::{FrameTextures, Gpu, Offscreen, supported_samples};
+pub use ui_picture::OffscreenWindow;
 
 use crate::scene::Scene;
 use glam::Vec3;
@@ -42,7 +44,8 @@ struct Uniforms {
 }
 /// Format of off-screen frames (display values, no sRGB conversion on write).
 pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
-pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
+/// The depth buffer of every pass the scene is drawn into.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
 
 /// Pipelines and resources for one colour format and sample count.
 pub struct Renderer {
@@ -129,16 +132,19 @@ impl Renderer {
         self.sample_count
     }
 
-    /// Records the drawing of `scene` into `encoder`.
-    pub fn draw(
-        &mut self,
+    /// Writes the frame's uniforms for a target of `size` pixels and uploads the buffers of
+    /// `scene`'s triangles and lines: what [`SceneDraws::paint`] draws into a pass. It
+    /// draws no background and no labels: a caller painting into a pass of its own (the
+    /// app's window) clears it to the scene's background first and lays the labels out
+    /// with [`paint_labels`].
+    pub fn prepare(
+        &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        encoder: &mut wgpu::CommandEncoder,
-        targets: &Targets,
+        size: [u32; 2],
         scene: &Scene,
-    ) {
-        let [w, h] = targets.size;
+    ) -> SceneDraws {
+        let [w, h] = size;
         let aspect = w as f32 / h.max(1) as f32;
         let uniforms = Uniforms {
             view_proj: scene.camera.view_projection(aspect).to_cols_array(),
@@ -149,11 +155,26 @@ impl Renderer {
             flags: [0.0, w as f32, h as f32, 0.0],
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
+        SceneDraws {
+            pipelines: self.pipelines.clone(),
+            bind_group: self.bind_group.clone(),
+            opaque: mesh_buffers(device, &scene.mesh),
+            lines: line_buffer(device, &scene.lines),
+            translucent: mesh_buffers(device, &scene.translucent),
+        }
+    }
 
+    /// Records the drawing of `scene` into `encoder`: the background, the scene, the labels.
+    pub fn draw(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        scene: &Scene,
+    ) {
+        let draws = self.prepare(device, queue, targets.size, scene);
         let labels = self.prepare_labels(device, queue, encoder, targets.size, scene);
-        let opaque = mesh_buffers(device, &scene.mesh);
-        let lines = line_buffer(device, &scene.lines);
-        let translucent = mesh_buffers(device, &scene.translucent);
         let [r, g, b, a] = scene.background.map(f64::from);
         let background = if self.format.is_srgb() {
             wgpu::Color {
@@ -191,27 +212,46 @@ impl Renderer {
                     multiview_mask: None,
                 })
                 .forget_lifetime();
-            pass.set_bind_group(0, &self.bind_group, &[]);
-            if let Some((vertices, indices, n)) = &opaque {
-                pass.set_pipeline(&self.pipelines.opaque);
-                pass.set_vertex_buffer(0, vertices.slice(..));
-                pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..*n, 0, 0..1);
-            }
-            if let Some((segments, n)) = &lines {
-                pass.set_pipeline(&self.pipelines.lines);
-                pass.set_vertex_buffer(0, segments.slice(..));
-                pass.draw(0..6, 0..*n);
-            }
-            if let Some((vertices, indices, n)) = &translucent {
-                pass.set_pipeline(&self.pipelines.translucent);
-                pass.set_vertex_buffer(0, vertices.slice(..));
-                pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..*n, 0, 0..1);
-            }
+            draws.paint(&mut pass);
             self.paint_labels(&mut pass, &labels);
         }
         self.finish_labels(labels);
+    }
+}
+
+/// One frame's draws of a scene, its buffers uploaded: opaque triangles, then lines, then
+/// the see-through triangles (the ghost). Paints into any pass whose targets have the
+/// renderer's colour format and sample count and a [`DEPTH_FORMAT`] depth buffer cleared
+/// to 1, within the pass's viewport.
+pub struct SceneDraws {
+    pipelines: Pipelines,
+    bind_group: wgpu::BindGroup,
+    opaque: Option<(wgpu::Buffer, wgpu::Buffer, u32)>,
+    lines: Option<(wgpu::Buffer, u32)>,
+    translucent: Option<(wgpu::Buffer, wgpu::Buffer, u32)>,
+}
+
+impl SceneDraws {
+    /// Records the draws into `pass`.
+    pub fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        if let Some((vertices, indices, n)) = &self.opaque {
+            pass.set_pipeline(&self.pipelines.opaque);
+            pass.set_vertex_buffer(0, vertices.slice(..));
+            pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..*n, 0, 0..1);
+        }
+        if let Some((segments, n)) = &self.lines {
+            pass.set_pipeline(&self.pipelines.lines);
+            pass.set_vertex_buffer(0, segments.slice(..));
+            pass.draw(0..6, 0..*n);
+        }
+        if let Some((vertices, indices, n)) = &self.translucent {
+            pass.set_pipeline(&self.pipelines.translucent);
+            pass.set_vertex_buffer(0, vertices.slice(..));
+            pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..*n, 0, 0..1);
+        }
     }
 }
 

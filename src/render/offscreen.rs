@@ -17,6 +17,7 @@ pub fn supported_samples(adapter: &wgpu::Adapter, format: wgpu::TextureFormat) -
 
 /// A device for off-screen work, from any backend that is there.
 pub struct Gpu {
+    pub instance: wgpu::Instance,
     pub adapter: wgpu::Adapter,
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
@@ -38,6 +39,7 @@ impl Gpu {
         }))
         .map_err(|e| RenderError::Device(e.to_string()))?;
         Ok(Self {
+            instance,
             adapter,
             device,
             queue,
@@ -56,7 +58,7 @@ impl Gpu {
 pub struct FrameTextures {
     pub color: wgpu::Texture,
     msaa: Option<wgpu::Texture>,
-    depth: wgpu::Texture,
+    pub(super) depth: wgpu::Texture,
     size: [u32; 2],
 }
 

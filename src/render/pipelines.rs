@@ -11,6 +11,7 @@ const VERTEX_FLOATS: usize = 10;
 /// Floats per line segment: both ends, colour, width.
 const SEGMENT_FLOATS: usize = 11;
 
+#[derive(Clone)]
 pub(super) struct Pipelines {
     pub(super) opaque: wgpu::RenderPipeline,
     pub(super) lines: wgpu::RenderPipeline,
