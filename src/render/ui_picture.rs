@@ -72,11 +72,7 @@ impl Offscreen {
         let queue = &self.gpu.queue;
         let mut painter = window.state.renderer.write();
         let mut textures = output.textures_delta;
-        for (id, deltas) in &textures.set {
-            for delta in deltas {
-                painter.update_texture(device, queue, *id, delta);
-            }
-        }
+        upload(&mut painter, device, queue, &textures);
         let mut encoder = device.create_command_encoder(&Default::default());
         let extra = painter.update_buffers(device, queue, &mut encoder, &jobs, &screen);
         queue.submit(extra);
@@ -107,10 +103,7 @@ impl Offscreen {
             });
             painter.render(&mut pass.forget_lifetime(), &jobs, &screen);
         }
-        for id in &textures.free {
-            painter.free_texture(id);
-        }
-        textures.clear();
+        free(&mut painter, &mut textures);
         drop(painter);
         self.read_back(encoder)
     }
@@ -125,8 +118,42 @@ impl Offscreen {
         let window = self.window_with(true);
         let background = window.ctx.global_style().visuals.panel_fill;
         let clear = background.to_normalized_gamma_f32();
-        // The first pass's textures (the font atlas) are uploaded before the second's.
-        self.render_window_frame(&window, Default::default(), clear, &mut ui)?;
+        // The first pass is laid out, not drawn; its textures (the font atlas) are
+        // uploaded for the second's.
+        let [w, h] = self.frame.size().map(|x| x as f32);
+        let mut first = window.ctx.run_ui(screen_input(w, h), &mut ui);
+        {
+            let mut painter = window.state.renderer.write();
+            upload(
+                &mut painter,
+                &self.gpu.device,
+                &self.gpu.queue,
+                &first.textures_delta,
+            );
+            free(&mut painter, &mut first.textures_delta);
+        }
         self.render_window_frame(&window, Default::default(), clear, &mut ui)
     }
+}
+
+/// Uploads what egui's textures gained in a frame.
+fn upload(
+    painter: &mut egui_wgpu::Renderer,
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    textures: &egui::TexturesDelta,
+) {
+    for (id, deltas) in &textures.set {
+        for delta in deltas {
+            painter.update_texture(device, queue, *id, delta);
+        }
+    }
+}
+
+/// Frees the textures egui let go of in a frame; the frame's changes are then all applied.
+fn free(painter: &mut egui_wgpu::Renderer, textures: &mut egui::TexturesDelta) {
+    for id in &textures.free {
+        painter.free_texture(id);
+    }
+    textures.clear();
 }
