@@ -114,7 +114,9 @@ impl Renderer {
                 // Painted in the scene's pass, which has depth.
                 depth_stencil_format: Some(DEPTH_FORMAT),
                 dithering: false,
-                predictable_texture_filtering: true,
+                // The adapter's own filtering: egui's filter in the shader (four texel loads
+                // and wrapping a pixel) cost a third of a frame on llvmpipe.
+                predictable_texture_filtering: false,
             },
         );
         Self {
