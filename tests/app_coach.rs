@@ -1,6 +1,7 @@
 //! The traps a coach at the keyboard found, driven through egui_kittest: Esc in a menu,
 //! typing into a field, File ▸ Open path, the ghost after a drag, playback at a straight's
-//! end, and the whole timeline clicked from end to end.
+//! end, the whole timeline clicked from end to end, and a drag of the switch shift that
+//! rebuilds the model input once, when let go.
 #![cfg(feature = "app")]
 
 mod common;
@@ -506,5 +507,66 @@ fn the_stroke_change_is_chosen_in_the_panel_and_the_audit_shows_where_propulsion
         h.state().session().stance,
         None,
         "back to the recorded plans"
+    );
+}
+
+#[test]
+fn a_drag_of_the_switch_shift_rebuilds_the_input_once_when_let_go() {
+    use skater::model_input::SwitchRule;
+    use skater::recording::synth::{SynthOptions, synthesize};
+    // Skates overlapping 0.22 s at every change: the shift moves the switch within them.
+    let rec = synthesize(&SynthOptions {
+        straights: 1,
+        double_stance: Some((0.1, 0.12)),
+        ..SynthOptions::default()
+    })
+    .unwrap();
+    let mut h = harness(Session::new(rec, None));
+    h.run();
+    h.get_by_label("from measurement").click();
+    h.run();
+    h.get_by_label("stroke switch").click();
+    h.run();
+    h.get_by_label("shift").click();
+    h.run();
+    let shift = |h: &Harness<'static, Viewer>| match h.state().session().stance.map(|s| s.switch) {
+        Some(SwitchRule::Shift(s)) => s,
+        other => panic!("not a shift: {other:?}"),
+    };
+    let before = shift(&h);
+    let first_run = |h: &Harness<'static, Viewer>| {
+        let run = h.state().session().replay.straights[0]
+            .run
+            .as_ref()
+            .unwrap();
+        run.samples.last().unwrap().vy_b
+    };
+    let run_before = first_run(&h);
+    let rect = h.get_by_role_and_label(Role::Slider, "shift").rect();
+    let at = |f: f32| rect.left_center() + egui::vec2(f * rect.width(), 0.0);
+    // From the default +0.06 s (0.65 of the way) to about -0.08 s.
+    h.drag_at(at(0.65));
+    h.run();
+    for f in [0.55, 0.45, 0.3] {
+        h.hover_at(at(f));
+        h.run();
+        assert_eq!(shift(&h), before, "the input is not rebuilt while dragged");
+        assert_eq!(
+            first_run(&h),
+            run_before,
+            "the strokes stay where they were"
+        );
+    }
+    h.drop_at(at(0.3));
+    h.run();
+    let after = shift(&h);
+    assert!(after < before - 0.1, "{before} → {after} after the drag");
+    let moved = first_run(&h) - run_before;
+    // Earlier with the shift, by at most as much (the switch stays between touchdown and
+    // lift-off).
+    assert!(
+        moved < -0.02 && moved > after - before - 0.011,
+        "the second stroke moved by {moved} s for a shift of {} s",
+        after - before
     );
 }

@@ -16,9 +16,14 @@ const RULES: [(&str, SwitchRule); 4] = [
     ("shift", SwitchRule::Shift(0.06)),
 ];
 
-/// The stroke-change controls; changes rebuild every straight's input and re-run it.
+/// The stroke-change controls; changes rebuild every straight's input and re-run it. A drag
+/// of the shift rebuilds once, when it is let go: each rebuild reads the whole session's
+/// measurement again (about 30 ms on the bundled one, `bench model_input/session`), which a
+/// rebuild per frame of the drag would turn into a stutter.
 pub fn stance_ui(ui: &mut Ui, session: &mut Session) {
-    let mut stance = session.stance;
+    let pending = egui::Id::unique("stance while the shift is dragged");
+    let mut stance = (ui.data(|d| d.get_temp::<Option<Stance>>(pending))).unwrap_or(session.stance);
+    let mut dragging = false;
     let mut measured = stance.is_some();
     ui.horizontal(|ui| {
         ui.label("model input").on_hover_text(
@@ -49,11 +54,10 @@ pub fn stance_ui(ui: &mut Ui, session: &mut Session) {
             .response
             .on_hover_text("where a stroke ends: the new skate lands, the forces cross, the old one lifts, or the crossover moved");
         if let SwitchRule::Shift(shift) = &mut s.switch {
-            ui.add(
-                egui::Slider::new(shift, -0.2..=0.2)
-                    .suffix(" s")
-                    .text("shift"),
-            );
+            let slider = egui::Slider::new(shift, -0.2..=0.2)
+                .suffix(" s")
+                .text("shift");
+            dragging = ui.add(slider).dragged();
         }
         let mut variant = s.double.map(|(v, _)| v);
         egui::ComboBox::from_label("double stance")
@@ -70,5 +74,10 @@ pub fn stance_ui(ui: &mut Ui, session: &mut Session) {
             );
         s.double = variant.map(|v| (v, s.double.map_or(STIFFNESS, |(_, c)| c)));
     }
-    session.set_stance(stance);
+    if dragging {
+        ui.data_mut(|d| d.insert_temp(pending, stance));
+    } else {
+        ui.data_mut(|d| d.remove::<Option<Stance>>(pending));
+        session.set_stance(stance);
+    }
 }
