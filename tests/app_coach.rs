@@ -454,12 +454,10 @@ fn a_second_straight_beside_this_one_shows_its_skater_its_curves_and_the_time_it
     );
 }
 
-#[test]
-fn the_stroke_change_is_chosen_in_the_panel_and_the_audit_shows_where_propulsion_goes() {
-    use skater::model::double_stance::Variant;
-    use skater::model_input::SwitchRule;
+/// The app on a synthetic straight whose skates overlap 0.22 s at every stroke change, its
+/// model input built from the measurement (the stroke change can move within the overlap).
+fn overlapping_from_measurement() -> Harness<'static, Viewer> {
     use skater::recording::synth::{SynthOptions, synthesize};
-    // A session whose skates overlap 0.22 s at every change.
     let rec = synthesize(&SynthOptions {
         straights: 1,
         double_stance: Some((0.1, 0.12)),
@@ -470,6 +468,14 @@ fn the_stroke_change_is_chosen_in_the_panel_and_the_audit_shows_where_propulsion
     h.run();
     h.get_by_label("from measurement").click();
     h.run();
+    h
+}
+
+#[test]
+fn the_stroke_change_is_chosen_in_the_panel_and_the_audit_shows_where_propulsion_goes() {
+    use skater::model::double_stance::Variant;
+    use skater::model_input::SwitchRule;
+    let mut h = overlapping_from_measurement();
     assert_eq!(
         h.state().session().stance.map(|s| s.switch),
         Some(SwitchRule::Crossover),
@@ -513,18 +519,7 @@ fn the_stroke_change_is_chosen_in_the_panel_and_the_audit_shows_where_propulsion
 #[test]
 fn a_drag_of_the_switch_shift_rebuilds_the_input_once_when_let_go() {
     use skater::model_input::SwitchRule;
-    use skater::recording::synth::{SynthOptions, synthesize};
-    // Skates overlapping 0.22 s at every change: the shift moves the switch within them.
-    let rec = synthesize(&SynthOptions {
-        straights: 1,
-        double_stance: Some((0.1, 0.12)),
-        ..SynthOptions::default()
-    })
-    .unwrap();
-    let mut h = harness(Session::new(rec, None));
-    h.run();
-    h.get_by_label("from measurement").click();
-    h.run();
+    let mut h = overlapping_from_measurement();
     h.get_by_label("stroke switch").click();
     h.run();
     h.get_by_label("shift").click();
