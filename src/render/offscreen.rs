@@ -155,6 +155,9 @@ pub struct Offscreen {
     pub(super) frame: FrameTextures,
     readback: wgpu::Buffer,
     padded_row: u32,
+    /// The painter of [`Offscreen::render_ui`]'s pictures, made once (its pipelines take
+    /// a software rasteriser a while to compile).
+    pub(super) picture_state: Option<egui_wgpu::RenderState>,
 }
 
 impl Offscreen {
@@ -213,6 +216,7 @@ impl Offscreen {
             frame,
             readback,
             padded_row,
+            picture_state: None,
         })
     }
 

@@ -114,8 +114,16 @@ impl Offscreen {
         &mut self,
         mut ui: impl FnMut(&mut egui::Ui),
     ) -> Result<image::RgbaImage, RenderError> {
-        // Its own window: the fonts of this context are not the scene labels'.
-        let window = self.window_with(true);
+        // Its own window: the fonts of this context are not the scene labels'. A fresh
+        // context for each picture (no plot remembers another's bounds), one painter.
+        let state = match self.picture_state.take() {
+            Some(state) => state,
+            None => self.window_with(true).state,
+        };
+        let window = OffscreenWindow {
+            ctx: egui::Context::default(),
+            state,
+        };
         let background = window.ctx.global_style().visuals.panel_fill;
         let clear = background.to_normalized_gamma_f32();
         // The first pass is laid out, not drawn; its textures (the font atlas) are
@@ -132,7 +140,9 @@ impl Offscreen {
             );
             free(&mut painter, &mut first.textures_delta);
         }
-        self.render_window_frame(&window, Default::default(), clear, &mut ui)
+        let picture = self.render_window_frame(&window, Default::default(), clear, &mut ui);
+        self.picture_state = Some(window.state);
+        picture
     }
 }
 
