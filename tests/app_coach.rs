@@ -565,3 +565,42 @@ fn a_drag_of_the_switch_shift_rebuilds_the_input_once_when_let_go() {
         after - before
     );
 }
+
+#[test]
+fn the_second_straights_curves_follow_a_change_of_the_model() {
+    use skater::app::side_by_side::SideBySide;
+    use skater::replay::Overrides;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/sample.mcap");
+    let mut session = Session::open(&path).unwrap();
+    // B: straight 1 of this recording beside A = straight 0.
+    let mut side_by_side = SideBySide::default();
+    side_by_side.open = true;
+    side_by_side.straight = 1;
+    let b_power = |side_by_side: &mut SideBySide, session: &Session| -> f64 {
+        let prepared = side_by_side.prepared(session, 0).unwrap().as_ref().unwrap();
+        let power = prepared.series.iter().find(|s| s.plot == "power").unwrap();
+        let values: Vec<f64> = power.runs.iter().flatten().map(|p| p[1]).collect();
+        values.iter().sum::<f64>() / values.len() as f64
+    };
+    let before = b_power(&mut side_by_side, &session);
+    // μ doubled: the session re-runs A's straight at once, B's when it is shown.
+    let mut params = session.recorded_params(0);
+    params.mu *= 2.0;
+    session.set_overrides(
+        0,
+        Overrides {
+            params: Some(params),
+            upper_body: None,
+        },
+    );
+    side_by_side.refresh(&mut session);
+    let after = b_power(&mut side_by_side, &session);
+    let b_run = session.replay.straights[1].run.as_ref().unwrap();
+    let b_mean = b_run.samples.iter().map(|s| s.p_h).sum::<f64>() / b_run.samples.len() as f64;
+    assert_ne!(after, before, "B's leg power is the run before the change");
+    // The curve is B's current run (its synced stretches: within 5 % of the run's mean).
+    assert!(
+        (after - b_mean).abs() < 0.05 * b_mean.abs(),
+        "B's curve mean {after} W against its run's {b_mean} W"
+    );
+}

@@ -291,6 +291,9 @@ impl Viewer {
                     self.jump(seek);
                 });
             });
+        // The model panel's changes re-ran A's straight; B's, where it is of this recording,
+        // follows before its curves are drawn.
+        self.side_by_side.refresh(&mut self.session);
         egui::Panel::right("plots")
             .default_size(420.0)
             .show(ui, |ui| {

@@ -33,6 +33,9 @@ pub struct Session {
     pub overrides: Overrides,
     /// The overrides each straight last ran with.
     applied: Vec<Overrides>,
+    /// Counted up whenever a straight's run changes (a re-run, new input): what was made
+    /// from the runs (the Compare window's curves) is made again.
+    revision: u64,
     /// The run of a straight before the last completed change (a drag released, a value
     /// typed and entered, a preset chosen), for comparison.
     pub ghost: Option<(usize, Run)>,
@@ -77,6 +80,7 @@ impl Session {
             warnings: Vec::new(),
             overrides: Overrides::default(),
             applied: vec![Overrides::default(); n],
+            revision: 0,
             ghost: None,
             changing: false,
             measurements: vec![None; n],
@@ -100,6 +104,7 @@ impl Session {
         self.replay = Replay::with_input(recording, &self.overrides, stance);
         let n = self.replay.straights.len();
         self.stance = stance;
+        self.revision += 1;
         self.applied = vec![self.overrides; n];
         self.ghost = None;
         self.comparisons = vec![None; n];
@@ -153,10 +158,16 @@ impl Session {
     /// Re-runs straight `k` with the current overrides; returns its previous run.
     fn rerun(&mut self, k: usize) -> Option<Result<Run, ReplayError>> {
         let previous = self.replay.rerun(k, &self.overrides)?;
+        self.revision += 1;
         self.applied[k] = self.overrides;
         self.comparisons[k] = None;
         self.strokes[k] = OnceLock::new();
         Some(previous)
+    }
+
+    /// Counted up whenever a straight's run changes.
+    pub fn revision(&self) -> u64 {
+        self.revision
     }
 
     /// The previous run of straight `k`, if the last change was made there.

@@ -26,7 +26,8 @@ pub enum Source {
     Other { path: PathBuf, replay: Box<Replay> },
 }
 
-/// What the side by side needs, made once per choice of straights and sync.
+/// What the side by side needs, made once per choice of straights and sync and again when the
+/// session's runs change.
 pub struct Prepared {
     pub synced: Synced,
     pub differences: Differences,
@@ -44,8 +45,9 @@ pub struct SecondSeries {
 }
 
 /// The choice that `Prepared` was made for: A's straight, B's straight, the sync, B's
-/// source (counted up each time another file is loaded).
-type Key = (usize, usize, SyncBy, u64);
+/// source (counted up each time another file is loaded) and the session's runs
+/// ([`Session::revision`]: A's model columns, and B's curves where B is of this recording).
+type Key = (usize, usize, SyncBy, u64, u64);
 
 /// The Compare window's state.
 pub struct SideBySide {
@@ -109,6 +111,14 @@ impl SideBySide {
         Ok(())
     }
 
+    /// Brings B's run up to the session's changes where B is a straight of this recording
+    /// (the session re-runs a straight when it is shown), while the window is open.
+    pub fn refresh(&self, session: &mut Session) {
+        if self.open && matches!(self.source, Source::ThisRecording) {
+            session.refresh(self.straight);
+        }
+    }
+
     /// Drops what was prepared for the session before (another file opened in its place).
     pub fn forget_session(&mut self) {
         self.prepared = None;
@@ -117,7 +127,13 @@ impl SideBySide {
     /// The side by side of A = straight `k` of `session` and B as chosen, made on first use
     /// after a change of either.
     pub fn prepared(&mut self, session: &Session, k: usize) -> Option<&Result<Prepared, String>> {
-        let key = (k, self.straight, self.sync, self.generation);
+        let key = (
+            k,
+            self.straight,
+            self.sync,
+            self.generation,
+            session.revision(),
+        );
         if self.prepared.as_ref().is_none_or(|(made, _)| *made != key) {
             let made = prepare(session, k, self.replay(session), self.straight, self.sync);
             self.prepared = Some((key, made));
