@@ -15,6 +15,7 @@ use crate::strokes::side_by_side::{
 };
 use crate::strokes::{Kinematics, StraightStrokes};
 use egui::Ui;
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 /// How far to the side B is drawn from A [m]: next to each other, not on top.
@@ -23,7 +24,12 @@ const LATERAL: f64 = 1.2;
 /// Where B comes from.
 pub enum Source {
     ThisRecording,
-    Other { path: PathBuf, replay: Box<Replay> },
+    /// Another recording, run once, with its measured kinematics made once.
+    Other {
+        path: PathBuf,
+        replay: Box<Replay>,
+        kinematics: Option<Box<Kinematics>>,
+    },
 }
 
 /// What the side by side needs, made once per choice of straights and sync and again when the
@@ -91,18 +97,35 @@ impl SideBySide {
 
     /// B's replay.
     pub fn replay<'a>(&'a self, session: &'a Session) -> &'a Replay {
+        self.b_side(session).replay
+    }
+
+    /// B as [`prepare`] takes it.
+    fn b_side<'a>(&'a self, session: &'a Session) -> BSide<'a> {
         match &self.source {
-            Source::ThisRecording => &session.replay,
-            Source::Other { replay, .. } => replay,
+            Source::ThisRecording => BSide {
+                replay: &session.replay,
+                kinematics: session.measured_kinematics(),
+                session: Some(session),
+            },
+            Source::Other {
+                replay, kinematics, ..
+            } => BSide {
+                replay,
+                kinematics: kinematics.as_deref(),
+                session: None,
+            },
         }
     }
 
     /// Takes B from the recording at `path`, its first straight.
     pub fn load(&mut self, path: &Path) -> Result<(), store::StoreError> {
         let (recording, _) = store::load(path)?;
+        let kinematics = Kinematics::measured(&recording).map(Box::new);
         self.source = Source::Other {
             path: path.to_owned(),
             replay: Box::new(Replay::new(recording)),
+            kinematics,
         };
         self.straight = 0;
         self.generation += 1;
@@ -135,7 +158,7 @@ impl SideBySide {
             session.revision(),
         );
         if self.prepared.as_ref().is_none_or(|(made, _)| *made != key) {
-            let made = prepare(session, k, self.replay(session), self.straight, self.sync);
+            let made = prepare(session, k, self.b_side(session), self.straight, self.sync);
             self.prepared = Some((key, made));
         }
         self.prepared.as_ref().map(|(_, p)| p)
@@ -261,11 +284,16 @@ fn gap(synced: &Synced, t_a: f64, t_b: f64) -> String {
 fn behind_or_ahead(behind: f64, unit: &str) -> String {
     let decimals = if unit == "s" { 3 } else { 2 };
     let shown = format!("{:.decimals$}", behind.abs());
-    if shown.bytes().all(|b| b == b'0' || b == b'.') {
+    if rounds_to_zero(&shown) {
         return "level".into();
     }
     let word = if behind > 0.0 { "behind" } else { "ahead" };
     format!("{shown} {unit} {word}")
+}
+
+/// Whether a number as shown (without its sign) is zero: only zeros and a point.
+fn rounds_to_zero(shown: &str) -> bool {
+    shown.bytes().all(|b| b == b'0' || b == b'.')
 }
 
 /// `v` with its sign, `+0` for what rounds to zero (no "-0.000").
@@ -274,11 +302,7 @@ fn signed(v: Option<f64>, decimals: usize) -> String {
         || "–".into(),
         |v| {
             let shown = format!("{v:+.decimals$}");
-            match shown
-                .trim_start_matches(['+', '-'])
-                .bytes()
-                .all(|b| b == b'0' || b == b'.')
-            {
+            match rounds_to_zero(shown.trim_start_matches(['+', '-'])) {
                 true => format!("+{}", &shown[1..]),
                 false => shown,
             }
@@ -286,10 +310,39 @@ fn signed(v: Option<f64>, decimals: usize) -> String {
     )
 }
 
+/// B's recording as the side by side reads it: its replay, its measured kinematics (`None`
+/// without body positions) and, where B is of this recording, the session, whose stroke
+/// tables are made once per run.
+struct BSide<'a> {
+    replay: &'a Replay,
+    kinematics: Option<&'a Kinematics>,
+    session: Option<&'a Session>,
+}
+
+impl BSide<'_> {
+    /// The stroke table of B's straight `m`.
+    fn table(&self, m: usize) -> Result<Cow<'_, StraightStrokes>, String> {
+        let table = match self.session {
+            Some(session) => {
+                (session.strokes(m)).map(|t| t.as_ref().map(Cow::Borrowed).map_err(Clone::clone))
+            }
+            None => (self.replay.stroke_table(m, None))
+                .map(|t| t.map(Cow::Owned).map_err(|e| e.to_string())),
+        };
+        match table {
+            Some(Ok(t)) => Ok(t),
+            Some(Err(why)) => Err(format!("B has no stroke table: {why}")),
+            None => Err(format!("B has no straight {m}")),
+        }
+    }
+}
+
+/// The side by side of A = straight `k` of `session` and B = straight `m` of `b`, synced
+/// `by`.
 fn prepare(
     session: &Session,
     k: usize,
-    b: &Replay,
+    b: BSide<'_>,
     m: usize,
     by: SyncBy,
 ) -> Result<Prepared, String> {
@@ -299,22 +352,18 @@ fn prepare(
         None => return Err(format!("no straight {k}")),
     };
     let a_kinematics = (session.measured_kinematics()).ok_or("A has no body positions")?;
-    let b_table = match b.stroke_table(m, None) {
-        Some(Ok(t)) => t,
-        Some(Err(why)) => return Err(format!("B has no stroke table: {why}")),
-        None => return Err(format!("B has no straight {m}")),
-    };
-    let b_kinematics = Kinematics::measured(&b.recording).ok_or("B has no body positions")?;
+    let b_table = b.table(m)?;
+    let b_kinematics = b.kinematics.ok_or("B has no body positions")?;
     let path =
         |k: &Kinematics, t: &StraightStrokes| BodyPath::new(&k.body, &k.body_velocity, t.t0, t.t1);
-    let (path_a, path_b) = (path(a_kinematics, a_table), path(&b_kinematics, &b_table));
+    let (path_a, path_b) = (path(a_kinematics, a_table), path(b_kinematics, &b_table));
     let differences = differences((a_table, &path_a), (&b_table, &path_b));
     let synced = Synced {
         by,
         a: Straight::new(path_a, a_table),
         b: Straight::new(path_b, &b_table),
     };
-    let series = second_series(b, &b_table, &synced);
+    let series = second_series(b.replay, &b_table, &synced);
     Ok(Prepared {
         synced,
         differences,
