@@ -8,7 +8,7 @@ use super::session::Session;
 use super::stroke_curves::{self, side_color};
 use crate::model::{Params, Side};
 use crate::model_input::Stance;
-use crate::strokes::audit::{Account, Phase, StraightAudit, audit_straight};
+use crate::strokes::audit::{Account, StraightAudit, audit_straight};
 use crate::strokes::normalised::{self, Quantity};
 use crate::strokes::{Figures, SideStatistics, StraightStrokes};
 use egui::{RichText, Ui};
@@ -97,10 +97,7 @@ impl StrokesWindow {
                     for p in &s.phases {
                         ui.label(format!("{}", s.index + 1));
                         ui.label(RichText::new(s.side.name()).color(side_color(s.side)));
-                        ui.label(match p.phase {
-                            Phase::Single => "single",
-                            Phase::Double => "double",
-                        });
+                        ui.label(p.phase.name());
                         ui.label(format!("{:.2}-{:.2}", p.t0, p.t1));
                         match &p.account {
                             Some(x) => {

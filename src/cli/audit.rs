@@ -8,7 +8,7 @@ use super::stance::StanceArgs;
 use super::whatif::apply;
 use anyhow::{Context, anyhow};
 use clap::Args;
-use skater::strokes::audit::{Account, AuditFile, FORMAT, Phase, StraightAudit, audit_straights};
+use skater::strokes::audit::{Account, AuditFile, FORMAT, StraightAudit, audit_straights};
 use std::path::PathBuf;
 
 /// Audit the propulsion of each stroke: measured energy taken against the model's leg work.
@@ -104,10 +104,6 @@ fn print_audit(a: &StraightAudit) {
     );
     for s in &a.strokes {
         for phase in &s.phases {
-            let name = match phase.phase {
-                Phase::Single => "single",
-                Phase::Double => "double",
-            };
             let span = format!("{:.2}–{:.2}", phase.t0, phase.t1);
             let cells = match &phase.account {
                 Some(x) => (x.columns().iter())
@@ -120,7 +116,7 @@ fn print_audit(a: &StraightAudit) {
                 "{:>3} {:<5} {:<6} {:>13}{cells}",
                 s.index,
                 s.side.name(),
-                name,
+                phase.phase.name(),
                 span
             );
         }

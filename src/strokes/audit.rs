@@ -21,6 +21,16 @@ pub enum Phase {
     Double,
 }
 
+impl Phase {
+    /// `single` or `double`, as the audit tables show it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Single => "single",
+            Phase::Double => "double",
+        }
+    }
+}
+
 /// One phase of one stroke, or a sum of them [J].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Account {
