@@ -329,9 +329,7 @@ impl Kinematics {
             ice: simpson(&at, &ice),
         })
     }
-}
 
-impl Kinematics {
     /// The skates' own energy beyond what the model lumps (the swing skate carried at B's
     /// velocity and height, the active one on the ice): `½ m_s (|v_L|² + |v_R|² - |v_B|²) +
     /// m_s g (z_L + z_R - z_B)`, `m_s = α m / 2`, from the measured skate sensors; its change
