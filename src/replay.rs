@@ -113,10 +113,8 @@ impl Replay {
         };
         // Straights without a stored plan get one from the measurement, built together.
         let mut inputs = if attached < spans.len() {
-            let options = InputOptions {
-                stance: stance.unwrap_or_default(),
-                ..InputOptions::new(recording.meta.params())
-            };
+            let options =
+                InputOptions::new(recording.meta.params()).with_stance(stance.unwrap_or_default());
             session_input(&recording, &spans, &options)
         } else {
             Vec::new()

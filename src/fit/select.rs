@@ -77,7 +77,7 @@ pub fn straight_segments(
     stance: Stance,
 ) -> StraightSegments {
     let spans = straights(rec);
-    let inputs = session_input(rec, &spans, &input_options(params, stance));
+    let inputs = session_input(rec, &spans, &InputOptions::new(params).with_stance(stance));
     let mut segments = Vec::new();
     let mut left_out = Vec::new();
     for (k, ((t0, t1), input)) in spans.into_iter().zip(inputs).enumerate() {
@@ -168,14 +168,6 @@ pub fn select(
     Ok(Selection { jobs, left_out })
 }
 
-/// The model input's options: the defaults with constants `params` and `stance`.
-fn input_options(params: Params, stance: Stance) -> InputOptions {
-    InputOptions {
-        stance,
-        ..InputOptions::new(params)
-    }
-}
-
 /// A stroke's plan with the measurement over its span.
 fn stroke_segment(rec: &Recording, plan: StrokePlan, positions: Positions) -> Segment {
     let measurement =
@@ -200,7 +192,11 @@ pub fn input_replicates(
         .into_par_iter()
         .map(|seed| {
             let again = noise_again(rec, seed);
-            let inputs = session_input(&again, &spans, &input_options(params, stance));
+            let inputs = session_input(
+                &again,
+                &spans,
+                &InputOptions::new(params).with_stance(stance),
+            );
             (inputs.into_iter().enumerate())
                 .filter(|(k, _)| wanted.contains(k))
                 .filter_map(|(k, input)| Some((k, input.ok()?.plan)))

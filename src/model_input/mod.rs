@@ -101,6 +101,17 @@ impl InputOptions {
             stance: Stance::default(),
         }
     }
+
+    /// These options with `stance`.
+    pub fn with_stance(self, stance: Stance) -> Self {
+        Self { stance, ..self }
+    }
+}
+
+/// The longest gap [s] the model input interpolates a sensor across: the recording's own,
+/// at least 0.05 s.
+fn interpolation_gap(rec: &Recording) -> f64 {
+    rec.meta.max_gap.max(0.05)
 }
 
 /// What went into one stroke's fit.

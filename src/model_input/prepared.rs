@@ -6,7 +6,9 @@ use super::segmentation::{TIME_TOLERANCE, stroke_starts};
 use super::stroke_plans::{VELOCITY_REACH, local_fit};
 use super::switching::{self, Change, SwitchRule};
 use super::template::Fitted;
-use super::{InputError, InputOptions, Segmentation, StraightInput, StrokeFit, body_track};
+use super::{
+    InputError, InputOptions, Segmentation, StraightInput, StrokeFit, body_track, interpolation_gap,
+};
 use crate::model::Side;
 use crate::model::plan::{FORMAT, Initial, Stroke, StrokePlan};
 use crate::numeric::median;
@@ -74,7 +76,7 @@ impl Prepared {
             });
         }
         let trim = (start - first.0).max(0.0);
-        let max_gap = rec.meta.max_gap.max(0.05);
+        let max_gap = interpolation_gap(rec);
         let noise = Noise::of(rec, body);
         let mut samples: Vec<StrokeSamples> = bounds
             .iter()

@@ -4,6 +4,7 @@
 //! the switch rule picks one of them, and the span between touchdown and lift-off is the
 //! double stance.
 
+use super::interpolation_gap;
 use super::segmentation::{CONTACT_HEIGHT, ice_level};
 use crate::model::Side;
 use crate::model::double_stance::{DoubleStance, Overlap, SecondForce, Variant};
@@ -111,7 +112,7 @@ impl<'a> Contact<'a> {
         Self {
             rec,
             ice,
-            max_gap: rec.meta.max_gap.max(0.05),
+            max_gap: interpolation_gap(rec),
         }
     }
 
@@ -199,7 +200,7 @@ pub fn double_stance(
 /// `side`'s measured normal force and lean (radians) over [a, b] every `dt`; zero where it
 /// has no force sample near, upright without a lean sensor.
 fn measured_force(rec: &Recording, side: Side, a: f64, b: f64, dt: f64) -> SecondForce {
-    let max_gap = rec.meta.max_gap.max(0.05);
+    let max_gap = interpolation_gap(rec);
     let t: Vec<f64> = match ((b - a) / dt).ceil() {
         n if n >= 1.0 => (0..=n as usize)
             .map(|i| a + (b - a) * i as f64 / n)

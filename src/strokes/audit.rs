@@ -335,10 +335,7 @@ pub fn audit_straights(
     use crate::model_input::{InputOptions, Segmentation, session_input, straights};
     let spans = straights(rec);
     let count = spans.len();
-    let options = InputOptions {
-        stance,
-        ..InputOptions::new(*params)
-    };
+    let options = InputOptions::new(*params).with_stance(stance);
     let inputs = if indices.iter().any(|&k| k < count) {
         session_input(rec, &spans, &options)
     } else {
