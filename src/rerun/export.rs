@@ -159,10 +159,23 @@ impl Logger<'_> {
         t: &[f64],
         columns: impl IntoIterator<Item = re_sdk::SerializedComponentColumn>,
     ) -> Result<(), RerunError> {
+        self.send_with(path, t, None, columns)
+    }
+
+    /// [`Logger::send`] with one more timeline's column for the same rows.
+    fn send_with(
+        &mut self,
+        path: &str,
+        t: &[f64],
+        also: Option<TimeColumn>,
+        columns: impl IntoIterator<Item = re_sdk::SerializedComponentColumn>,
+    ) -> Result<(), RerunError> {
         if t.is_empty() {
             return Ok(());
         }
-        self.stream.send_columns(path, self.times(t), columns)?;
+        let mut times = self.times(t);
+        times.extend(also);
+        self.stream.send_columns(path, times, columns)?;
         self.logged.rows += t.len();
         self.note(path);
         Ok(())
@@ -209,16 +222,9 @@ impl Logger<'_> {
             return Ok(());
         }
         self.series_style(path, name, color)?;
-        let mut times = self.times(t);
-        times.push(TimeColumn::new_sequence(
-            STROKE_TIMELINE,
-            strokes.iter().copied(),
-        ));
+        let numbers = TimeColumn::new_sequence(STROKE_TIMELINE, strokes.iter().copied());
         let columns = Scalars::new(values.iter().copied()).columns_of_unit_batches()?;
-        self.stream.send_columns(path, times, columns)?;
-        self.logged.rows += t.len();
-        self.note(path);
-        Ok(())
+        self.send_with(path, t, Some(numbers), columns)
     }
 
     fn points(
