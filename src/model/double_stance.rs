@@ -340,7 +340,7 @@ impl DoubleStance {
             ] {
                 match force {
                     Some(f) => {
-                        let lean_ok = (f.lean.is_empty() || f.lean.len() == f.t.len())
+                        let lengths_match = (f.lean.is_empty() || f.lean.len() == f.t.len())
                             && (f.heading.is_empty() || f.heading.len() == f.t.len())
                             && (f.relative_velocity.is_empty()
                                 || f.relative_velocity.len() == f.t.len());
@@ -350,7 +350,7 @@ impl DoubleStance {
                             .all(|x| x.is_finite());
                         if f.t.is_empty()
                             || f.f_n.len() != f.t.len()
-                            || !lean_ok
+                            || !lengths_match
                             || !ordered
                             || !finite
                         {
