@@ -1,5 +1,5 @@
-//! The embedded three-point-mass skater model (thesis chapter 2, as `shared/spec/model.md`
-//! corrects it): stroke plans in, body trajectory, ice forces, lean and powers out.
+//! The embedded three-point-mass skater model (thesis chapter 2, as `docs/model.md`
+//! specifies it; "spec" in this crate's comments means that file): stroke plans in, body trajectory, ice forces, lean and powers out.
 //!
 //! Data flow: [`plan::StrokePlan`] → [`simulate::simulate`] → [`simulate::Run`] →
 //! [`summary::Summary`].
