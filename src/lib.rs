@@ -9,6 +9,7 @@ pub mod files;
 pub mod fit;
 pub mod model;
 pub mod model_input;
+pub mod numbering;
 pub mod numeric;
 pub mod recording;
 #[cfg(feature = "render")]

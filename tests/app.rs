@@ -148,13 +148,22 @@ fn a_corrupt_file_shows_an_error_and_keeps_the_session() {
 }
 
 #[test]
-fn f1_shows_the_shortcuts() {
+fn f1_explains_the_screen_its_colours_and_the_keys() {
     let mut h = harness(Session::open(&bundled()).unwrap());
     h.run();
-    assert!(h.query_by_label("Keyboard shortcuts").is_none());
+    let title = "Help: the screen and the keys";
+    assert!(h.query_by_label(title).is_none());
     h.key_press(Key::F1);
     h.run();
-    h.get_by_label("Keyboard shortcuts");
+    h.get_by_label(title);
+    // The screen's parts, each colour of the legend, the warning, the keys.
+    for (part, _) in skater::app::dialogs::SCREEN {
+        h.get_by_label(part);
+    }
+    for item in &skater::scene::legend::LEGEND {
+        h.get_by_label(item.name);
+    }
+    h.get_by_label_contains("beyond the leg's reach");
     h.get_by_label("Shift + Left / Right");
 }
 

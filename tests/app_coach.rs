@@ -308,9 +308,9 @@ fn the_stroke_table_sorts_by_a_column_and_a_row_jumps_to_its_stroke() {
         "View ▸ Strokes opens the window"
     );
     // Twice on a column's name: sorted by it, then the other way round.
-    h.get_by_label("theta_takeoff [rad]").click();
+    h.get_by_label("push-off angle [°]").click();
     h.run();
-    h.get_by_label("theta_takeoff [rad] (asc)").click();
+    h.get_by_label("push-off angle [°] (asc)").click();
     h.run();
     let table = (h.state().session().replay.stroke_table(0, None))
         .expect("straight 0")
@@ -324,7 +324,7 @@ fn the_stroke_table_sorts_by_a_column_and_a_row_jumps_to_its_stroke() {
         thetas.windows(2).all(|w| w[0] >= w[1]),
         "descending θ at take-off: {thetas:?}"
     );
-    h.get_by_label("theta_takeoff [rad] (desc)");
+    h.get_by_label("push-off angle [°] (desc)");
     // A row's cell: the cursor jumps to that stroke's start (the model's figures under it are
     // plain labels, so the first cell reading its start is the measured row's).
     let fourth = table.strokes[3].measured.start;

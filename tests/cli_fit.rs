@@ -16,7 +16,7 @@ fn fit_writes_the_report_and_saves_into_the_recording() {
         "fit",
         &rec,
         "--straight",
-        "1",
+        "2",
         "--fit",
         "k1,mu",
         "--starts",
@@ -106,10 +106,10 @@ fn fit_of_all_strokes_pools_them_in_one_segment() {
     assert_eq!(segments.len(), 1);
     let pooled = &segments[0];
     assert_eq!(pooled["kind"], "strokes");
-    // The sample's three straights hold 18 strokes; a stroke without body samples around its
+    // The sample's three straights hold 33 strokes; a stroke without body samples around its
     // start has no measured state to start from and is left out.
     let strokes = pooled["strokes"].as_u64().unwrap();
-    assert!((12..=18).contains(&strokes), "{strokes} strokes");
+    assert!((24..=33).contains(&strokes), "{strokes} strokes");
     for name in ["k1", "mu"] {
         let c = &pooled["constants"][name];
         assert!(c["lo"].as_f64().unwrap() <= c["value"].as_f64().unwrap());

@@ -12,7 +12,6 @@ use skater::fit::{
 use skater::model::example::SteadyStraight;
 use skater::model::{Params, SimulatedUpperBody, StrokePlan, simulate};
 use skater::model_input::{InputOptions, Stance, straight_input, stroke_plans};
-use skater::recording::store::load;
 use skater::recording::synth::{SynthOptions, synthesize};
 use skater::recording::{Location, Recording};
 
@@ -38,6 +37,7 @@ fn session(seed: u64, noise: bool) -> Recording {
         speed_spread: 0.0,
         mocap: false,
         double_stance: None,
+        ..SynthOptions::default()
     })
     .unwrap()
 }
@@ -63,6 +63,7 @@ fn noisy_laps(seed: u64, straights: usize) -> Recording {
         speed_spread: 0.08,
         mocap: false,
         double_stance: None,
+        ..SynthOptions::default()
     })
     .unwrap()
 }
@@ -607,11 +608,16 @@ fn the_phase_of_the_simulated_vertical_motion_comes_back() {
 
 #[test]
 fn curvature_and_profile_intervals_agree_where_j_is_flat_between_k1_and_mu() {
-    // One straight at one speed (the bundled session's straight 0): J is flat along k1
-    // against μ, and the bounds (μ ≥ 0) end that valley. The profiles of J find k1 within
-    // [0.10, 0.36]; the curvature, profiled within the same bounds, finds the same interval
-    // (where its plain quadratic said NOT IDENTIFIABLE over [0.10, 0.60]).
-    let rec = load(&common::sample()).unwrap().0;
+    // One straight at one speed (a noisy synthetic lap of the spec's recipe): J is flat
+    // along k1 against μ, and the bounds (μ ≥ 0) end that valley. The profiles of J find k1
+    // within about [0.10, 0.36]; the curvature, profiled within the same bounds, finds the
+    // same interval (where its plain quadratic said NOT IDENTIFIABLE over [0.10, 0.60]).
+    let rec = synthesize(&SynthOptions {
+        seed: 1,
+        straights: 1,
+        ..SynthOptions::default()
+    })
+    .unwrap();
     let straights = straight_segments(
         &rec,
         rec.meta.params(),

@@ -218,7 +218,7 @@ fn an_output_that_is_an_input_is_refused_and_the_input_kept() {
     let s = sample_copy(dir.path());
     let before = std::fs::read(&s).unwrap();
     for args in [
-        vec!["plan", &s, "--straight", "0", "--out", &s],
+        vec!["plan", &s, "--straight", "1", "--out", &s],
         vec!["render", &s, "--time", "3", "--size", "64x36", "--out", &s],
     ] {
         let out = skater(&args);

@@ -284,7 +284,7 @@ fn a_motion_capture_session_goes_through_plan_fit_render_and_rerun() {
         "fit",
         &d("m.mcap"),
         "--straight",
-        "0",
+        "1",
         "--fit",
         "k1,mu",
         "--intervals",
@@ -292,7 +292,7 @@ fn a_motion_capture_session_goes_through_plan_fit_render_and_rerun() {
         "--input-replicates",
         "2",
     ]);
-    assert!(fit.contains("straight 0"), "{fit}");
+    assert!(fit.contains("straight 1"), "{fit}");
     let csv = run(&["export", &d("m.mcap"), "--csv", &d("csv")]);
     assert!(csv.contains("CSV files"), "{csv}");
     assert!(dir.path().join("csv/mocap_left_skate.csv").exists());
@@ -339,7 +339,7 @@ fn the_real_straight_imports_cleans_lightly_and_fits() {
         "{after_start} of {rows} samples removed after the first 50 ms ({removed} in all)"
     );
     for args in [
-        vec!["plan", o, "--straight", "0", "--out"],
+        vec!["plan", o, "--straight", "1", "--out"],
         vec!["fit", o, "--intervals", "curvature", "--json"],
     ] {
         let mut all: Vec<String> = args.iter().map(|s| s.to_string()).collect();
@@ -347,4 +347,32 @@ fn the_real_straight_imports_cleans_lightly_and_fits() {
         let result = skater(&all);
         assert!(result.status.success(), "{all:?}: {}", stderr(&result));
     }
+}
+
+#[test]
+#[ignore = "needs the public real straight: SKATER_P4_DIR=…/Speed-skating-optimization"]
+fn the_real_straight_lands_on_the_home_straight_with_one_straight_and_four_strokes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = common::p4_recording(dir.path()).expect("SKATER_P4_DIR");
+    let (rec, _) = load(&out).unwrap();
+    // A lab capture: turned and moved onto the home straight, the transform kept.
+    assert!(rec.meta.placement.is_some(), "no placement stored");
+    let straight = f64::from(skater::scene::rink::Rink::default().straight);
+    let body = &rec.mocap[&Location::Body];
+    for p in &body.v {
+        assert!(p[0].abs() < 2.0, "off the inner lane: {p:?}");
+        assert!(
+            (0.0..=straight).contains(&p[1]),
+            "off the home straight: {p:?}"
+        );
+    }
+    assert!(
+        body.v.last().unwrap()[1] > body.v[0][1] + 30.0,
+        "travels along +y"
+    );
+    let info = skater(&["info", out.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&info.stdout);
+    assert!(text.contains("straights: 1 "), "{text}");
+    assert!(text.contains(", 4 strokes"), "{text}");
+    assert!(text.contains("placed on the home straight"), "{text}");
 }

@@ -499,11 +499,11 @@ fn the_bundled_session_is_the_seeded_synthesis() {
     // The seeded synthesis as stored (times in nanoseconds), decoded again.
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("seed1.mcap");
-    save(&session(1, 3), &path).unwrap();
+    save(&synthesize(&SynthOptions::bundled()).unwrap(), &path).unwrap();
     let (expected, _) = load(&path).unwrap();
     assert!(
         rec == expected,
-        "regenerate with `skater synth --seed 1 --out recordings/sample.mcap`"
+        "regenerate with `skater synth --bundled --out recordings/sample.mcap`"
     );
     assert_same_streams(&expected, &rec);
 }

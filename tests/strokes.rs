@@ -295,6 +295,42 @@ fn the_command_writes_the_table_as_json_and_csv_and_refuses_a_missing_straight()
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.lines().count(), 1, "{err}");
+    // One message for a straight the recording lacks, with the valid range, in every
+    // command that takes one.
+    assert!(
+        err.contains("--straight 9: the recording has straights 1–3"),
+        "{err}"
+    );
+    let path = rec.to_string_lossy().into_owned();
+    for args in [
+        vec!["fit", &path, "--straight", "9"],
+        vec!["audit", &path, "--straight", "9"],
+        vec!["whatif", &path, "--straight", "9", "--set", "mu=+10%"],
+        vec![
+            "plan",
+            &path,
+            "--straight",
+            "9",
+            "--out",
+            "/nonexistent/p.json",
+        ],
+        vec!["strokes", &path, "--straight", "0"],
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_skater"))
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(
+            err.contains(&format!(
+                "--straight {}: the recording has straights 1–3",
+                args[3]
+            )),
+            "{args:?}: {err}"
+        );
+    }
 }
 
 #[cfg(feature = "app")]
@@ -308,7 +344,7 @@ fn the_overlays_are_drawn_off_screen_as_pictures_with_both_sides_in_their_colour
     let run = std::process::Command::new(env!("CARGO_BIN_EXE_skater"))
         .arg("strokes")
         .arg(&rec)
-        .args(["--straight", "0", "--png"])
+        .args(["--straight", "1", "--png"])
         .arg(&out)
         .output()
         .unwrap();
@@ -318,7 +354,7 @@ fn the_overlays_are_drawn_off_screen_as_pictures_with_both_sides_in_their_colour
         String::from_utf8_lossy(&run.stderr)
     );
     for quantity in Quantity::ALL {
-        let path = out.join(format!("straight0-{}.png", quantity.key()));
+        let path = out.join(format!("straight1-{}.png", quantity.key()));
         let picture = image::open(&path)
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
             .to_rgba8();

@@ -4,6 +4,7 @@
 use super::command::Command;
 use super::{Units, Viewer};
 use crate::scene::camera::CameraMode;
+use crate::scene::legend::Present;
 use egui::Ui;
 
 impl Viewer {
@@ -110,7 +111,13 @@ impl Viewer {
         ui.checkbox(&mut self.side_by_side.open, "Compare two straights")
             .on_hover_text("another straight of this or another recording beside this one: in the 3D view, the plots and a table of differences");
         ui.separator();
-        super::legend_toggles(ui, &mut self.view, false);
+        let k = self.straight;
+        let present = Present::of(
+            &self.session.replay,
+            self.session.ghost_of(k).is_some(),
+            self.side_by_side.open,
+        );
+        super::legend_toggles(ui, &mut self.view, false, &present);
         let v = &mut self.view;
         let mut whole = v.trail.is_none();
         if ui

@@ -8,7 +8,7 @@
 
 mod bookmarks;
 pub mod command;
-mod dialogs;
+pub mod dialogs;
 mod file_picker;
 mod fit_panel;
 mod frame_rate;
@@ -42,7 +42,7 @@ pub use window::{CLEAR_COLOR, ViewError, check_display, run};
 
 use crate::render::export;
 use crate::scene::camera::SmoothCamera;
-use crate::scene::legend::LEGEND;
+use crate::scene::legend::{LEGEND, Present};
 use crate::scene::{Beside, Scene, ViewOptions};
 use dialogs::Pending;
 use egui::Ui;
@@ -209,6 +209,9 @@ impl Viewer {
                 self.session = session;
                 self.side_by_side.forget_session();
                 self.straight = 0;
+                // A new recording starts with the default camera, not the last file's orbit.
+                self.view.camera = ViewOptions::default().camera;
+                self.view.orbit = ViewOptions::default().orbit;
                 self.message = None;
                 self.recent.push(path);
                 self.announce_warnings();
@@ -315,13 +318,15 @@ impl Viewer {
                 );
                 self.jump(seek);
             });
-        egui::CentralPanel::default()
+        let view = egui::CentralPanel::default()
             .frame(egui::Frame::NONE)
-            .show(ui, |ui| self.viewport_ui(ui, gpu));
+            .show(ui, |ui| self.viewport_ui(ui, gpu))
+            .response
+            .rect;
         let t = self.timeline.t;
-        let seek = (self.strokes_window).ui(&ctx, &self.session, self.straight, t);
+        let seek = (self.strokes_window).ui(&ctx, view, &self.session, self.straight, t);
         self.jump(seek);
-        let request = (self.side_by_side).ui(&ctx, &self.session, self.straight);
+        let request = (self.side_by_side).ui(&ctx, view, &self.session, self.straight);
         if request == Some(side_by_side::Request::PickRecording) {
             self.picking = Picking::SecondStraight;
             let folder = self.folder();
@@ -509,11 +514,12 @@ impl Viewer {
             second: second.as_ref(),
         };
         let mut scene = Scene::build_beside(&self.session.replay, t, &view, beside);
+        let present = Present::of(&self.session.replay, ghost.is_some(), second.is_some());
         let goal = scene.camera;
         scene.camera = self.camera.update(goal, ui.input(|i| i.stable_dt));
         let easing = (scene.camera.eye - goal.eye).length() > 1e-3;
         let response = viewport.show(ui, gpu, &scene);
-        legend_overlay(ui, response.rect, &mut self.view);
+        legend_overlay(ui, response.rect, &mut self.view, &present);
         self.frame_rate.record(ui.input(|i| i.time));
         if let Some(rate) = self.frame_rate.summary() {
             let corner = response.rect.right_top() + egui::vec2(-8.0, 6.0);
@@ -525,8 +531,23 @@ impl Viewer {
                 egui::Color32::from_gray(90),
             );
         }
-        let orbited =
-            viewport::orbit_from_input(&response, ui, &mut self.view.camera, &mut self.view.orbit);
+        let orbited = viewport::orbit_from_input(
+            &response,
+            ui,
+            (&mut self.view.camera, &mut self.view.orbit),
+            (scene.camera.eye, scene.focus),
+        );
+        // The camera in use, and how to change it.
+        ui.painter().text(
+            response.rect.left_top() + egui::vec2(8.0, 6.0),
+            egui::Align2::LEFT_TOP,
+            format!(
+                "camera: {} · drag to orbit · the View menu has the others",
+                self.view.camera.name()
+            ),
+            egui::FontId::proportional(13.0),
+            egui::Color32::from_gray(30),
+        );
         if easing || orbited {
             ui.ctx().request_repaint();
         }
@@ -535,7 +556,7 @@ impl Viewer {
 
 /// The legend in the 3D view's bottom left corner: each item's colour and short name
 /// (hover for the meaning in full), ticked where shown (the same list as the View menu).
-fn legend_overlay(ui: &mut Ui, rect: egui::Rect, view: &mut ViewOptions) {
+fn legend_overlay(ui: &mut Ui, rect: egui::Rect, view: &mut ViewOptions, present: &Present) {
     egui::Area::new(ui.scope_id().with("legend"))
         .pivot(egui::Align2::LEFT_BOTTOM)
         .fixed_pos(rect.left_bottom() + egui::vec2(8.0, -8.0))
@@ -544,15 +565,15 @@ fn legend_overlay(ui: &mut Ui, rect: egui::Rect, view: &mut ViewOptions) {
             egui::Frame::popup(ui.style()).show(ui, |ui| {
                 egui::CollapsingHeader::new("legend")
                     .default_open(true)
-                    .show(ui, |ui| legend_toggles(ui, view, true));
+                    .show(ui, |ui| legend_toggles(ui, view, true, present));
             });
         });
 }
 
-/// A tick box per legend item, in its colour: its short name (the meaning in full on hover)
-/// or its full name.
-pub(crate) fn legend_toggles(ui: &mut Ui, view: &mut ViewOptions, short: bool) {
-    for item in &LEGEND {
+/// A tick box per legend item that the view has (`present`), in its colour: its short name
+/// (the meaning in full on hover) or its full name.
+pub(crate) fn legend_toggles(ui: &mut Ui, view: &mut ViewOptions, short: bool, present: &Present) {
+    for item in LEGEND.iter().filter(|item| (item.present)(present)) {
         let [r, g, b, _] = item.color.map(|c| (c * 255.0) as u8);
         let name = if short { item.short } else { item.name };
         let text = egui::RichText::new(name).color(egui::Color32::from_rgb(r, g, b));

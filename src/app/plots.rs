@@ -4,7 +4,7 @@
 //! out every series of every plot at that time.
 
 use super::Units;
-use super::scrub::{CURSOR, round_step, tick_step};
+use super::scrub::{CURSOR, decimals, round_step, tick_step};
 use super::session::Session;
 use super::side_by_side::SecondSeries;
 use crate::compare::Measurement;
@@ -81,6 +81,23 @@ struct PlotSpec {
     curves: Vec<Curve>,
 }
 
+/// The step of a value axis `pixels` high over `span`: a round step with labels about 32
+/// pixels apart, but small enough for at least three marks on any plot.
+pub(crate) fn axis_step(span: f64, pixels: f32) -> f64 {
+    let step = round_step(span, pixels, 32.0);
+    if span / step >= 3.0 {
+        return step;
+    }
+    // The largest round step (1, 2 or 5 × 10ⁿ) that fits three times into the span.
+    let most = (span / 3.0).max(1e-12);
+    let magnitude = 10f64.powf(most.log10().floor());
+    [5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|m| m * magnitude)
+        .find(|s| *s <= most * (1.0 + 1e-12))
+        .unwrap_or(magnitude)
+}
+
 /// The plots beside the 3D view, and the time the pointer last hovered in one of them.
 #[derive(Debug, Default)]
 pub struct PlotsPanel {
@@ -123,9 +140,12 @@ impl PlotsPanel {
                     [major / 5.0, major, major * 10.0]
                 }))
                 .y_grid_spacer(uniform_grid_spacer(move |input| {
-                    let major = round_step(input.bounds.1 - input.bounds.0, height - 30.0, 32.0);
+                    let major = axis_step(input.bounds.1 - input.bounds.0, height - 30.0);
                     [major / 5.0, major, major * 10.0]
                 }))
+                // As many decimals as the marks' step needs: two marks never read alike.
+                .x_axis_formatter(|mark, _| format!("{:.*}", decimals(mark.step_size), mark.value))
+                .y_axis_formatter(|mark, _| format!("{:.*}", decimals(mark.step_size), mark.value))
                 .height(height)
                 .link_axis(group, [true, false])
                 .link_cursor(group, [true, false])
@@ -367,6 +387,23 @@ fn measured_curves(m: &Measurement, units: Units) -> (Vec<[f64; 2]>, Vec<Curve>)
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_value_axis_has_at_least_three_distinct_marks() {
+        // Speeds from 7.6 to 8.4 m/s in a low plot, forces over 1000 N in a tall one.
+        for (lo, hi, pixels) in [(7.6, 8.4, 50.0), (7.9, 8.1, 60.0), (0.0, 1000.0, 300.0)] {
+            let step = axis_step(hi - lo, pixels);
+            let first = (lo / step).ceil() as i64;
+            let last = (hi / step).floor() as i64;
+            let labels: Vec<String> = (first..=last)
+                .map(|k| format!("{:.*}", decimals(step), k as f64 * step))
+                .collect();
+            assert!(labels.len() >= 3, "{lo}–{hi}: {labels:?}");
+            let mut distinct = labels.clone();
+            distinct.dedup();
+            assert_eq!(distinct, labels, "marks reading alike");
+        }
+    }
 
     #[test]
     fn a_read_out_interpolates_and_says_nothing_outside_the_curve() {

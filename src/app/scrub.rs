@@ -293,9 +293,9 @@ pub fn round_step(span: f64, pixels: f32, spacing: f32) -> f64 {
         .unwrap_or(10.0 * magnitude)
 }
 
-/// Decimals that show a time on a grid of `step`.
-fn decimals(step: f64) -> usize {
-    (-step.log10().floor()).clamp(0.0, 3.0) as usize
+/// Decimals that show a value on a grid of `step` (each mark differently).
+pub(super) fn decimals(step: f64) -> usize {
+    (-step.log10().floor()).clamp(0.0, 4.0) as usize
 }
 
 /// Where the cursor is, in the words of a coach: time, lap, straight and stroke.

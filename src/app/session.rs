@@ -203,7 +203,13 @@ impl Session {
         let slot = self.strokes.get(k)?;
         Some(slot.get_or_init(|| {
             (self.replay.stroke_table(k, None)).map_or_else(
-                || Err(format!("no straight {k}")),
+                || {
+                    Err(crate::numbering::out_of_range(
+                        "straight",
+                        crate::numbering::number(k),
+                        self.replay.straights.len(),
+                    ))
+                },
                 |t| t.map_err(|e| e.to_string()),
             )
         }))

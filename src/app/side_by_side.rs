@@ -174,7 +174,7 @@ impl SideBySide {
         if !self.active() {
             return None;
         }
-        let m = self.straight;
+        let m = crate::numbering::number(self.straight);
         self.prepared(session, k)?;
         let Some((_, Ok(p))) = &self.prepared else {
             return None;
@@ -194,7 +194,14 @@ impl SideBySide {
     }
 
     /// Shows the window for A = straight `k`; returns what it asks of the app.
-    pub fn ui(&mut self, ctx: &egui::Context, session: &Session, k: usize) -> Option<Request> {
+    /// `area` is the 3D view's, between the panels: the window opens there.
+    pub fn ui(
+        &mut self,
+        ctx: &egui::Context,
+        area: egui::Rect,
+        session: &Session,
+        k: usize,
+    ) -> Option<Request> {
         if !self.open {
             return None;
         }
@@ -202,7 +209,7 @@ impl SideBySide {
         let mut request = None;
         egui::Window::new("Compare two straights")
             .open(&mut open)
-            .default_size([520.0, 360.0])
+            .default_rect(super::dialogs::opening_rect(area, [520.0, 360.0]))
             .show(ctx, |ui| request = self.contents(ui, session, k));
         self.open = open;
         request
@@ -210,7 +217,10 @@ impl SideBySide {
 
     fn contents(&mut self, ui: &mut Ui, session: &Session, k: usize) -> Option<Request> {
         let mut request = None;
-        ui.label(format!("A: straight {k} of this recording (the cursor's)"));
+        ui.label(format!(
+            "A: straight {} of this recording (the cursor's)",
+            crate::numbering::number(k)
+        ));
         ui.horizontal(|ui| {
             let from = match &self.source {
                 Source::ThisRecording => "this recording".to_owned(),
@@ -234,10 +244,14 @@ impl SideBySide {
             let n = self.replay(session).straights.len();
             self.straight = self.straight.min(n.saturating_sub(1));
             egui::ComboBox::from_label("B's straight")
-                .selected_text(format!("straight {}", self.straight))
+                .selected_text(format!(
+                    "straight {}",
+                    crate::numbering::number(self.straight)
+                ))
                 .show_ui(ui, |ui| {
                     for m in 0..n {
-                        ui.selectable_value(&mut self.straight, m, format!("straight {m}"));
+                        let label = format!("straight {}", crate::numbering::number(m));
+                        ui.selectable_value(&mut self.straight, m, label);
                     }
                 });
         });
@@ -332,7 +346,14 @@ impl BSide<'_> {
         match table {
             Some(Ok(t)) => Ok(t),
             Some(Err(why)) => Err(format!("B has no stroke table: {why}")),
-            None => Err(format!("B has no straight {m}")),
+            None => Err(format!(
+                "B: {}",
+                crate::numbering::out_of_range(
+                    "straight",
+                    crate::numbering::number(m),
+                    self.replay.straights.len()
+                )
+            )),
         }
     }
 }
@@ -349,7 +370,13 @@ fn prepare(
     let a_table = match session.strokes(k) {
         Some(Ok(t)) => t,
         Some(Err(why)) => return Err(format!("A has no stroke table: {why}")),
-        None => return Err(format!("no straight {k}")),
+        None => {
+            return Err(crate::numbering::out_of_range(
+                "straight",
+                crate::numbering::number(k),
+                session.replay.straights.len(),
+            ));
+        }
     };
     let a_kinematics = (session.measured_kinematics()).ok_or("A has no body positions")?;
     let b_table = b.table(m)?;

@@ -130,22 +130,17 @@ impl StrokesWindow {
 }
 
 /// A figure as the table shows it, by its unit.
-fn format_figure(name: &str, value: Option<f64>) -> String {
-    let Some(v) = value else {
-        return "–".into();
-    };
-    let digits = match name.rsplit('[').next() {
-        Some("rad]") => 3,
-        Some("N]") | Some("J]") => 0,
-        Some("deg]") => 1,
-        _ => 2,
-    };
-    format!("{v:.digits$}")
-}
-
 impl StrokesWindow {
     /// Shows the window for straight `k` with the cursor at `t`; returns a time to jump to.
-    pub fn ui(&mut self, ctx: &egui::Context, session: &Session, k: usize, t: f64) -> Option<f64> {
+    /// `area` is the 3D view's, between the panels: the window opens there.
+    pub fn ui(
+        &mut self,
+        ctx: &egui::Context,
+        area: egui::Rect,
+        session: &Session,
+        k: usize,
+        t: f64,
+    ) -> Option<f64> {
         if !self.open {
             return None;
         }
@@ -153,7 +148,7 @@ impl StrokesWindow {
         let mut seek = None;
         egui::Window::new("Strokes")
             .open(&mut open)
-            .default_size([820.0, 440.0])
+            .default_rect(super::dialogs::opening_rect(area, [820.0, 440.0]))
             .show(ctx, |ui| {
                 ui.horizontal(|ui| {
                     ui.selectable_value(&mut self.tab, Tab::Table, "Table");
@@ -210,7 +205,7 @@ impl StrokesWindow {
     }
 
     /// A column's header: its name, clicked to sort by it (again: the other way).
-    fn header(&mut self, ui: &mut Ui, column: Column, name: &str) {
+    fn header(&mut self, ui: &mut Ui, column: Column, name: &str, help: &str) {
         let arrow = match self.sort {
             Some((c, true)) if c == column => " (desc)",
             Some((c, false)) if c == column => " (asc)",
@@ -220,7 +215,7 @@ impl StrokesWindow {
             egui::Button::new(RichText::new(format!("{name}{arrow}")).strong()).frame(false);
         if ui
             .add(button)
-            .on_hover_text("sort by this column")
+            .on_hover_text(format!("{help}\nclick to sort by this column"))
             .clicked()
         {
             self.sort = match self.sort {
@@ -234,7 +229,7 @@ impl StrokesWindow {
         let mut seek = None;
         ui.label(format!(
             "straight {} ({:.2}–{:.2} s), strokes from {}; each stroke's model figures under it; * cut by the straight's ends (left out of the means)",
-            table.index, table.t0, table.t1, table.segmentation.description()
+            crate::numbering::number(table.index), table.t0, table.t1, table.segmentation.description()
         ));
         egui::ScrollArea::both().show(ui, |ui| {
             egui::Grid::new("stroke table")
@@ -242,10 +237,10 @@ impl StrokesWindow {
                 .spacing([10.0, 2.0])
                 .show(ui, |ui| {
                     ui.label("");
-                    self.header(ui, Column::Side, "side");
-                    self.header(ui, Column::Start, "start [s]");
-                    for (f, name) in Figures::NAMES.iter().enumerate() {
-                        self.header(ui, Column::Figure(f), name);
+                    self.header(ui, Column::Side, "side", "the skate on the ice");
+                    self.header(ui, Column::Start, "start [s]", "the stroke's first moment");
+                    for (f, reading) in Figures::READINGS.iter().enumerate() {
+                        self.header(ui, Column::Figure(f), &reading.heading(), reading.help);
                     }
                     ui.end_row();
                     for i in self.order(table) {
@@ -259,8 +254,8 @@ impl StrokesWindow {
                             RichText::new(s.side.name()).color(side_color(s.side)),
                             RichText::new(format!("{:.2}", s.start)),
                         ];
-                        for (name, v) in Figures::NAMES.iter().zip(s.figures.values()) {
-                            cells.push(RichText::new(format_figure(name, v)));
+                        for (reading, v) in Figures::READINGS.iter().zip(s.figures.values()) {
+                            cells.push(RichText::new(reading.format(v)));
                         }
                         let mut clicked = false;
                         for cell in cells {
@@ -274,8 +269,8 @@ impl StrokesWindow {
                             ui.label("");
                             ui.weak("model");
                             ui.weak(format!("{:.2}", m.start));
-                            for (name, v) in Figures::NAMES.iter().zip(m.figures.values()) {
-                                ui.weak(format_figure(name, v));
+                            for (reading, v) in Figures::READINGS.iter().zip(m.figures.values()) {
+                                ui.weak(reading.format(v));
                             }
                             ui.end_row();
                         }
@@ -296,10 +291,10 @@ impl StrokesWindow {
                             ui.label(RichText::new("mean ± SD").color(side_color(side)));
                             ui.label(format!("n = {}", side_stats.count));
                             let (mean, sd) = (side_stats.mean.values(), side_stats.sd.values());
-                            for ((f, m), s) in Figures::NAMES.iter().zip(mean).zip(sd) {
+                            for ((f, m), s) in Figures::READINGS.iter().zip(mean).zip(sd) {
                                 let text = match (m, s) {
                                     (Some(_), Some(_)) if side_stats.count > 0 => {
-                                        format!("{} ± {}", format_figure(f, m), format_figure(f, s))
+                                        format!("{} ± {}", f.format(m), f.format(s))
                                     }
                                     _ => "–".into(),
                                 };

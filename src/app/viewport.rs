@@ -9,7 +9,9 @@
 
 use crate::render::{Renderer, SceneDraws, paint_labels};
 use crate::scene::Scene;
-use crate::scene::camera::{CameraMode, Orbit};
+use crate::scene::camera::{
+    CameraMode, MAX_DISTANCE, MAX_ELEVATION, MIN_DISTANCE, MIN_ELEVATION, Orbit,
+};
 use egui_wgpu::RenderState;
 
 /// The renderer for the window's format.
@@ -58,31 +60,32 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
     }
 }
 
-/// Turns a drag or scroll over the viewport into orbit changes (switching to the orbit
-/// camera); returns whether anything changed.
+/// Turns a drag or scroll over the viewport into orbit changes around `skater`; returns
+/// whether anything changed. Another camera becomes the orbit camera from where its eye is
+/// (`eye`, the pose on screen), so that the view turns instead of jumping.
 pub fn orbit_from_input(
     response: &egui::Response,
     ui: &egui::Ui,
-    mode: &mut CameraMode,
-    orbit: &mut Orbit,
+    (mode, orbit): (&mut CameraMode, &mut Orbit),
+    (eye, skater): (glam::Vec3, glam::Vec3),
 ) -> bool {
-    let mut changed = false;
-    if response.dragged() {
-        let d = response.drag_delta();
-        if d != egui::Vec2::ZERO {
-            *mode = CameraMode::Orbit;
-            orbit.azimuth -= d.x * 0.01;
-            orbit.elevation = (orbit.elevation + d.y * 0.01).clamp(0.05, 1.5);
-            changed = true;
-        }
+    let drag = Some(response.drag_delta()).filter(|d| response.dragged() && *d != egui::Vec2::ZERO);
+    let scroll =
+        Some(ui.input(|i| i.smooth_scroll_delta.y)).filter(|s| response.hovered() && *s != 0.0);
+    if drag.is_none() && scroll.is_none() {
+        return false;
     }
-    if response.hovered() {
-        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-        if scroll != 0.0 {
-            *mode = CameraMode::Orbit;
-            orbit.distance = (orbit.distance * (-scroll * 0.002).exp()).clamp(2.0, 80.0);
-            changed = true;
-        }
+    if *mode != CameraMode::Orbit {
+        *mode = CameraMode::Orbit;
+        *orbit = Orbit::through(eye, skater);
     }
-    changed
+    if let Some(d) = drag {
+        orbit.azimuth -= d.x * 0.01;
+        orbit.elevation = (orbit.elevation + d.y * 0.01).clamp(MIN_ELEVATION, MAX_ELEVATION);
+    }
+    if let Some(scroll) = scroll {
+        orbit.distance =
+            (orbit.distance * (-scroll * 0.002).exp()).clamp(MIN_DISTANCE, MAX_DISTANCE);
+    }
+    true
 }

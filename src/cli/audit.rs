@@ -15,7 +15,8 @@ use std::path::PathBuf;
 #[derive(Args)]
 pub struct AuditArgs {
     recording: PathBuf,
-    /// Only this straight (0-based); default: every straight.
+    /// Only this straight (numbered from 1, as `skater info` lists them); default: every
+    /// straight.
     #[arg(long)]
     straight: Option<usize>,
     /// Constants for the losses and the model run, NAME=VALUE (mass, alpha, k1, mu; absolute
@@ -45,7 +46,7 @@ pub fn audit(args: AuditArgs) -> Result<(), Failure> {
     let stance = args.stance.fixed_stance()?;
     let count = skater::model_input::straights(&rec).len();
     let indices: Vec<usize> = match args.straight {
-        Some(k) => vec![k],
+        Some(n) => vec![super::straight_index("--straight", n, count)?],
         None => (0..count).collect(),
     };
     if indices.is_empty() {
@@ -60,7 +61,13 @@ pub fn audit(args: AuditArgs) -> Result<(), Failure> {
         .zip(audit_straights(&rec, &indices, stance, &params))
     {
         let audit = audit
-            .with_context(|| format!("{}: straight {k}", args.recording.display()))
+            .with_context(|| {
+                format!(
+                    "{}: straight {}",
+                    args.recording.display(),
+                    skater::numbering::number(*k)
+                )
+            })
             .map_err(Failure::input)?;
         print_audit(&audit);
         straights.push(audit);

@@ -23,10 +23,11 @@ use std::path::PathBuf;
 #[derive(Args)]
 pub struct FitArgs {
     recording: PathBuf,
-    /// Fit one straight only.
+    /// Fit one straight only (numbered from 1, as `skater info` lists them).
     #[arg(long, conflicts_with = "stroke")]
     straight: Option<usize>,
-    /// Fit one stroke only (numbered over the session), from the measured state at its start.
+    /// Fit one stroke only (numbered from 1 over the session), from the measured state at
+    /// its start.
     #[arg(long)]
     stroke: Option<usize>,
     /// Fit all straights together (their laps' different speeds separate k1 from mu).
@@ -199,14 +200,22 @@ fn fitted_switch(
     Ok(SwitchRule::Shift(best.0))
 }
 
-fn scope(args: &FitArgs) -> Scope {
-    match (args.strokes, args.stroke, args.straight, args.joint) {
-        (true, _, _, _) => Scope::Strokes,
-        (_, Some(k), _, _) => Scope::Stroke(k),
-        (_, _, Some(k), _) => Scope::Straight(k),
-        (_, _, _, true) => Scope::Joint,
-        _ => Scope::EachStraight,
-    }
+/// What to fit; straight and stroke numbers (counted from 1) become indices, a straight
+/// the recording lacks is refused with the valid range.
+fn scope(args: &FitArgs, straight_count: usize) -> Result<Scope, Failure> {
+    Ok(
+        match (args.strokes, args.stroke, args.straight, args.joint) {
+            (true, _, _, _) => Scope::Strokes,
+            (_, Some(n), _, _) => Scope::Stroke(n.checked_sub(1).ok_or_else(|| {
+                Failure::input(anyhow!("--stroke 0: strokes are counted from 1"))
+            })?),
+            (_, _, Some(n), _) => {
+                Scope::Straight(super::straight_index("--straight", n, straight_count)?)
+            }
+            (_, _, _, true) => Scope::Joint,
+            _ => Scope::EachStraight,
+        },
+    )
 }
 
 pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
@@ -233,7 +242,7 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
     };
     let mut rec = open(&args.recording)?;
     let request = FitRequest {
-        scope: scope(&args),
+        scope: scope(&args, straights(&rec).len())?,
         constants: free,
         options: FitOptions {
             starts: args.starts.into(),
@@ -273,7 +282,10 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
         .map_err(|e| Failure::input(anyhow!("{}: {e}", args.recording.display())))?;
     progress.finish_and_clear();
     for (k, e) in &fitted.left_out {
-        eprintln!("warning: straight {k}: no model input ({e}); left out");
+        eprintln!(
+            "warning: straight {}: no model input ({e}); left out",
+            skater::numbering::number(*k)
+        );
     }
     print_tables(&fitted.report.segments);
     let report = &fitted.report;
@@ -332,9 +344,8 @@ fn print_tables(reports: &[SegmentReport]) {
             })
             .collect();
         say!(
-            "  {} {} ({:.2}–{:.2} s, {} strokes): {}",
-            r.kind,
-            r.index,
+            "  {} ({:.2}–{:.2} s, {} strokes): {}",
+            part(&r.kind, r.index),
             r.t0,
             r.t1,
             r.strokes,
@@ -352,9 +363,8 @@ fn print_tables(reports: &[SegmentReport]) {
             .map(|(v, q)| format!("{v:.4} ({q:.1} %)"))
             .collect();
         say!(
-            "  {} {}: {}  J {:.3e}  χ² {:.3}",
-            r.kind,
-            r.index,
+            "  {}: {}  J {:.3e}  χ² {:.3}",
+            part(&r.kind, r.index),
             cells.join("  "),
             r.j,
             r.chi2
@@ -364,9 +374,8 @@ fn print_tables(reports: &[SegmentReport]) {
     for r in reports {
         let p = &r.power;
         say!(
-            "  {} {}: {:.0}  {:.0}  {:.0}  {:.0}/{:.0}/{:.0} %",
-            r.kind,
-            r.index,
+            "  {}: {:.0}  {:.0}  {:.0}  {:.0}/{:.0}/{:.0} %",
+            part(&r.kind, r.index),
             p.p_h,
             p.p_h_abs,
             p.p_w,
@@ -374,5 +383,14 @@ fn print_tables(reports: &[SegmentReport]) {
             100.0 * p.split.y,
             100.0 * p.split.z
         );
+    }
+}
+
+/// What a fitted part is called in text: `straight 2`, `stroke 5` (counted from 1), or its
+/// kind alone for the whole session.
+fn part(kind: &str, index: usize) -> String {
+    match kind {
+        "straight" | "stroke" => format!("{kind} {}", skater::numbering::number(index)),
+        other => other.to_owned(),
     }
 }

@@ -8,6 +8,7 @@ use skater::model::Side;
 use skater::recording::clean::CleanOptions;
 use skater::recording::import::map::{Frame, ImportMap, Source, SourceKind, StreamMap, Value};
 use skater::recording::import::{RawStream, add_streams, read_rows};
+use skater::recording::placement;
 use skater::recording::store::save;
 use skater::recording::{Location, Recording, SessionMeta, StreamId};
 use std::path::PathBuf;
@@ -52,6 +53,12 @@ pub struct ImportArgs {
     /// With --frame: offset X,Y,Z [m] added after rotating.
     #[arg(long, value_name = "X,Y,Z", requires = "frame")]
     frame_offset: Option<String>,
+    /// Keep a lab capture's positions in the lab's frame. Without it, motion capture from a
+    /// lab file (C3D, MATLAB) that gives no frame is placed on the home straight (its
+    /// direction of travel along the straight, centred on it), the transform stored in the
+    /// recording and shown by `skater info`.
+    #[arg(long)]
+    lab_frame: bool,
     /// iGPS upper-body track, `t,x,y,z`.
     #[arg(long, value_name = "CSV")]
     igps_body: Option<PathBuf>,
@@ -281,6 +288,7 @@ pub fn import(args: ImportArgs) -> Result<(), Failure> {
             rink: String::new(),
             setup: String::new(),
             notes: String::new(),
+            leg_length: 0.0,
             sources: vec![c3d_source(&args, file.clone())?],
         }),
         (None, None) => None,
@@ -361,6 +369,17 @@ pub fn import(args: ImportArgs) -> Result<(), Failure> {
     };
     add_streams(&mut rec, streams, &options, args.accuracy);
     rec.events.sort_by(|a, b| a.t().total_cmp(&b.t()));
+    let unplaced_lab_file = map.as_ref().is_some_and(|m| {
+        (m.sources.iter()).any(|s| s.kind != SourceKind::Csv)
+            && m.sources.iter().all(|s| s.frame.is_none())
+    });
+    if unplaced_lab_file && !args.lab_frame && placement::is_lab_capture(&rec) {
+        let straight = f64::from(skater::scene::rink::Rink::default().straight);
+        if let Some(frame) = placement::home_straight_placement(&rec, straight) {
+            placement::place(&mut rec, frame);
+            say!("{}", placement::describe(&frame));
+        }
+    }
     save(&rec, &args.out).map_err(Failure::other)?;
     for (name, r) in &rec.reports {
         say!("{name}: {r}");

@@ -60,6 +60,13 @@ enum Command {
     Listen(rerun::ListenArgs),
 }
 
+/// The index of the straight that `flag` numbers `number` (counted from 1, as every text
+/// counts them) among `count`, or the one message with the valid range.
+pub(crate) fn straight_index(flag: &str, number: usize, count: usize) -> Result<usize, Failure> {
+    skater::numbering::index_as(flag, "straight", number, count)
+        .map_err(|e| Failure::input(anyhow::anyhow!(e)))
+}
+
 /// A failed command: its message and exit code (2 for bad input, 1 otherwise).
 pub struct Failure {
     code: u8,

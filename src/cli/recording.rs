@@ -4,7 +4,6 @@ use super::Failure;
 use anyhow::{Context, anyhow};
 use clap::Args;
 use skater::model::StrokePlan;
-use skater::model::example::SteadyStraight;
 use skater::recording::import::export_csv;
 use skater::recording::store::{load, save};
 use skater::recording::synth::{SynthOptions, synthesize};
@@ -36,9 +35,14 @@ pub struct SynthArgs {
     /// Exact samples: no noise, gaps, outliers or drift.
     #[arg(long)]
     ideal: bool,
-    /// Relative spread of the straights' speeds (e.g. 0.06 for ±6 %).
-    #[arg(long, default_value_t = 0.0)]
-    speed_spread: f64,
+    /// Relative spread of the straights' speeds (e.g. 0.06 for ±6 %; default 0, with
+    /// --bundled 0.08).
+    #[arg(long)]
+    speed_spread: Option<f64>,
+    /// Start from the bundled session's recipe (`recordings/sample.mcap`: a technique within
+    /// a leg's reach, speeds spread ±8 %); the other flags change it from there.
+    #[arg(long)]
+    bundled: bool,
     /// Measure with motion capture (100 Hz markers) instead of iGPS and LPM.
     #[arg(long)]
     mocap: bool,
@@ -49,6 +53,23 @@ pub struct SynthArgs {
     /// The double stance before and after each change [s].
     #[arg(long, default_value = "0.10:0.12", requires = "double_stance")]
     overlap: String,
+    /// Stroke time T [s] (default: the recipe of docs/model.md, 1.4 s).
+    #[arg(long)]
+    stroke_time: Option<f64>,
+    /// The blade's outward heading θ in every stroke [rad] (default 0.16).
+    #[arg(long)]
+    theta: Option<f64>,
+    /// Mean height of the body point B above the ice, z_ave [m] (default 1.1).
+    #[arg(long)]
+    height: Option<f64>,
+    /// The skate's distance to the outside of B at touchdown, v at the stroke start [m]
+    /// (default 0.15).
+    #[arg(long)]
+    v_start: Option<f64>,
+    /// The synthetic athlete's leg length, hip joint to the ice [m], stored in the
+    /// recording's metadata (default 1.05).
+    #[arg(long, default_value_t = skater::recording::DEFAULT_LEG_LENGTH)]
+    leg_length: f64,
 }
 
 /// Describe a recording: sensors, rates, coverage, gaps, cleaning, strokes, straights.
@@ -83,17 +104,42 @@ fn overlap(text: &str) -> Result<(f64, f64), Failure> {
 }
 
 pub fn synth(args: SynthArgs) -> Result<(), Failure> {
-    let mut recipe = SteadyStraight::default();
+    let base = if args.bundled {
+        SynthOptions::bundled()
+    } else {
+        SynthOptions::default()
+    };
+    let mut recipe = base.recipe;
+    let speed_spread = args.speed_spread.unwrap_or(base.speed_spread);
     let p = &mut recipe.params;
     p.k1 = args.k1.unwrap_or(p.k1);
     p.mu = args.mu.unwrap_or(p.mu);
     p.alpha = args.alpha.unwrap_or(p.alpha);
     p.mass = args.mass.unwrap_or(p.mass);
+    recipe.duration = args.stroke_time.unwrap_or(recipe.duration);
+    recipe.theta = args.theta.unwrap_or(recipe.theta);
+    recipe.z_ave = args.height.unwrap_or(recipe.z_ave);
+    recipe.v_start = args.v_start.unwrap_or(recipe.v_start);
+    for (flag, value, range) in [
+        ("--stroke-time", recipe.duration, 0.5..=3.0),
+        ("--theta", recipe.theta, 0.0..=0.5),
+        ("--height", recipe.z_ave, 0.5..=1.5),
+        ("--v-start", recipe.v_start, -0.3..=0.6),
+        ("--leg-length", args.leg_length, 0.5..=1.5),
+    ] {
+        if !range.contains(&value) {
+            return Err(Failure::input(anyhow!(
+                "{flag}: must lie in [{}, {}], got {value}",
+                range.start(),
+                range.end()
+            )));
+        }
+    }
     recipe
         .plan()
         .validate()
         .map_err(|e| Failure::input(anyhow!("{}", e.to_string().replace("params.", "--"))))?;
-    if !(args.speed_spread.is_finite() && (0.0..0.5).contains(&args.speed_spread)) {
+    if !(speed_spread.is_finite() && (0.0..0.5).contains(&speed_spread)) {
         return Err(Failure::input(anyhow!(
             "--speed-spread: must lie in [0, 0.5)"
         )));
@@ -103,8 +149,9 @@ pub fn synth(args: SynthArgs) -> Result<(), Failure> {
         straights: args.straights.into(),
         recipe,
         noise: !args.ideal,
-        speed_spread: args.speed_spread,
+        speed_spread,
         mocap: args.mocap,
+        leg_length: args.leg_length,
         double_stance: match args.double_stance {
             true => Some(overlap(&args.overlap)?),
             false => None,
@@ -153,7 +200,21 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
         m.mass,
         m.max_gap
     );
-    let straights = rec.straights();
+    say!(
+        "  leg length: {:.2} m{}",
+        m.leg(),
+        if m.leg_length > 0.0 {
+            ""
+        } else {
+            " (not in the recording: the default)"
+        }
+    );
+    if let Some(frame) = &m.placement {
+        say!("  frame: {}", skater::recording::placement::describe(frame));
+    }
+    // The straights and strokes that fit, audit, strokes and the app use: stored events,
+    // else found in the measurement.
+    let straights = skater::model_input::straights(&rec);
     let spans = if straights.is_empty() {
         rec.time_range().into_iter().collect()
     } else {
@@ -206,15 +267,31 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
             seg.positions.len()
         );
     }
-    let strokes = rec.strokes();
-    say!("  strokes: {}", strokes.len());
-    say!("  straights: {}", straights.len());
-    for (k, (t0, t1)) in straights.iter().enumerate() {
-        let n = strokes
-            .iter()
-            .filter(|(t, _)| (*t0..*t1).contains(t))
-            .count();
-        say!("    {k}: {t0:.2}–{t1:.2} s, {n} strokes");
+    let how = skater::model_input::Segmentation::best(&rec);
+    let found = |store: bool| {
+        if store {
+            "stored"
+        } else {
+            "found in the measurement"
+        }
+    };
+    let per_straight: Vec<usize> = (straights.iter())
+        .map(|&(t0, t1)| {
+            skater::model_input::stroke_starts(&rec, t0, t1, how).map_or(0, |s| s.len())
+        })
+        .collect();
+    say!(
+        "  strokes: {} (from {})",
+        per_straight.iter().sum::<usize>(),
+        how.description()
+    );
+    say!(
+        "  straights: {} ({})",
+        straights.len(),
+        found(!rec.straights().is_empty())
+    );
+    for (k, ((t0, t1), n)) in straights.iter().zip(&per_straight).enumerate() {
+        say!("    {}: {t0:.2}–{t1:.2} s, {n} strokes", k + 1);
     }
     let bookmarks = rec
         .events
@@ -305,8 +382,8 @@ fn write_plan(plan: &StrokePlan, path: &Path) -> Result<(), Failure> {
 #[derive(Args)]
 pub struct PlanArgs {
     recording: PathBuf,
-    /// Straight index (see `skater info`).
-    #[arg(long, default_value_t = 0)]
+    /// The straight (numbered from 1, as `skater info` lists them).
+    #[arg(long, default_value_t = 1)]
     straight: usize,
     /// Output stroke plan (JSON).
     #[arg(long)]
@@ -332,15 +409,12 @@ pub enum SegmentationArg {
 pub fn plan(args: PlanArgs) -> Result<(), Failure> {
     use skater::model::SimulatedUpperBody;
     use skater::model_input::{InputOptions, Segmentation, Vertical, session_input, straights};
+    skater::files::not_an_input(&args.out, &[&args.recording])
+        .map_err(|e| Failure::input(anyhow!(e)))?;
     let rec = open(&args.recording)?;
     let spans = straights(&rec);
-    let Some(&(t0, t1)) = spans.get(args.straight) else {
-        return Err(Failure::input(anyhow!(
-            "--straight {}: the recording has {} straights",
-            args.straight,
-            spans.len()
-        )));
-    };
+    let k = super::straight_index("--straight", args.straight, spans.len())?;
+    let (t0, t1) = spans[k];
     let mut options = InputOptions::new(rec.meta.params());
     options.stance = args.stance.fixed_stance()?;
     options.segmentation = args.segmentation.map(|s| match s {
@@ -356,11 +430,9 @@ pub fn plan(args: PlanArgs) -> Result<(), Failure> {
         }
         options.vertical = Vertical::Simulated(SimulatedUpperBody::with_amplitude(amplitude));
     }
-    let input = (session_input(&rec, &spans, &options).swap_remove(args.straight))
+    let input = (session_input(&rec, &spans, &options).swap_remove(k))
         .with_context(|| format!("{}: straight {}", args.recording.display(), args.straight))
         .map_err(Failure::input)?;
-    skater::files::not_an_input(&args.out, &[&args.recording])
-        .map_err(|e| Failure::input(anyhow!(e)))?;
     write_plan(&input.plan, &args.out)?;
     say!(
         "straight {} ({t0:.2}–{t1:.2} s): {} strokes from {:?}; wrote {}",

@@ -132,7 +132,10 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
     }
     for (k, s) in replay.straights.iter().enumerate() {
         if let Err(e) = &s.run {
-            eprintln!("warning: straight {k}: no model run ({e}); showing the measurement only");
+            eprintln!(
+                "warning: straight {}: no model run ({e}); showing the measurement only",
+                skater::numbering::number(k)
+            );
         }
     }
     let view = ViewOptions {

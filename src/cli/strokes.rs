@@ -16,7 +16,8 @@ use std::path::{Path, PathBuf};
 #[derive(Args)]
 pub struct StrokesArgs {
     recording: PathBuf,
-    /// Only this straight (0-based); default: every straight.
+    /// Only this straight (numbered from 1, as `skater info` lists them); default: every
+    /// straight.
     #[arg(long)]
     straight: Option<usize>,
     /// Write the table as CSV here (units in the header).
@@ -36,7 +37,8 @@ pub struct StrokesArgs {
     /// Compare with a straight of this recording (the same file for two of its straights).
     #[arg(long)]
     against: Option<PathBuf>,
-    /// The straight of `--against` (default: the one of `--straight`, else 0).
+    /// The straight of `--against` (numbered from 1; default: the one of `--straight`, else
+    /// the first).
     #[arg(long)]
     against_straight: Option<usize>,
 }
@@ -58,12 +60,18 @@ impl From<SegmentationArg> for Segmentation {
     }
 }
 
+/// The stroke table of the straight at `k` (an index checked by [`super::straight_index`]).
 fn table(replay: &Replay, k: usize, how: Option<Segmentation>) -> Result<StraightStrokes, Failure> {
-    let n = replay.straights.len();
     replay
         .stroke_table(k, how)
-        .ok_or_else(|| Failure::input(anyhow!("--straight {k}: the recording has {n} straights")))?
-        .with_context(|| format!("straight {k}"))
+        .ok_or_else(|| {
+            Failure::input(anyhow!(skater::numbering::out_of_range(
+                "straight",
+                skater::numbering::number(k),
+                replay.straights.len()
+            )))
+        })?
+        .with_context(|| format!("straight {}", skater::numbering::number(k)))
         .map_err(Failure::input)
 }
 
@@ -74,7 +82,10 @@ pub fn strokes(args: StrokesArgs) -> Result<(), Failure> {
     }
     let how = args.segmentation.map(Segmentation::from);
     let replay = Replay::new(open(&args.recording)?);
-    let indices: Vec<usize> = match args.straight {
+    let straight = (args.straight)
+        .map(|n| super::straight_index("--straight", n, replay.straights.len()))
+        .transpose()?;
+    let indices: Vec<usize> = match straight {
         Some(k) => vec![k],
         None => (0..replay.straights.len()).collect(),
     };
@@ -92,8 +103,11 @@ pub fn strokes(args: StrokesArgs) -> Result<(), Failure> {
     }
     if let Some(path) = &args.against {
         let other = Replay::new(open(path)?);
-        let k = args.straight.unwrap_or(0);
-        let m = args.against_straight.unwrap_or(k);
+        let k = straight.unwrap_or(0);
+        let m = match args.against_straight {
+            Some(n) => super::straight_index("--against-straight", n, other.straights.len())?,
+            None => k,
+        };
         let b = table(&other, m, how)?;
         let a = tables
             .iter()
@@ -141,12 +155,16 @@ fn write_pictures(replay: &Replay, tables: &[StraightStrokes], dir: &Path) -> Re
             let drawn = overlay(quantity, table, measured.as_ref(), run, plan);
             let title = format!(
                 "straight {}: {} over each complete stroke; measured solid, model dashed; thick: mean, thin: ±SD and each stroke",
-                table.index,
+                skater::numbering::number(table.index),
                 quantity.label()
             );
             let picture = skater::app::stroke_curves::picture(&mut offscreen, &drawn, &title)
                 .map_err(Failure::other)?;
-            let path = dir.join(format!("straight{}-{}.png", table.index, quantity.key()));
+            let path = dir.join(format!(
+                "straight{}-{}.png",
+                skater::numbering::number(table.index),
+                quantity.key()
+            ));
             skater::render::export::save_png(&picture, &path)
                 .with_context(|| format!("cannot write {}", path.display()))
                 .map_err(Failure::other)?;
@@ -168,50 +186,47 @@ fn cell(v: Option<f64>, decimals: usize) -> String {
     v.map_or_else(|| "–".into(), |v| format!("{v:.decimals$}"))
 }
 
+/// The figures the terminal table shows, as indices into [`Figures::READINGS`]: duration,
+/// glide, push-off, both skates on the ice, push-off angle, mean skate force, work, end speed.
+const TABLE_FIGURES: [usize; 8] = [0, 2, 3, 4, 1, 5, 8, 9];
+
 fn print_table(t: &StraightStrokes) {
+    use skater::numbering::number;
+    use skater::strokes::Figures;
     say!(
         "straight {} ({:.2}–{:.2} s), strokes from {}; model in brackets; * incomplete (cut by the straight's ends, not in the means)",
-        t.index,
+        number(t.index),
         t.t0,
         t.t1,
         t.segmentation.description()
     );
-    say!(
-        "{:>3} {:<5} {:>7} {:>15} {:>13} {:>13} {:>11} {:>15} {:>13} {:>15} {:>13}",
-        "#",
-        "side",
-        "start s",
-        "duration s",
-        "glide s",
-        "push-off s",
-        "double s",
-        "θ take-off rad",
-        "f_n mean N",
-        "work J",
-        "end speed m/s"
-    );
-    let pair = |m: Option<f64>, model: Option<f64>, d: usize| {
-        format!("{} ({})", cell(m, d), cell(model, d))
-    };
+    let readings = TABLE_FIGURES.map(|f| Figures::READINGS[f]);
+    let widths = readings.map(|r| r.heading().chars().count().max(15));
+    let mut header = format!("{:>6} {:<5} {:>9}", "stroke", "side", "start [s]");
+    for (r, w) in readings.iter().zip(widths) {
+        header += &format!(" {:>w$}", r.heading());
+    }
+    say!("{header}");
     for (k, row) in t.strokes.iter().enumerate() {
         let (m, model) = (&row.measured, row.model.as_ref().map(|s| &s.figures));
-        let f = &m.figures;
-        let get = |g: fn(&skater::strokes::Figures) -> Option<f64>| model.and_then(g);
-        say!(
-            "{:>3} {:<5} {:>7.2} {:>15} {:>13} {:>13} {:>11} {:>15} {:>13} {:>15} {:>13}",
-            format!("{k}{}", if m.complete { "" } else { "*" }),
+        let (values, model_values) = (m.figures.values(), model.map(|f| f.values()));
+        let mut line = format!(
+            "{:>6} {:<5} {:>9.2}",
+            format!("{}{}", number(k), if m.complete { "" } else { "*" }),
             m.side.name(),
-            m.start,
-            pair(Some(f.duration), model.map(|x| x.duration), 2),
-            pair(f.glide, get(|x| x.glide), 2),
-            pair(f.push_off, get(|x| x.push_off), 2),
-            cell(f.double_stance, 2),
-            pair(f.theta_takeoff, get(|x| x.theta_takeoff), 3),
-            pair(f.f_n_mean, get(|x| x.f_n_mean), 0),
-            pair(f.work, get(|x| x.work), 0),
-            pair(f.speed_end, get(|x| x.speed_end), 2),
+            m.start
         );
+        for ((&f, r), w) in TABLE_FIGURES.iter().zip(&readings).zip(widths) {
+            let cell = match model_values {
+                // Double stance is measured only: the model has one skate on the ice.
+                Some(mv) if f != 4 => format!("{} ({})", r.format(values[f]), r.format(mv[f])),
+                _ => r.format(values[f]),
+            };
+            line += &format!(" {cell:>w$}");
+        }
+        say!("{line}");
     }
+    let [duration, angle, work] = [0, 1, 8].map(|f| Figures::READINGS[f]);
     for (name, m, model) in [
         ("left", &t.measured.left, t.model.as_ref().map(|s| &s.left)),
         (
@@ -221,16 +236,16 @@ fn print_table(t: &StraightStrokes) {
         ),
     ] {
         say!(
-            "  {name}: {} complete strokes, duration {} ± {} s, θ take-off {} ± {} rad, work {} ± {} J (model {} ± {} J)",
+            "  {name}: {} complete strokes, duration {} ± {} s, push-off angle {} ± {}°, work {} ± {} J (model {} ± {} J)",
             m.count,
-            cell(Some(m.mean.duration), 3),
-            cell(Some(m.sd.duration), 3),
-            cell(m.mean.theta_takeoff, 3),
-            cell(m.sd.theta_takeoff, 3),
-            cell(m.mean.work, 0),
-            cell(m.sd.work, 0),
-            cell(model.and_then(|s| s.mean.work), 0),
-            cell(model.and_then(|s| s.sd.work), 0),
+            duration.format(Some(m.mean.duration)),
+            duration.format(Some(m.sd.duration)),
+            angle.format(m.mean.theta_takeoff),
+            angle.format(m.sd.theta_takeoff),
+            work.format(m.mean.work),
+            work.format(m.sd.work),
+            work.format(model.and_then(|s| s.mean.work)),
+            work.format(model.and_then(|s| s.sd.work)),
         );
     }
 }
@@ -253,8 +268,8 @@ fn print_side_by_side(
     let d = differences((a, &path_of(&ka, a)), (b, &path_of(&kb, b)));
     say!(
         "side by side: A straight {}, B straight {} of {} (B minus A)",
-        a.index,
-        b.index,
+        skater::numbering::number(a.index),
+        skater::numbering::number(b.index),
         other.display()
     );
     let row = |label: &str, x: Option<f64>, y: Option<f64>, diff: Option<f64>, dec: usize| {
@@ -279,7 +294,8 @@ fn print_side_by_side(
     let duration = |s: &Stroke| s.figures.duration;
     for (k, (x, y)) in pairs.iter().enumerate() {
         say!(
-            "  stroke {k}: {} {:.2} s / {} {:.2} s",
+            "  stroke {}: {} {:.2} s / {} {:.2} s",
+            k + 1,
             x.side.name(),
             duration(x),
             y.side.name(),

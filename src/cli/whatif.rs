@@ -14,7 +14,8 @@ use std::path::PathBuf;
 #[derive(Args)]
 pub struct WhatifArgs {
     recording: PathBuf,
-    #[arg(long, default_value_t = 0)]
+    /// The straight (numbered from 1, as `skater info` lists them).
+    #[arg(long, default_value_t = 1)]
     straight: usize,
     /// Changes NAME=VALUE with NAME mass, alpha, k1, mu; VALUE absolute, or relative as +20% / -3.
     #[arg(long = "set", required = true)]
@@ -49,18 +50,13 @@ pub(super) fn apply(params: &mut Params, change: &str) -> Result<(), Failure> {
 pub fn whatif(args: WhatifArgs) -> Result<(), Failure> {
     let rec = open(&args.recording)?;
     let spans = straights(&rec);
-    let &(t0, t1) = spans.get(args.straight).ok_or_else(|| {
-        Failure::input(anyhow!(
-            "--straight {}: the recording has {} straights",
-            args.straight,
-            spans.len()
-        ))
-    })?;
-    let base = match rec.plans.get(args.straight) {
+    let k = super::straight_index("--straight", args.straight, spans.len())?;
+    let (t0, t1) = spans[k];
+    let base = match rec.plans.get(k) {
         Some(plan) => plan.clone(),
         None => {
             let options = InputOptions::new(rec.meta.params());
-            (session_input(&rec, &spans, &options).swap_remove(args.straight))
+            (session_input(&rec, &spans, &options).swap_remove(k))
                 .map_err(Failure::input)?
                 .plan
         }

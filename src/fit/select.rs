@@ -59,9 +59,9 @@ pub struct Selection {
 /// Why nothing can be fitted.
 #[derive(Debug, thiserror::Error)]
 pub enum SelectError {
-    #[error("--straight {index}: no such straight with model input ({count} have one)")]
+    #[error("--straight {}: that straight has no model input ({count} straights have one)", index + 1)]
     NoStraight { index: usize, count: usize },
-    #[error("--stroke {index}: the recording has {count} strokes with model input")]
+    #[error("{} with model input", crate::numbering::out_of_range_as("--stroke", "stroke", index + 1, *count))]
     NoStroke { index: usize, count: usize },
     #[error("nothing to fit (no straight with model input)")]
     Nothing,

@@ -21,7 +21,19 @@ pub struct SessionMeta {
     pub synthetic: bool,
     /// Longest gap [s] that consumers may bridge by interpolation.
     pub max_gap: f64,
+    /// The athlete's leg length [m]: hip joint to the ice under the blade with the leg
+    /// straight, boot and blade included; 0 where the recording does not say
+    /// ([`SessionMeta::leg`] then gives [`DEFAULT_LEG_LENGTH`]).
+    pub leg_length: f64,
+    /// Where the positions came from another frame: the transform that put them on the
+    /// rink (a lab capture placed on the home straight, [`super::placement`]).
+    pub placement: Option<super::import::Frame>,
 }
+
+/// The leg length of an adult speed skater about 1.80 m tall on skates [m]: a leg (greater
+/// trochanter to the floor) of about 0.53 of the height, 0.95 m, and 0.10 m of boot and
+/// blade under the sole.
+pub const DEFAULT_LEG_LENGTH: f64 = 1.05;
 
 impl SessionMeta {
     /// The default constants with this skater's mass (the default mass where none is known).
@@ -34,6 +46,15 @@ impl SessionMeta {
                 defaults.mass
             },
             ..defaults
+        }
+    }
+
+    /// The leg length to draw and check against [m]: the recording's, else the default.
+    pub fn leg(&self) -> f64 {
+        if self.leg_length.is_finite() && self.leg_length > 0.0 {
+            self.leg_length
+        } else {
+            DEFAULT_LEG_LENGTH
         }
     }
 }

@@ -6,12 +6,13 @@ pub mod clean;
 pub mod clock;
 pub mod import;
 mod meta;
+pub mod placement;
 pub mod store;
 mod stream;
 pub mod synth;
 mod track;
 
-pub use meta::{CleaningReport, Event, Removed, SessionMeta};
+pub use meta::{CleaningReport, DEFAULT_LEG_LENGTH, Event, Removed, SessionMeta};
 pub use stream::{Location, StreamId};
 pub use track::{AnyTrack, Gap, MAX_WIDTH, Track};
 

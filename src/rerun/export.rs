@@ -504,7 +504,8 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
 }
 
 /// The stroke tables (`skater strokes`) of every straight: `strokes/{measured,model}/{left,
-/// right}/{figure}` (duration, theta_takeoff, glide, …), one value per stroke at its start
+/// right}/{figure}` (duration, theta_takeoff, glide, …; labelled in words with the unit a
+/// person reads, angles in degrees), one value per stroke at its start
 /// on the session's timeline and at its number on the `stroke` timeline; figures a stroke
 /// has no value for are left out.
 fn log_strokes(log: &mut Logger, replay: &Replay) -> Result<(), RerunError> {
@@ -525,7 +526,8 @@ fn log_strokes(log: &mut Logger, replay: &Replay) -> Result<(), RerunError> {
                     let (ts, ns, vs) = series.entry((source, stroke.side, f)).or_default();
                     ts.push(row.measured.start);
                     ns.push(number);
-                    vs.push(v);
+                    // In the unit its label names (degrees for angles).
+                    vs.push(v * Figures::READINGS[f].scale);
                 }
             }
         }
@@ -534,7 +536,11 @@ fn log_strokes(log: &mut Logger, replay: &Replay) -> Result<(), RerunError> {
         let name = Figures::NAMES[*f];
         let bare = name.split(' ').next().unwrap_or(name);
         let path = format!("strokes/{source}/{}/{bare}", side.name());
-        let label = format!("{source} {} {name}", side.name());
+        let label = format!(
+            "{source} {} {}",
+            side.name(),
+            Figures::READINGS[*f].heading()
+        );
         log.stroke_scalars(&path, (&label, palette::of_side(*side)), (t, n), v)?;
     }
     Ok(())

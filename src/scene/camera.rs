@@ -55,6 +55,28 @@ impl Default for Orbit {
     }
 }
 
+impl Orbit {
+    /// The orbit around `skater` whose eye is at `eye`: where a drag starts orbiting from
+    /// the pose on screen, instead of jumping to the orbit's last angles.
+    pub fn through(eye: Vec3, skater: Vec3) -> Self {
+        let d = eye - skater;
+        let distance = d.length().clamp(MIN_DISTANCE, MAX_DISTANCE);
+        let horizontal = d.truncate().length();
+        Self {
+            azimuth: d.y.atan2(d.x),
+            elevation: d.z.atan2(horizontal).clamp(MIN_ELEVATION, MAX_ELEVATION),
+            distance,
+        }
+    }
+}
+
+/// The orbit camera's nearest and farthest distance from the skater [m].
+pub const MIN_DISTANCE: f32 = 2.0;
+pub const MAX_DISTANCE: f32 = 80.0;
+/// The orbit camera's lowest and highest elevation [rad].
+pub const MIN_ELEVATION: f32 = 0.05;
+pub const MAX_ELEVATION: f32 = 1.5;
+
 /// A camera pose with its lens.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CameraPose {

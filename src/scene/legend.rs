@@ -4,7 +4,39 @@
 
 use super::palette::{self, Color};
 use super::{Frame, Label, ViewOptions};
+use crate::recording::Location;
+use crate::replay::Replay;
 use glam::{Vec2, Vec3};
+
+/// The layers a view can have at all: what the recording holds and what is drawn beside
+/// it. The legend lists only these (a recording without LPM has no LPM line to explain).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Present {
+    /// A model run of some straight.
+    pub model: bool,
+    pub igps: bool,
+    pub mocap: bool,
+    pub lpm: bool,
+    /// The run before the last change, drawn as the ghost.
+    pub ghost: bool,
+    /// A second straight's skater.
+    pub second: bool,
+}
+
+impl Present {
+    /// What `replay` has, with or without a ghost and a second straight.
+    pub fn of(replay: &Replay, ghost: bool, second: bool) -> Self {
+        let rec = &replay.recording;
+        Self {
+            model: replay.straights.iter().any(|s| s.run.is_ok()),
+            igps: !rec.igps.is_empty(),
+            mocap: !rec.mocap.is_empty(),
+            lpm: Location::ALL.iter().any(|l| rec.lpm.contains_key(l)),
+            ghost,
+            second,
+        }
+    }
+}
 
 /// One item of the legend.
 pub struct LegendItem {
@@ -15,8 +47,8 @@ pub struct LegendItem {
     pub color: Color,
     /// The view option that shows it.
     pub toggle: fn(&mut ViewOptions) -> &mut bool,
-    /// Listed in frames only where a second straight is drawn.
-    pub needs_second: bool,
+    /// Whether a view with these layers has it to show (else it is not listed).
+    pub present: fn(&Present) -> bool,
 }
 
 /// Every item, in the order listed.
@@ -26,70 +58,70 @@ pub const LEGEND: [LegendItem; 10] = [
         short: "model tracks",
         color: palette::MODEL_TRACK,
         toggle: |v| &mut v.model_track,
-        needs_second: false,
+        present: |p| p.model,
     },
     LegendItem {
         name: "iGPS samples (diamonds) and track",
         short: "iGPS",
         color: palette::IGPS,
         toggle: |v| &mut v.igps,
-        needs_second: false,
+        present: |p| p.igps,
     },
     LegendItem {
         name: "motion-capture markers and tracks",
         short: "mocap",
         color: palette::MOCAP,
         toggle: |v| &mut v.mocap,
-        needs_second: false,
+        present: |p| p.mocap,
     },
     LegendItem {
         name: "LPM lines",
         short: "LPM",
         color: palette::LPM,
         toggle: |v| &mut v.lpm,
-        needs_second: false,
+        present: |p| p.lpm,
     },
     LegendItem {
         name: "ice force (arrow) and lean arcs: model green, Xsens magenta",
         short: "ice force, lean",
         color: palette::ICE_FORCE,
         toggle: |v| &mut v.glyphs,
-        needs_second: false,
+        present: |p| p.model,
     },
     LegendItem {
         name: "leg force (arrow)",
         short: "leg force",
         color: palette::LEG_FORCE,
         toggle: |v| &mut v.leg_force,
-        needs_second: false,
+        present: |p| p.model,
     },
     LegendItem {
         name: "skater: body, skate on the ice (yellow), swing skate (grey)",
         short: "skater",
         color: palette::BODY,
         toggle: |v| &mut v.skater,
-        needs_second: false,
+        present: |_| true,
     },
     LegendItem {
         name: "ghost: the run before the last change",
         short: "ghost (before the change)",
         color: palette::GHOST,
         toggle: |v| &mut v.ghost,
-        needs_second: false,
+        present: |p| p.ghost,
     },
     LegendItem {
         name: "second straight: its skater beside this one, synced (Compare window)",
         short: "second straight",
         color: palette::SECOND_SUIT,
         toggle: |v| &mut v.second,
-        needs_second: true,
+        present: |p| p.second,
     },
     LegendItem {
         name: "rink: lanes, lane line, finish and 500 m start",
         short: "rink",
         color: palette::LANE_LINE,
         toggle: |v| &mut v.rink_markings,
-        needs_second: false,
+        present: |_| true,
     },
 ];
 
@@ -97,16 +129,16 @@ pub const LEGEND: [LegendItem; 10] = [
 const LINE: f32 = 24.0;
 
 impl Frame<'_> {
-    /// The legend's shown items as screen labels in the bottom left corner.
-    /// `second`: whether a second straight's skater is drawn.
-    pub(super) fn legend(&mut self, second: bool) {
+    /// The legend's shown items as screen labels in the bottom left corner: those that are
+    /// both `present` and ticked.
+    pub(super) fn legend(&mut self, present: &Present) {
         if !self.view.legend {
             return;
         }
         let mut view = *self.view;
         let shown: Vec<&LegendItem> = LEGEND
             .iter()
-            .filter(|item| *(item.toggle)(&mut view) && (second || !item.needs_second))
+            .filter(|item| (item.present)(present) && *(item.toggle)(&mut view))
             .collect();
         let n = shown.len();
         for (k, item) in shown.into_iter().enumerate() {

@@ -9,6 +9,7 @@
 pub mod camera;
 mod glyphs;
 pub mod label_layout;
+pub mod leg;
 pub mod legend;
 pub mod lines;
 mod mesh;
@@ -111,6 +112,10 @@ pub struct Scene {
     /// Spheres (centre, radius [m]) that labels must not cover: the skater's body.
     pub keep_out: Vec<(Vec3, f32)>,
     pub labels: Vec<Label>,
+    /// The legs of the figures as drawn (hip, knee, foot), for checks of the figure.
+    pub legs: Vec<leg::Leg>,
+    /// The skater's upper body, which the cameras frame and the orbit turns around.
+    pub focus: Vec3,
     pub camera: CameraPose,
     pub background: Color,
 }
@@ -135,6 +140,11 @@ pub struct SecondSkater<'a> {
     pub label: String,
 }
 
+/// What the view says between straights, where nothing was measured.
+pub const NOT_MEASURED: &str = "curve — not measured";
+/// How far past a straight's ends [s] its model still stands for the cursor (a sample step).
+const MEASURED_SLACK: f64 = 0.011;
+
 /// Radius of the upper-body sphere: a sphere of water of the body mass [m].
 pub fn body_radius(mass: f64) -> f32 {
     ((3.0 * mass.max(1.0) / (4.0 * std::f64::consts::PI * 1000.0)).cbrt()) as f32
@@ -157,6 +167,7 @@ struct Frame<'a> {
     translucent: Mesh,
     keep_out: Vec<(Vec3, f32)>,
     labels: Vec<Label>,
+    legs: Vec<leg::Leg>,
 }
 
 impl Frame<'_> {
@@ -219,8 +230,13 @@ impl Scene {
     pub fn build_beside(replay: &Replay, t: f64, view: &ViewOptions, beside: Beside) -> Scene {
         let rec = &replay.recording;
         let straight = replay.straight_at(t);
-        let sample = replay.sample_at(t);
-        let body = sample
+        let nearest = replay.sample_at(t);
+        // Between straights (a curve) nothing is measured: the camera stays by the nearest
+        // straight, but no figure or glyph is drawn there, and the view says why.
+        let measured =
+            straight.is_some_and(|s| t >= s.t0 - MEASURED_SLACK && t <= s.t1 + MEASURED_SLACK);
+        let sample = nearest.filter(|_| measured);
+        let body = nearest
             .map(|s| v3(s.x_b, s.y_b, s.z_b))
             .or_else(|| {
                 rec.positions(Location::Body)
@@ -248,6 +264,7 @@ impl Scene {
             translucent: Mesh::default(),
             keep_out: Vec::new(),
             labels: Vec::new(),
+            legs: Vec::new(),
         };
         frame.rink();
         frame.model_tracks();
@@ -260,7 +277,19 @@ impl Scene {
             frame.second_skater(second);
         }
         frame.glyphs();
-        frame.legend(beside.second.is_some());
+        if !measured && !replay.straights.is_empty() {
+            frame.labels.push(Label {
+                anchor: body,
+                screen: None,
+                text: NOT_MEASURED.to_owned(),
+                color: palette::TEXT,
+            });
+        }
+        frame.legend(&legend::Present::of(
+            replay,
+            beside.ghost.is_some(),
+            beside.second.is_some(),
+        ));
         frame.scale_bar();
         Scene {
             mesh: frame.mesh,
@@ -268,6 +297,8 @@ impl Scene {
             translucent: frame.translucent,
             keep_out: frame.keep_out,
             labels: frame.labels,
+            legs: frame.legs,
+            focus: body,
             camera,
             background: palette::SKY,
         }

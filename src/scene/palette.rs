@@ -27,6 +27,11 @@ pub const LEG_FORCE: Color = [0.45, 0.10, 0.70, 1.0];
 pub const LEAN_MODEL: Color = [0.05, 0.55, 0.20, 1.0];
 pub const LEAN_MEASURED: Color = [0.80, 0.05, 0.55, 1.0];
 pub const TEXT: Color = [0.05, 0.05, 0.08, 1.0];
+/// Scene labels that read a value off the figure (joint angles).
+pub const LABEL: Color = TEXT;
+/// What the figure cannot show as it is (a skate beyond the leg's reach): a crimson that
+/// no layer has (bluer than the ice force, redder than iGPS, and no orange).
+pub const WARNING: Color = [0.85, 0.0, 0.25, 1.0];
 /// The previous model run (the ghost), kept faint for comparison: a grey blue that no
 /// model or measured curve has.
 pub const GHOST: Color = [0.45, 0.50, 0.85, 0.55];

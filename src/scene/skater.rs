@@ -1,6 +1,8 @@
 //! The skater layer: the upper body as a sphere sized by mass, both blades with heading and
 //! lean (measured where there is a lean sensor), the active one highlighted, and its leg.
 
+use super::leg::{HIP_DROP, HIP_HALF_WIDTH, Leg, Proportions};
+use super::lines::width;
 use super::mesh::{BLADE, v3};
 use super::{Frame, Label, SecondSkater, body_radius, palette};
 use crate::model::dynamics::BladeFrame;
@@ -80,7 +82,7 @@ impl Frame<'_> {
     ) {
         let rec = &replay.recording;
         let active = s.side;
-        let mut feet = Vec::new();
+        let mut feet: Vec<(Side, Vec3)> = Vec::new();
         for side in [Side::Left, Side::Right] {
             let measured_lean = (rec.lean.get(&side))
                 .and_then(|tr| tr.interpolate(t, 0.05))
@@ -117,19 +119,36 @@ impl Frame<'_> {
                 0.5 * BLADE,
                 color,
             );
-            feet.push(position + up * BLADE.z);
+            feet.push((side, position + up * BLADE.z));
         }
         let heading = Vec3::new(s.vx_b as f32, s.vy_b as f32, 0.0).normalize_or(Vec3::Y);
-        self.figure(body, heading, &feet, dress);
+        let legs = Proportions::of_leg(rec.meta.leg());
+        // The leg ends on the blade's top: the blade's height is part of the leg length.
+        let legs = Proportions {
+            shank: legs.shank - BLADE.z,
+            ..legs
+        };
+        self.figure(body, heading, &feet, legs, active, dress);
         let radius = body_radius(rec.meta.params().mass);
         self.keep_out.push((body + heading * 0.2, radius.max(0.45)));
     }
 
     /// The skater's figure around the upper-body point `b` (the model's upper-body mass,
     /// marked by a small sphere): a trunk bent forward along the direction of travel, a
-    /// head, and a leg bent at the knee to each foot (the skate on the ice and, where
-    /// measured, the swing skate). Adult proportions; only B and the feet are data.
-    fn figure(&mut self, b: Vec3, heading: Vec3, feet: &[Vec3], dress: &Dress) {
+    /// head, and a leg of fixed thigh and shank lengths from each hip joint to each foot (the
+    /// skate on the ice and, where measured, the swing skate) by [`Leg::solve`]; the leg on
+    /// the ice is labelled with its knee and hip angles. A foot beyond the leg's reach gets
+    /// a dashed line from the end of the straight leg and a warning. Only B and the feet are
+    /// data; the proportions are an adult's (`scene::leg`).
+    fn figure(
+        &mut self,
+        b: Vec3,
+        heading: Vec3,
+        feet: &[(Side, Vec3)],
+        proportions: Proportions,
+        active: Side,
+        dress: &Dress,
+    ) {
         let shoulders = b + heading * TRUNK.x + Vec3::Z * TRUNK.y;
         self.limb(b - Vec3::Z * 0.05, shoulders, 0.15, dress.suit);
         (self.mesh).sphere(
@@ -137,12 +156,48 @@ impl Frame<'_> {
             HEAD,
             dress.suit,
         );
-        for &foot in feet {
-            let knee = (b + foot) * 0.5 + heading * 0.18 + Vec3::Z * 0.04;
-            self.limb(b, knee, 0.08, dress.suit);
-            self.limb(knee, foot, 0.06, dress.suit);
+        let right = heading.cross(Vec3::Z).normalize_or(Vec3::X);
+        for &(side, foot) in feet {
+            let lateral = match side {
+                Side::Left => -HIP_HALF_WIDTH,
+                Side::Right => HIP_HALF_WIDTH,
+            };
+            let hip = b - Vec3::Z * HIP_DROP + right * lateral;
+            let leg = Leg::solve(hip, foot, heading, proportions);
+            self.limb(leg.hip, leg.knee, 0.08, dress.suit);
+            self.limb(leg.knee, leg.foot, 0.06, dress.suit);
+            if leg.beyond > 0.0 {
+                self.dashed(leg.foot, leg.skate, palette::WARNING);
+                self.labels.push(Label {
+                    anchor: leg.skate + Vec3::Z * 0.15,
+                    screen: None,
+                    text: format!("! skate {:.2} m beyond the leg's reach", leg.beyond),
+                    color: palette::WARNING,
+                });
+            } else if side == active && self.view.glyphs {
+                self.labels.push(Label {
+                    anchor: leg.knee,
+                    screen: None,
+                    text: format!(
+                        "knee {:.0}° · hip {:.0}°",
+                        leg.knee_deg,
+                        leg.hip_deg(shoulders)
+                    ),
+                    color: palette::LABEL,
+                });
+            }
+            self.legs.push(leg);
         }
         (self.mesh).sphere(b, HIP, dress.hip);
+    }
+
+    /// A dashed line from `a` to `b` (dashes of about 5 cm).
+    fn dashed(&mut self, a: Vec3, b: Vec3, color: palette::Color) {
+        let dashes = ((b - a).length() / 0.1).ceil().max(1.0) as usize;
+        for k in 0..dashes {
+            let (s0, s1) = (k as f32 / dashes as f32, (k as f32 + 0.5) / dashes as f32);
+            (self.lines).polyline(&[a.lerp(b, s0), a.lerp(b, s1)], width::MEASURED, color);
+        }
     }
 
     /// A box of half thickness `half` from `a` to `b`.

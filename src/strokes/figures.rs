@@ -84,6 +84,80 @@ impl Figures {
         "speed_end [m/s]",
     ];
 
+    /// How a person reads each figure, in the order of [`Figures::NAMES`].
+    pub const READINGS: [Reading; 10] = [
+        Reading::new(
+            "duration",
+            "s",
+            1.0,
+            2,
+            "the stroke's time on the ice, from its skate's touchdown (a stroke change) to the next change",
+        ),
+        Reading::new(
+            "push-off angle",
+            "°",
+            RAD_TO_DEG,
+            1,
+            "θ at take-off: the skate's heading outward from the direction of the straight when it leaves the ice (thesis fig. 4)",
+        ),
+        Reading::new(
+            "glide",
+            "s",
+            1.0,
+            2,
+            "time from the stroke's start to the start of the push-off",
+        ),
+        Reading::new(
+            "push-off",
+            "s",
+            1.0,
+            2,
+            "time from the push-off's start (the skate closest to under the body) to take-off",
+        ),
+        Reading::new(
+            "both skates on the ice",
+            "s",
+            1.0,
+            2,
+            "time within the stroke with both skates loaded (double stance)",
+        ),
+        Reading::new(
+            "mean skate force",
+            "N",
+            1.0,
+            0,
+            "f_n: the mean force on the skate in the plane of the leaned blade, what the force skate measures",
+        ),
+        Reading::new(
+            "peak skate force",
+            "N",
+            1.0,
+            0,
+            "the largest f_n of the stroke",
+        ),
+        Reading::new(
+            "peak lean",
+            "°",
+            1.0,
+            1,
+            "the skate's largest lean, inward positive",
+        ),
+        Reading::new(
+            "work",
+            "J",
+            1.0,
+            0,
+            "the energy the stroke puts in: the model's leg work ∫P_h dt, or for measurement the body's gain in kinetic and potential energy plus air and ice friction (thesis 5.5.3)",
+        ),
+        Reading::new(
+            "end speed",
+            "m/s",
+            1.0,
+            2,
+            "the body's horizontal speed at the stroke's end",
+        ),
+    ];
+
     /// Every figure, in the order of [`Figures::NAMES`].
     pub fn values(&self) -> [Option<f64>; 10] {
         [
@@ -126,6 +200,51 @@ impl Figures {
             work,
             speed_end,
         }
+    }
+}
+
+/// Degrees in a radian.
+const RAD_TO_DEG: f64 = 180.0 / std::f64::consts::PI;
+
+/// How a person reads one figure: its name in words, the unit shown, the factor from the
+/// SI value to that unit, the decimals shown, and what it is (a tooltip).
+#[derive(Clone, Copy, Debug)]
+pub struct Reading {
+    pub label: &'static str,
+    pub unit: &'static str,
+    pub scale: f64,
+    pub decimals: usize,
+    pub help: &'static str,
+}
+
+impl Reading {
+    const fn new(
+        label: &'static str,
+        unit: &'static str,
+        scale: f64,
+        decimals: usize,
+        help: &'static str,
+    ) -> Self {
+        Self {
+            label,
+            unit,
+            scale,
+            decimals,
+            help,
+        }
+    }
+
+    /// The column's heading: `push-off angle [°]`.
+    pub fn heading(&self) -> String {
+        format!("{} [{}]", self.label, self.unit)
+    }
+
+    /// The SI value `value` in this reading's unit and decimals (`–` where missing).
+    pub fn format(&self, value: Option<f64>) -> String {
+        value.map_or_else(
+            || "–".into(),
+            |v| format!("{:.*}", self.decimals, v * self.scale),
+        )
     }
 }
 

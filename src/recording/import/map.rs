@@ -48,6 +48,10 @@ pub struct ImportMap {
     pub setup: String,
     #[serde(default)]
     pub notes: String,
+    /// The athlete's leg length [m] (hip joint to the ice, leg straight, with boot and
+    /// blade); 0 or absent: not known.
+    #[serde(default)]
+    pub leg_length: f64,
     pub sources: Vec<Source>,
 }
 
@@ -153,6 +157,15 @@ impl ImportMap {
                 format!("mass: must be positive, got {}", map.mass),
             ));
         }
+        if !(map.leg_length == 0.0 || (0.5..=1.5).contains(&map.leg_length)) {
+            return Err(error(
+                path,
+                format!(
+                    "leg_length: must lie in [0.5, 1.5] m (or 0: not known), got {}",
+                    map.leg_length
+                ),
+            ));
+        }
         let dir = path.parent().unwrap_or(Path::new("."));
         for (k, source) in map.sources.iter_mut().enumerate() {
             source.file = dir.join(&source.file);
@@ -175,6 +188,7 @@ impl ImportMap {
             rink: self.rink.clone(),
             setup: self.setup.clone(),
             notes: self.notes.clone(),
+            leg_length: self.leg_length,
             ..SessionMeta::default()
         }
     }

@@ -76,6 +76,13 @@ fn meta_map(meta: &SessionMeta) -> BTreeMap<String, String> {
         ("max_gap", meta.max_gap.to_string()),
     ]
     .into_iter()
+    .chain((meta.leg_length > 0.0).then(|| ("leg_length", meta.leg_length.to_string())))
+    .chain((meta.placement.as_ref()).map(|f| {
+        (
+            "placement",
+            serde_json::to_string(f).expect("a frame serializes"),
+        )
+    }))
     .map(|(k, v)| (k.to_owned(), v))
     .collect()
 }
@@ -92,6 +99,10 @@ fn meta_from_map(map: &BTreeMap<String, String>) -> SessionMeta {
         notes: text("notes"),
         synthetic: map.get("synthetic").is_some_and(|v| v == "true"),
         max_gap: number("max_gap"),
+        leg_length: number("leg_length"),
+        placement: map
+            .get("placement")
+            .and_then(|v| serde_json::from_str(v).ok()),
     }
 }
 

@@ -6,9 +6,9 @@
 //! straight). Each straight is the steady-straight recipe ([`SteadyStraight`]) with the
 //! requested constants.
 //!
-//! The model lumps the swing skate into B, so its path is made up here: a cubic Hermite
-//! from take-off to the next landing (matching both velocities) lifted by
-//! `SWING_LIFT sin²(πs)`. Instrumented skates measure the local normal force `f_n` of the
+//! The model lumps the swing skate into B, so its path is made up here ([`swing`]: it
+//! recovers under the hip and swings forward to its next touchdown, always within a leg's
+//! reach of the body). Instrumented skates measure the local normal force `f_n` of the
 //! active skate; its lateral force in the leaned blade's frame is zero in the model.
 //!
 //! Sensor models:
@@ -33,9 +33,11 @@ use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use std::f64::consts::PI;
+use swing::Relative;
+pub use swing::SWING_LIFT;
 
-/// Height the swing skate is lifted to [m].
-pub const SWING_LIFT: f64 = 0.1;
+mod swing;
+
 /// Ground-truth simulation step [s].
 const TRUTH_DT: f64 = 0.001;
 /// Lap length [m]: time between straights is one lap at the mean speed.
@@ -56,6 +58,8 @@ pub struct SynthOptions {
     pub speed_spread: f64,
     /// Motion capture (markers on the body and both skates) in place of iGPS and LPM.
     pub mocap: bool,
+    /// The synthetic athlete's leg length [m], written into the metadata (0: not said).
+    pub leg_length: f64,
     /// Both skates on the ice this long before and after each stroke change [s]: the truth
     /// runs the compliant double stance (`docs/model-double-stance.md`); `None`: single stance.
     pub double_stance: Option<(f64, f64)>,
@@ -70,7 +74,33 @@ impl Default for SynthOptions {
             noise: true,
             speed_spread: 0.0,
             mocap: false,
+            leg_length: super::DEFAULT_LEG_LENGTH,
             double_stance: None,
+        }
+    }
+}
+
+impl SynthOptions {
+    /// The bundled session, `recordings/sample.mcap` (`skater synth --bundled`): seed 1,
+    /// three laps with iGPS, LPM, Xsens and force skates, the spec's constants, eleven
+    /// strokes over each home straight (about 105 m), and a technique a body can do: 1.1 s strokes
+    /// with the blade 0.14 rad outward, B 0.85 m above
+    /// the ice on average, each skate set down under the body (`v = 0` at touchdown), so
+    /// that the skate stays within a 1.05 m leg's reach of the hips; the laps' speeds spread
+    /// by ±8 % so that a joint fit separates air from ice friction.
+    pub fn bundled() -> Self {
+        let recipe = SteadyStraight {
+            strokes: 11,
+            duration: 1.1,
+            theta: 0.14,
+            z_ave: 0.85,
+            v_start: 0.0,
+            ..SteadyStraight::default()
+        };
+        Self {
+            recipe,
+            speed_spread: 0.08,
+            ..Self::default()
         }
     }
 }
@@ -103,13 +133,25 @@ impl Truth {
         }
         // The secondary skate in double stance: on the ice where the model has it.
         let second = |i: usize| run.second.get(i).copied().flatten();
-        // Swing phases: from each take-off to the same skate's next landing.
+        // Swing phases: from each lift-off to the same skate's next touchdown ([`swing`]).
+        let body_at = |t: f64| {
+            let i = (((t - s[0].t) / TRUTH_DT).round().max(0.0) as usize).min(n - 1);
+            ([s[i].x_b, s[i].y_b], [s[i].vx_b, s[i].vy_b])
+        };
+        let relative = |(t, p, v): (f64, [f64; 2], [f64; 2])| {
+            let (b, vb) = body_at(t);
+            Relative {
+                t,
+                offset: [p[0] - b[0], p[1] - b[1]],
+                velocity: [v[0] - vb[0], v[1] - vb[1]],
+            }
+        };
+        let stroke_time = run.strokes[0].t1 - run.strokes[0].t0;
         for side in [Side::Left, Side::Right] {
             let k = side.index();
             let contacts: Vec<usize> = (0..run.strokes.len())
                 .filter(|&j| run.strokes[j].side == side)
                 .collect();
-            let stroke_time = run.strokes[0].t1 - run.strokes[0].t0;
             // Where this skate is the secondary one (double stance), and its state there.
             let on_ice: Vec<(usize, SecondSample)> = (0..n)
                 .filter_map(|i| Some((i, second(i).filter(|x| x.side == side)?)))
@@ -136,25 +178,21 @@ impl Truth {
                     let last = (on_ice.iter().map(state))
                         .rev()
                         .find(|o| o.0 >= e.t && o.0 <= x.t);
-                    last.unwrap_or((e.t, [e.x_s, e.y_s], [e.vx_s, e.vy_s]))
+                    relative(last.unwrap_or((e.t, [e.x_s, e.y_s], [e.vx_s, e.vy_s])))
                 });
                 let on = after.map(|&j| {
                     let f = &s[run.strokes[j].first_sample];
                     let first = (on_ice.iter().map(state)).find(|o| o.0 > x.t && o.0 <= f.t);
-                    first.unwrap_or((f.t, [f.x_s, f.y_s], [f.vx_s, f.vy_s]))
+                    relative(first.unwrap_or((f.t, [f.x_s, f.y_s], [f.vx_s, f.vy_s])))
                 });
-                truth.skates[k][i] = match (off, on) {
-                    (Some(a), Some(b)) => hermite(a, b, x.t),
-                    (None, Some((tb, pb, vb))) => {
-                        let s = (1.0 - (tb - x.t) / stroke_time).clamp(0.5, 1.0);
-                        ballistic(pb, vb, x.t - tb, s)
+                let v_b = [x.vx_b, x.vy_b];
+                let [dx, dy, lift] = match (&off, &on) {
+                    (Some(a), Some(b)) => swing::swing(side, a, b, v_b, x.t),
+                    (None, end) | (end, None) => {
+                        swing::hanging(side, end.as_ref(), v_b, stroke_time, x.t)
                     }
-                    (Some((ta, pa, va)), None) => {
-                        let s = ((x.t - ta) / stroke_time).clamp(0.0, 0.5);
-                        ballistic(pa, va, x.t - ta, s)
-                    }
-                    (None, None) => [x.x_b, x.y_b, SWING_LIFT],
                 };
+                truth.skates[k][i] = [x.x_b + dx, x.y_b + dy, lift];
             }
         }
         truth
@@ -172,32 +210,6 @@ impl Truth {
         let (a, b) = (series(i), series(i + 1));
         std::array::from_fn(|k| a[k] + f * (b[k] - a[k]))
     }
-}
-
-/// Swing-skate position between take-off `a` and landing `b` (time, position, velocity).
-fn hermite(a: (f64, [f64; 2], [f64; 2]), b: (f64, [f64; 2], [f64; 2]), t: f64) -> [f64; 3] {
-    let (ta, pa, va) = a;
-    let (tb, pb, vb) = b;
-    let d = tb - ta;
-    let s = ((t - ta) / d).clamp(0.0, 1.0);
-    let (s2, s3) = (s * s, s * s * s);
-    let (h00, h10, h01, h11) = (
-        2.0 * s3 - 3.0 * s2 + 1.0,
-        s3 - 2.0 * s2 + s,
-        -2.0 * s3 + 3.0 * s2,
-        s3 - s2,
-    );
-    let xy = |k: usize| h00 * pa[k] + h10 * d * va[k] + h01 * pb[k] + h11 * d * vb[k];
-    [xy(0), xy(1), SWING_LIFT * (PI * s).sin().powi(2)]
-}
-
-/// A skate in the air moving at `v` from `p` (`dt` seconds from there), lifted per phase `s`.
-fn ballistic(p: [f64; 2], v: [f64; 2], dt: f64, s: f64) -> [f64; 3] {
-    [
-        p[0] + v[0] * dt,
-        p[1] + v[1] * dt,
-        SWING_LIFT * (PI * s).sin().powi(2),
-    ]
 }
 
 /// Times of a sensor running at `rate` over [t0, t1], rounded to nanoseconds.
@@ -270,6 +282,8 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
             ),
             synthetic: true,
             max_gap: 0.1,
+            leg_length: options.leg_length,
+            placement: None,
         },
         ..Recording::default()
     };
