@@ -5,8 +5,8 @@ use skater::model::example::SteadyStraight;
 use skater::model::summary::time_to_cover;
 use skater::model::{Params, StrokePlan, simulate};
 use skater::model_input::Segmentation;
-use skater::recording::Recording;
 use skater::recording::synth::{SynthOptions, synthesize};
+use skater::recording::{Location, Recording};
 use skater::replay::Replay;
 use skater::strokes::normalised::{self, Quantity, band, curves, time_at};
 use skater::strokes::side_by_side::{
@@ -379,4 +379,59 @@ fn the_overlays_are_drawn_off_screen_as_pictures_with_both_sides_in_their_colour
             quantity.key()
         );
     }
+}
+
+#[test]
+fn the_push_off_angle_holds_up_on_noisy_igps_sessions() {
+    // iGPS grade (30 Hz, σ 1.5 mm, clustered gaps), the blade 0.17 rad outward in every
+    // stroke: each inner stroke's push-off angle within 0.005 rad of it, and within about
+    // two of its own standard errors (one chord or a local quadratic at the end was off by
+    // up to 0.027 rad).
+    let truth = 0.17;
+    let (mut checked, mut missing, mut worst) = (0, 0, 0.0f64);
+    for seed in [1, 2, 3] {
+        let rec = synthesize(&SynthOptions {
+            seed,
+            straights: 2,
+            recipe: SteadyStraight {
+                theta: truth,
+                ..SteadyStraight::default()
+            },
+            ..SynthOptions::default()
+        })
+        .unwrap();
+        let replay = Replay::new(rec);
+        for k in 0..replay.straights.len() {
+            let table = replay.stroke_table(k, None).unwrap().unwrap();
+            for s in table.complete_strokes() {
+                let (theta, sd) = (s.figures.theta_takeoff, s.figures.theta_takeoff_sd);
+                let (Some(theta), Some(sd)) = (theta, sd) else {
+                    // Only where the sensor saw too little of the stroke's end.
+                    let end = s.start + s.figures.duration;
+                    let skate = replay.recording.positions(Location::skate(s.side)).unwrap();
+                    let seen = skate.window(end - 0.5, end).len();
+                    assert!(
+                        seen < 4,
+                        "seed {seed}: no push-off angle from {seen} samples"
+                    );
+                    missing += 1;
+                    continue;
+                };
+                let error = theta - truth;
+                assert!(
+                    error.abs() < 0.005,
+                    "seed {seed}, straight {k}, stroke at {:.2} s: θ {theta} (± {sd})",
+                    s.start
+                );
+                assert!(sd > 0.0 && error.abs() < 3.0 * sd + 0.001, "{theta} ± {sd}");
+                worst = worst.max(error.abs());
+                checked += 1;
+            }
+        }
+    }
+    assert!(
+        checked >= 20 && missing * 5 < checked,
+        "{checked} strokes, {missing} unseen"
+    );
+    eprintln!("push-off angle: {checked} strokes ({missing} unseen), worst error {worst:.4} rad");
 }

@@ -22,8 +22,12 @@ const END_GAP: f64 = 0.25;
 const LOSS_STEP: f64 = 0.01;
 /// The half-span of the local fits of the body's and skate's velocities [s].
 const END_FIT_SPAN: f64 = 0.15;
-/// The span over which the skate's heading at take-off is fitted [s].
-const TAKE_OFF_SPAN: f64 = 0.1;
+/// The span over which the skate's heading at take-off is fitted: its last samples on the
+/// ice [s].
+const TAKE_OFF_SPAN: f64 = 0.25;
+/// Fewest samples, and the shortest span [s] they must cover, for a take-off heading.
+const TAKE_OFF_SAMPLES: usize = 4;
+const TAKE_OFF_COVER: f64 = 0.08;
 
 /// What a stroke's figures are computed from, measured or simulated. Index 0 is the left
 /// skate, 1 the right.
@@ -50,6 +54,10 @@ pub struct Figures {
     pub duration: f64,
     /// Push-off angle: the skate's heading at take-off, outward positive [rad].
     pub theta_takeoff: Option<f64>,
+    /// The standard error of `theta_takeoff` from its fit [rad] (see [`take_off_heading`]);
+    /// not one of [`Figures::values`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub theta_takeoff_sd: Option<f64>,
     /// Time from the start to the push-off [s].
     pub glide: Option<f64>,
     /// Time from the push-off's start (the skate closest to under the body) to take-off [s].
@@ -174,7 +182,8 @@ impl Figures {
         ]
     }
 
-    /// The figures from their [`Figures::values`]; a missing duration is 0.
+    /// The figures from their [`Figures::values`]; a missing duration is 0, and there is no
+    /// standard error of the push-off angle.
     pub fn from_values(v: [Option<f64>; 10]) -> Self {
         let [
             duration,
@@ -191,6 +200,7 @@ impl Figures {
         Self {
             duration: duration.unwrap_or(0.0),
             theta_takeoff,
+            theta_takeoff_sd: None,
             glide,
             push_off,
             double_stance,
@@ -313,9 +323,11 @@ impl Kinematics {
             .flat_map(|f| f.v.iter().map(|v| v[0]))
             .collect();
         let lean = self.lean[i].as_ref().map(|l| l.window(a, b));
+        let take_off = skate.as_ref().and_then(|s| take_off_heading(s, side));
         Figures {
             duration: b - a,
-            theta_takeoff: skate.as_ref().and_then(|s| take_off_heading(s, side)),
+            theta_takeoff: take_off.map(|h| h.value),
+            theta_takeoff_sd: take_off.map(|h| h.sd),
             glide,
             push_off,
             double_stance: self.double_stance(a, b),
@@ -519,16 +531,59 @@ fn integral(f: &Track<1>) -> Option<f64> {
     })
 }
 
-/// The skate's heading at the end of `skate` (its samples on the ice in this stroke): the
-/// direction of its velocity from a local quadratic over the last `TAKE_OFF_SPAN`, as the
-/// model's θ (spec "Skate heading from the skate's horizontal velocity": L `atan2(-vx, vy)`,
-/// R `atan2(vx, vy)`).
-fn take_off_heading(skate: &Track<3>, side: Side) -> Option<f64> {
+/// A heading fitted to samples, with its standard error [rad].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Heading {
+    pub value: f64,
+    pub sd: f64,
+}
+
+/// The skate's heading at the end of `skate` (its samples on the ice in this stroke), as the
+/// model's θ (spec "Measured data → model input": L `atan2(-vx, vy)`, R `atan2(vx, vy)`):
+/// the direction of a straight line fitted by least squares to the skate's positions over
+/// its last [`TAKE_OFF_SPAN`] on the ice (x and y each linear in time, which keeps the
+/// direction of a path along the blade whatever its speed does), with the standard error of
+/// that direction from the fit's residuals. One chord or a local quadratic at the end carries
+/// the sensor's noise straight into the angle (0.03 rad on iGPS); the line averages it over
+/// the span, at the cost of reading the mean heading over it where the blade turns.
+/// Where a gap leaves too few samples there, the span is doubled; `None` with fewer than
+/// [`TAKE_OFF_SAMPLES`] samples covering [`TAKE_OFF_COVER`] even then.
+pub fn take_off_heading(skate: &Track<3>, side: Side) -> Option<Heading> {
     let end = *skate.t.last()?;
-    let v = velocity_within(skate, end, TAKE_OFF_SPAN)?;
-    let (vx, vy) = (v.x, v.y);
-    Some(match side {
+    // The last span, or twice that where a gap left too few samples in it.
+    let (t, p) = [TAKE_OFF_SPAN, 2.0 * TAKE_OFF_SPAN]
+        .into_iter()
+        .find_map(|span| {
+            let from = skate.t.partition_point(|&t| t < end - span);
+            let t = &skate.t[from..];
+            (t.len() >= TAKE_OFF_SAMPLES && end - t[0] >= TAKE_OFF_COVER)
+                .then(|| (t, &skate.v[from..]))
+        })?;
+    let n = t.len();
+    let mean = |f: &dyn Fn(usize) -> f64| (0..n).map(f).sum::<f64>() / n as f64;
+    let t_mean = mean(&|i| t[i]);
+    let spread: f64 = (0..n).map(|i| (t[i] - t_mean).powi(2)).sum();
+    // Slope, and its standard error, of one coordinate against time.
+    let slope = |k: usize| {
+        let y_mean = mean(&|i| p[i][k]);
+        let rate = (0..n)
+            .map(|i| (t[i] - t_mean) * (p[i][k] - y_mean))
+            .sum::<f64>()
+            / spread;
+        let residual: f64 = (0..n)
+            .map(|i| (p[i][k] - y_mean - rate * (t[i] - t_mean)).powi(2))
+            .sum();
+        (rate, (residual / (n - 2) as f64 / spread).sqrt())
+    };
+    let ((vx, sx), (vy, sy)) = (slope(0), slope(1));
+    let speed2 = vx * vx + vy * vy;
+    if speed2.is_nan() || speed2 <= 0.0 {
+        return None;
+    }
+    let value = match side {
         Side::Left => (-vx).atan2(vy),
         Side::Right => vx.atan2(vy),
-    })
+    };
+    let sd = ((vy * sx).powi(2) + (vx * sy).powi(2)).sqrt() / speed2;
+    Some(Heading { value, sd })
 }
