@@ -2,6 +2,8 @@
 //! with its progress and the line that says how it ended.
 
 use super::Viewer;
+use super::session::Session;
+use super::timeline::Timeline;
 use crate::render::{Offscreen, export};
 use crate::scene::Scene;
 use crate::scene::camera::SmoothCamera;
@@ -194,5 +196,54 @@ impl Viewer {
                 logged.entities.len()
             ))
         }));
+    }
+}
+
+/// The name of an export of straight `k` at the timeline's loop or cursor (see
+/// [`Viewer::output_path`]).
+pub(super) fn export_name(stem: &str, session: &Session, k: usize, timeline: &Timeline) -> String {
+    let straight = session.replay.straights.get(k);
+    let mut name = format!("{stem}-straight-{}", crate::numbering::number(k));
+    let strokes: Vec<f64> = match straight {
+        Some(s) => (session.stroke_starts().into_iter())
+            .map(|(t, _)| t)
+            .filter(|t| *t >= s.t0 - 1e-6 && *t <= s.t1)
+            .collect(),
+        None => Vec::new(),
+    };
+    // The stroke (counted from 1) under time `t`.
+    let stroke_at = |t: f64| strokes.iter().rposition(|s| *s <= t + 1e-9).map(|i| i + 1);
+    match timeline.loop_range {
+        Some((a, b)) => match (stroke_at(a), stroke_at(b - 1e-6)) {
+            (Some(x), Some(y)) if x == y => name += &format!("-stroke-{x}"),
+            (Some(x), Some(y)) => name += &format!("-strokes-{x}-{y}"),
+            _ => name += &format!("-{a:.2}-{b:.2}s"),
+        },
+        None => name += &format!("-at-{:.2}s", timeline.t),
+    }
+    name
+}
+
+#[cfg(test)]
+mod export_tests {
+    use super::*;
+
+    #[test]
+    fn an_export_is_named_after_its_straight_and_the_strokes_of_its_loop() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/sample.mcap");
+        let session = Session::open(&path).unwrap();
+        let s = &session.replay.straights[1];
+        let mut timeline = Timeline::new(session.replay.time_range(), 0.01);
+        timeline.seek(s.t0 + 0.5);
+        assert_eq!(
+            export_name("sample", &session, 1, &timeline),
+            format!("sample-straight-2-at-{:.2}s", s.t0 + 0.5)
+        );
+        // A loop from the third stroke's start into the fourth (1.1 s strokes).
+        timeline.loop_range = Some((s.t0 + 2.2, s.t0 + 3.9));
+        assert_eq!(
+            export_name("sample", &session, 1, &timeline),
+            "sample-straight-2-strokes-3-4"
+        );
     }
 }

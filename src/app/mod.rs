@@ -481,7 +481,10 @@ impl Viewer {
         }
     }
 
-    /// `skater-<recording>-<t>.<ext>` in the working directory.
+    /// Where an export goes: `<recording>-straight-<n>-strokes-<a>-<b>.<ext>` for the loop
+    /// (its first and last stroke, counted from 1 in the straight, as the app shows them),
+    /// else `<recording>-straight-<n>-at-<t>s.<ext>`, in the recording's folder (else the
+    /// working directory).
     pub(super) fn output_path(&self, ext: &str) -> PathBuf {
         let stem = self
             .session
@@ -489,7 +492,8 @@ impl Viewer {
             .as_ref()
             .and_then(|p| p.file_stem())
             .map_or("session".into(), |s| s.to_string_lossy().into_owned());
-        PathBuf::from(format!("skater-{stem}-{:.2}s.{ext}", self.timeline.t))
+        let name = jobs::export_name(&stem, &self.session, self.straight, &self.timeline);
+        self.folder().join(format!("{name}.{ext}"))
     }
 
     fn viewport_ui(&mut self, ui: &mut Ui, gpu: Option<&egui_wgpu::RenderState>) {
@@ -539,8 +543,8 @@ impl Viewer {
         );
         // The camera in use, and how to change it.
         ui.painter().text(
-            response.rect.left_top() + egui::vec2(8.0, 6.0),
-            egui::Align2::LEFT_TOP,
+            response.rect.right_bottom() + egui::vec2(-8.0, -6.0),
+            egui::Align2::RIGHT_BOTTOM,
             format!(
                 "camera: {} · drag to orbit · the View menu has the others",
                 self.view.camera.name()
@@ -554,6 +558,10 @@ impl Viewer {
     }
 }
 
+/// The smallest 3D view [points] whose legend opens unfolded.
+const LEGEND_OPEN_WIDTH: f32 = 700.0;
+const LEGEND_OPEN_HEIGHT: f32 = 600.0;
+
 /// The legend in the 3D view's bottom left corner: each item's colour and short name
 /// (hover for the meaning in full), ticked where shown (the same list as the View menu).
 fn legend_overlay(ui: &mut Ui, rect: egui::Rect, view: &mut ViewOptions, present: &Present) {
@@ -563,8 +571,11 @@ fn legend_overlay(ui: &mut Ui, rect: egui::Rect, view: &mut ViewOptions, present
         .order(egui::Order::Foreground)
         .show(ui.ctx(), |ui| {
             egui::Frame::popup(ui.style()).show(ui, |ui| {
+                // Folded into its header where the view is small, so that it covers little.
                 egui::CollapsingHeader::new("legend")
-                    .default_open(true)
+                    .default_open(
+                        rect.width() >= LEGEND_OPEN_WIDTH && rect.height() >= LEGEND_OPEN_HEIGHT,
+                    )
                     .show(ui, |ui| legend_toggles(ui, view, true, present));
             });
         });

@@ -14,9 +14,10 @@ pub fn side_color(side: Side) -> Color32 {
     color32(palette::of_side(side))
 }
 
-/// Draws `overlay` into `ui` as a plot over 0–100 % of the stroke; `strokes_in_legend`
-/// lists every stroke's line in the legend (else only the means, for a picture).
-pub fn plot(ui: &mut Ui, overlay: &Overlay, strokes_in_legend: bool) {
+/// Draws `overlay` into `ui` as a plot over 0–100 % of the stroke. The legend lists the
+/// means (one entry per source and side); the strokes' own thin lines are left out of it,
+/// so that it stays small and off the curves.
+pub fn plot(ui: &mut Ui, overlay: &Overlay) {
     let values = || {
         (overlay.series.iter())
             .flat_map(|s| s.curves.iter().flat_map(|c| c.values.iter().flatten()))
@@ -47,14 +48,10 @@ pub fn plot(ui: &mut Ui, overlay: &Overlay, strokes_in_legend: bool) {
                 for side in [Side::Left, Side::Right] {
                     let own = || series.curves.iter().filter(move |c| c.side == side);
                     for curve in own() {
-                        let name = match strokes_in_legend {
-                            true => format!("{source} {} stroke {}", side.name(), curve.stroke + 1),
-                            // Egui_plot leaves lines named "" out of the legend.
-                            false => String::new(),
-                        };
                         for points in runs(&curve.values) {
+                            // Egui_plot leaves lines named "" out of the legend.
                             plot.line(
-                                Line::new(name.clone(), points)
+                                Line::new("", points)
                                     .color(side_color(side).gamma_multiply(0.45))
                                     .style(style),
                             );
@@ -115,7 +112,7 @@ pub fn picture(
         ctx.set_visuals(egui::Visuals::light());
         egui::CentralPanel::default().show(ctx, |ui| {
             ui.heading(title);
-            plot(ui, overlay, false);
+            plot(ui, overlay);
         });
     })
 }

@@ -329,6 +329,6 @@ impl StrokesWindow {
             run.filter(|_| self.model),
             plan,
         );
-        stroke_curves::plot(ui, &overlay, true);
+        stroke_curves::plot(ui, &overlay);
     }
 }
