@@ -11,6 +11,7 @@ pub mod model;
 pub mod model_input;
 pub mod numbering;
 pub mod numeric;
+pub mod provenance;
 pub mod recording;
 #[cfg(feature = "render")]
 pub mod render;

@@ -77,7 +77,12 @@ pub fn audit(args: AuditArgs) -> Result<(), Failure> {
             format: FORMAT,
             straights,
         };
-        let json = serde_json::to_string_pretty(&file).map_err(Failure::other)?;
+        let written = skater::provenance::Written::new(
+            &file,
+            &args.recording,
+            skater::provenance::AUDIT_UNITS,
+        );
+        let json = written.to_json().map_err(Failure::other)?;
         skater::files::write_atomic(path, |w| writeln!(w, "{json}"))
             .with_context(|| format!("cannot write {}", path.display()))
             .map_err(Failure::other)?;

@@ -290,7 +290,7 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
     print_tables(&fitted.report.segments);
     let report = &fitted.report;
     if let Some(path) = &args.json {
-        let text = report.to_json();
+        let text = report.to_json_for_readers();
         write_atomic(path, |w| writeln!(w, "{text}"))
             .with_context(|| format!("cannot write {}", path.display()))
             .map_err(Failure::other)?;

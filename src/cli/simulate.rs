@@ -79,7 +79,12 @@ pub fn simulate(args: SimulateArgs) -> Result<(), Failure> {
     let json = match &args.summary {
         Some(path) => Some(
             stage(path, |w| {
-                serde_json::to_writer_pretty(&mut *w, &summary)?;
+                let written = skater::provenance::Written::new(
+                    &summary,
+                    &args.plan,
+                    skater::provenance::SUMMARY_UNITS,
+                );
+                w.write_all(written.to_json()?.as_bytes())?;
                 writeln!(w)
             })
             .with_context(|| format!("cannot write {}", path.display()))

@@ -128,7 +128,12 @@ pub fn strokes(args: StrokesArgs) -> Result<(), Failure> {
             format: FORMAT,
             straights: tables,
         };
-        let json = serde_json::to_string_pretty(&file).map_err(Failure::other)?;
+        let written = skater::provenance::Written::new(
+            &file,
+            &args.recording,
+            skater::provenance::STROKES_UNITS,
+        );
+        let json = written.to_json().map_err(Failure::other)?;
         write(path, &json)?;
     }
     Ok(())

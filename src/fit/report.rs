@@ -4,6 +4,8 @@
 use super::constants::{Constant, Estimate};
 use super::{Fit, FitOptions, Intervals, Weighting};
 use crate::model::Run;
+pub use crate::provenance::InputFile;
+use crate::provenance::Program;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -14,6 +16,12 @@ pub const FORMAT: &str = "skater-fit/1";
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct FitReport {
     pub format: String,
+    /// The program that wrote the report.
+    #[serde(default)]
+    pub program: Program,
+    /// The unit of each quantity, by key ([`crate::provenance::FIT_UNITS`]).
+    #[serde(default)]
+    pub units: BTreeMap<String, String>,
     /// The recording fitted.
     #[serde(default)]
     pub input: Option<InputFile>,
@@ -21,31 +29,6 @@ pub struct FitReport {
     #[serde(default)]
     pub options: Option<ReportedOptions>,
     pub segments: Vec<SegmentReport>,
-}
-
-/// The file a fit read: its name, size and modification time, enough to tell whether the
-/// report belongs to it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct InputFile {
-    pub file: String,
-    pub bytes: u64,
-    /// Seconds since the Unix epoch.
-    pub modified: Option<u64>,
-}
-
-impl InputFile {
-    /// What the file system says of `path`.
-    pub fn of(path: &std::path::Path) -> Option<Self> {
-        let meta = std::fs::metadata(path).ok()?;
-        let modified = (meta.modified().ok())
-            .and_then(|m| m.duration_since(std::time::UNIX_EPOCH).ok())
-            .map(|d| d.as_secs());
-        Some(Self {
-            file: path.file_name()?.to_string_lossy().into_owned(),
-            bytes: meta.len(),
-            modified,
-        })
-    }
 }
 
 /// The options of a fit as its report states them.
@@ -73,15 +56,28 @@ impl FitReport {
     pub fn new(segments: Vec<SegmentReport>) -> Self {
         Self {
             format: FORMAT.into(),
+            program: Program::this(),
+            units: (crate::provenance::FIT_UNITS.iter())
+                .map(|(k, u)| (k.to_string(), u.to_string()))
+                .collect(),
             input: None,
             options: None,
             segments,
         }
     }
 
-    /// Pretty JSON, keys in alphabetical order.
+    /// Pretty JSON, keys in alphabetical order, every number as computed (what the
+    /// recording keeps, so that a saved fit reads back to the same constants).
     pub fn to_json(&self) -> String {
         let value = serde_json::to_value(self).expect("reports serialize");
+        serde_json::to_string_pretty(&value).expect("values serialize")
+    }
+
+    /// [`FitReport::to_json`] for a reader: times on the clock's nanoseconds and other
+    /// numbers to 15 significant digits ([`crate::provenance::tidy_by_unit`]).
+    pub fn to_json_for_readers(&self) -> String {
+        let mut value = serde_json::to_value(self).expect("reports serialize");
+        crate::provenance::tidy_by_unit(&mut value, crate::provenance::FIT_UNITS);
         serde_json::to_string_pretty(&value).expect("values serialize")
     }
 }
