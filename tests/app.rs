@@ -247,6 +247,14 @@ fn the_fit_runs_while_frames_keep_coming_and_its_save_is_the_fitted_preset() {
         (applied.k1, applied.mu),
         (k1, segment.constants["mu"].value)
     );
+    // Opening another file first asks about the unsaved fit, as about unsaved bookmarks.
+    h.state_mut().open(&bundled());
+    h.run();
+    h.get_by_label_contains("Save the fit made here of this session before opening");
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert_eq!(h.state().session().path.as_deref(), Some(path.as_path()));
+    assert!(h.state().session().fit_unsaved(), "the fit is still there");
     h.get_by_label("Save fit").scroll_to_me();
     h.run();
     h.get_by_label("Save fit").click();

@@ -73,7 +73,7 @@ fn help_contents(ui: &mut egui::Ui) {
     });
 }
 
-/// An action held back until the user decides about unsaved bookmarks.
+/// An action held back until the user decides about unsaved bookmarks or an unsaved fit.
 #[derive(Clone, Debug, PartialEq)]
 pub(super) enum Pending {
     Open(PathBuf),
@@ -113,14 +113,15 @@ impl Viewer {
     }
 
     fn unsaved_dialog(&mut self, ctx: &egui::Context, pending: &Pending) {
+        let what = self.session.unsaved_words();
         let question = match pending {
             Pending::Open(path) => format!(
-                "Save the bookmarks of this session before opening {}?",
+                "Save {what} of this session before opening {}?",
                 path.display()
             ),
-            Pending::Close => "Save the bookmarks of this session before closing?".into(),
+            Pending::Close => format!("Save {what} of this session before closing?"),
         };
-        egui::Window::new("Unsaved bookmarks")
+        egui::Window::new("Unsaved changes")
             .collapsible(false)
             .resizable(false)
             .show(ctx, |ui| {
@@ -128,11 +129,16 @@ impl Viewer {
                 ui.horizontal(|ui| {
                     let save = ui.button("Save").clicked();
                     if save {
-                        self.save();
+                        // The fit's save writes the whole recording, bookmarks included.
+                        if self.session.fit_unsaved() {
+                            self.fit_action(super::fit_panel::FitAction::Save);
+                        } else {
+                            self.save();
+                        }
                     }
                     let discard = ui.button("Discard").clicked();
-                    if (save && !self.session.unsaved) || discard {
-                        self.session.unsaved = false;
+                    if (save && !self.session.has_unsaved()) || discard {
+                        self.session.discard_unsaved();
                         match pending {
                             Pending::Open(path) => self.open(path),
                             Pending::Close => {
@@ -148,9 +154,9 @@ impl Viewer {
             });
     }
 
-    /// Holds a window close while bookmarks are unsaved, and asks.
+    /// Holds a window close while bookmarks or a fit are unsaved, and asks.
     pub(super) fn guard_close(&mut self, ctx: &egui::Context) {
-        if ctx.input(|i| i.viewport().close_requested()) && self.session.unsaved {
+        if ctx.input(|i| i.viewport().close_requested()) && self.session.has_unsaved() {
             ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
             self.pending = Some(Pending::Close);
         }

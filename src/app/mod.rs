@@ -196,7 +196,7 @@ impl Viewer {
 
     /// Opens `path`; on failure the current session stays and the error is shown.
     pub fn open(&mut self, path: &Path) {
-        if self.session.unsaved && self.pending.is_none() {
+        if self.session.has_unsaved() && self.pending.is_none() {
             self.pending = Some(Pending::Open(path.to_owned()));
             return;
         }

@@ -279,6 +279,27 @@ impl Session {
         }
     }
 
+    /// Whether anything made here is not in the file yet: bookmarks or a fit.
+    pub fn has_unsaved(&self) -> bool {
+        self.unsaved || self.fit_unsaved()
+    }
+
+    /// What is unsaved, in words (`the bookmarks and the fit made here`); empty where nothing.
+    pub fn unsaved_words(&self) -> String {
+        match (self.unsaved, self.fit_unsaved()) {
+            (true, true) => "the bookmarks and the fit made here".into(),
+            (true, false) => "the bookmarks".into(),
+            (false, true) => "the fit made here".into(),
+            (false, false) => String::new(),
+        }
+    }
+
+    /// Forgets what is unsaved (the user chose to discard it).
+    pub fn discard_unsaved(&mut self) {
+        self.unsaved = false;
+        self.fit_runs.clear();
+    }
+
     /// Whether the fit shown was made in the app and is not in the file yet.
     pub fn fit_unsaved(&self) -> bool {
         !self.fit_runs.is_empty()
