@@ -662,3 +662,56 @@ fn curvature_and_profile_intervals_agree_where_j_is_flat_between_k1_and_mu() {
     let k1 = &curvature[1].1;
     assert!(k1.identifiable && k1.hi < 0.45, "{k1:?}");
 }
+
+#[test]
+fn both_interval_methods_give_one_point_estimate() {
+    // Laps at one speed, where J is flat along k1 against μ: the first descent can stop short
+    // in that valley. Each method checks its intervals for a lower J and moves there, so the
+    // default (curvature) and the profiles agree on the optimum within a tenth of the interval.
+    let rec = synthesize(&SynthOptions {
+        seed: 1,
+        straights: 3,
+        ..SynthOptions::default()
+    })
+    .unwrap();
+    let straights = straight_segments(
+        &rec,
+        rec.meta.params(),
+        Positions::Tracked,
+        Stance::default(),
+    );
+    let constants = three_constants();
+    for (k, segment) in straights.segments.iter().skip(1) {
+        let estimates = |intervals: Intervals| {
+            let options = FitOptions {
+                starts: 1,
+                intervals,
+                ..FitOptions::default()
+            };
+            let segments = [segment.clone()];
+            fit(
+                &segments,
+                Trial::new(rec.meta.params()),
+                &constants,
+                &options,
+                |_| {},
+            )
+            .unwrap()
+            .estimates
+        };
+        let (curvature, profile) = (
+            estimates(Intervals::Curvature),
+            estimates(Intervals::Profile),
+        );
+        for ((c, q), (_, p)) in curvature.iter().zip(&profile) {
+            let tenth = 0.1 * (q.hi - q.lo).max(p.hi - p.lo);
+            assert!(
+                (q.value - p.value).abs() <= tenth,
+                "straight {k}, {}: {} (curvature) against {} (profile), a tenth of the interval {tenth}",
+                c.name(),
+                q.value,
+                p.value
+            );
+        }
+    }
+}

@@ -352,6 +352,14 @@ fn print_tables(reports: &[SegmentReport]) {
             cells.join("; ")
         );
     }
+    for r in reports {
+        if let Some((before, after)) = r.moved {
+            say!(
+                "  {}: the first descent stopped early on a flat valley of J; a lower J along the intervals moved the optimum there (J {before:.4e} → {after:.4e})",
+                part(&r.kind, r.index)
+            );
+        }
+    }
     say!(
         "Residuals R_j (Tables 19/21/22): x_b [m], y_b [m], vx_b [m/s], vy_b [m/s], f_n [N] (% as Table 23: x_b of the stroke width, y_b of the distance covered, velocities and f_n of their mean magnitude), J, χ² (precision-weighted error)"
     );

@@ -26,6 +26,11 @@ pub type Profiles = Vec<(Constant, Vec<ProfilePoint>)>;
 const PROFILE_POINTS: usize = 21;
 /// Model runs after which a fit stops looking for a better optimum.
 const MAX_EVALUATIONS: usize = 20_000;
+/// Where the curvature's optimum is checked: these shares of the way from it to each end of
+/// its interval.
+const VALLEY_STEPS: [f64; 3] = [0.25, 0.5, 1.0];
+/// Most moves of the optimum along its intervals.
+pub(super) const VALLEY_MOVES: usize = 4;
 /// Fewest segments for the leave-one-out check of the intervals.
 const LEAVE_ONE_OUT: usize = 3;
 
@@ -81,6 +86,49 @@ impl Fitter<'_> {
                 _ => return profiles,
             }
         }
+    }
+
+    /// Looks for a lower J inside the curvature intervals `ranges`, which the first descent
+    /// can miss where J is flat (k1 against μ at one speed): for each constant, J with it
+    /// held at [`VALLEY_STEPS`] of the way to each end of its interval and the others
+    /// re-fitted (points of its profile); the optimum moves to the lowest point below it and is fitted again from
+    /// there. Returns J before and after where it moved (the profile method finds such a
+    /// point too: one optimum, whichever intervals are asked for).
+    pub(super) fn valley_check(&mut self, ranges: &[(f64, f64)]) -> Option<(f64, f64)> {
+        let single = self.options.single();
+        let (j_min, _) = self.objective(&self.trial, &self.starts);
+        let points: Vec<(usize, f64)> = (self.constants.iter().zip(ranges).enumerate())
+            .flat_map(|(k, ((c, _), (lo, hi)))| {
+                let value = self.trial.get(*c);
+                VALLEY_STEPS
+                    .into_iter()
+                    .flat_map(move |f| [value + f * (lo - value), value + f * (hi - value)])
+                    .filter(move |v| (v - value).abs() > 1e-9 * value.abs().max(1e-9))
+                    .map(move |v| (k, v))
+            })
+            .collect();
+        let descents: Vec<(f64, Trial, Vec<StartOffset>)> = points
+            .par_iter()
+            .map(|&(k, value)| {
+                let others: Vec<Bounded> = (self.constants.iter().enumerate())
+                    .filter(|(i, _)| *i != k)
+                    .map(|(_, x)| *x)
+                    .collect();
+                let mut t = self.trial;
+                t.set(self.constants[k].0, value);
+                self.minimise((t, &self.starts), &others, &single, &|_| {})
+            })
+            .collect();
+        let (j, from, from_starts) = descents
+            .into_iter()
+            .filter(|(j, _, _)| *j < j_min * (1.0 - 1e-6))
+            .min_by(|a, b| a.0.total_cmp(&b.0))?;
+        let (j_after, t, s) = self.minimise((from, &from_starts), self.constants, &single, &|_| {});
+        if j_after.min(j) >= j_min {
+            return None;
+        }
+        (self.trial, self.starts) = (t, s);
+        Some((j_min, j_after))
     }
 
     /// Intervals from the curvature of J at the optimum: with `r` the residuals of the

@@ -76,6 +76,9 @@ pub struct Fit {
     pub evaluations: usize,
     /// Effective number of independent samples behind the intervals.
     pub effective_samples: f64,
+    /// J before and after the optimum moved to a lower J found along the intervals after
+    /// the first descent (a flat valley it had left early); `None` where it did not move.
+    pub moved: Option<(f64, f64)>,
 }
 
 /// Why a fit failed.
@@ -206,17 +209,34 @@ impl<'a> Fitter<'a> {
             Intervals::Profile => self.profile(),
             Intervals::Curvature => Vec::new(),
         };
-        let (j_min, result) = self.objective(&self.trial, &self.starts);
-        let (runs, comparison) = result.ok_or(FitError::Start)?;
-        let effective_samples = intervals::effective_samples(self.segments, &runs);
-        let threshold = j_min * (1.0 + 3.84 / effective_samples.max(1.0));
-        let ranges: Vec<(f64, f64)> = match self.options.intervals {
-            Intervals::Profile => (profiles.iter().zip(self.constants))
-                .map(|((c, points), (_, bounds))| {
-                    intervals::interval(points, self.trial.get(*c), (j_min, threshold), *bounds)
-                })
-                .collect(),
-            Intervals::Curvature => self.curvature_intervals(threshold - j_min),
+        let (mut moved, mut moves) = (None, 0);
+        let (runs, comparison, ranges, effective_samples) = loop {
+            let (j_min, result) = self.objective(&self.trial, &self.starts);
+            let (runs, comparison) = result.ok_or(FitError::Start)?;
+            let effective_samples = intervals::effective_samples(self.segments, &runs);
+            let threshold = j_min * (1.0 + 3.84 / effective_samples.max(1.0));
+            let ranges: Vec<(f64, f64)> = match self.options.intervals {
+                Intervals::Profile => (profiles.iter().zip(self.constants))
+                    .map(|((c, points), (_, bounds))| {
+                        intervals::interval(points, self.trial.get(*c), (j_min, threshold), *bounds)
+                    })
+                    .collect(),
+                Intervals::Curvature => self.curvature_intervals(threshold - j_min),
+            };
+            // The curvature's point estimate is checked along its intervals, as the
+            // profiles check theirs; a lower J found there becomes the optimum.
+            let again = (self.options.intervals == Intervals::Curvature
+                && moves < intervals::VALLEY_MOVES)
+                .then(|| self.valley_check(&ranges))
+                .flatten();
+            match again {
+                Some((before, after)) => {
+                    moves += 1;
+                    let first = moved.map_or(before, |(first, _)| first);
+                    moved = Some((first, after));
+                }
+                None => break (runs, comparison, ranges, effective_samples),
+            }
         };
         let spreads = self.leave_one_out();
         let estimates = (self.constants.iter().zip(ranges).zip(spreads))
@@ -239,6 +259,7 @@ impl<'a> Fitter<'a> {
             runs,
             evaluations: self.evaluations(),
             effective_samples,
+            moved,
         })
     }
 }

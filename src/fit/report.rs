@@ -107,6 +107,10 @@ pub struct SegmentReport {
     pub intervals: Intervals,
     pub power: Power,
     pub evaluations: usize,
+    /// J before and after the optimum moved to a lower J found along its intervals after
+    /// the first descent (a flat valley the descent left early); absent where it did not.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub moved: Option<(f64, f64)>,
 }
 
 /// A fitted constant in a report: its estimate and unit.
@@ -201,6 +205,7 @@ impl Fit {
             intervals: options.intervals,
             power: Power::of(&self.runs),
             evaluations: self.evaluations,
+            moved: self.moved,
         }
     }
 }
