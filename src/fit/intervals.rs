@@ -48,22 +48,10 @@ impl Fitter<'_> {
         let single = self.options.single();
         loop {
             let (j_min, _) = self.objective(&self.trial, &self.starts);
-            // Every point of every profile is a descent of its own: on the cores at once.
             let points: Vec<(usize, f64)> = (0..self.constants.len())
                 .flat_map(|k| grid(self.constants[k].1).map(move |value| (k, value)))
                 .collect();
-            let descents: Vec<(f64, Trial, Vec<StartOffset>)> = points
-                .par_iter()
-                .map(|&(k, value)| {
-                    let others: Vec<Bounded> = (self.constants.iter().enumerate())
-                        .filter(|(i, _)| *i != k)
-                        .map(|(_, x)| *x)
-                        .collect();
-                    let mut t = self.trial;
-                    t.set(self.constants[k].0, value);
-                    self.minimise((t, &self.starts), &others, &single, &|_| {})
-                })
-                .collect();
+            let descents = self.profile_points(&points, &single);
             let mut better: Option<(f64, Trial, Vec<StartOffset>)> = None;
             let mut profiles: Profiles = (self.constants.iter())
                 .map(|(c, _)| (*c, Vec::with_capacity(PROFILE_POINTS)))
@@ -88,6 +76,28 @@ impl Fitter<'_> {
         }
     }
 
+    /// Points of the profiles: for each `(k, value)`, constant `k` held at `value` and the
+    /// others (and the start offsets) re-fitted from the optimum; each a descent of its own,
+    /// on the cores at once.
+    fn profile_points(
+        &self,
+        points: &[(usize, f64)],
+        options: &super::FitOptions,
+    ) -> Vec<(f64, Trial, Vec<StartOffset>)> {
+        points
+            .par_iter()
+            .map(|&(k, value)| {
+                let others: Vec<Bounded> = (self.constants.iter().enumerate())
+                    .filter(|(i, _)| *i != k)
+                    .map(|(_, x)| *x)
+                    .collect();
+                let mut t = self.trial;
+                t.set(self.constants[k].0, value);
+                self.minimise((t, &self.starts), &others, options, &|_| {})
+            })
+            .collect()
+    }
+
     /// Looks for a lower J inside the curvature intervals `ranges`, which the first descent
     /// can miss where J is flat (k1 against μ at one speed): for each constant, J with it
     /// held at [`VALLEY_STEPS`] of the way to each end of its interval and the others
@@ -107,19 +117,8 @@ impl Fitter<'_> {
                     .map(move |v| (k, v))
             })
             .collect();
-        let descents: Vec<(f64, Trial, Vec<StartOffset>)> = points
-            .par_iter()
-            .map(|&(k, value)| {
-                let others: Vec<Bounded> = (self.constants.iter().enumerate())
-                    .filter(|(i, _)| *i != k)
-                    .map(|(_, x)| *x)
-                    .collect();
-                let mut t = self.trial;
-                t.set(self.constants[k].0, value);
-                self.minimise((t, &self.starts), &others, &single, &|_| {})
-            })
-            .collect();
-        let (j, from, from_starts) = descents
+        let (j, from, from_starts) = self
+            .profile_points(&points, &single)
             .into_iter()
             .filter(|(j, _, _)| *j < j_min * (1.0 - 1e-6))
             .min_by(|a, b| a.0.total_cmp(&b.0))?;
