@@ -6,17 +6,32 @@ use crate::model::Side;
 use crate::recording::{Location, Recording, Track};
 
 /// Straights: the straight events if any, else stretches where the body moves within 30° of
-/// the y axis with no gap over 2 s, at least 3 s long.
+/// the y axis with no gap over 2 s, at least 3 s long, each opened by a stored stroke that
+/// starts up to the bridgeable gap before its first body sample.
 pub fn straights(rec: &Recording) -> Vec<(f64, f64)> {
     let stored = rec.straights();
     if !stored.is_empty() {
         return stored;
     }
-    match (rec.positions(Location::Body), rec.lpm.get(&Location::Body)) {
+    let mut found = match (rec.positions(Location::Body), rec.lpm.get(&Location::Body)) {
         (Some(b), _) => straights_of(&b.t, |i| [b.v[i][0], b.v[i][1]]),
         (None, Some(b)) => straights_of(&b.t, |i| b.v[i]),
         (None, None) => Vec::new(),
+    };
+    // A stored stroke that starts just before the first body sample (within the gap that
+    // may be bridged) opens the straight: the sensor's first sample came a little after it.
+    let strokes = rec.strokes();
+    let reach = rec.meta.max_gap.max(0.0);
+    for (t0, _) in &mut found {
+        let before = strokes
+            .iter()
+            .rev()
+            .find(|(t, _)| *t < *t0 && *t >= *t0 - reach);
+        if let Some((t, _)) = before {
+            *t0 = *t;
+        }
     }
+    found
 }
 
 fn straights_of(t: &[f64], xy: impl Fn(usize) -> [f64; 2]) -> Vec<(f64, f64)> {
