@@ -7,19 +7,14 @@ mod common;
 use egui::{Key, Modifiers};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use skater::app::{RecentFiles, Session, Viewer};
+use skater::app::{Session, Viewer};
 use std::path::PathBuf;
 
 fn bundled() -> PathBuf {
     common::sample()
 }
 
-fn harness(session: Session) -> Harness<'static, Viewer> {
-    let viewer = Viewer::new(session, RecentFiles::default());
-    Harness::builder()
-        .with_size([1400.0, 900.0])
-        .build_ui_state(|ui, viewer: &mut Viewer| viewer.ui(ui, None), viewer)
-}
+use common::harness;
 
 /// The end-of-straight speed the panel shows [m/s].
 fn end_speed(h: &Harness<'_, Viewer>) -> f64 {

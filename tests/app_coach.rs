@@ -11,14 +11,9 @@ use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use skater::app::timeline::PlayMode;
-use skater::app::{RecentFiles, Session, Viewer};
+use skater::app::{Session, Viewer};
 
-fn harness(session: Session) -> Harness<'static, Viewer> {
-    let viewer = Viewer::new(session, RecentFiles::default());
-    Harness::builder()
-        .with_size([1400.0, 900.0])
-        .build_ui_state(|ui, viewer: &mut Viewer| viewer.ui(ui, None), viewer)
-}
+use common::harness;
 
 fn bundled() -> Harness<'static, Viewer> {
     let mut h = harness(Session::open(&common::sample()).unwrap());

@@ -6,15 +6,12 @@ mod common;
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use skater::app::{RecentFiles, Session, Viewer};
+use skater::app::{Session, Viewer};
 use skater::recording::Location;
 use skater::recording::synth::{SynthOptions, synthesize};
 
 fn harness(session: Session, size: [f32; 2]) -> Harness<'static, Viewer> {
-    let viewer = Viewer::new(session, RecentFiles::default());
-    let mut h = Harness::builder()
-        .with_size(size)
-        .build_ui_state(|ui, viewer: &mut Viewer| viewer.ui(ui, None), viewer);
+    let mut h = common::harness_of_size(session, size);
     h.run();
     h
 }

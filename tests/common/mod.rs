@@ -79,3 +79,26 @@ pub fn p4_recording(dir: &Path) -> Option<PathBuf> {
     assert!(result.status.success(), "{}", stderr(&result));
     Some(out)
 }
+
+/// The app over `session` in a kittest harness of `size` points (no window, no GPU).
+#[cfg(feature = "app")]
+pub fn harness_of_size(
+    session: skater::app::Session,
+    size: [f32; 2],
+) -> egui_kittest::Harness<'static, skater::app::Viewer> {
+    let viewer = skater::app::Viewer::new(session, skater::app::RecentFiles::default());
+    egui_kittest::Harness::builder()
+        .with_size(size)
+        .build_ui_state(
+            |ui, viewer: &mut skater::app::Viewer| viewer.ui(ui, None),
+            viewer,
+        )
+}
+
+/// [`harness_of_size`] at 1400 × 900.
+#[cfg(feature = "app")]
+pub fn harness(
+    session: skater::app::Session,
+) -> egui_kittest::Harness<'static, skater::app::Viewer> {
+    harness_of_size(session, [1400.0, 900.0])
+}
