@@ -606,44 +606,54 @@ fn the_phase_of_the_simulated_vertical_motion_comes_back() {
     assert!(fit(&segments, Trial::new(truth()), &phase, &options, |_| {}).is_err());
 }
 
+/// `straights` noisy laps of the spec's recipe at one speed (seed 1): their constants and
+/// each straight's fit segment.
+fn one_speed_laps(straights: usize) -> (Params, Vec<(usize, Segment)>) {
+    let rec = synthesize(&SynthOptions {
+        seed: 1,
+        straights,
+        ..SynthOptions::default()
+    })
+    .unwrap();
+    let params = rec.meta.params();
+    let segments = straight_segments(&rec, params, Positions::Tracked, Stance::default());
+    (params, segments.segments)
+}
+
+/// α, k1 and μ fitted to `segment` from `params` (one start), their intervals by `intervals`.
+fn estimates_of(
+    segment: &Segment,
+    params: Params,
+    intervals: Intervals,
+) -> Vec<(Constant, Estimate)> {
+    let options = FitOptions {
+        starts: 1,
+        intervals,
+        ..FitOptions::default()
+    };
+    let segments = [segment.clone()];
+    fit(
+        &segments,
+        Trial::new(params),
+        &three_constants(),
+        &options,
+        |_| {},
+    )
+    .unwrap()
+    .estimates
+}
+
 #[test]
 fn curvature_and_profile_intervals_agree_where_j_is_flat_between_k1_and_mu() {
     // One straight at one speed (a noisy synthetic lap of the spec's recipe): J is flat
     // along k1 against μ, and the bounds (μ ≥ 0) end that valley. The profiles of J find k1
     // within about [0.10, 0.36]; the curvature, profiled within the same bounds, finds the
     // same interval (where its plain quadratic said NOT IDENTIFIABLE over [0.10, 0.60]).
-    let rec = synthesize(&SynthOptions {
-        seed: 1,
-        straights: 1,
-        ..SynthOptions::default()
-    })
-    .unwrap();
-    let straights = straight_segments(
-        &rec,
-        rec.meta.params(),
-        Positions::Tracked,
-        Stance::default(),
-    );
-    let segments = [straights.segments[0].1.clone()];
-    let constants = three_constants();
-    let intervals = |intervals: Intervals| {
-        let options = FitOptions {
-            starts: 1,
-            intervals,
-            ..FitOptions::default()
-        };
-        let f = fit(
-            &segments,
-            Trial::new(rec.meta.params()),
-            &constants,
-            &options,
-            |_| {},
-        );
-        f.unwrap().estimates
-    };
+    let (params, segments) = one_speed_laps(1);
+    let segment = &segments[0].1;
     let (curvature, profile) = (
-        intervals(Intervals::Curvature),
-        intervals(Intervals::Profile),
+        estimates_of(segment, params, Intervals::Curvature),
+        estimates_of(segment, params, Intervals::Profile),
     );
     for ((c, q), (_, p)) in curvature.iter().zip(&profile) {
         assert_eq!(
@@ -668,40 +678,11 @@ fn both_interval_methods_give_one_point_estimate() {
     // Laps at one speed, where J is flat along k1 against μ: the first descent can stop short
     // in that valley. Each method checks its intervals for a lower J and moves there, so the
     // default (curvature) and the profiles agree on the optimum within a tenth of the interval.
-    let rec = synthesize(&SynthOptions {
-        seed: 1,
-        straights: 3,
-        ..SynthOptions::default()
-    })
-    .unwrap();
-    let straights = straight_segments(
-        &rec,
-        rec.meta.params(),
-        Positions::Tracked,
-        Stance::default(),
-    );
-    let constants = three_constants();
-    for (k, segment) in straights.segments.iter().skip(1) {
-        let estimates = |intervals: Intervals| {
-            let options = FitOptions {
-                starts: 1,
-                intervals,
-                ..FitOptions::default()
-            };
-            let segments = [segment.clone()];
-            fit(
-                &segments,
-                Trial::new(rec.meta.params()),
-                &constants,
-                &options,
-                |_| {},
-            )
-            .unwrap()
-            .estimates
-        };
+    let (params, segments) = one_speed_laps(3);
+    for (k, segment) in segments.iter().skip(1) {
         let (curvature, profile) = (
-            estimates(Intervals::Curvature),
-            estimates(Intervals::Profile),
+            estimates_of(segment, params, Intervals::Curvature),
+            estimates_of(segment, params, Intervals::Profile),
         );
         for ((c, q), (_, p)) in curvature.iter().zip(&profile) {
             let tenth = 0.1 * (q.hi - q.lo).max(p.hi - p.lo);
