@@ -225,16 +225,11 @@ pub const SUMMARY_UNITS: Units = &[
     ("transition_loss", "J"),
 ];
 
-/// The units of `skater-fit/1`.
+/// The units of `skater-fit/1` besides its fitted constants' (`Constant::unit`, which the
+/// report adds).
 pub const FIT_UNITS: Units = &[
     ("t0", "s"),
     ("t1", "s"),
-    ("alpha", "-"),
-    ("k1", "N s²/m²"),
-    ("mu", "-"),
-    ("shift", "s"),
-    ("phase", "-"),
-    ("T", "s"),
     ("x_b", "m"),
     ("y_b", "m"),
     ("vx_b", "m/s"),

@@ -57,8 +57,9 @@ impl FitReport {
         Self {
             format: FORMAT.into(),
             program: Program::this(),
-            units: (crate::provenance::FIT_UNITS.iter())
-                .map(|(k, u)| (k.to_string(), u.to_string()))
+            units: (crate::provenance::FIT_UNITS.iter().copied())
+                .chain(Constant::ALL.map(|c| (c.name(), c.unit())))
+                .map(|(k, u)| (k.to_owned(), u.to_owned()))
                 .collect(),
             input: None,
             options: None,
