@@ -217,14 +217,39 @@ fn an_output_that_is_an_input_is_refused_and_the_input_kept() {
     let dir = tempfile::tempdir().unwrap();
     let s = sample_copy(dir.path());
     let before = std::fs::read(&s).unwrap();
-    for args in [
-        vec!["plan", &s, "--straight", "1", "--out", &s],
-        vec!["render", &s, "--time", "3", "--size", "64x36", "--out", &s],
-    ] {
-        let out = skater(&args);
-        assert!(refused(&out, args[0]).contains("is also an input"));
-        assert_eq!(std::fs::read(&s).unwrap(), before, "{}", args[0]);
+    // The input named by itself, through a symbolic link and through a hard link.
+    let link = dir.path().join("link.mcap");
+    let hard = dir.path().join("hard.mcap");
+    std::os::unix::fs::symlink(&s, &link).unwrap();
+    std::fs::hard_link(&s, &hard).unwrap();
+    let (link, hard) = (link.to_str().unwrap(), hard.to_str().unwrap());
+    for onto in [s.as_str(), link, hard] {
+        for args in [
+            vec!["plan", &s, "--straight", "1", "--out", onto],
+            vec![
+                "render", &s, "--time", "3", "--size", "64x36", "--out", onto,
+            ],
+            vec!["fit", &s, "--straight", "1", "--json", onto],
+            vec!["fit", &s, "--straight", "1", "--sensitivity", onto],
+            vec!["strokes", &s, "--csv", onto],
+            vec!["strokes", &s, "--json", onto],
+            vec!["strokes", &s, "--png", onto],
+            vec!["audit", &s, "--json", onto],
+            vec!["export", &s, "--csv", onto],
+            vec!["rerun", &s, "--save", onto],
+            vec!["import", "--mass", "70", "--c3d", &s, "--out", onto],
+        ] {
+            let out = skater(&args);
+            let err = refused(&out, &args.join(" "));
+            assert!(err.contains("is also an input"), "{args:?}: {err}");
+            assert_eq!(std::fs::read(&s).unwrap(), before, "{args:?}");
+        }
     }
+    let twice = dir.path().join("twice.json");
+    let twice = twice.to_str().unwrap();
+    let out = skater(&["fit", &s, "--json", twice, "--sensitivity", twice]);
+    assert!(refused(&out, "two outputs on one file").contains("two outputs"));
+    assert!(!std::path::Path::new(twice).exists());
     let plan = repo_file("assets/steady-straight.json");
     let copy = dir.path().join("plan.json");
     std::fs::copy(&plan, &copy).unwrap();

@@ -30,11 +30,17 @@ pub struct AuditArgs {
     json: Option<PathBuf>,
 }
 
-pub fn audit(args: AuditArgs) -> Result<(), Failure> {
-    if let Some(out) = &args.json {
-        skater::files::not_an_input(out, &[&args.recording])
-            .map_err(|e| Failure::input(anyhow!(e)))?;
+impl super::paths::Files for AuditArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        vec![self.recording.as_path()]
     }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        super::paths::given(&[&self.json])
+    }
+}
+
+pub fn audit(args: AuditArgs) -> Result<(), Failure> {
     let rec = open(&args.recording)?;
     let mut params = rec.meta.params();
     for change in &args.set {

@@ -92,6 +92,16 @@ pub struct FitArgs {
     save: bool,
 }
 
+impl super::paths::Files for FitArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        vec![self.recording.as_path()]
+    }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        super::paths::given(&[&self.json, &self.sensitivity])
+    }
+}
+
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum PositionsArg {
     #[value(alias = "igps", alias = "mocap")]

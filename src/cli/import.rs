@@ -127,6 +127,38 @@ pub struct ImportArgs {
     notes: String,
 }
 
+impl super::paths::Files for ImportArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        // The map's own sources are checked once it is read.
+        let mut inputs: Vec<&std::path::Path> = self.map.iter().map(|p| p.as_path()).collect();
+        inputs.extend(self.c3d.as_deref());
+        inputs.extend(
+            [
+                &self.igps_body,
+                &self.igps_left,
+                &self.igps_right,
+                &self.lpm_body,
+                &self.lpm_left,
+                &self.lpm_right,
+                &self.mocap_body,
+                &self.mocap_left,
+                &self.mocap_right,
+                &self.lean_left,
+                &self.lean_right,
+                &self.force_left,
+                &self.force_right,
+            ]
+            .into_iter()
+            .filter_map(|p| p.as_deref()),
+        );
+        inputs
+    }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        vec![self.out.as_path()]
+    }
+}
+
 fn positive(flag: &str, x: f64) -> Result<(), Failure> {
     if x.is_finite() && x > 0.0 {
         Ok(())

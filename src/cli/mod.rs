@@ -11,6 +11,7 @@ macro_rules! say {
 mod audit;
 mod fit;
 mod import;
+mod paths;
 mod recording;
 #[cfg(feature = "render")]
 mod render;
@@ -95,24 +96,24 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         #[cfg(feature = "app")]
-        Command::View(args) => view::view(args),
-        Command::Simulate(args) => simulate::simulate(args),
-        Command::ExamplePlan(args) => simulate::example_plan(args),
-        Command::Import(args) => import::import(*args),
-        Command::Synth(args) => recording::synth(args),
+        Command::View(args) => checked(args, view::view),
+        Command::Simulate(args) => checked(args, simulate::simulate),
+        Command::ExamplePlan(args) => checked(args, simulate::example_plan),
+        Command::Import(args) => checked(*args, import::import),
+        Command::Synth(args) => checked(args, recording::synth),
         Command::Info(args) => recording::info(args),
-        Command::Export(args) => recording::export(args),
-        Command::Plan(args) => recording::plan(args),
-        Command::Fit(args) => fit::fit_command(args),
+        Command::Export(args) => checked(args, recording::export),
+        Command::Plan(args) => checked(args, recording::plan),
+        Command::Fit(args) => checked(args, fit::fit_command),
         Command::Whatif(args) => whatif::whatif(args),
-        Command::Strokes(args) => strokes::strokes(args),
-        Command::Audit(args) => audit::audit(args),
+        Command::Strokes(args) => checked(args, strokes::strokes),
+        Command::Audit(args) => checked(args, audit::audit),
         #[cfg(feature = "render")]
-        Command::Render(args) => render::render(args),
+        Command::Render(args) => checked(args, render::render),
         #[cfg(feature = "rerun")]
-        Command::Rerun(args) => rerun::rerun(args),
+        Command::Rerun(args) => checked(args, rerun::rerun),
         #[cfg(feature = "rerun")]
-        Command::Listen(args) => rerun::listen(args),
+        Command::Listen(args) => checked(args, rerun::listen),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -121,6 +122,15 @@ pub fn main() -> ExitCode {
             ExitCode::from(f.code)
         }
     }
+}
+
+/// Runs a command that writes once [`paths::check`] finds no output on an input.
+fn checked<A: paths::Files>(
+    args: A,
+    command: impl FnOnce(A) -> Result<(), Failure>,
+) -> Result<(), Failure> {
+    paths::check(&args)?;
+    command(args)
 }
 
 /// An error and its causes on one line, each cause said once: a cause whose words the line

@@ -72,6 +72,16 @@ pub struct SynthArgs {
     leg_length: f64,
 }
 
+impl super::paths::Files for SynthArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        Vec::new()
+    }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        vec![self.out.as_path()]
+    }
+}
+
 /// Describe a recording: sensors, rates, coverage, gaps, cleaning, strokes, straights.
 #[derive(Args)]
 pub struct InfoArgs {
@@ -88,6 +98,16 @@ pub struct ExportArgs {
     /// Output directory: an existing one, or a new one in an existing folder.
     #[arg(long)]
     csv: PathBuf,
+}
+
+impl super::paths::Files for ExportArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        vec![self.recording.as_path()]
+    }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        vec![self.csv.as_path()]
+    }
 }
 
 /// `BEFORE:AFTER` in seconds, each in [0, 0.5].
@@ -399,6 +419,16 @@ pub struct PlanArgs {
     stance: super::stance::StanceArgs,
 }
 
+impl super::paths::Files for PlanArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        vec![self.recording.as_path()]
+    }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        vec![self.out.as_path()]
+    }
+}
+
 #[derive(Clone, Copy, clap::ValueEnum)]
 pub enum SegmentationArg {
     Events,
@@ -409,8 +439,6 @@ pub enum SegmentationArg {
 pub fn plan(args: PlanArgs) -> Result<(), Failure> {
     use skater::model::SimulatedUpperBody;
     use skater::model_input::{InputOptions, Segmentation, Vertical, session_input, straights};
-    skater::files::not_an_input(&args.out, &[&args.recording])
-        .map_err(|e| Failure::input(anyhow!(e)))?;
     let rec = open(&args.recording)?;
     let spans = straights(&rec);
     let k = super::straight_index("--straight", args.straight, spans.len())?;

@@ -5,7 +5,7 @@ use super::recording::open;
 use anyhow::{Context, anyhow};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use skater::files::{StagedDir, not_an_input};
+use skater::files::StagedDir;
 use skater::render::Offscreen;
 use skater::render::export::{save_gif, save_png};
 use skater::replay::Replay;
@@ -46,6 +46,16 @@ pub struct RenderArgs {
     /// Also draw the leg force.
     #[arg(long)]
     leg_force: bool,
+}
+
+impl super::paths::Files for RenderArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        vec![self.recording.as_path()]
+    }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        super::paths::given(&[&self.out, &self.gif])
+    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -106,9 +116,6 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
         return Err(Failure::input(anyhow!(
             "--out: where to write the frame(s)"
         )));
-    }
-    for out in args.out.iter().chain(&args.gif) {
-        not_an_input(out, &[&args.recording]).map_err(|e| Failure::input(anyhow!(e)))?;
     }
     let replay = Replay::new(open(&args.recording)?);
     let (first, last) = replay.recording.time_range().ok_or_else(|| {

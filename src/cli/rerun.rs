@@ -31,6 +31,16 @@ pub struct RerunArgs {
     spawn: bool,
 }
 
+impl super::paths::Files for RerunArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        vec![self.recording.as_path()]
+    }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        super::paths::given(&[&self.save])
+    }
+}
+
 pub fn rerun(args: RerunArgs) -> Result<(), Failure> {
     let sink = match (args.save, args.connect, args.spawn) {
         (Some(path), _, _) => Sink::Save(path),
@@ -75,6 +85,16 @@ pub struct ListenArgs {
     /// The skater's mass, for the recording's metadata [kg] (0: not known).
     #[arg(long, default_value_t = 0.0, value_parser = mass_or_unknown)]
     mass: f64,
+}
+
+impl super::paths::Files for ListenArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        Vec::new()
+    }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        vec![self.record.as_path()]
+    }
 }
 
 pub fn listen(args: ListenArgs) -> Result<(), Failure> {

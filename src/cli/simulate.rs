@@ -3,7 +3,7 @@
 use super::Failure;
 use anyhow::Context;
 use clap::Args;
-use skater::files::{not_an_input, same_file, stage, write_atomic};
+use skater::files::{stage, write_atomic};
 use skater::model::example::SteadyStraight;
 use skater::model::{StrokePlan, Summary, simulate as run_model};
 use std::path::PathBuf;
@@ -24,6 +24,18 @@ pub struct SimulateArgs {
     summary: Option<PathBuf>,
 }
 
+impl super::paths::Files for SimulateArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        vec![self.plan.as_path()]
+    }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        let mut outputs = vec![self.out.as_path()];
+        outputs.extend(self.summary.as_deref());
+        outputs
+    }
+}
+
 /// Write the steady-straight example plan (the recipe behind `assets/steady-straight.json`).
 #[derive(Args)]
 pub struct ExamplePlanArgs {
@@ -36,6 +48,16 @@ pub struct ExamplePlanArgs {
     /// Start speed [m/s].
     #[arg(long, default_value_t = 8.7)]
     speed: f64,
+}
+
+impl super::paths::Files for ExamplePlanArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        Vec::new()
+    }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        vec![self.out.as_path()]
+    }
 }
 
 pub fn simulate(args: SimulateArgs) -> Result<(), Failure> {
@@ -52,20 +74,6 @@ pub fn simulate(args: SimulateArgs) -> Result<(), Failure> {
         .with_context(|| format!("{}", args.plan.display()))
         .map_err(Failure::input)?;
     let summary = Summary::of(&run);
-    let outputs = std::iter::once(&args.out).chain(&args.summary);
-    for out in outputs.clone() {
-        not_an_input(out, &[&args.plan]).map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
-    }
-    if args.summary.as_ref() == Some(&args.out)
-        || args
-            .summary
-            .as_ref()
-            .is_some_and(|s| same_file(s, &args.out))
-    {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--summary and --out must be two files"
-        )));
-    }
     // Both outputs written in full before either is put in place: all or nothing.
     let csv = stage(&args.out, |w| {
         let mut csv = csv::Writer::from_writer(w);
@@ -92,6 +100,7 @@ pub fn simulate(args: SimulateArgs) -> Result<(), Failure> {
         ),
         None => None,
     };
+    let outputs = std::iter::once(&args.out).chain(&args.summary);
     for (staged, path) in std::iter::once(csv).chain(json).zip(outputs) {
         staged
             .commit()

@@ -43,6 +43,22 @@ pub struct StrokesArgs {
     against_straight: Option<usize>,
 }
 
+impl super::paths::Files for StrokesArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        let mut inputs = vec![self.recording.as_path()];
+        inputs.extend(self.against.as_deref());
+        inputs
+    }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        #[cfg(feature = "app")]
+        let png = &self.png;
+        #[cfg(not(feature = "app"))]
+        let png = &None;
+        super::paths::given(&[&self.csv, &self.json, png])
+    }
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum SegmentationArg {
     Events,
@@ -76,10 +92,6 @@ fn table(replay: &Replay, k: usize, how: Option<Segmentation>) -> Result<Straigh
 }
 
 pub fn strokes(args: StrokesArgs) -> Result<(), Failure> {
-    for out in [&args.csv, &args.json].into_iter().flatten() {
-        skater::files::not_an_input(out, &[&args.recording])
-            .map_err(|e| Failure::input(anyhow!(e)))?;
-    }
     let how = args.segmentation.map(Segmentation::from);
     let replay = Replay::new(open(&args.recording)?);
     let straight = (args.straight)

@@ -22,6 +22,19 @@ pub struct ViewArgs {
     record: Option<PathBuf>,
 }
 
+impl super::paths::Files for ViewArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        self.recording.iter().map(|p| p.as_path()).collect()
+    }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        #[cfg(feature = "rerun")]
+        return self.record.iter().map(|p| p.as_path()).collect();
+        #[cfg(not(feature = "rerun"))]
+        Vec::new()
+    }
+}
+
 /// The bundled session, `recordings/sample.mcap`: in the working directory, else next to the
 /// binary or up to two folders above it (a checkout's `target/release/skater`).
 fn bundled() -> Result<PathBuf, Failure> {
