@@ -322,7 +322,36 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
         "  bookmarks: {bookmarks}; stroke plans attached: {}",
         rec.plans.len()
     );
+    let foreign = foreign_words(&rec.foreign);
+    if !foreign.is_empty() {
+        say!("  kept from other writers: {foreign}");
+    }
     Ok(())
+}
+
+/// What other writers put in the file, in words: channels with their messages, metadata
+/// records and attachments by name.
+fn foreign_words(foreign: &skater::recording::foreign::Foreign) -> String {
+    let channels = (foreign.channels.iter())
+        .map(|c| format!("{} ({} messages)", c.topic, c.messages.len()))
+        .collect::<Vec<_>>();
+    let metadata = (foreign.metadata.iter()).map(|(name, _)| name.as_str());
+    let attachments = (foreign.attachments.keys())
+        .map(String::as_str)
+        .filter(|name| *name != skater::fit::SAVED_FIT);
+    let mut parts = Vec::new();
+    if !channels.is_empty() {
+        parts.push(format!("channels {}", channels.join(", ")));
+    }
+    let metadata: Vec<_> = metadata.collect();
+    if !metadata.is_empty() {
+        parts.push(format!("metadata {}", metadata.join(", ")));
+    }
+    let attachments: Vec<_> = attachments.collect();
+    if !attachments.is_empty() {
+        parts.push(format!("attachments {}", attachments.join(", ")));
+    }
+    parts.join("; ")
 }
 
 fn stats(

@@ -4,6 +4,7 @@
 
 pub mod clean;
 pub mod clock;
+pub mod foreign;
 pub mod import;
 mod meta;
 pub mod placement;
@@ -50,6 +51,8 @@ pub struct Recording {
     pub plans: Vec<StrokePlan>,
     /// Attachments other tools may read (name → bytes), e.g. fit results.
     pub attachments: BTreeMap<String, Vec<u8>>,
+    /// What other writers put in the file and this project does not read, kept as it was.
+    pub foreign: foreign::Foreign,
 }
 
 impl Recording {
@@ -158,6 +161,8 @@ impl Recording {
             .values_mut()
             .for_each(|tr| tr.keep_window(t0, t1));
         part.events.retain(|e| (t0..t1).contains(&e.t()));
+        part.foreign
+            .keep_window(clock::nanos(t0.max(0.0)), clock::nanos(t1.max(0.0)));
         part
     }
 

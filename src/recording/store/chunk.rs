@@ -106,6 +106,14 @@ impl Chunk {
                     .map_err(|e| ChunkDamage::Decompression(e.to_string()))?;
                 out
             }
+            "lz4" => {
+                let mut out = Vec::new();
+                lz4_flex::frame::FrameDecoder::new(&data[..])
+                    .take(stated + 1)
+                    .read_to_end(&mut out)
+                    .map_err(|e| ChunkDamage::Decompression(e.to_string()))?;
+                out
+            }
             other => return Err(ChunkDamage::Compression(other.to_owned())),
         };
         if content.len() as u64 != stated {
@@ -138,6 +146,12 @@ mod tests {
     fn chunk_body(content: &[u8], compression: &str, stated: u64, crc: u32) -> Vec<u8> {
         let data = match compression {
             "zstd" => zstd::encode_all(content, 3).unwrap(),
+            "lz4" => {
+                use std::io::Write as _;
+                let mut frame = lz4_flex::frame::FrameEncoder::new(Vec::new());
+                frame.write_all(content).unwrap();
+                frame.finish().unwrap()
+            }
             _ => content.to_vec(),
         };
         let mut body = Vec::new();
@@ -162,7 +176,7 @@ mod tests {
     #[test]
     fn intact_chunks_read_and_their_records_walk() {
         let inner = [record(0x05, b"abc"), record(0x05, b"de")].concat();
-        for compression in ["", "zstd"] {
+        for compression in ["", "zstd", "lz4"] {
             let body = chunk_body(
                 &inner,
                 compression,

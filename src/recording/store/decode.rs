@@ -55,7 +55,7 @@ pub(super) fn decode_message(
                 }),
             }
         }
-        Topic::Other => {}
+        Topic::Track | Topic::Foreign => {}
     }
     Ok(())
 }

@@ -1,9 +1,10 @@
 //! Session metadata, cleaning reports and attachments: the records besides the messages.
 
 use crate::model::StrokePlan;
+use crate::recording::foreign;
 use crate::recording::{CleaningReport, Recording, SessionMeta};
 use mcap::Attachment;
-use mcap::records::Metadata;
+use mcap::records::{AttachmentHeader, Metadata};
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 
@@ -35,17 +36,24 @@ pub(super) fn write_header<W: std::io::Write + std::io::Seek>(
         .map(|(k, p)| (plan_attachment(k), p.to_json().into_bytes()))
         .chain(rec.attachments.iter().map(|(k, v)| (k.clone(), v.clone())));
     for (name, data) in attachments {
-        let media_type = if name.ends_with(".json") {
-            "application/json"
-        } else {
-            "application/octet-stream"
+        let kept = rec.foreign.attachments.get(&name);
+        let media_type = match kept {
+            Some(header) => header.media_type.clone(),
+            None if name.ends_with(".json") => "application/json".into(),
+            None => "application/octet-stream".into(),
         };
         mcap.attach(&Attachment {
-            log_time: 0,
-            create_time: 0,
+            log_time: kept.map_or(0, |h| h.log_time),
+            create_time: kept.map_or(0, |h| h.create_time),
             name,
-            media_type: media_type.into(),
+            media_type,
             data: Cow::Owned(data),
+        })?;
+    }
+    for (name, metadata) in &rec.foreign.metadata {
+        mcap.write_metadata(&Metadata {
+            name: name.clone(),
+            metadata: metadata.clone(),
         })?;
     }
     Ok(())
@@ -62,6 +70,11 @@ pub(super) fn session_metadata(meta: &SessionMeta) -> Metadata {
 /// Attachment name of the stroke plan of straight `k`: `stroke-plan-<k>.json`.
 fn plan_attachment(k: usize) -> String {
     format!("stroke-plan-{k}.json")
+}
+
+/// Whether `name` is a stroke plan's attachment: this project writes those afresh.
+fn is_plan(name: &str) -> bool {
+    name.starts_with("stroke-plan-") && name.ends_with(".json")
 }
 
 fn meta_map(meta: &SessionMeta) -> BTreeMap<String, String> {
@@ -117,12 +130,27 @@ pub(super) fn apply_metadata(rec: &mut Recording, m: &Metadata) {
                 }
             }
         }
-        _ => {}
+        // Another writer's record: kept as it is, and written back.
+        _ => (rec.foreign.metadata).push((m.name.clone(), m.metadata.clone())),
     }
 }
 
-/// Takes an attachment into `rec`: a stroke plan by its name, else kept as it is.
-pub(super) fn apply_attachment(rec: &mut Recording, name: &str, data: &[u8]) -> Result<(), String> {
+/// Takes an attachment into `rec`: a stroke plan by its name, else kept as it is with its
+/// media type and times.
+pub(super) fn apply_attachment(
+    rec: &mut Recording,
+    header: &AttachmentHeader,
+    data: &[u8],
+) -> Result<(), String> {
+    let name = header.name.as_str();
+    if !is_plan(name) {
+        let kept = foreign::AttachmentHeader {
+            media_type: header.media_type.clone(),
+            log_time: header.log_time,
+            create_time: header.create_time,
+        };
+        rec.foreign.attachments.insert(name.to_owned(), kept);
+    }
     let index = name
         .strip_prefix("stroke-plan-")
         .and_then(|n| n.strip_suffix(".json"))

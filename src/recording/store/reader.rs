@@ -8,6 +8,7 @@ use super::metadata::{apply_attachment, apply_metadata};
 use super::topic::Topic;
 use crate::recording::Recording;
 use crate::recording::clock::{MAX_TIME, nanos, seconds};
+use crate::recording::foreign::{ForeignChannel, ForeignMessage, ForeignSchema};
 use mcap::records::Record;
 use mcap::sans_io::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
 use std::collections::{BTreeMap, HashMap};
@@ -163,7 +164,7 @@ impl RecordingFile {
             let buf = self.record_at(index.offset, index.length)?;
             if let Ok(Record::Attachment { header, data, .. }) =
                 mcap::parse_record(buf[0], &buf[9..])
-                && let Err(e) = apply_attachment(&mut self.header, &header.name, &data)
+                && let Err(e) = apply_attachment(&mut self.header, &header, &data)
             {
                 self.warnings.push(e);
             }
@@ -193,7 +194,10 @@ impl RecordingFile {
                 source,
             })?;
         let mut rec = Recording::default();
-        let mut decoder = MessageDecoder::default();
+        let mut decoder = MessageDecoder {
+            keep_foreign: true,
+            ..MessageDecoder::default()
+        };
         if let Some(summary) = &self.summary {
             decoder.channels_of(summary);
         }
@@ -245,7 +249,7 @@ impl RecordingFile {
             }
         }
         // Opening met the same attachments: each warning once.
-        for warning in decoder.finish() {
+        for warning in decoder.finish(&mut rec) {
             if !self.warnings.contains(&warning) {
                 self.warnings.push(warning);
             }
@@ -290,7 +294,7 @@ impl RecordingFile {
                 )),
             }
         }
-        self.warnings.extend(decoder.finish());
+        self.warnings.extend(decoder.finish(&mut rec));
         self.sorted(&mut rec);
         Ok(rec)
     }
@@ -325,6 +329,12 @@ impl std::fmt::Display for Place {
 #[derive(Default)]
 struct MessageDecoder {
     channels: HashMap<u16, Topic>,
+    /// Whether other writers' channels and messages are kept (a whole read, not a window).
+    keep_foreign: bool,
+    /// Schema records met so far, for the foreign channels that name them.
+    schemas: HashMap<u16, ForeignSchema>,
+    /// Other writers' channels by id, with their messages.
+    foreign: BTreeMap<u16, ForeignChannel>,
     /// Reason → (how many, the first time [s] or byte it happened at).
     skipped: BTreeMap<String, (usize, String)>,
     /// Damage, in the order met.
@@ -334,8 +344,36 @@ struct MessageDecoder {
 impl MessageDecoder {
     fn channels_of(&mut self, summary: &mcap::Summary) {
         for (id, c) in &summary.channels {
-            self.channels.insert(*id, Topic::parse(&c.topic));
+            let schema = c.schema.as_ref().map(|s| ForeignSchema {
+                name: s.name.clone(),
+                encoding: s.encoding.clone(),
+                data: s.data.to_vec(),
+            });
+            self.declare(*id, &c.topic, &c.message_encoding, &c.metadata, schema);
         }
+    }
+
+    /// Takes a channel record (from the summary or the data): its topic, and for another
+    /// writer's topic the channel as declared.
+    fn declare(
+        &mut self,
+        id: u16,
+        topic: &str,
+        encoding: &str,
+        metadata: &BTreeMap<String, String>,
+        schema: Option<ForeignSchema>,
+    ) {
+        let parsed = Topic::parse(topic);
+        if parsed == Topic::Foreign && self.keep_foreign {
+            self.foreign.entry(id).or_insert_with(|| ForeignChannel {
+                topic: topic.to_owned(),
+                message_encoding: encoding.to_owned(),
+                metadata: metadata.clone(),
+                schema,
+                messages: Vec::new(),
+            });
+        }
+        self.channels.insert(id, parsed);
     }
 
     fn damage(&mut self, text: String) {
@@ -379,8 +417,17 @@ impl MessageDecoder {
         place: Place,
     ) {
         match record {
+            Record::Schema { header, data } => {
+                let schema = ForeignSchema {
+                    name: header.name,
+                    encoding: header.encoding,
+                    data: data.into_owned(),
+                };
+                self.schemas.insert(header.id, schema);
+            }
             Record::Channel(c) => {
-                self.channels.insert(c.id, Topic::parse(&c.topic));
+                let schema = self.schemas.get(&c.schema_id).cloned();
+                self.declare(c.id, &c.topic, &c.message_encoding, &c.metadata, schema);
             }
             Record::Message { header, data } => {
                 if let Some((start, end)) = window
@@ -388,10 +435,24 @@ impl MessageDecoder {
                 {
                     return;
                 }
-                let topic = self
-                    .channels
-                    .get(&header.channel_id)
-                    .unwrap_or(&Topic::Other);
+                let Some(topic) = self.channels.get(&header.channel_id) else {
+                    let t = seconds(header.log_time);
+                    return self.skip(
+                        "messages on a channel not declared before them".into(),
+                        || format!("at {t} s"),
+                    );
+                };
+                if *topic == Topic::Foreign {
+                    if let Some(channel) = self.foreign.get_mut(&header.channel_id) {
+                        channel.messages.push(ForeignMessage {
+                            log_time: header.log_time,
+                            publish_time: header.publish_time,
+                            sequence: header.sequence,
+                            data: data.into_owned(),
+                        });
+                    }
+                    return;
+                }
                 if let Err(e) = decode_message(rec, topic, header.log_time, &data) {
                     let t = seconds(header.log_time);
                     self.skip(format!("messages that do not decode ({e})"), || {
@@ -407,7 +468,7 @@ impl MessageDecoder {
             ),
             Record::Metadata(m) if window.is_none() => apply_metadata(rec, &m),
             Record::Attachment { header, data, .. } if window.is_none() => {
-                if let Err(e) = apply_attachment(rec, &header.name, &data) {
+                if let Err(e) = apply_attachment(rec, &header, &data) {
                     self.damage(e);
                 }
             }
@@ -421,8 +482,10 @@ impl MessageDecoder {
         entry.0 += 1;
     }
 
-    /// The warnings: damage, then each kind of skipped message with its count.
-    fn finish(self) -> Vec<String> {
+    /// Hands the foreign channels to `rec`; the warnings: damage, then each kind of skipped
+    /// message with its count.
+    fn finish(self, rec: &mut Recording) -> Vec<String> {
+        rec.foreign.channels.extend(self.foreign.into_values());
         let mut out = self.damage;
         out.extend(
             (self.skipped.into_iter())

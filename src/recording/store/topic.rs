@@ -10,8 +10,10 @@ pub(super) enum Topic {
     Derived(String),
     Events,
     Unaligned(StreamId, usize),
-    /// Visual aids (track point clouds) and foreign channels.
-    Other,
+    /// A position stream's track as a point cloud: a visual aid, written afresh.
+    Track,
+    /// Another writer's channel: kept as it is.
+    Foreign,
 }
 
 impl Topic {
@@ -29,8 +31,13 @@ impl Topic {
             {
                 return Topic::Unaligned(id, k);
             }
-            return Topic::Other;
+            return Topic::Foreign;
         }
-        StreamId::from_path(path).map_or(Topic::Other, Topic::Stream)
+        if let Some(stream) = path.strip_suffix("/track")
+            && StreamId::from_path(stream).is_some_and(|id| id.is_position())
+        {
+            return Topic::Track;
+        }
+        StreamId::from_path(path).map_or(Topic::Foreign, Topic::Stream)
     }
 }

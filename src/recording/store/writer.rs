@@ -6,6 +6,7 @@ use super::messages::{event_message, frame_transform, nanos, sample_message, tra
 use super::metadata::write_header;
 use super::schema;
 use crate::files::write_atomic;
+use crate::recording::foreign::ForeignChannel;
 use crate::recording::{Recording, StreamId, Track};
 use foxglove::Encode;
 use foxglove::messages::{FrameTransform, PointCloud};
@@ -23,7 +24,7 @@ const CHUNK_SIZE: u64 = 256 * 1024;
 /// (or, streaming, writes each message as it comes).
 pub(super) struct Writer<W: std::io::Write + Seek> {
     pub(super) mcap: mcap::Writer<W>,
-    messages: Vec<(u64, u16, Vec<u8>)>,
+    messages: Vec<Message>,
     skater_schema: HashMap<&'static str, u16>,
     sequence: u32,
 }
@@ -38,19 +39,19 @@ impl Writer<Cursor<Vec<u8>>> {
     /// log-time order, ties by channel.
     fn finish(mut self, streams: Vec<MessageStream<'_>>) -> mcap::McapResult<Vec<u8>> {
         let mut queued = std::mem::take(&mut self.messages);
-        queued.sort_by_key(|(ns, ch, _)| (*ns, *ch));
+        queued.sort_by_key(|m| (m.log_time, m.channel));
         let mut sources: Vec<MessageStream<'_>> = vec![Box::new(queued.into_iter())];
         sources.extend(streams);
         let mut next: Vec<Option<Message>> = sources.iter_mut().map(Iterator::next).collect();
         let mut heap: BinaryHeap<Reverse<(u64, u16, usize)>> = (next.iter().enumerate())
-            .filter_map(|(k, m)| m.as_ref().map(|(ns, ch, _)| Reverse((*ns, *ch, k))))
+            .filter_map(|(k, m)| m.as_ref().map(|m| Reverse((m.log_time, m.channel, k))))
             .collect();
         while let Some(Reverse((_, _, k))) = heap.pop() {
-            let (ns, channel_id, data) = next[k].take().expect("a message waits for each entry");
-            self.write_now(channel_id, ns, &data)?;
+            let message = next[k].take().expect("a message waits for each entry");
+            self.write_message(&message)?;
             next[k] = sources[k].next();
-            if let Some((ns, ch, _)) = &next[k] {
-                heap.push(Reverse((*ns, *ch, k)));
+            if let Some(m) = &next[k] {
+                heap.push(Reverse((m.log_time, m.channel, k)));
             }
         }
         self.mcap.finish()?;
@@ -58,8 +59,25 @@ impl Writer<Cursor<Vec<u8>>> {
     }
 }
 
-/// A message: log time [ns], channel and encoded bytes.
-type Message = (u64, u16, Vec<u8>);
+/// A message to write: log time [ns], channel, encoded bytes, and for another writer's
+/// message the publish time [ns] and sequence number it came with.
+struct Message {
+    log_time: u64,
+    channel: u16,
+    data: Vec<u8>,
+    kept: Option<(u64, u32)>,
+}
+
+impl Message {
+    fn new(log_time: u64, channel: u16, data: Vec<u8>) -> Self {
+        Self {
+            log_time,
+            channel,
+            data,
+            kept: None,
+        }
+    }
+}
 
 /// Messages of one channel in time order, encoded on demand.
 type MessageStream<'a> = Box<dyn Iterator<Item = Message> + 'a>;
@@ -93,6 +111,46 @@ impl<W: std::io::Write + Seek> Writer<W> {
             publish_time: ns,
         };
         self.mcap.write_to_known_channel(&header, data)
+    }
+
+    /// Writes `message`: another writer's with the header it came with, this project's
+    /// numbered in writing order.
+    fn write_message(&mut self, message: &Message) -> mcap::McapResult<()> {
+        match message.kept {
+            Some((publish_time, sequence)) => {
+                let header = MessageHeader {
+                    sequence,
+                    channel_id: message.channel,
+                    log_time: message.log_time,
+                    publish_time,
+                };
+                self.mcap.write_to_known_channel(&header, &message.data)
+            }
+            None => self.write_now(message.channel, message.log_time, &message.data),
+        }
+    }
+
+    /// Declares another writer's channel as it was (schema, encoding, metadata) and queues
+    /// its messages with their own headers.
+    fn foreign_channel(&mut self, channel: &ForeignChannel) -> mcap::McapResult<()> {
+        let schema = match &channel.schema {
+            Some(s) => self.mcap.add_schema(&s.name, &s.encoding, &s.data)?,
+            None => 0,
+        };
+        let id = (self.mcap).add_channel(
+            schema,
+            &channel.topic,
+            &channel.message_encoding,
+            &channel.metadata,
+        )?;
+        self.messages
+            .extend(channel.messages.iter().map(|m| Message {
+                log_time: m.log_time,
+                channel: id,
+                data: m.data.clone(),
+                kept: Some((m.publish_time, m.sequence)),
+            }));
+        Ok(())
     }
 
     fn foxglove_channel<T: Encode>(
@@ -142,7 +200,7 @@ impl<W: std::io::Write + Seek> Writer<W> {
     }
 
     fn push(&mut self, channel: u16, ns: u64, message: &impl prost::Message) {
-        self.messages.push((ns, channel, message.encode_to_vec()));
+        (self.messages).push(Message::new(ns, channel, message.encode_to_vec()));
     }
 
     /// The channel of measured stream `id`: topic `/<path>`, its schema and unit.
@@ -189,7 +247,7 @@ fn encode_mcap(rec: &Recording) -> mcap::McapResult<Vec<u8>> {
         let ch = w.stream_channel(id)?;
         let messages = track.times().iter().enumerate().map(move |(i, t)| {
             let ns = nanos(*t);
-            (ns, ch, sample_message(id, ns, track.row(i)))
+            Message::new(ns, ch, sample_message(id, ns, track.row(i)))
         });
         if track.times().is_sorted() {
             streams.push(Box::new(messages));
@@ -226,6 +284,9 @@ fn encode_mcap(rec: &Recording) -> mcap::McapResult<Vec<u8>> {
             &seg.positions,
             &[("clock", "own clock after a reset")],
         )?;
+    }
+    for channel in &rec.foreign.channels {
+        w.foreign_channel(channel)?;
     }
     w.finish(streams)
 }
