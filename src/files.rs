@@ -39,10 +39,14 @@ pub fn stage(
             "not a regular file; refusing to replace it",
         ));
     }
+    remove_stale_temporaries(folder_of(&target));
     let tmp = tempfile::Builder::new()
-        .prefix(".skater-")
-        .suffix(".tmp")
+        .prefix(TEMPORARY_PREFIX)
+        .suffix(TEMPORARY_SUFFIX)
         .tempfile_in(folder_of(&target))?;
+    // Held while the file is written: a later run knows a temporary whose lock it can take
+    // was left by a run that was killed.
+    tmp.as_file().lock()?;
     let mut out = BufWriter::new(tmp);
     write(&mut out)?;
     let tmp = out.into_inner().map_err(io::IntoInnerError::into_error)?;
@@ -68,6 +72,113 @@ impl Staged {
     pub fn commit(self) -> io::Result<()> {
         self.tmp.persist(&self.target).map_err(|e| e.error)?;
         Ok(())
+    }
+}
+
+/// How this program's temporary files and folders are named: `.skater-XXXXXX.tmp`.
+const TEMPORARY_PREFIX: &str = ".skater-";
+const TEMPORARY_SUFFIX: &str = ".tmp";
+
+/// Youngest a temporary file must be before it may be taken for a killed run's [s]: its
+/// writer locks it just after creating it.
+const STALE_AFTER: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// Removes the temporary files that killed runs left in `folder`: those whose lock no
+/// writer holds. Best effort: what cannot be removed stays for the next time.
+pub fn remove_stale_temporaries(folder: &Path) {
+    let Ok(entries) = std::fs::read_dir(folder) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        if !(name.starts_with(TEMPORARY_PREFIX) && name.ends_with(TEMPORARY_SUFFIX)) {
+            continue;
+        }
+        let Ok(meta) = entry.metadata() else { continue };
+        let old = (meta.modified().ok())
+            .and_then(|m| m.elapsed().ok())
+            .is_some_and(|age| age >= STALE_AFTER);
+        if !(meta.is_file() && old) {
+            continue;
+        }
+        if let Ok(file) = std::fs::File::open(entry.path())
+            && file.try_lock().is_ok()
+        {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// An exclusive advisory lock on a recording that is read, changed and written back
+/// (`fit --save`): a second writer of the same file waits for the first and then reads
+/// what the first wrote, so that neither change is lost.
+pub struct RewriteLock {
+    _file: std::fs::File,
+}
+
+impl RewriteLock {
+    /// Locks `path`, waiting (and saying so on stderr) while another run holds it. The
+    /// lock is on the file that `path` names once it is held: a file replaced while this
+    /// run waited is locked afresh.
+    pub fn acquire(path: &Path) -> io::Result<Self> {
+        let mut said = false;
+        loop {
+            let file = std::fs::File::open(path)?;
+            match file.try_lock() {
+                Ok(()) => {}
+                Err(std::fs::TryLockError::WouldBlock) => {
+                    if !said {
+                        eprintln!("waiting: another run is rewriting {}", path.display());
+                        said = true;
+                    }
+                    file.lock()?;
+                }
+                Err(std::fs::TryLockError::Error(e)) => return Err(e),
+            }
+            if same_open_file(&file, path) {
+                return Ok(Self { _file: file });
+            }
+        }
+    }
+}
+
+/// Whether `path` still names the open `file` (not replaced since it was opened).
+fn same_open_file(file: &std::fs::File, path: &Path) -> bool {
+    match (file.metadata(), std::fs::metadata(path)) {
+        #[cfg(unix)]
+        (Ok(x), Ok(y)) => {
+            use std::os::unix::fs::MetadataExt;
+            x.dev() == y.dev() && x.ino() == y.ino()
+        }
+        #[cfg(not(unix))]
+        (Ok(_), Ok(_)) => true,
+        _ => false,
+    }
+}
+
+/// What a file was when it was read (length, modification time, inode): a program that
+/// writes it back later can tell whether someone else changed it meanwhile.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FileStamp {
+    len: u64,
+    modified: Option<std::time::SystemTime>,
+    inode: u64,
+}
+
+impl FileStamp {
+    /// The stamp of the file at `path` now, if it can be read.
+    pub fn of(path: &Path) -> Option<Self> {
+        let meta = std::fs::metadata(path).ok()?;
+        #[cfg(unix)]
+        let inode = std::os::unix::fs::MetadataExt::ino(&meta);
+        #[cfg(not(unix))]
+        let inode = 0;
+        Some(Self {
+            len: meta.len(),
+            modified: meta.modified().ok(),
+            inode,
+        })
     }
 }
 
@@ -189,13 +300,18 @@ impl StagedDir {
             return Err(io::Error::other("exists and is not a folder"));
         }
         let tmp = tempfile::Builder::new()
-            .prefix(".skater-")
-            .suffix(".tmp")
+            .prefix(TEMPORARY_PREFIX)
+            .suffix(TEMPORARY_SUFFIX)
             .tempdir_in(folder_of(target))?;
         Ok(Self {
             tmp,
             target: target.to_owned(),
         })
+    }
+
+    /// The folder the files are written into for now.
+    pub fn folder(&self) -> &Path {
+        self.tmp.path()
     }
 
     /// Where to write the file `name` for now.
@@ -217,11 +333,35 @@ impl StagedDir {
                 let _ = std::fs::remove_dir_all(&tmp);
             });
         }
-        for entry in std::fs::read_dir(self.tmp.path())? {
-            let entry = entry?;
-            std::fs::rename(entry.path(), self.target.join(entry.file_name()))?;
+        // Into an existing folder: each file it holds under a new file's name is set aside
+        // first, so that a failure half way puts the old files back and nothing is mixed.
+        let names: Vec<std::ffi::OsString> = std::fs::read_dir(self.tmp.path())?
+            .map(|e| e.map(|e| e.file_name()))
+            .collect::<io::Result<_>>()?;
+        let aside = tempfile::Builder::new()
+            .prefix(TEMPORARY_PREFIX)
+            .suffix(TEMPORARY_SUFFIX)
+            .tempdir_in(&self.target)?;
+        let mut done: Vec<(&std::ffi::OsString, bool)> = Vec::new();
+        let result = names.iter().try_for_each(|name| {
+            let old = self.target.join(name);
+            let had_old = std::fs::symlink_metadata(&old).is_ok();
+            if had_old {
+                std::fs::rename(&old, aside.path().join(name))?;
+            }
+            done.push((name, had_old));
+            std::fs::rename(self.tmp.path().join(name), &old)
+        });
+        if result.is_err() {
+            for (name, had_old) in done.into_iter().rev() {
+                let old = self.target.join(name);
+                let _ = std::fs::rename(&old, self.tmp.path().join(name));
+                if had_old {
+                    let _ = std::fs::rename(aside.path().join(name), &old);
+                }
+            }
         }
-        Ok(())
+        result
     }
 }
 
@@ -289,5 +429,30 @@ mod tests {
         );
         assert_eq!(excerpt("\u{1b}[31m"), "\\u{1b}[31m");
         assert!(excerpt(&"9".repeat(1000)).ends_with('…'));
+    }
+
+    #[test]
+    fn a_second_rewriter_waits_and_then_locks_the_file_the_first_wrote() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("r.mcap");
+        std::fs::write(&path, b"first").unwrap();
+        let first = RewriteLock::acquire(&path).unwrap();
+        let (tx, rx) = std::sync::mpsc::channel();
+        let waiter = {
+            let path = path.clone();
+            std::thread::spawn(move || {
+                let _lock = RewriteLock::acquire(&path).unwrap();
+                tx.send(std::fs::read(&path).unwrap()).unwrap();
+            })
+        };
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        assert!(
+            rx.try_recv().is_err(),
+            "the second waits while the first holds"
+        );
+        write_atomic(&path, |w| w.write_all(b"second")).unwrap();
+        drop(first);
+        assert_eq!(rx.recv().unwrap(), b"second");
+        waiter.join().unwrap();
     }
 }

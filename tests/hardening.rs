@@ -583,3 +583,59 @@ fn c3d_files_that_made_the_reader_loop_or_allocate_without_bound_are_refused() {
         assert!(!written.exists());
     }
 }
+
+#[test]
+fn two_saves_of_one_recording_run_one_after_the_other_and_leave_no_temporary() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = sample_copy(dir.path());
+    // A temporary that a killed run left ten minutes ago, and one a live writer holds.
+    let stale = dir.path().join(".skater-killed.tmp");
+    std::fs::write(&stale, b"half a recording").unwrap();
+    let old = std::time::SystemTime::now() - std::time::Duration::from_secs(600);
+    std::fs::File::options()
+        .write(true)
+        .open(&stale)
+        .unwrap()
+        .set_modified(old)
+        .unwrap();
+    let live = dir.path().join(".skater-live.tmp");
+    let held = std::fs::File::create(&live).unwrap();
+    held.set_modified(old).unwrap();
+    held.lock().unwrap();
+    let bin = env!("CARGO_BIN_EXE_skater");
+    let runs: Vec<_> = ["1", "2"]
+        .into_iter()
+        .map(|k| {
+            std::process::Command::new(bin)
+                .args([
+                    "fit",
+                    &s,
+                    "--straight",
+                    k,
+                    "--input-replicates",
+                    "0",
+                    "--save",
+                ])
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for run in runs {
+        let out = run.wait_with_output().unwrap();
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    let (rec, warnings) = skater::recording::store::load(Path::new(&s)).unwrap();
+    assert!(warnings.is_empty(), "{warnings:?}");
+    let fit = skater::fit::FitReport::saved(&rec).expect("a fit is saved");
+    assert_eq!(fit.segments.len(), 1);
+    assert!(!stale.exists(), "the killed run's temporary is removed");
+    assert!(live.exists(), "a temporary whose writer lives is kept");
+    drop(held);
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}

@@ -16,6 +16,10 @@ pub enum SaveError {
     NoFile,
     #[error("there is no new fit to save")]
     NoFit,
+    #[error("{} was changed by another program since it was opened; open it again to see that change, then save", .0.display())]
+    ChangedOnDisk(PathBuf),
+    #[error("cannot lock {}: {}", .0.display(), crate::files::io_problem(.1))]
+    Lock(PathBuf, std::io::Error),
     #[error(transparent)]
     Store(#[from] store::StoreError),
 }
@@ -58,14 +62,19 @@ pub struct Session {
     /// The model input's switch rule and double stance where the user chose one; `None`:
     /// each straight's attached plan, else the crossover in single stance.
     pub stance: Option<Stance>,
+    /// The file as it was read (or last saved): a save refuses to overwrite another
+    /// program's change made since.
+    stamp: Option<crate::files::FileStamp>,
 }
 
 impl Session {
     /// Opens and replays the recording at `path`.
     pub fn open(path: &Path) -> Result<Self, store::StoreError> {
+        let stamp = crate::files::FileStamp::of(path);
         let (recording, warnings) = store::load(path)?;
         let mut session = Self::new(recording, Some(path.to_owned()));
         session.warnings = warnings;
+        session.stamp = stamp;
         Ok(session)
     }
 
@@ -91,6 +100,7 @@ impl Session {
             strokes: (0..n).map(|_| OnceLock::new()).collect(),
             measured_kinematics: OnceLock::new(),
             stance: None,
+            stamp: None,
         }
     }
 
@@ -320,7 +330,13 @@ impl Session {
     /// Writes the recording with its bookmarks back to its file (atomically).
     pub fn save(&mut self) -> Result<PathBuf, SaveError> {
         let path = self.path.clone().ok_or(SaveError::NoFile)?;
+        let _lock = crate::files::RewriteLock::acquire(&path)
+            .map_err(|e| SaveError::Lock(path.clone(), e))?;
+        if self.stamp.is_some() && crate::files::FileStamp::of(&path) != self.stamp {
+            return Err(SaveError::ChangedOnDisk(path));
+        }
         store::save(self.recording(), &path)?;
+        self.stamp = crate::files::FileStamp::of(&path);
         self.unsaved = false;
         Ok(path)
     }

@@ -250,6 +250,12 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
         }
         None => None,
     };
+    // Held from reading to writing back: two saves of one file run one after the other.
+    let _lock = (args.save)
+        .then(|| skater::files::RewriteLock::acquire(&args.recording))
+        .transpose()
+        .with_context(|| format!("cannot lock {}", args.recording.display()))
+        .map_err(Failure::input)?;
     let mut rec = open(&args.recording)?;
     let request = FitRequest {
         scope: scope(&args, straights(&rec).len())?,

@@ -140,8 +140,11 @@ fn one_line(error: &anyhow::Error) -> String {
     let mut line = String::new();
     for cause in error.chain() {
         let text = cause.to_string();
+        // The OS error number, and the temporary file's path that `tempfile` appends.
         let text = match text.find(" (os error ") {
-            Some(i) if text.ends_with(')') => text[..i].to_owned(),
+            Some(i) if text.ends_with(')') || text[i..].contains(") at path ") => {
+                text[..i].to_owned()
+            }
             _ => text,
         };
         let text = text.trim();

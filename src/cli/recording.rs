@@ -378,13 +378,22 @@ fn stats(
 pub fn export(args: ExportArgs) -> Result<(), Failure> {
     let rec = open(&args.recording)?;
     output_folder(&args.csv)?;
-    let files = export_csv(&rec, &args.csv)
-        .with_context(|| format!("cannot write into {}", args.csv.display()))
+    // Every file is written before any is put in place: a full disk leaves the folder as
+    // it was (or no folder).
+    let cannot = || format!("cannot write into {}", args.csv.display());
+    let staged = skater::files::StagedDir::new(&args.csv)
+        .with_context(cannot)
+        .map_err(Failure::other)?;
+    let files = export_csv(&rec, staged.folder())
+        .with_context(cannot)
         .map_err(Failure::other)?;
     for (k, plan) in rec.plans.iter().enumerate() {
-        let path = args.csv.join(format!("stroke-plan-{k}.json"));
-        write_plan(plan, &path)?;
+        write_plan(plan, &staged.path(&format!("stroke-plan-{k}.json")))?;
     }
+    staged
+        .commit()
+        .with_context(cannot)
+        .map_err(Failure::other)?;
     say!(
         "wrote {} CSV files into {}",
         files.len(),
@@ -393,8 +402,8 @@ pub fn export(args: ExportArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Makes sure `dir` is a folder to write into: an existing one, or a new one made in an
-/// existing folder (a mistyped path does not grow a tree of folders).
+/// Makes sure `dir` is a folder to write into: an existing one, or a new one to be made in
+/// an existing folder (a mistyped path does not grow a tree of folders).
 fn output_folder(dir: &Path) -> Result<(), Failure> {
     if dir.is_dir() {
         return Ok(());
@@ -413,10 +422,6 @@ fn output_folder(dir: &Path) -> Result<(), Failure> {
             parent.display()
         )));
     }
-    std::fs::create_dir(dir)
-        .with_context(|| format!("cannot create {}", dir.display()))
-        .map_err(Failure::other)?;
-    say!("created {}", dir.display());
     Ok(())
 }
 

@@ -155,16 +155,18 @@ pub fn strokes(args: StrokesArgs) -> Result<(), Failure> {
 #[cfg(feature = "app")]
 const PICTURE: [u32; 2] = [1200, 700];
 
-/// Each table's overlays of every quantity as PNGs in `dir` (made if missing).
+/// Each table's overlays of every quantity as PNGs in `dir` (made if missing, in an
+/// existing folder), all written before any is put in place.
 #[cfg(feature = "app")]
 fn write_pictures(replay: &Replay, tables: &[StraightStrokes], dir: &Path) -> Result<(), Failure> {
     use skater::strokes::normalised::{Quantity, overlay};
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot make the folder {}", dir.display()))
+    let staged = skater::files::StagedDir::new(dir)
+        .with_context(|| format!("cannot write into {}", dir.display()))
         .map_err(Failure::other)?;
     let mut offscreen =
         skater::render::Offscreen::new(PICTURE[0], PICTURE[1]).map_err(Failure::other)?;
     let measured = Kinematics::measured(&replay.recording);
+    let mut written = Vec::new();
     for table in tables {
         let straight = &replay.straights[table.index];
         let (plan, run) = (straight.plan.as_ref().ok(), straight.run.as_ref().ok());
@@ -177,16 +179,23 @@ fn write_pictures(replay: &Replay, tables: &[StraightStrokes], dir: &Path) -> Re
             );
             let picture = skater::app::stroke_curves::picture(&mut offscreen, &drawn, &title)
                 .map_err(Failure::other)?;
-            let path = dir.join(format!(
+            let name = format!(
                 "straight{}-{}.png",
                 skater::numbering::number(table.index),
                 quantity.key()
-            ));
-            skater::render::export::save_png(&picture, &path)
-                .with_context(|| format!("cannot write {}", path.display()))
+            );
+            skater::render::export::save_png(&picture, &staged.path(&name))
+                .with_context(|| format!("cannot write {}", dir.join(&name).display()))
                 .map_err(Failure::other)?;
-            say!("wrote {}", path.display());
+            written.push(dir.join(name));
         }
+    }
+    staged
+        .commit()
+        .with_context(|| format!("cannot write into {}", dir.display()))
+        .map_err(Failure::other)?;
+    for path in written {
+        say!("wrote {}", path.display());
     }
     Ok(())
 }
