@@ -215,9 +215,16 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
             say!("  {k}: {v}");
         }
     }
+    let mass = if m.mass > 0.0 {
+        format!("{} kg", m.mass)
+    } else {
+        format!(
+            "not known (the model takes the default, {} kg)",
+            m.params().mass
+        )
+    };
     say!(
-        "  mass: {} kg; gaps up to {} s may be interpolated",
-        m.mass,
+        "  mass: {mass}; gaps up to {} s may be interpolated",
         m.max_gap
     );
     say!(

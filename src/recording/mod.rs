@@ -167,14 +167,14 @@ impl Recording {
     }
 
     /// Puts every stream and derived series in time order, one sample per time, and the
-    /// events too (files from other writers may interleave); returns the names of the series
-    /// that were out of order.
-    pub fn sort(&mut self) -> Vec<String> {
-        let mut resorted: Vec<String> = (self.streams_mut())
-            .filter_map(|(id, tr)| tr.sort().then(|| id.path()))
+    /// events too (files from other writers may interleave); returns the series that were
+    /// out of order, each with the number of samples that repeated a time and were dropped.
+    pub fn sort(&mut self) -> Vec<(String, usize)> {
+        let mut resorted: Vec<(String, usize)> = (self.streams_mut())
+            .filter_map(|(id, tr)| tr.sort().map(|n| (id.path(), n)))
             .collect();
         resorted.extend(
-            (self.derived.iter_mut()).filter_map(|(name, tr)| tr.sort().then(|| name.clone())),
+            (self.derived.iter_mut()).filter_map(|(name, tr)| tr.sort().map(|n| (name.clone(), n))),
         );
         self.events.sort_by(|a, b| a.t().total_cmp(&b.t()));
         resorted

@@ -136,8 +136,9 @@ pub trait AnyTrack {
     /// Keeps only the samples with `t0 ≤ t < t1`.
     fn keep_window(&mut self, t0: f64, t1: f64);
     /// Puts the samples in time order, one per time (the first of equal times); returns
-    /// whether they were out of order.
-    fn sort(&mut self) -> bool;
+    /// `None` when they were in order, else how many samples repeated a time and were
+    /// dropped.
+    fn sort(&mut self) -> Option<usize>;
     fn nominal_period(&self) -> Option<f64>;
     fn coverage_in(&self, t0: f64, t1: f64) -> f64;
     fn gaps_in(&self, t0: f64, t1: f64) -> Vec<Gap>;
@@ -168,16 +169,18 @@ impl<const N: usize> AnyTrack for Track<N> {
         *self = self.window(t0, t1);
     }
 
-    fn sort(&mut self) -> bool {
+    fn sort(&mut self) -> Option<usize> {
         if self.t.windows(2).all(|w| w[0] < w[1]) {
-            return false;
+            return None;
         }
         let mut pairs: Vec<(f64, [f64; N])> =
             self.t.iter().copied().zip(self.v.iter().copied()).collect();
+        let before = pairs.len();
         pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
         pairs.dedup_by(|a, b| a.0 == b.0);
+        let dropped = before - pairs.len();
         (self.t, self.v) = pairs.into_iter().unzip();
-        true
+        Some(dropped)
     }
 
     fn nominal_period(&self) -> Option<f64> {

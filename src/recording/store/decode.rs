@@ -1,35 +1,36 @@
 //! One message into the recording it belongs to.
 
-use super::messages::{event_from, position, sample_values, seconds};
-use super::schema;
+use super::messages::{Encoding, event_fields, event_from, position, sample_values, scalar_value};
 use super::topic::Topic;
 use crate::recording::{Event, Recording, Track, UnalignedSegment, clock};
-use prost::Message as _;
 
-/// Adds the message `data` logged at `ns` on a channel of `topic` to `rec`.
+/// Adds the message `data` logged at `ns` on a channel of `topic` whose messages are
+/// encoded as `encoding` to `rec`.
 pub(super) fn decode_message(
     rec: &mut Recording,
     topic: &Topic,
+    encoding: Encoding,
     ns: u64,
     data: &[u8],
 ) -> Result<(), String> {
-    let t = seconds(ns);
-    let decoded = |e: prost::DecodeError| e.to_string();
+    let t = clock::seconds(ns);
     match topic {
         Topic::Stream(id) => {
-            let v = sample_values(*id, data).map_err(decoded)?;
+            let v = sample_values(*id, encoding, data)?;
             if !v.iter().all(|x| x.is_finite()) {
                 return Err(format!("a value of {} is not finite", id.path()));
             }
             rec.push_sample(*id, t, v)
         }
-        Topic::Derived(name) => rec
-            .derived
-            .entry(name.clone())
-            .or_default()
-            .push(t, [schema::Scalar::decode(data).map_err(decoded)?.value]),
+        Topic::Derived(name) => {
+            let value = scalar_value(encoding, data)?;
+            rec.derived
+                .entry(name.clone())
+                .or_default()
+                .push(t, [value])
+        }
         Topic::Events => {
-            let event = event_from(t, schema::Event::decode(data).map_err(decoded)?);
+            let event = event_from(t, event_fields(encoding, data)?);
             if let Event::Straight { t1, .. } = event
                 && !(t1 >= t && clock::representable(t1))
             {
@@ -38,7 +39,7 @@ pub(super) fn decode_message(
             rec.events.push(event)
         }
         Topic::Unaligned(stream, index) => {
-            let p = position(data).map_err(decoded)?;
+            let p = position(encoding, data)?;
             match rec
                 .unaligned
                 .iter_mut()

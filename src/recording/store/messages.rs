@@ -11,7 +11,7 @@ use prost::Message as _;
 /// Seconds of track per PointCloud message.
 const TRACK_WINDOW: f64 = 10.0;
 
-pub(super) use crate::recording::clock::{nanos, seconds};
+pub(super) use crate::recording::clock::nanos;
 
 fn timestamp(ns: u64) -> Timestamp {
     Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
@@ -143,25 +143,136 @@ pub(super) fn event_from(t: f64, message: schema::Event) -> Event {
     }
 }
 
-/// The position a pose message carries.
-pub(super) fn position(data: &[u8]) -> Result<[f64; 3], prost::DecodeError> {
-    let tr = FrameTransform::decode(data)?
-        .translation
-        .unwrap_or_default();
-    Ok([tr.x, tr.y, tr.z])
+/// How a channel's messages are encoded (its `message_encoding`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Encoding {
+    Protobuf,
+    /// JSON objects with the protobuf schema's field names (Foxglove's JSON schemas).
+    Json,
+}
+
+impl Encoding {
+    /// The encoding named `name`, or the reason it cannot be read.
+    pub(super) fn of(name: &str) -> Result<Self, String> {
+        match name {
+            "protobuf" => Ok(Self::Protobuf),
+            "json" => Ok(Self::Json),
+            "cdr" | "ros1" | "flatbuffer" | "cbor" | "msgpack" => Err(format!(
+                "messages encoded as `{name}` (this reader decodes protobuf and JSON)"
+            )),
+            other => Err(format!("messages of the unknown encoding `{other}`")),
+        }
+    }
+}
+
+/// Why a message did not decode.
+type DecodeResult<T> = Result<T, String>;
+
+/// The JSON object of a message, or why it is not one.
+fn json_object(data: &[u8]) -> DecodeResult<serde_json::Map<String, serde_json::Value>> {
+    match serde_json::from_slice(data) {
+        Ok(serde_json::Value::Object(map)) => Ok(map),
+        Ok(_) => Err("a JSON message that is not an object".into()),
+        Err(e) => Err(format!("JSON: {e}")),
+    }
+}
+
+/// The number `object[name]`, or why it is missing.
+fn json_number(
+    object: &serde_json::Map<String, serde_json::Value>,
+    name: &str,
+) -> DecodeResult<f64> {
+    (object.get(name).and_then(serde_json::Value::as_f64))
+        .ok_or_else(|| format!("a JSON message without the number `{name}`"))
+}
+
+/// The position a pose message carries; a pose without a translation is no position.
+pub(super) fn position(encoding: Encoding, data: &[u8]) -> DecodeResult<[f64; 3]> {
+    match encoding {
+        Encoding::Protobuf => {
+            let pose = FrameTransform::decode(data).map_err(|e| e.to_string())?;
+            let tr = pose.translation.ok_or("a pose without a translation")?;
+            Ok([tr.x, tr.y, tr.z])
+        }
+        Encoding::Json => {
+            let object = json_object(data)?;
+            let Some(serde_json::Value::Object(tr)) = object.get("translation") else {
+                return Err("a JSON pose without a translation".into());
+            };
+            Ok([
+                json_number(tr, "x")?,
+                json_number(tr, "y")?,
+                json_number(tr, "z")?,
+            ])
+        }
+    }
 }
 
 /// The values of a sample message of stream `id` (the inverse of [`sample_message`]).
+/// In protobuf a value of exactly 0 is not written, so an empty lean or force message is
+/// a zero; in JSON every field must be there.
 pub(super) fn sample_values(
     id: StreamId,
+    encoding: Encoding,
     data: &[u8],
-) -> Result<[f64; MAX_WIDTH], prost::DecodeError> {
-    Ok(match id {
-        StreamId::Igps(_) | StreamId::Lpm(_) | StreamId::Mocap(_) => position(data)?,
-        StreamId::Lean(_) => [schema::Lean::decode(data)?.roll_deg, 0.0, 0.0],
-        StreamId::Force(_) => {
-            let f = schema::SkateForce::decode(data)?;
-            [f.f_n, f.f_lat, 0.0]
+) -> DecodeResult<[f64; MAX_WIDTH]> {
+    let protobuf = |e: prost::DecodeError| e.to_string();
+    match (id, encoding) {
+        (StreamId::Igps(_) | StreamId::Lpm(_) | StreamId::Mocap(_), _) => position(encoding, data),
+        (StreamId::Lean(_), Encoding::Protobuf) => Ok([
+            schema::Lean::decode(data).map_err(protobuf)?.roll_deg,
+            0.0,
+            0.0,
+        ]),
+        (StreamId::Force(_), Encoding::Protobuf) => {
+            let f = schema::SkateForce::decode(data).map_err(protobuf)?;
+            Ok([f.f_n, f.f_lat, 0.0])
         }
-    })
+        (StreamId::Lean(_), Encoding::Json) => {
+            Ok([json_number(&json_object(data)?, "roll_deg")?, 0.0, 0.0])
+        }
+        (StreamId::Force(_), Encoding::Json) => {
+            let object = json_object(data)?;
+            Ok([
+                json_number(&object, "f_n")?,
+                json_number(&object, "f_lat")?,
+                0.0,
+            ])
+        }
+    }
+}
+
+/// The value of a derived series' message.
+pub(super) fn scalar_value(encoding: Encoding, data: &[u8]) -> DecodeResult<f64> {
+    match encoding {
+        Encoding::Protobuf => Ok(schema::Scalar::decode(data)
+            .map_err(|e| e.to_string())?
+            .value),
+        Encoding::Json => json_number(&json_object(data)?, "value"),
+    }
+}
+
+/// The event message's fields.
+pub(super) fn event_fields(encoding: Encoding, data: &[u8]) -> DecodeResult<schema::Event> {
+    match encoding {
+        Encoding::Protobuf => schema::Event::decode(data).map_err(|e| e.to_string()),
+        Encoding::Json => {
+            let object = json_object(data)?;
+            let text = |name: &str| {
+                (object.get(name).and_then(serde_json::Value::as_str))
+                    .unwrap_or_default()
+                    .to_owned()
+            };
+            let kind = text("kind");
+            if kind.is_empty() {
+                return Err("a JSON event without its `kind`".into());
+            }
+            Ok(schema::Event {
+                kind,
+                side: text("side"),
+                t1: (object.get("t1").and_then(serde_json::Value::as_f64)).unwrap_or_default(),
+                label: text("label"),
+            })
+        }
+    }
 }

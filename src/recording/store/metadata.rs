@@ -100,12 +100,30 @@ fn meta_map(meta: &SessionMeta) -> BTreeMap<String, String> {
     .collect()
 }
 
-fn meta_from_map(map: &BTreeMap<String, String>) -> SessionMeta {
+/// The range of a speed skater's mass that a recording may state [kg] (0: not known).
+pub const MASS_RANGE: std::ops::RangeInclusive<f64> = 20.0..=250.0;
+
+/// The session metadata of `map`; a mass outside [`MASS_RANGE`] is taken as not known, with
+/// the reason.
+fn meta_from_map(map: &BTreeMap<String, String>) -> (SessionMeta, Option<String>) {
     let text = |k: &str| map.get(k).cloned().unwrap_or_default();
     let number = |k: &str| map.get(k).and_then(|v| v.parse().ok()).unwrap_or(0.0);
-    SessionMeta {
+    let stated: f64 = number("mass");
+    let (mass, warning) = if stated == 0.0 || MASS_RANGE.contains(&stated) {
+        (stated, None)
+    } else {
+        let text = map.get("mass").map_or("", String::as_str);
+        let warning = format!(
+            "the session's mass `{}` kg is not a skater's ({}–{} kg); taken as not known",
+            crate::files::excerpt(text),
+            MASS_RANGE.start(),
+            MASS_RANGE.end()
+        );
+        (0.0, Some(warning))
+    };
+    let meta = SessionMeta {
         skater: text("skater"),
-        mass: number("mass"),
+        mass,
         date: text("date"),
         rink: text("rink"),
         setup: text("setup"),
@@ -116,13 +134,19 @@ fn meta_from_map(map: &BTreeMap<String, String>) -> SessionMeta {
         placement: map
             .get("placement")
             .and_then(|v| serde_json::from_str(v).ok()),
-    }
+    };
+    (meta, warning)
 }
 
-/// Takes a metadata record into `rec`: the session's, or the cleaning reports.
-pub(super) fn apply_metadata(rec: &mut Recording, m: &Metadata) {
+/// Takes a metadata record into `rec`: the session's, or the cleaning reports; what was
+/// wrong with it, if anything.
+pub(super) fn apply_metadata(rec: &mut Recording, m: &Metadata) -> Option<String> {
     match m.name.as_str() {
-        "session" => rec.meta = meta_from_map(&m.metadata),
+        "session" => {
+            let (meta, warning) = meta_from_map(&m.metadata);
+            rec.meta = meta;
+            return warning;
+        }
         "cleaning" => {
             for (k, v) in &m.metadata {
                 if let Ok(r) = serde_json::from_str::<CleaningReport>(v) {
@@ -133,6 +157,7 @@ pub(super) fn apply_metadata(rec: &mut Recording, m: &Metadata) {
         // Another writer's record: kept as it is, and written back.
         _ => (rec.foreign.metadata).push((m.name.clone(), m.metadata.clone())),
     }
+    None
 }
 
 /// Takes an attachment into `rec`: a stroke plan by its name, else kept as it is with its

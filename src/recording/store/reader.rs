@@ -4,6 +4,7 @@
 use super::StoreError;
 use super::chunk::{CHUNK, Chunk, FOOTER, RawRecord, RawRecords};
 use super::decode::decode_message;
+use super::messages::Encoding;
 use super::metadata::{apply_attachment, apply_metadata};
 use super::topic::Topic;
 use crate::recording::Recording;
@@ -156,8 +157,10 @@ impl RecordingFile {
     fn read_header(&mut self, summary: &mcap::Summary) -> Result<(), StoreError> {
         for index in &summary.metadata_indexes {
             let buf = self.record_at(index.offset, index.length)?;
-            if let Ok(Record::Metadata(m)) = mcap::parse_record(buf[0], &buf[9..]) {
-                apply_metadata(&mut self.header, &m);
+            if let Ok(Record::Metadata(m)) = mcap::parse_record(buf[0], &buf[9..])
+                && let Some(warning) = apply_metadata(&mut self.header, &m)
+            {
+                self.warnings.push(warning);
             }
         }
         for index in &summary.attachment_indexes {
@@ -328,7 +331,8 @@ impl std::fmt::Display for Place {
 /// metadata and attachments; what it had to skip, counted by reason.
 #[derive(Default)]
 struct MessageDecoder {
-    channels: HashMap<u16, Topic>,
+    /// Each channel's topic, and its message encoding or why it cannot be read.
+    channels: HashMap<u16, (Topic, Result<Encoding, String>)>,
     /// Whether other writers' channels and messages are kept (a whole read, not a window).
     keep_foreign: bool,
     /// Schema records met so far, for the foreign channels that name them.
@@ -359,21 +363,23 @@ impl MessageDecoder {
         &mut self,
         id: u16,
         topic: &str,
-        encoding: &str,
+        encoding_name: &str,
         metadata: &BTreeMap<String, String>,
         schema: Option<ForeignSchema>,
     ) {
+        let encoding = encoding_name;
         let parsed = Topic::parse(topic);
+        let encoding = Encoding::of(encoding).map_err(|e| format!("{e} on {topic}"));
         if parsed == Topic::Foreign && self.keep_foreign {
             self.foreign.entry(id).or_insert_with(|| ForeignChannel {
                 topic: topic.to_owned(),
-                message_encoding: encoding.to_owned(),
+                message_encoding: encoding_name.to_owned(),
                 metadata: metadata.clone(),
                 schema,
                 messages: Vec::new(),
             });
         }
-        self.channels.insert(id, parsed);
+        self.channels.insert(id, (parsed, encoding));
     }
 
     fn damage(&mut self, text: String) {
@@ -435,8 +441,8 @@ impl MessageDecoder {
                 {
                     return;
                 }
-                let Some(topic) = self.channels.get(&header.channel_id) else {
-                    let t = seconds(header.log_time);
+                let t = seconds(header.log_time);
+                let Some((topic, encoding)) = self.channels.get(&header.channel_id) else {
                     return self.skip(
                         "messages on a channel not declared before them".into(),
                         || format!("at {t} s"),
@@ -453,8 +459,20 @@ impl MessageDecoder {
                     }
                     return;
                 }
-                if let Err(e) = decode_message(rec, topic, header.log_time, &data) {
-                    let t = seconds(header.log_time);
+                if header.log_time > nanos(MAX_TIME) {
+                    return self.skip(
+                        format!("messages logged after {MAX_TIME:e} s, the latest time a recording holds"),
+                        || format!("at {t} s"),
+                    );
+                }
+                let encoding = match encoding {
+                    Ok(encoding) => *encoding,
+                    Err(e) => {
+                        let reason = e.clone();
+                        return self.skip(reason, || format!("at {t} s"));
+                    }
+                };
+                if let Err(e) = decode_message(rec, topic, encoding, header.log_time, &data) {
                     self.skip(format!("messages that do not decode ({e})"), || {
                         format!("at {t} s")
                     });
@@ -466,7 +484,11 @@ impl MessageDecoder {
                 format!("records of an unknown kind (opcode {opcode:#04x})"),
                 || place.to_string(),
             ),
-            Record::Metadata(m) if window.is_none() => apply_metadata(rec, &m),
+            Record::Metadata(m) if window.is_none() => {
+                if let Some(warning) = apply_metadata(rec, &m) {
+                    self.damage(warning);
+                }
+            }
             Record::Attachment { header, data, .. } if window.is_none() => {
                 if let Err(e) = apply_attachment(rec, &header, &data) {
                     self.damage(e);
@@ -499,9 +521,13 @@ impl RecordingFile {
     /// Puts `rec`'s series in time order (files from other writers may interleave) and says
     /// which were not.
     fn sorted(&mut self, rec: &mut Recording) {
-        for name in rec.sort() {
-            self.warnings
-                .push(format!("{name}: messages were out of time order; sorted"));
+        for (name, dropped) in rec.sort() {
+            self.warnings.push(match dropped {
+                0 => format!("{name}: messages were out of time order; sorted"),
+                n => format!(
+                    "{name}: messages were out of time order; sorted, and {n} that repeated an earlier message's time dropped (the first at each time kept)"
+                ),
+            });
         }
     }
 }
