@@ -178,6 +178,14 @@ fn chunk_parts(body: &[u8]) -> Option<ChunkParts> {
     let data = body.get(40 + name_len..40 + name_len + size)?;
     let content = match compression.as_slice() {
         b"zstd" => zstd::decode_all(data).ok()?,
+        b"lz4" => {
+            use std::io::Read as _;
+            let mut out = Vec::new();
+            lz4_flex::frame::FrameDecoder::new(data)
+                .read_to_end(&mut out)
+                .ok()?;
+            out
+        }
         b"" => data.to_vec(),
         _ => return None,
     };
@@ -189,9 +197,46 @@ fn chunk_parts(body: &[u8]) -> Option<ChunkParts> {
     })
 }
 
+/// `content` as one LZ4 frame.
+fn lz4_frame(content: &[u8]) -> Vec<u8> {
+    use std::io::Write as _;
+    let mut frame = lz4_flex::frame::FrameEncoder::new(Vec::new());
+    frame.write_all(content).expect("LZ4 encodes in memory");
+    frame.finish().expect("LZ4 encodes in memory")
+}
+
+/// `seed` with every chunk compressed as `compression` (`lz4`, `zstd` or ``), and without
+/// its summary (whose offsets the new sizes would break): an index-free file, read
+/// linearly.
+pub fn recompressed(seed: &[u8], compression: &[u8]) -> Vec<u8> {
+    const DATA_END: u8 = 0x0f;
+    const FOOTER: u8 = 0x02;
+    let magic = 8.min(seed.len());
+    let (list, trailer) = records(seed, magic);
+    let end = (list.iter().position(|r| r.0 == DATA_END)).map_or(list.len(), |k| k + 1);
+    let mut list: Vec<Record> = (list.into_iter().take(end))
+        .map(|(opcode, body)| match chunk_parts(&body) {
+            Some(mut parts) if opcode == 0x06 => {
+                parts.compression = compression.to_vec();
+                (opcode, chunk_body(&parts))
+            }
+            // The data section's CRC no longer holds: 0 says none was computed.
+            _ if opcode == DATA_END => (opcode, vec![0; 4]),
+            _ => (opcode, body),
+        })
+        .collect();
+    // A footer that points at no summary.
+    list.push((FOOTER, vec![0; 20]));
+    let mut out = seed[..magic].to_vec();
+    join_with_length(&list, None, &mut out);
+    out.extend(trailer);
+    out
+}
+
 fn chunk_body(parts: &ChunkParts) -> Vec<u8> {
     let data = match parts.compression.as_slice() {
         b"zstd" => zstd::encode_all(&parts.content[..], 1).expect("zstd encodes in memory"),
+        b"lz4" => lz4_frame(&parts.content),
         _ => parts.content.clone(),
     };
     let mut body = Vec::new();

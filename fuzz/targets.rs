@@ -16,6 +16,10 @@ use std::path::{Path, PathBuf};
 /// Valid inputs the mutations start from.
 pub struct Seeds {
     pub mcap: Vec<u8>,
+    /// The same with LZ4 chunks (and no index).
+    pub mcap_lz4: Vec<u8>,
+    /// A recording whose channels carry JSON messages, as other writers store them.
+    pub mcap_json: Vec<u8>,
     /// This project's CSV of each kind of sensor.
     pub csv: Vec<(StreamId, String)>,
     pub c3d: Vec<u8>,
@@ -69,6 +73,8 @@ impl Seeds {
             strokes.truncate(2);
         }
         Self {
+            mcap_lz4: mutate::recompressed(&mcap, b"lz4"),
+            mcap_json: json_mcap(),
             mcap,
             csv,
             c3d: read("tests/fuzz-cases/seeds/lab.c3d"),
@@ -78,6 +84,60 @@ impl Seeds {
             fit: json("tests/fuzz-cases/seeds/fit.json"),
         }
     }
+}
+
+/// A small recording written as another program would: JSON messages on the project's
+/// topics (a pose, a force, an event), zstd chunks, an index.
+fn json_mcap() -> Vec<u8> {
+    let mut writer = mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .create(std::io::Cursor::new(Vec::new()))
+        .expect("a writer in memory");
+    let mut meta = std::collections::BTreeMap::new();
+    meta.insert("mass".to_owned(), "70".to_owned());
+    writer
+        .write_metadata(&mcap::records::Metadata {
+            name: "session".into(),
+            metadata: meta,
+        })
+        .expect("metadata writes");
+    let none = std::collections::BTreeMap::new();
+    let mut channel = |topic: &str| {
+        let schema = writer
+            .add_schema("json", "jsonschema", b"{}")
+            .expect("a schema");
+        writer
+            .add_channel(schema, topic, "json", &none)
+            .expect("a channel")
+    };
+    let (body, force, events) = (
+        channel("/igps/body"),
+        channel("/force/left_skate"),
+        channel("/events"),
+    );
+    for k in 0..12u32 {
+        let ns = 3_000_000_000 + u64::from(k) * 10_000_000;
+        let x = f64::from(k) * 0.1;
+        let messages = [
+            (
+                body,
+                format!(r#"{{"translation":{{"x":0.2,"y":{x},"z":1.0}}}}"#),
+            ),
+            (force, format!(r#"{{"f_n":{},"f_lat":3.5}}"#, 700 + k)),
+            (events, r#"{"kind":"stroke","side":"left"}"#.to_owned()),
+        ];
+        for (channel_id, text) in messages {
+            let header = mcap::records::MessageHeader {
+                channel_id,
+                sequence: k,
+                log_time: ns,
+                publish_time: ns,
+            };
+            (writer.write_to_known_channel(&header, text.as_bytes())).expect("a message writes");
+        }
+    }
+    writer.finish().expect("the file finishes");
+    writer.into_inner().into_inner()
 }
 
 /// One fuzz target: its valid seed input, how to mutate it into a case, and how to run one.
@@ -113,6 +173,20 @@ pub fn all() -> Vec<Target> {
             name: "mcap",
             weight: 10,
             seed: |s| s.mcap.clone(),
+            mutate: mutate::mcap,
+            run: run_mcap,
+        },
+        Target {
+            name: "mcap-lz4",
+            weight: 5,
+            seed: |s| s.mcap_lz4.clone(),
+            mutate: mutate::mcap,
+            run: run_mcap,
+        },
+        Target {
+            name: "mcap-json",
+            weight: 5,
+            seed: |s| s.mcap_json.clone(),
             mutate: mutate::mcap,
             run: run_mcap,
         },

@@ -53,3 +53,24 @@ fn every_target_takes_its_fixed_seed_budget_without_a_panic() {
         );
     }
 }
+
+#[test]
+fn the_lz4_and_json_seeds_hold_their_data() {
+    use skater::recording::store::RecordingFile;
+    use std::path::Path;
+    let seeds = targets::Seeds::load();
+    let read = |bytes: &[u8]| {
+        let mut file = RecordingFile::from_bytes(Path::new("seed.mcap"), bytes.to_vec()).unwrap();
+        file.read().unwrap()
+    };
+    let (zstd, lz4) = (read(&seeds.mcap), read(&seeds.mcap_lz4));
+    assert!(zstd.streams().count() >= 5, "{}", zstd.streams().count());
+    assert_eq!(lz4, zstd, "the LZ4 seed reads as the zstd one");
+    let json = read(&seeds.mcap_json);
+    let body = &json.igps[&skater::recording::Location::Body];
+    assert_eq!(body.t.len(), 12);
+    assert_eq!(body.v[11], [0.2, 1.1, 1.0]);
+    assert_eq!(json.force[&skater::model::Side::Left].v[3], [703.0, 3.5]);
+    assert_eq!(json.strokes().len(), 12);
+    assert_eq!(json.meta.mass, 70.0);
+}
