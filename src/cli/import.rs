@@ -365,6 +365,9 @@ pub fn import(args: ImportArgs) -> Result<(), Failure> {
             for w in &extras.warnings {
                 eprintln!("warning: {w}; left out");
             }
+            for note in &extras.notes {
+                eprintln!("note: {note}");
+            }
             if streams.is_empty() {
                 return Err(Failure::input(anyhow!(
                     "nothing to import: no stream was found in the sources"

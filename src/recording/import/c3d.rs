@@ -1,5 +1,5 @@
 //! C3D motion-capture files (Qualisys, Vicon) through the `c3dio` crate: markers by label in
-//! metres (POINT:UNITS honoured), a negative residual as a gap, times from the frame rate and
+//! metres (POINT:UNITS honoured), a negative fourth word as a gap, times from the frame rate and
 //! the first frame; analog channels by label at the analog rate, scaled (ANALOG:SCALE, OFFSET
 //! and GEN_SCALE, applied by the reader); `Foot Strike` / `Foot Off` events.
 
@@ -16,6 +16,11 @@ pub(super) struct C3dData {
     /// EVENT:TIMES [s], read from the parameter section (where the reader keeps only the
     /// header's copy of the first 18).
     event_times: Option<Vec<f64>>,
+    /// Whether each marker sample was seen (frame-major), from its fourth word as the file
+    /// holds it; `None` where the data section could not be read that way.
+    seen: Option<Vec<bool>>,
+    /// The parameters the file lacked, read as the format's defaults.
+    defaulted: Vec<String>,
 }
 
 /// One marker's samples: time [s] and position [m], `None` where the marker was not seen.
@@ -31,8 +36,26 @@ impl C3dData {
         Self::from_bytes(path, &super::read_input(path)?)
     }
 
-    /// Parses the contents of a C3D file (`path` names it in messages).
+    /// Parses the contents of a C3D file (`path` names it in messages); parameters it
+    /// lacks that the format gives defaults for are read as those defaults (and named in
+    /// [`C3dData::defaulted`]).
     pub(super) fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Self, ImportError> {
+        let patched = super::c3d_defaults::with_defaults(bytes);
+        let (bytes, defaulted) = match &patched {
+            Some((bytes, names)) => (&bytes[..], names.clone()),
+            None => (bytes, Vec::new()),
+        };
+        let mut data = Self::from_complete_bytes(path, bytes)?;
+        data.defaulted = defaulted;
+        Ok(data)
+    }
+
+    /// The parameters the file lacked, read as the format's defaults (`POINT:UNITS`, …).
+    pub(super) fn defaulted(&self) -> &[String] {
+        &self.defaulted
+    }
+
+    fn from_complete_bytes(path: &Path, bytes: &[u8]) -> Result<Self, ImportError> {
         // A C3D file starts with the parameter block's number and the key 0x50.
         if bytes.len() < 512 || bytes[1] != 0x50 {
             return Err(error(path, "not a C3D file (no C3D header)"));
@@ -55,13 +78,17 @@ impl C3dData {
         let declared = usize::from(c3d.points.last_frame)
             .saturating_sub(usize::from(c3d.points.first_frame))
             + 1;
-        if c3d.points.rows() < declared {
+        // An analog-only file (no markers) holds its frames in the analog data.
+        let per_frame = usize::from(c3d.analog.samples_per_channel_per_frame.max(1));
+        let held = if c3d.points.cols() == 0 {
+            c3d.analog.rows() / per_frame
+        } else {
+            c3d.points.rows()
+        };
+        if held < declared {
             return Err(error(
                 path,
-                format!(
-                    "truncated C3D file: {} of its {declared} frames are there",
-                    c3d.points.rows()
-                ),
+                format!("truncated C3D file: {held} of its {declared} frames are there"),
             ));
         }
         if !(c3d.points.frame_rate.is_finite() && c3d.points.frame_rate > 0.0) {
@@ -72,18 +99,29 @@ impl C3dData {
         }
         Ok(Self {
             path: path.to_owned(),
-            c3d,
+            seen: seen_samples(bytes, &c3d),
             event_times: parameter(bytes, "EVENT", "TIMES").and_then(|p| p.times()),
+            c3d,
+            defaulted: Vec::new(),
         })
     }
 
-    /// Metres per unit of the point data (POINT:UNITS: mm, cm or m).
+    /// Metres per unit of the point data (POINT:UNITS: mm, cm or m, also written out or
+    /// cut short, "millimeters", "mete", and padded with NULs or blanks, as ezc3d takes
+    /// them).
     fn metres_per_unit(&self) -> Result<f64, ImportError> {
         let units: String = self.c3d.points.units.iter().collect();
-        match units.trim().to_lowercase().as_str() {
-            "mm" => Ok(1e-3),
-            "cm" => Ok(1e-2),
-            "m" => Ok(1.0),
+        let units = units.trim_matches(|c: char| c == '\0' || c.is_whitespace());
+        let units = units.to_lowercase();
+        let is = |short: &str, long: &str| {
+            units == short
+                || (units.len() >= 3 && long.starts_with(&units))
+                || (units.len() >= 3 && units.starts_with(long))
+        };
+        match units.as_str() {
+            _ if is("mm", "millimeters") || is("mm", "millimetres") => Ok(1e-3),
+            _ if is("cm", "centimeters") || is("cm", "centimetres") => Ok(1e-2),
+            _ if is("m", "meters") || is("m", "metres") => Ok(1.0),
             other => Err(error(
                 &self.path,
                 format!("POINT:UNITS `{other}`: mm, cm or m expected"),
@@ -97,20 +135,41 @@ impl C3dData {
         (f64::from(points.first_frame.max(1)) - 1.0 + i as f64) / f64::from(points.frame_rate)
     }
 
-    /// The samples of the marker labelled `label`.
+    /// The samples of the marker labelled `label`; a label that several markers share is
+    /// refused (which of them is meant cannot be told).
     pub(super) fn marker(&self, label: &str) -> Result<Marker, ImportError> {
+        self.marker_at(self.column(&self.c3d.points.labels, label, "marker")?)
+    }
+
+    /// The one column of `labels` labelled `label` (a `what`: marker, analog channel).
+    fn column(&self, labels: &[String], label: &str, what: &str) -> Result<usize, ImportError> {
+        let columns: Vec<usize> = (labels.iter().enumerate())
+            .filter(|(_, l)| key(l) == key(label))
+            .map(|(k, _)| k)
+            .collect();
+        match columns[..] {
+            [column] => Ok(column),
+            [] => Err(error(
+                &self.path,
+                format!("no {what} `{label}` (the file has: {})", labels.join(", ")),
+            )),
+            _ => Err(error(
+                &self.path,
+                format!(
+                    "{} {what}s are labelled `{label}` (numbers {}); relabel them in the file",
+                    columns.len(),
+                    (columns.iter().map(|k| (k + 1).to_string()))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )),
+        }
+    }
+
+    /// The samples of the marker in column `column` (counted from 0).
+    pub(super) fn marker_at(&self, column: usize) -> Result<Marker, ImportError> {
         let points = &self.c3d.points;
-        let column = (points.labels.iter())
-            .position(|l| key(l) == key(label))
-            .ok_or_else(|| {
-                error(
-                    &self.path,
-                    format!(
-                        "no marker `{label}` (the file has: {})",
-                        points.labels.join(", ")
-                    ),
-                )
-            })?;
+        let label = points.labels.get(column).map_or("", String::as_str);
         let scale = self.metres_per_unit()?;
         if column >= points.cols() {
             return Err(error(
@@ -121,27 +180,26 @@ impl C3dData {
         Ok((0..points.rows())
             .filter_map(|i| points.get(i, column).map(|p| (i, p)))
             .map(|(i, p)| {
-                let seen = p.residual >= 0.0 && p.point.iter().all(|x| x.is_finite());
+                let word_says = (self.seen.as_ref())
+                    .and_then(|seen| seen.get(i * points.cols() + column).copied())
+                    .unwrap_or(true);
+                let seen = word_says && p.point.iter().all(|x| x.is_finite());
                 let at = p.point.map(|x| f64::from(x) * scale);
                 (self.frame_time(i), seen.then_some(at))
             })
             .collect())
     }
 
-    /// The samples of the analog channel labelled `label`, scaled, at the analog rate.
+    /// The samples of the analog channel labelled `label`, scaled, at the analog rate (a
+    /// label that several channels share is refused).
     pub(super) fn analog(&self, label: &str) -> Result<Vec<(f64, f64)>, ImportError> {
+        self.analog_at(self.column(&self.c3d.analog.labels, label, "analog channel")?)
+    }
+
+    /// The samples of the analog channel in column `column` (counted from 0).
+    pub(super) fn analog_at(&self, column: usize) -> Result<Vec<(f64, f64)>, ImportError> {
         let analog = &self.c3d.analog;
-        let column = (analog.labels.iter())
-            .position(|l| key(l) == key(label))
-            .ok_or_else(|| {
-                error(
-                    &self.path,
-                    format!(
-                        "no analog channel `{label}` (the file has: {})",
-                        analog.labels.join(", ")
-                    ),
-                )
-            })?;
+        let label = analog.labels.get(column).map_or("", String::as_str);
         let per_frame = usize::from(analog.samples_per_channel_per_frame.max(1));
         let rate = f64::from(self.c3d.points.frame_rate) * per_frame as f64;
         let start = self.frame_time(0);
@@ -201,12 +259,7 @@ impl Parameter {
     fn floats(&self) -> Option<Vec<f32>> {
         (self.kind == 4).then(|| {
             (self.data.chunks_exact(4))
-                .map(|b| match self.processor {
-                    86 => f32::from_be_bytes([b[0], b[1], b[2], b[3]]),
-                    // DEC F-float: the 16-bit halves swapped, and the exponent off by 2.
-                    85 => f32::from_le_bytes([b[2], b[3], b[0], b[1]]) / 4.0,
-                    _ => f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
-                })
+                .map(|b| float([b[0], b[1], b[2], b[3]], self.processor))
                 .collect()
         })
     }
@@ -252,8 +305,10 @@ fn parameter(bytes: &[u8], group: &str, name: &str) -> Option<Parameter> {
                 .iter()
                 .map(|d| usize::from(*d))
                 .collect();
-            let count: usize = dimensions.iter().product::<usize>().max(1);
-            let size = usize::from(kind.unsigned_abs()) * count;
+            let count: usize = (dimensions.iter())
+                .try_fold(1usize, |n, d| n.checked_mul(*d))?
+                .max(1);
+            let size = usize::from(kind.unsigned_abs()).checked_mul(count)?;
             let data_at = body + 2 + ndims;
             let data = bytes.get(data_at..data_at + size)?.to_vec();
             let parameter = Parameter {
@@ -347,6 +402,48 @@ fn header_fits(bytes: &[u8]) -> bool {
         return false;
     };
     last >= first && (last - first + 1) * markers.max(1) * 8 <= bytes.len() + 8 * markers
+}
+
+/// A float in the format of C3D `processor` (86 MIPS: big-endian IEEE; 85 DEC: F-float;
+/// else little-endian IEEE).
+fn float(b: [u8; 4], processor: u8) -> f32 {
+    match processor {
+        86 => f32::from_be_bytes(b),
+        // DEC F-float: the 16-bit halves swapped, and the exponent off by 2.
+        85 => f32::from_le_bytes([b[2], b[3], b[0], b[1]]) / 4.0,
+        _ => f32::from_le_bytes(b),
+    }
+}
+
+/// Whether each marker sample was seen, frame by frame, by the fourth word of its record
+/// (C3D User Guide, "3D point data"): a negative word marks a sample not seen; otherwise
+/// its high byte is the mask of the cameras that saw it and its low byte the residual. In
+/// a float file the word is the float's value. Read here because c3dio 0.8 takes the low
+/// byte alone as a signed residual (a residual byte of 128 or more reads as a gap) and
+/// drops the word's sign (a word of −32768 reads as seen).
+fn seen_samples(bytes: &[u8], c3d: &C3d) -> Option<Vec<bool>> {
+    let processor = reader_processor(bytes);
+    let data_start = usize::from(word(bytes, 16, processor)?).checked_sub(1)? * 512;
+    let points = &c3d.points;
+    let w = match points.format {
+        c3dio::DataFormat::Float => 4,
+        c3dio::DataFormat::Integer => 2,
+    };
+    let markers = points.cols();
+    let frame = markers * 4 * w + usize::from(c3d.analog.samples_per_frame) * w;
+    let mut seen = Vec::with_capacity(points.rows() * markers);
+    for i in 0..points.rows() {
+        for j in 0..markers {
+            let at = data_start + i * frame + j * 4 * w + 3 * w;
+            let fourth = bytes.get(at..at + w)?;
+            let negative = match w {
+                4 => float(fourth.try_into().ok()?, processor) < 0.0,
+                _ => (word(fourth, 0, processor)? as i16) < 0,
+            };
+            seen.push(!negative);
+        }
+    }
+    Some(seen)
 }
 
 /// The 16-bit word at `at`, in the byte order of C3D `processor` (86: MIPS, big-endian;

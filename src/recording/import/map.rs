@@ -239,6 +239,13 @@ impl Source {
         };
         if let Opened::C3d(c3d) = &opened {
             extras.events.extend(c3d.events());
+            if !c3d.defaulted().is_empty() {
+                extras.notes.push(format!(
+                    "{}: without {}: read with the C3D format's defaults",
+                    self.file.display(),
+                    c3d.defaulted().join(", ")
+                ));
+            }
         }
         for s in &self.streams {
             let id = s.id().map_err(|p| error(&self.file, p))?;

@@ -5,6 +5,7 @@
 //! from; the command line's per-sensor files and `--c3d` are maps too.
 
 mod c3d;
+mod c3d_defaults;
 mod csv;
 mod frame;
 pub mod map;
@@ -42,35 +43,90 @@ pub fn read_input(path: &Path) -> Result<Vec<u8>, ImportError> {
     crate::files::read_input(path, MAX_INPUT).map_err(|problem| error(path, problem))
 }
 
+/// What a lab file holds, channel by channel, as `import` reads it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LabContents {
+    /// Each marker (C3D) or numeric column (`.mat`, named `variable[k]`).
+    pub channels: Vec<ChannelContents>,
+    /// C3D events that are strokes or lift-offs.
+    pub events: usize,
+}
+
+/// One channel's samples in short: how many, how many seen (not gaps), the first seen
+/// value and the mean of the seen first components (positions in metres, analog scaled).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ChannelContents {
+    pub label: String,
+    /// `marker`, `analog` or `variable`.
+    pub kind: &'static str,
+    pub samples: usize,
+    pub seen: usize,
+    pub first: Option<Vec<f64>>,
+    pub mean: Option<f64>,
+}
+
+impl ChannelContents {
+    fn of(label: &str, kind: &'static str, values: &[Option<Vec<f64>>]) -> Self {
+        let seen: Vec<&Vec<f64>> = values.iter().flatten().collect();
+        let sum: f64 = seen.iter().map(|v| v[0]).sum();
+        Self {
+            label: label.to_owned(),
+            kind,
+            samples: values.len(),
+            seen: seen.len(),
+            first: seen.first().map(|v| (*v).clone()),
+            mean: (!seen.is_empty()).then(|| sum / seen.len() as f64),
+        }
+    }
+}
+
 /// Reads everything a lab file holds from its bytes, as `import` would meet it: each C3D
-/// marker, analog channel and event, or each column of each `.mat` numeric variable
-/// (`path` names the file in messages; its extension says which kind, else the contents).
-/// Returns how many values came out. The fuzz targets drive the readers through this.
-pub fn read_lab_file(path: &Path, bytes: &[u8]) -> Result<usize, ImportError> {
+/// marker (the first 256), analog channel (the first 256) and event, or each column of each
+/// `.mat` numeric variable (the first 64). `path` names the file in messages; its extension
+/// says which kind, else the contents. The fuzz targets and the comparison with other
+/// readers drive the readers through this.
+pub fn read_lab_file(path: &Path, bytes: &[u8]) -> Result<LabContents, ImportError> {
     let is_mat = bytes.starts_with(b"MATLAB")
         || path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("mat"));
-    let mut values = 0;
+    let mut out = LabContents::default();
     if is_mat {
         let mat = mat::MatData::from_bytes(path, bytes)?;
         for (name, columns) in mat.variables() {
             for k in 0..columns.min(64) {
-                values += mat.vector(&name, Some(k)).map_or(0, |v| v.len());
+                let values: Vec<Option<Vec<f64>>> = (mat.vector(&name, Some(k)))
+                    .unwrap_or_default()
+                    .into_iter()
+                    .map(|x| x.is_finite().then(|| vec![x]))
+                    .collect();
+                let label = format!("{name}[{k}]");
+                out.channels
+                    .push(ChannelContents::of(&label, "variable", &values));
             }
         }
     } else {
         let c3d = c3d::C3dData::from_bytes(path, bytes)?;
         let (markers, channels) = c3d.labels();
-        for label in markers.iter().take(256) {
-            values += c3d.marker(label).map_or(0, |m| m.len());
+        for (column, label) in markers.iter().enumerate().take(256) {
+            let values: Vec<Option<Vec<f64>>> = (c3d.marker_at(column).unwrap_or_default())
+                .into_iter()
+                .map(|(_, p)| p.map(|p| p.to_vec()))
+                .collect();
+            out.channels
+                .push(ChannelContents::of(label, "marker", &values));
         }
-        for label in channels.iter().take(256) {
-            values += c3d.analog(label).map_or(0, |a| a.len());
+        for (column, label) in channels.iter().enumerate().take(256) {
+            let values: Vec<Option<Vec<f64>>> = (c3d.analog_at(column).unwrap_or_default())
+                .into_iter()
+                .map(|(_, v)| Some(vec![v]))
+                .collect();
+            out.channels
+                .push(ChannelContents::of(label, "analog", &values));
         }
-        values += c3d.events().len();
+        out.events = c3d.events().len();
     }
-    Ok(values)
+    Ok(out)
 }
 
 /// One row of a stream as read: its time and values (the stream's columns, padded to
@@ -91,6 +147,8 @@ pub struct Extras {
     pub events: Vec<Event>,
     /// Streams left out, and why.
     pub warnings: Vec<String>,
+    /// What was read in a way worth saying (a C3D parameter taken as the format's default).
+    pub notes: Vec<String>,
 }
 
 /// Cleans each stream (outliers of positions judged against the sensor's accuracy, unless
