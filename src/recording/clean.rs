@@ -218,14 +218,17 @@ struct Residual<const N: usize> {
     interpolated: bool,
 }
 
-/// Sample `i` against quadratics through up to `NEIGHBOURS` samples within `NEIGHBOURS + 1`
-/// nominal periods: from both sides (where there are neighbours on both sides), and from each
+/// Sample `i` against quadratics through up to `NEIGHBOURS` samples on each side within
+/// `NEIGHBOURS + 2.5` nominal periods: from both sides (where there are neighbours on both sides), and from each
 /// side alone (where it has three). A spike misses all of them; a sample next to a kink of the
 /// motion (a skate landing or lifting, the body's push switching sides) is predicted well from
 /// the side that does not cross the kink, so it is kept. `None` (not judged) without any.
 fn residual<const N: usize>(track: &Track<N>, i: usize, period: f64) -> Option<Residual<N>> {
     let t0 = track.t[i];
-    let reach = (NEIGHBOURS + 1) as f64 * period;
+    // The nearest `NEIGHBOURS` samples that exist on each side, across a missing row or
+    // two (and a hair more, for times that are not exact multiples of the period): a gap
+    // beside a spike must not leave a good sample with the spike as its only neighbour.
+    let reach = (NEIGHBOURS as f64 + 2.5) * period;
     let lo = i.saturating_sub(NEIGHBOURS);
     let hi = (i + NEIGHBOURS).min(track.len() - 1);
     let near = |j: &usize| *j != i && (track.t[*j] - t0).abs() <= reach;
@@ -343,5 +346,26 @@ mod tests {
         let removed = remove_outliers(&mut track, 0.0).len();
         assert!(!track.t.contains(&(200.0 / 30.0)), "the spike goes");
         assert_eq!(removed, 1, "only the spike: {:?}", &track.t[145..155]);
+    }
+
+    #[test]
+    fn a_gap_beside_a_spike_takes_no_good_sample_with_it() {
+        // A 41-row line with one 0.5 m spike and, for each distance from it, one blank row.
+        for gap in [-4i32, -3, -2, -1, 1, 2, 3, 4] {
+            let mut track = Track::<2>::default();
+            for i in 0..41 {
+                if i == 20 + gap {
+                    continue;
+                }
+                let t = f64::from(i) / 30.0;
+                let wobble = 1e-3 * f64::from((i * 7919) % 13) / 13.0;
+                let spike = if i == 20 { 0.5 } else { 0.0 };
+                track.push(t, [8.7 * t, 1.1 + wobble + spike]);
+            }
+            let removed = remove_outliers(&mut track, 0.006);
+            let times: Vec<f64> = removed.iter().map(|r| r.t * 30.0).collect();
+            assert_eq!(removed.len(), 1, "gap at {gap}: removed rows {times:?}");
+            assert!((removed[0].t * 30.0 - 20.0).abs() < 1e-9);
+        }
     }
 }
