@@ -404,6 +404,12 @@ pub fn import(args: ImportArgs) -> Result<(), Failure> {
     };
     add_streams(&mut rec, streams, &options, args.accuracy);
     rec.events.sort_by(|a, b| a.t().total_cmp(&b.t()));
+    if rec.streams().all(|(_, track)| track.times().is_empty()) {
+        let rows: usize = rec.reports.values().map(|r| r.rows).sum();
+        return Err(Failure::input(anyhow!(
+            "no sample to import: every one of the {rows} rows read is missing (blank, NaN or invalid), out of the time range, or removed; nothing written"
+        )));
+    }
     let unplaced_lab_file = map.as_ref().is_some_and(|m| {
         (m.sources.iter()).any(|s| s.kind != SourceKind::Csv)
             && m.sources.iter().all(|s| s.frame.is_none())

@@ -71,7 +71,12 @@ impl MatData {
                 ),
             )
         })?;
-        let values = real_values(array.data());
+        let values = real_values(array.data()).ok_or_else(|| {
+            error(
+                &self.path,
+                format!("`{name}` is complex; a real variable is needed"),
+            )
+        })?;
         let size = array.size();
         let (rows, columns) = match size.as_slice() {
             [r, c] => (*r, *c),
@@ -109,21 +114,26 @@ impl MatData {
     }
 }
 
-/// The real part of numeric data as f64 (column-major, as MATLAB stores it).
-fn real_values(data: &NumericData) -> Vec<f64> {
-    fn all<T: Copy + Into<f64>>(v: &[T]) -> Vec<f64> {
-        v.iter().map(|&x| x.into()).collect()
+/// Numeric data as f64 (column-major, as MATLAB stores it); `None` for complex data, whose
+/// imaginary part a real series would drop.
+fn real_values(data: &NumericData) -> Option<Vec<f64>> {
+    fn all<T: Copy + Into<f64>>(v: &[T], imag: &Option<Vec<T>>) -> Option<Vec<f64>> {
+        imag.is_none()
+            .then(|| v.iter().map(|&x| x.into()).collect())
+    }
+    fn wide<T: Copy>(v: &[T], imag: &Option<Vec<T>>, f: fn(T) -> f64) -> Option<Vec<f64>> {
+        imag.is_none().then(|| v.iter().map(|&x| f(x)).collect())
     }
     match data {
-        NumericData::Int8 { real, .. } => all(real),
-        NumericData::UInt8 { real, .. } => all(real),
-        NumericData::Int16 { real, .. } => all(real),
-        NumericData::UInt16 { real, .. } => all(real),
-        NumericData::Int32 { real, .. } => all(real),
-        NumericData::UInt32 { real, .. } => all(real),
-        NumericData::Int64 { real, .. } => real.iter().map(|&x| x as f64).collect(),
-        NumericData::UInt64 { real, .. } => real.iter().map(|&x| x as f64).collect(),
-        NumericData::Single { real, .. } => all(real),
-        NumericData::Double { real, .. } => real.clone(),
+        NumericData::Int8 { real, imag } => all(real, imag),
+        NumericData::UInt8 { real, imag } => all(real, imag),
+        NumericData::Int16 { real, imag } => all(real, imag),
+        NumericData::UInt16 { real, imag } => all(real, imag),
+        NumericData::Int32 { real, imag } => all(real, imag),
+        NumericData::UInt32 { real, imag } => all(real, imag),
+        NumericData::Int64 { real, imag } => wide(real, imag, |x| x as f64),
+        NumericData::UInt64 { real, imag } => wide(real, imag, |x| x as f64),
+        NumericData::Single { real, imag } => all(real, imag),
+        NumericData::Double { real, imag } => all(real, imag),
     }
 }
