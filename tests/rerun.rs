@@ -127,6 +127,49 @@ fn samples_with_unrepresentable_times_or_values_are_dropped_and_counted() {
 }
 
 #[test]
+fn rows_of_several_points_or_another_archetype_are_counted_by_entity_not_taken() {
+    let mut decoder = Decoder::default();
+    let mut out = Vec::new();
+    // Two rows: one point, then three points at one time.
+    let columns = Points3D::update_fields()
+        .with_positions([
+            [0.0, 1.0, 1.1],
+            [0.0, 2.0, 1.1],
+            [0.5, 2.0, 1.1],
+            [1.0, 2.0, 1.1],
+        ])
+        .columns([1, 3])
+        .unwrap();
+    decoder.chunk(
+        &chunk("skater/mocap/left_skate", &[0.0, 0.01], columns),
+        &mut out,
+    );
+    assert_eq!(out.len(), 1, "the single point only: {out:?}");
+    let crowded = (
+        "/skater/mocap/left_skate".to_owned(),
+        "with several points".to_owned(),
+    );
+    assert_eq!(decoder.ignored.get(&crowded), Some(&1));
+    // Scalars on a position path: another archetype.
+    let columns = Scalars::new([1.0, 2.0, 3.0])
+        .columns_of_unit_batches()
+        .unwrap();
+    decoder.chunk(
+        &chunk("skater/igps/upper_body", &[0.0, 1.0, 2.0], columns),
+        &mut out,
+    );
+    assert_eq!(out.len(), 1);
+    let (key, rows) = (decoder.ignored.iter())
+        .find(|((entity, _), _)| entity == "/skater/igps/upper_body")
+        .expect("counted under its entity");
+    assert_eq!(*rows, 3);
+    assert!(
+        key.1.contains("Points3D") && key.1.contains("Scalars"),
+        "{key:?}"
+    );
+}
+
+#[test]
 fn a_stock_sdk_stream_arrives_through_the_listener() {
     let listener = Listener::start("127.0.0.1:0".parse().unwrap()).unwrap();
     let stream = RecordingStreamBuilder::new("skater_test")

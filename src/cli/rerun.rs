@@ -5,11 +5,10 @@ use super::Failure;
 use super::recording::open;
 use anyhow::anyhow;
 use clap::Args;
-use skater::recording::{SessionMeta, StreamId};
+use skater::recording::SessionMeta;
 use skater::replay::Replay;
 use skater::rerun::export::{Sink, export};
 use skater::rerun::ingest::{Decoder, Listener, Recorder};
-use std::collections::BTreeMap;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -79,7 +78,7 @@ pub struct ListenArgs {
     /// The MCAP recording to write (must not exist yet).
     #[arg(long)]
     record: PathBuf,
-    /// Stop after this many seconds without data, once data has come [s].
+    /// Stop after this many seconds without any message (counted from the start) [s].
     #[arg(long, value_parser = idle_seconds)]
     idle: Option<Duration>,
     /// The skater's mass, for the recording's metadata [kg] (0: not known).
@@ -112,35 +111,56 @@ pub fn listen(args: ListenArgs) -> Result<(), Failure> {
     say!("listening on {}", listener.url());
     let mut decoder = Decoder::default();
     let mut samples = Vec::new();
-    let mut counts: BTreeMap<StreamId, usize> = BTreeMap::new();
-    let mut last_data: Option<Instant> = None;
+    // Idle time counts from the start and from the last message of any kind.
+    let mut last_message = Instant::now();
     let idle = args.idle;
     let result: anyhow::Result<()> = (|| {
         while !stop.load(Ordering::Relaxed) {
             if let Some(msg) = listener.next(Duration::from_millis(50))? {
+                last_message = Instant::now();
                 if let Err(e) = decoder.message(&msg, &mut samples) {
                     eprintln!("warning: a message could not be decoded: {e}");
-                }
-                if !samples.is_empty() {
-                    last_data = Some(Instant::now());
-                }
-                for s in &samples {
-                    *counts.entry(s.stream).or_default() += 1;
                 }
             }
             recorder.append(&samples)?;
             samples.clear();
-            if let (Some(idle), Some(last)) = (idle, last_data)
-                && last.elapsed() >= idle
-            {
+            if idle.is_some_and(|idle| last_message.elapsed() >= idle) {
                 break;
             }
         }
         Ok(())
     })();
-    let path = recorder.finish().map_err(Failure::other)?;
+    // After a failed write (a full disk) the file keeps what was flushed; the first error
+    // is the one to name.
+    let finished = recorder.finish();
+    say_ignored(&decoder);
+    let (kept, _) = skater::recording::store::load(&args.record).unwrap_or_default();
+    let mut total = 0;
+    for (stream, track) in kept.streams() {
+        say!("  {}: {} samples", stream.path(), track.times().len());
+        total += track.times().len();
+    }
+    say!(
+        "recorded {total} samples into {}{}",
+        args.record.display(),
+        if result.is_err() || finished.is_err() {
+            " (up to the failure below)"
+        } else {
+            ""
+        }
+    );
+    result.map_err(Failure::other)?;
+    finished.map_err(Failure::other)?;
+    Ok(())
+}
+
+/// What the listener received and did not record, by entity and reason.
+fn say_ignored(decoder: &Decoder) {
     for (entity, rows) in &decoder.unknown {
         say!("ignored {entity}: {rows} rows (not an input path)");
+    }
+    for ((entity, why), rows) in &decoder.ignored {
+        say!("ignored {entity}: {rows} rows {why}");
     }
     if decoder.invalid > 0 {
         say!(
@@ -148,18 +168,6 @@ pub fn listen(args: ListenArgs) -> Result<(), Failure> {
             decoder.invalid
         );
     }
-    if decoder.untimed > 0 {
-        say!("ignored {} rows without a `time` timeline", decoder.untimed);
-    }
-    for (stream, n) in &counts {
-        say!("  {}: {n} samples", stream.path());
-    }
-    say!(
-        "recorded {} samples into {}",
-        counts.values().sum::<usize>(),
-        path.display()
-    );
-    result.map_err(Failure::other)
 }
 
 /// `--idle`: a positive, finite number of seconds, at most a day.

@@ -52,10 +52,9 @@ pub fn stream_of(path: &str) -> Option<StreamId> {
 pub struct Decoder {
     /// Entities that are not input paths, with the rows seen (listed, never fatal).
     pub unknown: BTreeMap<String, usize>,
-    /// Rows of input paths without a `time` timeline (static data, other timelines).
-    pub untimed: usize,
-    /// Rows of input paths without the expected component.
-    pub empty: usize,
+    /// Rows of input paths that gave no sample, by entity and reason (no `time` timeline,
+    /// another archetype, several points in one row).
+    pub ignored: BTreeMap<(String, String), usize>,
     /// Samples dropped for a time a recording cannot hold (before the start, beyond
     /// [`crate::recording::clock::MAX_TIME`]) or a value that is not finite.
     pub invalid: usize,
@@ -68,6 +67,12 @@ fn component(name: &'static str) -> ComponentIdentifier {
 }
 
 impl Decoder {
+    fn ignore(&mut self, entity: &str, why: &str, rows: usize) {
+        *(self.ignored)
+            .entry((entity.to_owned(), why.to_owned()))
+            .or_default() += rows;
+    }
+
     /// Appends the samples of a log message (data chunks of recordings; blueprints are the
     /// sender's layout, not data) to `out`.
     pub fn message(&mut self, msg: &LogMsg, out: &mut Vec<Sample>) -> Result<(), RerunError> {
@@ -89,7 +94,7 @@ impl Decoder {
             return;
         };
         let Some(time) = chunk.timelines().get(&TIMELINE.into()) else {
-            self.untimed += chunk.num_rows();
+            self.ignore(&path, "without a `time` timeline", chunk.num_rows());
             return;
         };
         let raw = time.times_raw();
@@ -99,7 +104,7 @@ impl Decoder {
         // Timestamps count from the first one seen; durations from zero.
         let epoch = match time.timeline().typ() {
             TimeType::Sequence => {
-                self.untimed += raw.len();
+                self.ignore(&path, "on a sequence `time` timeline", raw.len());
                 return;
             }
             TimeType::TimestampNs => *self.epoch.get_or_insert(raw.first().copied().unwrap_or(0)),
@@ -112,38 +117,76 @@ impl Decoder {
             })
             .collect();
         let before = out.len();
+        // One value per row: a row of several points (or more scalars than the stream has
+        // values) is no sample of one place.
+        let mut crowded = 0;
         match stream {
             StreamId::Igps(_) | StreamId::Lpm(_) | StreamId::Mocap(_) => {
                 let points3 = chunk.iter_slices::<[f32; 3]>(component("Points3D:positions"));
                 for (t, batch) in seconds.iter().zip(points3) {
-                    if let Some(p) = batch.first() {
-                        let v = [p[0], p[1], p[2]].map(f64::from);
-                        out.push(Sample { stream, t: *t, v });
+                    match batch {
+                        [p] => {
+                            let v = [p[0], p[1], p[2]].map(f64::from);
+                            out.push(Sample { stream, t: *t, v });
+                        }
+                        [] => {}
+                        _ => crowded += 1,
                     }
                 }
                 let points2 = chunk.iter_slices::<[f32; 2]>(component("Points2D:positions"));
                 for (t, batch) in seconds.iter().zip(points2) {
-                    if let Some(p) = batch.first() {
-                        let v = [f64::from(p[0]), f64::from(p[1]), 0.0];
-                        out.push(Sample { stream, t: *t, v });
+                    match batch {
+                        [p] => {
+                            let v = [f64::from(p[0]), f64::from(p[1]), 0.0];
+                            out.push(Sample { stream, t: *t, v });
+                        }
+                        [] => {}
+                        _ => crowded += 1,
                     }
                 }
             }
             StreamId::Lean(_) | StreamId::Force(_) => {
+                let width = if matches!(stream, StreamId::Lean(_)) {
+                    1
+                } else {
+                    2
+                };
                 let scalars = chunk.iter_slices::<f64>(component("Scalars:scalars"));
                 for (t, batch) in seconds.iter().zip(scalars) {
-                    if let Some(first) = batch.first() {
-                        let second = batch.get(1).copied().unwrap_or(0.0);
-                        out.push(Sample {
-                            stream,
-                            t: *t,
-                            v: [*first, second, 0.0],
-                        });
+                    match batch.len() {
+                        0 => {}
+                        n if n > width => crowded += 1,
+                        _ => {
+                            let second = batch.get(1).copied().unwrap_or(0.0);
+                            let v = [batch[0], second, 0.0];
+                            out.push(Sample { stream, t: *t, v });
+                        }
                     }
                 }
             }
         }
-        self.empty += chunk.num_rows().saturating_sub(out.len() - before);
+        if crowded > 0 {
+            let what = match stream {
+                StreamId::Lean(_) => "with more than one scalar (roll)",
+                StreamId::Force(_) => "with more than two scalars (f_n, f_lat)",
+                _ => "with several points",
+            };
+            self.ignore(&path, what, crowded);
+        }
+        let other = chunk
+            .num_rows()
+            .saturating_sub(out.len() - before + crowded);
+        if other > 0 {
+            let components: Vec<String> = (chunk.components_identifiers())
+                .map(|c| c.to_string())
+                .collect();
+            let expected = match stream {
+                StreamId::Lean(_) | StreamId::Force(_) => "Scalars",
+                _ => "Points3D or Points2D positions",
+            };
+            let why = format!("without {expected} (has: {})", components.join(", "));
+            self.ignore(&path, &why, other);
+        }
         let received = out.split_off(before);
         let count = received.len();
         out.extend(
