@@ -99,30 +99,45 @@ impl Fitter<'_> {
     }
 
     /// Looks for a lower J inside the curvature intervals `ranges`, which the first descent
-    /// can miss where J is flat (k1 against μ at one speed): for each constant, J with it
-    /// held at [`VALLEY_STEPS`] of the way to each end of its interval and the others
-    /// re-fitted (points of its profile); the optimum moves to the lowest point below it and is fitted again from
-    /// there. Returns J before and after where it moved (the profile method finds such a
-    /// point too: one optimum, whichever intervals are asked for).
+    /// can miss where J is flat (k1 against μ at one speed): for each constant, J at
+    /// [`VALLEY_STEPS`] of the way to each end of its interval with the others moved along
+    /// the curvature's profile path (where the quadratic model says they go), one model
+    /// run per point; from the lowest point below the optimum, if any, the constants are
+    /// fitted again. Returns J before and after where it moved (the profile method finds such
+    /// a point too: one optimum, whichever intervals are asked for).
     pub(super) fn valley_check(&mut self, ranges: &[(f64, f64)]) -> Option<(f64, f64)> {
-        let single = self.options.single();
         let (j_min, _) = self.objective(&self.trial, &self.starts);
-        let points: Vec<(usize, f64)> = (self.constants.iter().zip(ranges).enumerate())
-            .flat_map(|(k, ((c, _), (lo, hi)))| {
-                let value = self.trial.get(*c);
+        let h = self.curvature()?;
+        let constants = self.constants;
+        let value: Vec<f64> = constants.iter().map(|(c, _)| self.trial.get(*c)).collect();
+        let room: Vec<(f64, f64)> = (constants.iter().zip(&value))
+            .map(|((_, (lo, hi)), v)| (lo - v, hi - v))
+            .collect();
+        let points: Vec<Trial> = (ranges.iter().enumerate())
+            .flat_map(|(k, (lo, hi))| {
+                let v = value[k];
                 VALLEY_STEPS
                     .into_iter()
-                    .flat_map(move |f| [value + f * (lo - value), value + f * (hi - value)])
-                    .filter(move |v| (v - value).abs() > 1e-9 * value.abs().max(1e-9))
-                    .map(move |v| (k, v))
+                    .flat_map(move |f| [f * (lo - v), f * (hi - v)])
+                    .filter(move |d| d.abs() > 1e-9 * v.abs().max(1e-9))
+                    .map(move |d| (k, d))
+            })
+            .map(|(k, d)| {
+                let (_, delta) = quadratic_profile(&h, &room, k, d);
+                let mut t = self.trial;
+                for ((c, (lo, hi)), (v, dv)) in constants.iter().zip(value.iter().zip(&delta)) {
+                    t.set(*c, (v + dv).clamp(*lo, *hi));
+                }
+                t
             })
             .collect();
-        let (j, from, from_starts) = self
-            .profile_points(&points, &single)
-            .into_iter()
-            .filter(|(j, _, _)| *j < j_min * (1.0 - 1e-6))
+        let (j, from) = (points.par_iter())
+            .map(|t| (self.objective(t, &self.starts).0, *t))
+            .filter(|(j, _)| *j < j_min * (1.0 - 1e-6))
             .min_by(|a, b| a.0.total_cmp(&b.0))?;
-        let (j_after, t, s) = self.minimise((from, &from_starts), self.constants, &single, &|_| {});
+        let single = self.options.single();
+        let starts = self.starts.clone();
+        let (j_after, t, s) = self.minimise((from, &starts), constants, &single, &|_| {});
         if j_after.min(j) >= j_min {
             return None;
         }
@@ -142,39 +157,9 @@ impl Fitter<'_> {
     pub(super) fn curvature_intervals(&self, dj: f64) -> Vec<(f64, f64)> {
         let constants = self.constants;
         let n = constants.len();
-        let fit_start = self.options.start == Start::Fitted;
-        let mut problem = Problem::new(
-            self,
-            self.trial,
-            constants,
-            self.options.weighting,
-            fit_start,
-        );
-        let x = problem.encode(&self.trial, &self.starts);
-        problem.set_params(&x);
-        let Some(mut jac) = problem.jacobian() else {
+        let Some(h) = self.curvature() else {
             return constants.iter().map(|(_, b)| *b).collect();
         };
-        // From the bounds-mapped coordinates back to the constants: dc/dx = (hi - lo) cos(x)/2.
-        for (col, (_, (lo, hi))) in constants.iter().enumerate() {
-            let slope = 0.5 * (hi - lo) * x[col].cos();
-            jac.column_mut(col).unscale_mut(slope);
-        }
-        let g = 2.0 * jac.transpose() * &jac;
-        let columns = g.ncols();
-        let h = if columns > n {
-            let gcs = g.view((0, n), (n, columns - n)).into_owned();
-            let gss = g.view((n, n), (columns - n, columns - n)).into_owned();
-            let inverse = gss
-                .pseudo_inverse(1e-12)
-                .unwrap_or_else(|_| DMatrix::zeros(columns - n, columns - n));
-            g.view((0, 0), (n, n)).into_owned() - &gcs * inverse * gcs.transpose()
-        } else {
-            g
-        };
-        if !h.iter().all(|x| x.is_finite()) {
-            return constants.iter().map(|(_, b)| *b).collect();
-        }
         let value: Vec<f64> = constants.iter().map(|(c, _)| self.trial.get(*c)).collect();
         // Each constant's move to either bound, the others free within theirs.
         let room: Vec<(f64, f64)> = (constants.iter().zip(&value))
@@ -185,7 +170,7 @@ impl Fitter<'_> {
                 let (lo, hi) = constants[k].1;
                 let reach = |side: f64| {
                     let limit = if side < 0.0 { room[k].0 } else { room[k].1 };
-                    let rise = |d: f64| quadratic_profile(&h, &room, k, d);
+                    let rise = |d: f64| quadratic_profile(&h, &room, k, d).0;
                     if rise(limit) <= dj {
                         return limit;
                     }
@@ -207,6 +192,44 @@ impl Fitter<'_> {
                 )
             })
             .collect()
+    }
+
+    /// The curvature of the profile of J in the constants at the optimum, `H = G_cc -
+    /// G_cs G_ss⁻¹ G_sc` with `G = 2 JᵀJ` the Gauss–Newton Hessian of the least-squares
+    /// residuals in the constants and the start offsets (the offsets profiled out); `None`
+    /// where the Jacobian cannot be had or is not finite.
+    fn curvature(&self) -> Option<DMatrix<f64>> {
+        let constants = self.constants;
+        let n = constants.len();
+        let fit_start = self.options.start == Start::Fitted;
+        let mut problem = Problem::new(
+            self,
+            self.trial,
+            constants,
+            self.options.weighting,
+            fit_start,
+        );
+        let x = problem.encode(&self.trial, &self.starts);
+        problem.set_params(&x);
+        let mut jac = problem.jacobian()?;
+        // From the bounds-mapped coordinates back to the constants: dc/dx = (hi - lo) cos(x)/2.
+        for (col, (_, (lo, hi))) in constants.iter().enumerate() {
+            let slope = 0.5 * (hi - lo) * x[col].cos();
+            jac.column_mut(col).unscale_mut(slope);
+        }
+        let g = 2.0 * jac.transpose() * &jac;
+        let columns = g.ncols();
+        let h = if columns > n {
+            let gcs = g.view((0, n), (n, columns - n)).into_owned();
+            let gss = g.view((n, n), (columns - n, columns - n)).into_owned();
+            let inverse = gss
+                .pseudo_inverse(1e-12)
+                .unwrap_or_else(|_| DMatrix::zeros(columns - n, columns - n));
+            g.view((0, 0), (n, n)).into_owned() - &gcs * inverse * gcs.transpose()
+        } else {
+            g
+        };
+        h.iter().all(|x| x.is_finite()).then_some(h)
     }
 
     /// Half-widths of 95 % jackknife intervals: the constants re-fitted without each segment
@@ -293,8 +316,8 @@ impl Fitter<'_> {
 /// can. Exactly, over every face of the box: each other constant free or at one of its
 /// bounds, the free ones at the minimum of the quadratic on that face (the pseudo-inverse
 /// where J is flat there); the lowest that stays inside the box is the minimum (a fit has a
-/// handful of constants, so the faces are few).
-fn quadratic_profile(h: &DMatrix<f64>, room: &[(f64, f64)], k: usize, d: f64) -> f64 {
+/// handful of constants, so the faces are few). Also the move `δ` of every constant there.
+fn quadratic_profile(h: &DMatrix<f64>, room: &[(f64, f64)], k: usize, d: f64) -> (f64, Vec<f64>) {
     let n = room.len();
     let others: Vec<usize> = (0..n).filter(|&j| j != k).collect();
     let rise = |delta: &[f64]| -> f64 {
@@ -306,7 +329,7 @@ fn quadratic_profile(h: &DMatrix<f64>, room: &[(f64, f64)], k: usize, d: f64) ->
         }
         q
     };
-    let mut best = f64::INFINITY;
+    let mut best = (f64::INFINITY, vec![0.0; n]);
     for face in 0..3usize.pow(others.len() as u32) {
         let mut delta = vec![0.0; n];
         delta[k] = d;
@@ -342,7 +365,10 @@ fn quadratic_profile(h: &DMatrix<f64>, room: &[(f64, f64)], k: usize, d: f64) ->
                 continue;
             }
         }
-        best = best.min(rise(&delta));
+        let q = rise(&delta);
+        if q < best.0 {
+            best = (q, delta);
+        }
     }
     best
 }
