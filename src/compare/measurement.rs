@@ -314,6 +314,15 @@ impl Measurement {
         pairs
     }
 
+    /// Whether each row of [`Measurement::weighted_residuals`] has a model value (a force
+    /// sample of the skate the model has in the air has none: its row is zero), in the same
+    /// order.
+    pub fn paired_rows(&self, run: &Run, shift: f64) -> Vec<bool> {
+        let mut out = Vec::new();
+        self.visit(run, shift, |_, pair| out.push(pair.is_some()));
+        out
+    }
+
     /// Model minus measurement times `scales` at every measured sample, one value per sample
     /// and variable in a fixed order (zero where the model has no value), so that their squares
     /// sum as [`Pairs::residual_scales`] says.

@@ -97,6 +97,23 @@ fn pooled_pairs(
     (pairs, runs)
 }
 
+/// Per segment, the rows of its residuals that have a model value at `base` (see
+/// [`Problem::kept`]); `None` where a free constant can move which rows those are, or a run
+/// fails.
+fn kept_rows(fitter: &Fitter<'_>, base: &Trial, free: &[Bounded]) -> Option<Vec<Vec<bool>>> {
+    let fixed_timing =
+        (free.iter()).all(|(c, _)| matches!(c, Constant::Alpha | Constant::K1 | Constant::Mu));
+    if !fixed_timing || base.upper_body.is_some() {
+        return None;
+    }
+    (fitter.segments.iter().zip(&fitter.schedules))
+        .map(|(s, schedule)| {
+            let run = run_segment(s, schedule.as_deref(), base, &StartOffset::default()).ok()?;
+            Some(s.measurement.paired_rows(&run, base.shift))
+        })
+        .collect()
+}
+
 /// The segments' noise levels, averaged.
 fn pooled_noise(segments: &[Segment]) -> PerVariable<f64> {
     let mut noise = [0.0; 5];
@@ -122,6 +139,10 @@ pub(super) struct Problem<'a> {
     scales: PerVariable<f64>,
     pub(super) x: DVector<f64>,
     rows: Vec<Vec<f64>>,
+    /// Per segment, the rows kept: those with a model value. Which rows have one depends on
+    /// the plans' stroke timing only, so where no free constant moves it (the force time
+    /// shift) the rows that are always zero are left out of the least-squares problem.
+    kept: Option<Vec<Vec<bool>>>,
 }
 
 impl<'a> Problem<'a> {
@@ -150,6 +171,7 @@ impl<'a> Problem<'a> {
             scales,
             x: DVector::zeros(0),
             rows: Vec::new(),
+            kept: kept_rows(fitter, &base, free),
         }
     }
 
@@ -166,6 +188,7 @@ impl<'a> Problem<'a> {
             scales: self.scales,
             x: DVector::zeros(0),
             rows: Vec::new(),
+            kept: self.kept.clone(),
         }
     }
 
@@ -243,11 +266,24 @@ impl<'a> Problem<'a> {
                     &self.scales,
                     &mut out,
                 );
+                self.keep_rows(k, &mut out);
                 let fill = (FAILED / out.len().max(1) as f64).sqrt();
                 out.iter_mut().for_each(|r| *r = fill);
+                return out;
             }
         }
+        self.keep_rows(k, &mut out);
         out
+    }
+
+    /// Leaves out of segment `k`'s `rows` those that never have a model value.
+    fn keep_rows<T>(&self, k: usize, rows: &mut Vec<T>) {
+        if let Some(kept) = self.kept.as_ref().and_then(|kept| kept.get(k))
+            && kept.len() == rows.len()
+        {
+            let mut flags = kept.iter();
+            rows.retain(|_| *flags.next().expect("one flag per row"));
+        }
     }
 }
 
@@ -286,6 +322,7 @@ impl Problem<'_> {
                 &self.scales,
                 &mut tangent_rows,
             );
+            self.keep_rows(k, &mut tangent_rows);
             if tangent_rows.len() != self.rows[k].len() {
                 return None;
             }
