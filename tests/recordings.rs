@@ -529,3 +529,59 @@ fn synth_refuses_impossible_constants() {
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn a_video_clip_round_trips_and_a_window_reads_only_its_frames() {
+    use skater::recording::video::{Video, VideoFrame, is_idr};
+    let (mut rec, _) = load(&common::sample()).unwrap();
+    let access_unit = |k: usize| {
+        let mut data = Vec::new();
+        if k % 10 == 0 {
+            data.extend([0, 0, 0, 1, 0x67, 0x42, 0, 0x1e]); // SPS
+            data.extend([0, 0, 0, 1, 0x68, 0xce, 0x3c, 0x80]); // PPS
+            data.extend([0, 0, 0, 1, 0x65, 0x88, k as u8]); // IDR slice
+        } else {
+            data.extend([0, 0, 0, 1, 0x41, 0x9a, k as u8]); // non-IDR slice
+        }
+        data
+    };
+    let frames: Vec<VideoFrame> = (0..60)
+        .map(|k| VideoFrame {
+            t: 2.0 + k as f64 / 30.0,
+            keyframe: k % 10 == 0,
+            data: access_unit(k),
+        })
+        .collect();
+    assert!(frames.iter().all(|f| is_idr(&f.data) == f.keyframe));
+    rec.videos.push(Video {
+        camera: "side".into(),
+        format: "h264".into(),
+        offset: 2.0,
+        sync: "manual".into(),
+        source: "clip.mp4".into(),
+        width: 320,
+        height: 240,
+        frames,
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("video.mcap");
+    save(&rec, &path).unwrap();
+    let (back, warnings) = load(&path).unwrap();
+    assert!(warnings.is_empty(), "{warnings:?}");
+    assert_eq!(back.videos.len(), 1);
+    let (a, b) = (&rec.videos[0], &back.videos[0]);
+    assert_eq!(
+        (&b.camera, &b.format, b.width, b.height),
+        (&a.camera, &a.format, 320, 240)
+    );
+    assert_eq!((b.offset, &b.sync, &b.source), (2.0, &a.sync, &a.source));
+    for (x, y) in a.frames.iter().zip(&b.frames) {
+        assert!((x.t - y.t).abs() < 1e-9);
+        assert_eq!((x.keyframe, &x.data), (y.keyframe, &y.data));
+    }
+    let mut file = RecordingFile::open(&path).unwrap();
+    let window = file.read_window(3.0, 3.5).unwrap();
+    let shown = &window.videos[0].frames;
+    assert_eq!(shown.len(), 15, "frames 30–44 of the clip");
+    assert!(shown.iter().all(|f| (3.0..3.5).contains(&f.t)));
+}

@@ -20,6 +20,7 @@ mod rerun;
 mod simulate;
 mod stance;
 mod strokes;
+mod video;
 #[cfg(feature = "app")]
 mod view;
 mod whatif;
@@ -53,6 +54,7 @@ enum Command {
     Whatif(whatif::WhatifArgs),
     Strokes(strokes::StrokesArgs),
     Audit(audit::AuditArgs),
+    Video(video::VideoArgs),
     #[cfg(feature = "render")]
     Render(render::RenderArgs),
     #[cfg(feature = "rerun")]
@@ -108,6 +110,7 @@ pub fn main() -> ExitCode {
         Command::Whatif(args) => whatif::whatif(args),
         Command::Strokes(args) => checked(args, strokes::strokes),
         Command::Audit(args) => checked(args, audit::audit),
+        Command::Video(args) => checked(args, video::video),
         #[cfg(feature = "render")]
         Command::Render(args) => checked(args, render::render),
         #[cfg(feature = "rerun")]

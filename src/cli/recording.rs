@@ -329,6 +329,19 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
         "  bookmarks: {bookmarks}; stroke plans attached: {}",
         rec.plans.len()
     );
+    for v in &rec.videos {
+        say!(
+            "  video: camera {} ({}×{}, {} frames, {:.2}–{:.2} s; offset {} s, {})",
+            v.camera,
+            v.width,
+            v.height,
+            v.frames.len(),
+            v.frames.first().map_or(0.0, |f| f.t),
+            v.frames.last().map_or(0.0, |f| f.t),
+            v.offset,
+            v.sync
+        );
+    }
     let foreign = foreign_words(&rec.foreign);
     if !foreign.is_empty() {
         say!("  kept from other writers: {foreign}");

@@ -12,6 +12,7 @@ pub mod store;
 mod stream;
 pub mod synth;
 mod track;
+pub mod video;
 
 pub use meta::{CleaningReport, DEFAULT_LEG_LENGTH, Event, Removed, SessionMeta};
 pub use stream::{Location, StreamId};
@@ -53,6 +54,8 @@ pub struct Recording {
     pub attachments: BTreeMap<String, Vec<u8>>,
     /// What other writers put in the file and this project does not read, kept as it was.
     pub foreign: foreign::Foreign,
+    /// Video clips on the session clock, one per camera.
+    pub videos: Vec<video::Video>,
 }
 
 impl Recording {
@@ -163,6 +166,9 @@ impl Recording {
         part.events.retain(|e| (t0..t1).contains(&e.t()));
         part.foreign
             .keep_window(clock::nanos(t0.max(0.0)), clock::nanos(t1.max(0.0)));
+        for video in &mut part.videos {
+            video.keep_window(t0, t1);
+        }
         part
     }
 
@@ -177,6 +183,9 @@ impl Recording {
             (self.derived.iter_mut()).filter_map(|(name, tr)| tr.sort().map(|n| (name.clone(), n))),
         );
         self.events.sort_by(|a, b| a.t().total_cmp(&b.t()));
+        for video in &mut self.videos {
+            video.frames.sort_by(|a, b| a.t.total_cmp(&b.t));
+        }
         resorted
     }
 

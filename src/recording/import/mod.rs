@@ -10,6 +10,7 @@ mod csv;
 mod frame;
 pub mod map;
 mod mat;
+pub mod mp4;
 
 pub use csv::{export_csv, file_name, parse_rows, read_rows};
 pub use frame::Frame;

@@ -56,7 +56,8 @@ pub(super) fn decode_message(
                 }),
             }
         }
-        Topic::Track | Topic::Foreign => {}
+        // Frames go to their clip through the reader, which knows the channel's metadata.
+        Topic::Track | Topic::Foreign | Topic::Video(_) => {}
     }
     Ok(())
 }

@@ -13,7 +13,7 @@ const TRACK_WINDOW: f64 = 10.0;
 
 pub(super) use crate::recording::clock::nanos;
 
-fn timestamp(ns: u64) -> Timestamp {
+pub(super) fn timestamp(ns: u64) -> Timestamp {
     Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
 }
 

@@ -10,6 +10,7 @@ use super::topic::Topic;
 use crate::recording::Recording;
 use crate::recording::clock::{MAX_TIME, nanos, seconds};
 use crate::recording::foreign::{ForeignChannel, ForeignMessage, ForeignSchema};
+use crate::recording::video::{Video, VideoFrame, is_idr};
 use mcap::records::Record;
 use mcap::sans_io::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
 use std::collections::{BTreeMap, HashMap};
@@ -339,6 +340,8 @@ struct MessageDecoder {
     schemas: HashMap<u16, ForeignSchema>,
     /// Other writers' channels by id, with their messages.
     foreign: BTreeMap<u16, ForeignChannel>,
+    /// Video clips by channel id, with their frames.
+    videos: BTreeMap<u16, Video>,
     /// Reason → (how many, the first time [s] or byte it happened at).
     skipped: BTreeMap<String, (usize, String)>,
     /// Damage, in the order met.
@@ -377,6 +380,19 @@ impl MessageDecoder {
                 metadata: metadata.clone(),
                 schema,
                 messages: Vec::new(),
+            });
+        }
+        if let Topic::Video(camera) = &parsed {
+            let number = |k: &str| metadata.get(k).and_then(|v| v.parse().ok());
+            self.videos.entry(id).or_insert_with(|| Video {
+                camera: camera.clone(),
+                format: String::new(),
+                offset: number("offset").unwrap_or(0.0),
+                sync: metadata.get("sync").cloned().unwrap_or_default(),
+                source: metadata.get("source").cloned().unwrap_or_default(),
+                width: number("width").map_or(0, |w: f64| w as u16),
+                height: number("height").map_or(0, |h: f64| h as u16),
+                frames: Vec::new(),
             });
         }
         self.channels.insert(id, (parsed, encoding));
@@ -448,6 +464,20 @@ impl MessageDecoder {
                         || format!("at {t} s"),
                     );
                 };
+                if let Topic::Video(_) = topic {
+                    match (self.videos.get_mut(&header.channel_id), video_frame(&data)) {
+                        (Some(video), Ok((format, frame))) => {
+                            video.format = format;
+                            video.frames.push(VideoFrame { t, ..frame });
+                        }
+                        (_, Err(e)) => self
+                            .skip(format!("video frames that do not decode ({e})"), || {
+                                format!("at {t} s")
+                            }),
+                        (None, _) => {}
+                    }
+                    return;
+                }
                 if *topic == Topic::Foreign {
                     if let Some(channel) = self.foreign.get_mut(&header.channel_id) {
                         channel.messages.push(ForeignMessage {
@@ -508,6 +538,8 @@ impl MessageDecoder {
     /// message with its count.
     fn finish(self, rec: &mut Recording) -> Vec<String> {
         rec.foreign.channels.extend(self.foreign.into_values());
+        rec.videos
+            .extend(self.videos.into_values().filter(|v| !v.frames.is_empty()));
         let mut out = self.damage;
         out.extend(
             (self.skipped.into_iter())
@@ -537,4 +569,20 @@ pub fn load(path: &Path) -> Result<(Recording, Vec<String>), StoreError> {
     let mut file = RecordingFile::open(path)?;
     let rec = file.read()?;
     Ok((rec, file.warnings))
+}
+
+/// A `foxglove.CompressedVideo` message: its format and frame (the time comes from the log
+/// time).
+fn video_frame(data: &[u8]) -> Result<(String, VideoFrame), String> {
+    use prost::Message as _;
+    let message = foxglove::messages::CompressedVideo::decode(data).map_err(|e| e.to_string())?;
+    if message.data.is_empty() {
+        return Err("an empty frame".into());
+    }
+    let frame = VideoFrame {
+        t: 0.0,
+        keyframe: is_idr(&message.data),
+        data: message.data.to_vec(),
+    };
+    Ok((message.format, frame))
 }

@@ -12,6 +12,8 @@ pub(super) enum Topic {
     Unaligned(StreamId, usize),
     /// A position stream's track as a point cloud: a visual aid, written afresh.
     Track,
+    /// A camera's video (`/video/<camera>`).
+    Video(String),
     /// Another writer's channel: kept as it is.
     Foreign,
 }
@@ -24,6 +26,12 @@ impl Topic {
         }
         if path == "events" {
             return Topic::Events;
+        }
+        if let Some(camera) = path.strip_prefix("video/")
+            && !camera.is_empty()
+            && !camera.contains('/')
+        {
+            return Topic::Video(camera.to_owned());
         }
         if let Some(rest) = path.strip_prefix("unaligned/") {
             if let Some((stream, k)) = rest.rsplit_once('/')

@@ -7,9 +7,10 @@ use super::metadata::write_header;
 use super::schema;
 use crate::files::write_atomic;
 use crate::recording::foreign::ForeignChannel;
+use crate::recording::video::Video;
 use crate::recording::{Recording, StreamId, Track};
 use foxglove::Encode;
-use foxglove::messages::{FrameTransform, PointCloud};
+use foxglove::messages::{CompressedVideo, FrameTransform, PointCloud};
 use mcap::WriteOptions;
 use mcap::records::MessageHeader;
 use std::cmp::Reverse;
@@ -153,6 +154,33 @@ impl<W: std::io::Write + Seek> Writer<W> {
         Ok(())
     }
 
+    /// A camera's clip: channel `/video/<camera>` (`foxglove.CompressedVideo`, its offset,
+    /// sync, source and size in the channel metadata), one message per frame.
+    fn video_channel(&mut self, video: &Video) -> mcap::McapResult<()> {
+        let offset = video.offset.to_string();
+        let (width, height) = (video.width.to_string(), video.height.to_string());
+        let meta = [
+            ("offset", offset.as_str()),
+            ("sync", video.sync.as_str()),
+            ("source", video.source.as_str()),
+            ("width", width.as_str()),
+            ("height", height.as_str()),
+        ];
+        let topic = format!("/video/{}", video.camera);
+        let ch = self.foxglove_channel::<CompressedVideo>(&topic, &meta)?;
+        for frame in &video.frames {
+            let ns = nanos(frame.t.max(0.0));
+            let message = CompressedVideo {
+                timestamp: Some(super::messages::timestamp(ns)),
+                frame_id: video.camera.clone(),
+                data: frame.data.clone().into(),
+                format: video.format.clone(),
+            };
+            self.push(ch, ns, &message);
+        }
+        Ok(())
+    }
+
     fn foxglove_channel<T: Encode>(
         &mut self,
         topic: &str,
@@ -284,6 +312,9 @@ fn encode_mcap(rec: &Recording) -> mcap::McapResult<Vec<u8>> {
             &seg.positions,
             &[("clock", "own clock after a reset")],
         )?;
+    }
+    for video in &rec.videos {
+        w.video_channel(video)?;
     }
     for channel in &rec.foreign.channels {
         w.foreign_channel(channel)?;

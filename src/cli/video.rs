@@ -1,0 +1,189 @@
+//! `skater video`: camera clips in a recording, on the session clock.
+
+use super::Failure;
+use super::recording::open;
+use anyhow::{Context, anyhow};
+use clap::Args;
+use skater::recording::import::mp4::read_clip;
+use skater::recording::store::save;
+use std::path::PathBuf;
+
+/// Add, list, re-sync or remove the video clips of a recording (MP4/MOV with H.264; stored
+/// as `/video/<camera>`, `foxglove.CompressedVideo`, one message per frame at its session
+/// time). The recording is rewritten atomically; a clip that cannot be read leaves it as it
+/// was.
+#[derive(Args)]
+pub struct VideoArgs {
+    recording: PathBuf,
+    /// A clip to add (MP4 or MOV, H.264 without B-frames).
+    #[arg(long, value_name = "CLIP", requires = "camera", conflicts_with_all = ["list", "remove"])]
+    add: Option<PathBuf>,
+    /// The camera's name for --add (letters, digits, `-` and `_`).
+    #[arg(long)]
+    camera: Option<String>,
+    /// With --add: the session time of the clip's first frame [s]. Alone: NAME=S re-syncs a
+    /// clip already stored.
+    #[arg(long, allow_negative_numbers = true)]
+    offset: Option<String>,
+    /// List the clips: camera, frames, rate, size, offset and how it was set.
+    #[arg(long)]
+    list: bool,
+    /// Remove the clip of this camera.
+    #[arg(long, value_name = "CAMERA")]
+    remove: Option<String>,
+}
+
+impl super::paths::Files for VideoArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        let mut inputs = vec![self.recording.as_path()];
+        inputs.extend(self.add.as_deref());
+        inputs
+    }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        Vec::new()
+    }
+}
+
+/// What the command changes.
+enum Change {
+    Add(PathBuf, String, f64),
+    Offset(String, f64),
+    Remove(String),
+}
+
+fn seconds(text: &str, what: &str) -> Result<f64, Failure> {
+    text.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|s| s.is_finite() && s.abs() <= 1e6)
+        .ok_or_else(|| Failure::input(anyhow!("{what}: `{text}` is not a time in seconds")))
+}
+
+fn camera_name(name: &str) -> Result<String, Failure> {
+    let ok = !name.is_empty()
+        && name.len() <= 64
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+    ok.then(|| name.to_owned()).ok_or_else(|| {
+        Failure::input(anyhow!(
+            "--camera `{name}`: letters, digits, `-` and `_` only (at most 64)"
+        ))
+    })
+}
+
+fn change(args: &VideoArgs) -> Result<Option<Change>, Failure> {
+    Ok(match (&args.add, &args.remove, &args.offset) {
+        (Some(clip), _, offset) => {
+            let camera = camera_name(args.camera.as_deref().unwrap_or_default())?;
+            let offset = offset
+                .as_deref()
+                .map_or(Ok(0.0), |o| seconds(o, "--offset"))?;
+            Some(Change::Add(clip.clone(), camera, offset))
+        }
+        (None, Some(camera), None) => Some(Change::Remove(camera.clone())),
+        (None, None, Some(spec)) => {
+            let (camera, s) = spec.split_once('=').ok_or_else(|| {
+                Failure::input(anyhow!(
+                    "--offset without --add: CAMERA=SECONDS, got `{spec}`"
+                ))
+            })?;
+            Some(Change::Offset(
+                camera.trim().to_owned(),
+                seconds(s, "--offset")?,
+            ))
+        }
+        (None, Some(_), Some(_)) => {
+            return Err(Failure::input(anyhow!(
+                "--remove and --offset: one at a time"
+            )));
+        }
+        (None, None, None) => None,
+    })
+}
+
+pub fn video(args: VideoArgs) -> Result<(), Failure> {
+    let change = change(&args)?;
+    let Some(change) = change else {
+        return list(&open(&args.recording)?);
+    };
+    let _lock = skater::files::RewriteLock::acquire(&args.recording)
+        .with_context(|| format!("cannot lock {}", args.recording.display()))
+        .map_err(Failure::input)?;
+    let mut rec = open(&args.recording)?;
+    let missing = |camera: &str, rec: &skater::recording::Recording| {
+        let cameras: Vec<&str> = rec.videos.iter().map(|v| v.camera.as_str()).collect();
+        Failure::input(anyhow!(
+            "no clip of camera `{camera}` (the recording has: {})",
+            if cameras.is_empty() {
+                "none".into()
+            } else {
+                cameras.join(", ")
+            }
+        ))
+    };
+    match change {
+        Change::Add(clip, camera, offset) => {
+            if rec.videos.iter().any(|v| v.camera == camera) {
+                return Err(Failure::input(anyhow!(
+                    "camera `{camera}` has a clip already; --remove {camera} first, or give another --camera"
+                )));
+            }
+            let video = read_clip(&clip, &camera, offset).map_err(Failure::input)?;
+            say!(
+                "added {} frames of {} ({}×{}, {:.2} s) as camera {camera} from {offset} s",
+                video.frames.len(),
+                clip.display(),
+                video.width,
+                video.height,
+                video.duration()
+            );
+            rec.videos.push(video);
+        }
+        Change::Offset(camera, offset) => {
+            let Some(k) = rec.videos.iter().position(|v| v.camera == camera) else {
+                return Err(missing(&camera, &rec));
+            };
+            let video = &mut rec.videos[k];
+            video.set_offset(offset);
+            video.sync = "manual".into();
+            say!("camera {camera} now starts at {offset} s");
+        }
+        Change::Remove(camera) => {
+            let before = rec.videos.len();
+            rec.videos.retain(|v| v.camera != camera);
+            if rec.videos.len() == before {
+                return Err(missing(&camera, &rec));
+            }
+            say!("removed camera {camera}");
+        }
+    }
+    save(&rec, &args.recording).map_err(Failure::other)?;
+    list(&rec)
+}
+
+fn list(rec: &skater::recording::Recording) -> Result<(), Failure> {
+    if rec.videos.is_empty() {
+        say!("no video");
+    }
+    for v in &rec.videos {
+        let rate = (v.frames.len().saturating_sub(1)) as f64 / v.duration().max(1e-9);
+        let keyframes = v.frames.iter().filter(|f| f.keyframe).count();
+        say!(
+            "{}: {} frames ({keyframes} keyframes), {rate:.2} fps, {}×{}, {} {}, {:.3}–{:.3} s; offset {} s ({}), from {}",
+            v.camera,
+            v.frames.len(),
+            v.width,
+            v.height,
+            v.format,
+            "Annex B",
+            v.frames.first().map_or(0.0, |f| f.t),
+            v.frames.last().map_or(0.0, |f| f.t),
+            v.offset,
+            v.sync,
+            v.source
+        );
+    }
+    Ok(())
+}
