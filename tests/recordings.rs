@@ -536,7 +536,7 @@ fn a_video_clip_round_trips_and_a_window_reads_only_its_frames() {
     let (mut rec, _) = load(&common::sample()).unwrap();
     let access_unit = |k: usize| {
         let mut data = Vec::new();
-        if k % 10 == 0 {
+        if k.is_multiple_of(10) {
             data.extend([0, 0, 0, 1, 0x67, 0x42, 0, 0x1e]); // SPS
             data.extend([0, 0, 0, 1, 0x68, 0xce, 0x3c, 0x80]); // PPS
             data.extend([0, 0, 0, 1, 0x65, 0x88, k as u8]); // IDR slice
@@ -548,7 +548,7 @@ fn a_video_clip_round_trips_and_a_window_reads_only_its_frames() {
     let frames: Vec<VideoFrame> = (0..60)
         .map(|k| VideoFrame {
             t: 2.0 + k as f64 / 30.0,
-            keyframe: k % 10 == 0,
+            keyframe: k.is_multiple_of(10),
             data: access_unit(k),
         })
         .collect();
