@@ -545,7 +545,7 @@ fn a_video_clip_round_trips_and_a_window_reads_only_its_frames() {
         }
         data
     };
-    let frames: Vec<VideoFrame> = (0..60)
+    let frames: Vec<VideoFrame> = (0..60usize)
         .map(|k| VideoFrame {
             t: 2.0 + k as f64 / 30.0,
             keyframe: k.is_multiple_of(10),
