@@ -236,8 +236,9 @@ fn an_output_that_is_an_input_is_refused_and_the_input_kept() {
             vec!["strokes", &s, "--png", onto],
             vec!["audit", &s, "--json", onto],
             vec!["export", &s, "--csv", onto],
-            vec!["rerun", &s, "--save", onto],
             vec!["import", "--mass", "70", "--c3d", &s, "--out", onto],
+            #[cfg(feature = "rerun")]
+            vec!["rerun", &s, "--save", onto],
         ] {
             let out = skater(&args);
             let err = refused(&out, &args.join(" "));
@@ -279,6 +280,7 @@ fn bounds_outside_a_constants_valid_range_are_refused() {
     }
 }
 
+#[cfg(feature = "rerun")]
 #[test]
 fn the_listener_refuses_bad_idle_times_and_a_busy_port_before_creating_its_file() {
     let dir = tempfile::tempdir().unwrap();
@@ -516,6 +518,7 @@ fn huge_stored_times_do_not_stall_the_writer() {
     assert_eq!(back.igps[&skater::recording::Location::Body].t.len(), 3);
 }
 
+#[cfg(feature = "rerun")]
 #[test]
 fn a_record_file_that_cannot_be_created_is_an_output_failure() {
     // A folder that is a file: the record cannot be created (exit 1, as for any output).
@@ -638,4 +641,17 @@ fn two_saves_of_one_recording_run_one_after_the_other_and_leave_no_temporary() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(names.len(), 2, "{names:?}");
+}
+
+#[cfg(not(feature = "rerun"))]
+#[test]
+fn a_build_without_rerun_says_how_to_get_its_commands() {
+    for args in [
+        vec!["rerun", "x.mcap", "--save", "x.rrd"],
+        vec!["listen", "--record", "x.mcap"],
+    ] {
+        let out = skater(&args);
+        let err = refused(&out, args[0]);
+        assert!(err.contains("--features rerun"), "{err}");
+    }
 }

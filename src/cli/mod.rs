@@ -61,6 +61,29 @@ enum Command {
     Rerun(rerun::RerunArgs),
     #[cfg(feature = "rerun")]
     Listen(rerun::ListenArgs),
+    /// Log a session to Rerun (this build has no Rerun: see the message).
+    #[cfg(not(feature = "rerun"))]
+    Rerun(WithoutRerun),
+    /// Receive tracks from Rerun SDKs (this build has no Rerun: see the message).
+    #[cfg(not(feature = "rerun"))]
+    Listen(WithoutRerun),
+}
+
+/// The arguments of a Rerun command in a build without Rerun: taken as they come, so that
+/// the command says how to get it instead of clap's "unrecognized subcommand".
+#[cfg(not(feature = "rerun"))]
+#[derive(clap::Args)]
+struct WithoutRerun {
+    #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
+    rest: Vec<String>,
+}
+
+/// The one line of a command that needs the `rerun` feature in a build without it.
+#[cfg(not(feature = "rerun"))]
+pub(crate) fn without_rerun(command: &str) -> Failure {
+    Failure::input(anyhow::anyhow!(
+        "`skater {command}` needs Rerun, which this build leaves out (it takes most of the first build): build with `cargo build --release --features rerun`"
+    ))
 }
 
 /// The index of the straight that `flag` numbers `number` (counted from 1, as every text
@@ -117,6 +140,10 @@ pub fn main() -> ExitCode {
         Command::Rerun(args) => checked(args, rerun::rerun),
         #[cfg(feature = "rerun")]
         Command::Listen(args) => checked(args, rerun::listen),
+        #[cfg(not(feature = "rerun"))]
+        Command::Rerun(_) => Err(without_rerun("rerun")),
+        #[cfg(not(feature = "rerun"))]
+        Command::Listen(_) => Err(without_rerun("listen")),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

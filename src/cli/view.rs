@@ -20,6 +20,10 @@ pub struct ViewArgs {
     #[cfg(feature = "rerun")]
     #[arg(long, requires = "listen")]
     record: Option<PathBuf>,
+    /// (A build without Rerun: says how to get `--listen`.)
+    #[cfg(not(feature = "rerun"))]
+    #[arg(long, hide = true, num_args = 0..=1, default_missing_value = "")]
+    listen: Option<String>,
 }
 
 impl super::paths::Files for ViewArgs {
@@ -56,6 +60,10 @@ fn bundled() -> Result<PathBuf, Failure> {
 }
 
 pub fn view(args: ViewArgs) -> Result<(), Failure> {
+    #[cfg(not(feature = "rerun"))]
+    if args.listen.is_some() {
+        return Err(super::without_rerun("view --listen"));
+    }
     check_display().map_err(Failure::other)?;
     #[cfg(feature = "rerun")]
     if let Some(addr) = args.listen {
