@@ -84,10 +84,18 @@ impl StreamWriter {
         Ok(self.path)
     }
 
+    /// A failed write in words: an I/O error as what the system said (a full disk is "No
+    /// space left on device"), not only that one happened.
     fn error(&self, e: mcap::McapError) -> StoreError {
-        StoreError::Damaged {
-            path: self.path.clone(),
-            detail: format!("writing failed: {e}"),
+        match e {
+            mcap::McapError::Io(source) => StoreError::Io {
+                path: self.path.clone(),
+                source,
+            },
+            e => StoreError::Damaged {
+                path: self.path.clone(),
+                detail: format!("writing failed: {e}"),
+            },
         }
     }
 }
