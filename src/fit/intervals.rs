@@ -104,10 +104,14 @@ impl Fitter<'_> {
     /// the curvature's profile path (where the quadratic model says they go), one model
     /// run per point; from the lowest point below the optimum, if any, the constants are
     /// fitted again. Returns J before and after where it moved (the profile method finds such
-    /// a point too: one optimum, whichever intervals are asked for).
-    pub(super) fn valley_check(&mut self, ranges: &[(f64, f64)]) -> Option<(f64, f64)> {
-        let (j_min, _) = self.objective(&self.trial, &self.starts);
-        let h = self.curvature()?;
+    /// a point too: one optimum, whichever intervals are asked for). `h` is the curvature
+    /// and `j_min` the J at the optimum.
+    pub(super) fn valley_check(
+        &mut self,
+        h: &DMatrix<f64>,
+        j_min: f64,
+        ranges: &[(f64, f64)],
+    ) -> Option<(f64, f64)> {
         let constants = self.constants;
         let value: Vec<f64> = constants.iter().map(|(c, _)| self.trial.get(*c)).collect();
         let room: Vec<(f64, f64)> = (constants.iter().zip(&value))
@@ -123,7 +127,7 @@ impl Fitter<'_> {
                     .map(move |d| (k, d))
             })
             .map(|(k, d)| {
-                let (_, delta) = quadratic_profile(&h, &room, k, d);
+                let (_, delta) = quadratic_profile(h, &room, k, d);
                 let mut t = self.trial;
                 for ((c, (lo, hi)), (v, dv)) in constants.iter().zip(value.iter().zip(&delta)) {
                     t.set(*c, (v + dv).clamp(*lo, *hi));
@@ -153,11 +157,12 @@ impl Fitter<'_> {
     /// the other constants re-fitted within their bounds ([`quadratic_profile`]), stays below
     /// `J_min + dj`: without bounds `x̂ ± sqrt(2 dj (H⁻¹)_kk)`; with them, a direction in
     /// which J is flat (k1 against μ at one speed) ends where another constant meets its
-    /// bound, as the profiles of J end there.
-    pub(super) fn curvature_intervals(&self, dj: f64) -> Vec<(f64, f64)> {
+    /// bound, as the profiles of J end there. `h` is [`Fitter::curvature`] at the optimum;
+    /// without one every interval is the constant's whole range.
+    pub(super) fn curvature_intervals(&self, h: Option<&DMatrix<f64>>, dj: f64) -> Vec<(f64, f64)> {
         let constants = self.constants;
         let n = constants.len();
-        let Some(h) = self.curvature() else {
+        let Some(h) = h else {
             return constants.iter().map(|(_, b)| *b).collect();
         };
         let value: Vec<f64> = constants.iter().map(|(c, _)| self.trial.get(*c)).collect();
@@ -170,7 +175,7 @@ impl Fitter<'_> {
                 let (lo, hi) = constants[k].1;
                 let reach = |side: f64| {
                     let limit = if side < 0.0 { room[k].0 } else { room[k].1 };
-                    let rise = |d: f64| quadratic_profile(&h, &room, k, d).0;
+                    let rise = |d: f64| quadratic_profile(h, &room, k, d).0;
                     if rise(limit) <= dj {
                         return limit;
                     }
@@ -198,7 +203,7 @@ impl Fitter<'_> {
     /// G_cs G_ss⁻¹ G_sc` with `G = 2 JᵀJ` the Gauss–Newton Hessian of the least-squares
     /// residuals in the constants and the start offsets (the offsets profiled out); `None`
     /// where the Jacobian cannot be had or is not finite.
-    fn curvature(&self) -> Option<DMatrix<f64>> {
+    pub(super) fn curvature(&self) -> Option<DMatrix<f64>> {
         let constants = self.constants;
         let n = constants.len();
         let fit_start = self.options.start == Start::Fitted;

@@ -215,20 +215,26 @@ impl<'a> Fitter<'a> {
             let (runs, comparison) = result.ok_or(FitError::Start)?;
             let effective_samples = intervals::effective_samples(self.segments, &runs);
             let threshold = j_min * (1.0 + 3.84 / effective_samples.max(1.0));
+            // One curvature at the optimum serves its intervals and their valley check.
+            let curvature = match self.options.intervals {
+                Intervals::Profile => None,
+                Intervals::Curvature => self.curvature(),
+            };
             let ranges: Vec<(f64, f64)> = match self.options.intervals {
                 Intervals::Profile => (profiles.iter().zip(self.constants))
                     .map(|((c, points), (_, bounds))| {
                         intervals::interval(points, self.trial.get(*c), (j_min, threshold), *bounds)
                     })
                     .collect(),
-                Intervals::Curvature => self.curvature_intervals(threshold - j_min),
+                Intervals::Curvature => {
+                    self.curvature_intervals(curvature.as_ref(), threshold - j_min)
+                }
             };
             // The curvature's point estimate is checked along its intervals, as the
             // profiles check theirs; a lower J found there becomes the optimum.
-            let again = (self.options.intervals == Intervals::Curvature
-                && moves < intervals::VALLEY_MOVES)
-                .then(|| self.valley_check(&ranges))
-                .flatten();
+            let again = (curvature.as_ref())
+                .filter(|_| moves < intervals::VALLEY_MOVES)
+                .and_then(|h| self.valley_check(h, j_min, &ranges));
             match again {
                 Some((before, after)) => {
                     moves += 1;

@@ -97,20 +97,22 @@ fn pooled_pairs(
     (pairs, runs)
 }
 
-/// Per segment, the rows of its residuals that have a model value at `base` (see
-/// [`Problem::kept`]); `None` where a free constant can move which rows those are, or a run
-/// fails.
-fn kept_rows(fitter: &Fitter<'_>, base: &Trial, free: &[Bounded]) -> Option<Vec<Vec<bool>>> {
+/// Per segment, the rows of its residuals that have a model value in `runs` (the segments
+/// run at `base`; see [`Problem::kept`]); `None` where a free constant can move which rows
+/// those are, or a run failed.
+fn kept_rows(
+    segments: &[Segment],
+    runs: &[Option<Run>],
+    base: &Trial,
+    free: &[Bounded],
+) -> Option<Vec<Vec<bool>>> {
     let fixed_timing =
         (free.iter()).all(|(c, _)| matches!(c, Constant::Alpha | Constant::K1 | Constant::Mu));
     if !fixed_timing || base.upper_body.is_some() {
         return None;
     }
-    (fitter.segments.iter().zip(&fitter.schedules))
-        .map(|(s, schedule)| {
-            let run = run_segment(s, schedule.as_deref(), base, &StartOffset::default()).ok()?;
-            Some(s.measurement.paired_rows(&run, base.shift))
-        })
+    (segments.iter().zip(runs))
+        .map(|(s, run)| Some(s.measurement.paired_rows(run.as_ref()?, base.shift)))
         .collect()
 }
 
@@ -157,7 +159,7 @@ impl<'a> Problem<'a> {
     ) -> Self {
         let segments = fitter.segments;
         let starts = vec![StartOffset::default(); segments.len()];
-        let (pairs, _) = pooled_pairs(segments, &fitter.schedules, (&base, &starts));
+        let (pairs, runs) = pooled_pairs(segments, &fitter.schedules, (&base, &starts));
         let scales = pairs.residual_scales(
             &WEIGHTS,
             &pooled_noise(segments),
@@ -171,7 +173,7 @@ impl<'a> Problem<'a> {
             scales,
             x: DVector::zeros(0),
             rows: Vec::new(),
-            kept: kept_rows(fitter, &base, free),
+            kept: kept_rows(segments, &runs, &base, free),
         }
     }
 
