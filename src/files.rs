@@ -146,14 +146,23 @@ impl RewriteLock {
 /// Whether `path` still names the open `file` (not replaced since it was opened).
 fn same_open_file(file: &std::fs::File, path: &Path) -> bool {
     match (file.metadata(), std::fs::metadata(path)) {
-        #[cfg(unix)]
-        (Ok(x), Ok(y)) => {
-            use std::os::unix::fs::MetadataExt;
-            x.dev() == y.dev() && x.ino() == y.ino()
-        }
-        #[cfg(not(unix))]
-        (Ok(_), Ok(_)) => true,
+        (Ok(x), Ok(y)) => one_inode(&x, &y),
         _ => false,
+    }
+}
+
+/// Whether two files' metadata are one file's (device and inode; elsewhere than Unix, where
+/// there are none, taken as yes).
+fn one_inode(x: &std::fs::Metadata, y: &std::fs::Metadata) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        x.dev() == y.dev() && x.ino() == y.ino()
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (x, y);
+        true
     }
 }
 
@@ -194,10 +203,7 @@ pub fn folder_of(path: &Path) -> &Path {
 pub fn same_file(a: &Path, b: &Path) -> bool {
     match (std::fs::metadata(a), std::fs::metadata(b)) {
         #[cfg(unix)]
-        (Ok(x), Ok(y)) => {
-            use std::os::unix::fs::MetadataExt;
-            x.dev() == y.dev() && x.ino() == y.ino()
-        }
+        (Ok(x), Ok(y)) => one_inode(&x, &y),
         #[cfg(not(unix))]
         (Ok(_), Ok(_)) => std::fs::canonicalize(a).ok() == std::fs::canonicalize(b).ok(),
         _ => false,
