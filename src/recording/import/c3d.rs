@@ -406,7 +406,7 @@ fn header_fits(bytes: &[u8]) -> bool {
 
 /// A float in the format of C3D `processor` (86 MIPS: big-endian IEEE; 85 DEC: F-float;
 /// else little-endian IEEE).
-fn float(b: [u8; 4], processor: u8) -> f32 {
+pub(super) fn float(b: [u8; 4], processor: u8) -> f32 {
     match processor {
         86 => f32::from_be_bytes(b),
         // DEC F-float: the 16-bit halves swapped, and the exponent off by 2.
@@ -448,7 +448,7 @@ fn seen_samples(bytes: &[u8], c3d: &C3d) -> Option<Vec<bool>> {
 
 /// The 16-bit word at `at`, in the byte order of C3D `processor` (86: MIPS, big-endian;
 /// Intel and DEC little-endian).
-fn word(bytes: &[u8], at: usize, processor: u8) -> Option<u16> {
+pub(super) fn word(bytes: &[u8], at: usize, processor: u8) -> Option<u16> {
     let w = bytes.get(at..at + 2)?;
     Some(match processor {
         86 => u16::from_be_bytes([w[0], w[1]]),
@@ -458,6 +458,6 @@ fn word(bytes: &[u8], at: usize, processor: u8) -> Option<u16> {
 
 /// The processor type as c3dio reads it: from the parameter section's header, which it takes
 /// to start at byte 512.
-fn reader_processor(bytes: &[u8]) -> u8 {
+pub(super) fn reader_processor(bytes: &[u8]) -> u8 {
     bytes.get(512 + 3).copied().unwrap_or(84)
 }

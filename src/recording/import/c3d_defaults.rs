@@ -5,6 +5,8 @@
 //! ANALOG:OFFSET 0 per channel. The records go at the end of the parameter section (C3D
 //! User Guide, "The parameter section"), which grows by whole blocks where it is full.
 
+use super::c3d::{float, reader_processor, word};
+
 /// A parameter or group record as the section holds it.
 struct Record {
     /// Where it starts in the section.
@@ -29,7 +31,7 @@ fn records(section: &[u8], processor: u8) -> Option<(Vec<Record>, usize)> {
         let length = usize::from((section[index] as i8).unsigned_abs());
         let name = section.get(index + 2..index + 2 + length)?;
         let at = index + 2 + length;
-        let offset = usize::from(u16_at(section, at, processor)?);
+        let offset = usize::from(word(section, at, processor)?);
         out.push(Record {
             start: index,
             group: section[index + 1] as i8,
@@ -43,14 +45,7 @@ fn records(section: &[u8], processor: u8) -> Option<(Vec<Record>, usize)> {
     None
 }
 
-fn u16_at(bytes: &[u8], at: usize, processor: u8) -> Option<u16> {
-    let w = bytes.get(at..at + 2)?;
-    Some(match processor {
-        86 => u16::from_be_bytes([w[0], w[1]]),
-        _ => u16::from_le_bytes([w[0], w[1]]),
-    })
-}
-
+/// A 16-bit word in the byte order of `processor` (the inverse of [`word`]).
 fn u16_bytes(value: u16, processor: u8) -> [u8; 2] {
     match processor {
         86 => value.to_be_bytes(),
@@ -58,7 +53,7 @@ fn u16_bytes(value: u16, processor: u8) -> [u8; 2] {
     }
 }
 
-/// A float in the format of `processor` (the inverse of the reader's).
+/// A float in the format of `processor` (the inverse of [`float`]).
 fn float_bytes(value: f32, processor: u8) -> [u8; 4] {
     match processor {
         86 => value.to_be_bytes(),
@@ -95,31 +90,26 @@ impl Value {
     }
 
     fn floats(values: &[f32], processor: u8) -> Self {
-        Self {
-            kind: 4,
-            dimensions: if values.len() == 1 {
-                vec![]
-            } else {
-                vec![values.len() as u8]
-            },
-            data: values
-                .iter()
-                .flat_map(|v| float_bytes(*v, processor))
-                .collect(),
-        }
+        let data = values.iter().flat_map(|v| float_bytes(*v, processor));
+        Self::numbers(4, values.len(), data.collect())
     }
 
     fn integers(values: &[i16], processor: u8) -> Self {
+        let data = values.iter().flat_map(|v| u16_bytes(*v as u16, processor));
+        Self::numbers(2, values.len(), data.collect())
+    }
+
+    /// `count` numbers of C3D type `kind` as `data`: a scalar, or a list of one dimension.
+    fn numbers(kind: i8, count: usize, data: Vec<u8>) -> Self {
+        let dimensions = if count == 1 {
+            vec![]
+        } else {
+            vec![count as u8]
+        };
         Self {
-            kind: 2,
-            dimensions: if values.len() == 1 {
-                vec![]
-            } else {
-                vec![values.len() as u8]
-            },
-            data: (values.iter())
-                .flat_map(|v| u16_bytes(*v as u16, processor))
-                .collect(),
+            kind,
+            dimensions,
+            data,
         }
     }
 
@@ -141,8 +131,8 @@ impl Value {
 /// The file with the defaults it lacks added, and their names (`POINT:UNITS`, …); `None`
 /// when it lacks none or its parameters cannot be followed.
 pub(super) fn with_defaults(bytes: &[u8]) -> Option<(Vec<u8>, Vec<String>)> {
-    let processor = *bytes.get(512 + 3)?;
-    let data_block = usize::from(u16_at(bytes, 16, processor)?);
+    let processor = reader_processor(bytes);
+    let data_block = usize::from(word(bytes, 16, processor)?);
     let data_start = data_block.checked_sub(1)? * 512;
     let section = bytes.get(512..data_start)?;
     let (list, end) = records(section, processor)?;
@@ -158,7 +148,7 @@ pub(super) fn with_defaults(bytes: &[u8]) -> Option<(Vec<u8>, Vec<String>)> {
     {
         added.push((point, "UNITS", Value::text(&["mm"], 2)));
     }
-    let analog_per_frame = usize::from(u16_at(bytes, 4, processor)?);
+    let analog_per_frame = usize::from(word(bytes, 4, processor)?);
     if let Some(analog) = group("ANALOG")
         && analog_per_frame > 0
     {
@@ -166,15 +156,7 @@ pub(super) fn with_defaults(bytes: &[u8]) -> Option<(Vec<u8>, Vec<String>)> {
         // made here.
         let channels = used_channels(section, &list, analog, processor)?.min(255);
         let per_channel = analog_per_frame / channels.max(1);
-        let rate = f32::from_le_bytes(bytes.get(20..24)?.try_into().ok()?);
-        let rate = match processor {
-            86 => f32::from_be_bytes(bytes.get(20..24)?.try_into().ok()?),
-            85 => {
-                let b = bytes.get(20..24)?;
-                f32::from_le_bytes([b[2], b[3], b[0], b[1]]) / 4.0
-            }
-            _ => rate,
-        };
+        let rate = float(bytes.get(20..24)?.try_into().ok()?, processor);
         let blanks = vec![" "; channels];
         let defaults = [
             ("UNITS", Value::text(&blanks, 1)),
@@ -255,7 +237,7 @@ fn used_channels(section: &[u8], list: &[Record], analog: i8, processor: u8) -> 
     let (kind, at) = body(section, record)?;
     let data = at + 1 + usize::from(*section.get(at)?);
     match kind {
-        2 => Some(usize::from(u16_at(section, data, processor)?)),
+        2 => Some(usize::from(word(section, data, processor)?)),
         1 => Some(usize::from(*section.get(data)?)),
         _ => None,
     }
