@@ -72,11 +72,6 @@ fn plan_attachment(k: usize) -> String {
     format!("stroke-plan-{k}.json")
 }
 
-/// Whether `name` is a stroke plan's attachment: this project writes those afresh.
-fn is_plan(name: &str) -> bool {
-    name.starts_with("stroke-plan-") && name.ends_with(".json")
-}
-
 fn meta_map(meta: &SessionMeta) -> BTreeMap<String, String> {
     [
         ("skater", meta.skater.clone()),
@@ -168,14 +163,6 @@ pub(super) fn apply_attachment(
     data: &[u8],
 ) -> Result<(), String> {
     let name = header.name.as_str();
-    if !is_plan(name) {
-        let kept = foreign::AttachmentHeader {
-            media_type: header.media_type.clone(),
-            log_time: header.log_time,
-            create_time: header.create_time,
-        };
-        rec.foreign.attachments.insert(name.to_owned(), kept);
-    }
     let index = name
         .strip_prefix("stroke-plan-")
         .and_then(|n| n.strip_suffix(".json"))
@@ -184,7 +171,7 @@ pub(super) fn apply_attachment(
         // Plans belong to straights 0, 1, 2, … in order: a plan whose predecessors are
         // missing has no straight to belong to, and is kept as a plain attachment.
         if k > rec.plans.len() {
-            rec.attachments.insert(name.to_owned(), data.to_vec());
+            keep_attachment(rec, header, data);
             return Err(format!(
                 "{name}: no plan for straight {} before it; kept as an attachment",
                 rec.plans.len()
@@ -198,7 +185,18 @@ pub(super) fn apply_attachment(
             rec.plans[k] = plan;
         }
     } else {
-        rec.attachments.insert(name.to_owned(), data.to_vec());
+        keep_attachment(rec, header, data);
     }
     Ok(())
+}
+
+/// Keeps an attachment that is no stroke plan as it is: its bytes, media type and times.
+fn keep_attachment(rec: &mut Recording, header: &AttachmentHeader, data: &[u8]) {
+    let kept = foreign::AttachmentHeader {
+        media_type: header.media_type.clone(),
+        log_time: header.log_time,
+        create_time: header.create_time,
+    };
+    rec.foreign.attachments.insert(header.name.clone(), kept);
+    rec.attachments.insert(header.name.clone(), data.to_vec());
 }
