@@ -2,9 +2,11 @@
 
 use super::schema;
 use crate::model::Side;
+use crate::recording::video::{VideoFrame, is_idr};
 use crate::recording::{AnyTrack, Event, MAX_WIDTH, StreamId};
 use foxglove::messages::{
-    FrameTransform, PackedElementField, PointCloud, Pose, Quaternion, Timestamp, Vector3,
+    CompressedVideo, FrameTransform, PackedElementField, PointCloud, Pose, Quaternion, Timestamp,
+    Vector3,
 };
 use prost::Message as _;
 
@@ -275,4 +277,26 @@ pub(super) fn event_fields(encoding: Encoding, data: &[u8]) -> DecodeResult<sche
             })
         }
     }
+}
+
+/// A `foxglove.CompressedVideo` message logged at `t` [s]: its format and frame. Its bytes
+/// have no JSON form this reader takes.
+pub(super) fn video_frame(
+    encoding: Encoding,
+    t: f64,
+    data: &[u8],
+) -> DecodeResult<(String, VideoFrame)> {
+    if encoding != Encoding::Protobuf {
+        return Err("video frames that are not protobuf".into());
+    }
+    let message = CompressedVideo::decode(data).map_err(|e| e.to_string())?;
+    if message.data.is_empty() {
+        return Err("an empty frame".into());
+    }
+    let frame = VideoFrame {
+        t,
+        keyframe: is_idr(&message.data),
+        data: message.data.to_vec(),
+    };
+    Ok((message.format, frame))
 }

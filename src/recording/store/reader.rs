@@ -4,13 +4,13 @@
 use super::StoreError;
 use super::chunk::{CHUNK, Chunk, FOOTER, RawRecord, RawRecords};
 use super::decode::decode_message;
-use super::messages::Encoding;
+use super::messages::{Encoding, video_frame};
 use super::metadata::{apply_attachment, apply_metadata};
 use super::topic::Topic;
 use crate::recording::Recording;
 use crate::recording::clock::{MAX_TIME, nanos, seconds};
 use crate::recording::foreign::{ForeignChannel, ForeignMessage, ForeignSchema};
-use crate::recording::video::{Video, VideoFrame, is_idr};
+use crate::recording::video::Video;
 use mcap::records::Record;
 use mcap::sans_io::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
 use std::collections::{BTreeMap, HashMap};
@@ -464,20 +464,6 @@ impl MessageDecoder {
                         || format!("at {t} s"),
                     );
                 };
-                if let Topic::Video(_) = topic {
-                    match (self.videos.get_mut(&header.channel_id), video_frame(&data)) {
-                        (Some(video), Ok((format, frame))) => {
-                            video.format = format;
-                            video.frames.push(VideoFrame { t, ..frame });
-                        }
-                        (_, Err(e)) => self
-                            .skip(format!("video frames that do not decode ({e})"), || {
-                                format!("at {t} s")
-                            }),
-                        (None, _) => {}
-                    }
-                    return;
-                }
                 if *topic == Topic::Foreign {
                     if let Some(channel) = self.foreign.get_mut(&header.channel_id) {
                         channel.messages.push(ForeignMessage {
@@ -502,6 +488,23 @@ impl MessageDecoder {
                         return self.skip(reason, || format!("at {t} s"));
                     }
                 };
+                if let Topic::Video(_) = topic {
+                    match (
+                        self.videos.get_mut(&header.channel_id),
+                        video_frame(encoding, t, &data),
+                    ) {
+                        (Some(video), Ok((format, frame))) => {
+                            video.format = format;
+                            video.frames.push(frame);
+                        }
+                        (_, Err(e)) => self
+                            .skip(format!("video frames that do not decode ({e})"), || {
+                                format!("at {t} s")
+                            }),
+                        (None, _) => {}
+                    }
+                    return;
+                }
                 if let Err(e) = decode_message(rec, topic, encoding, header.log_time, &data) {
                     self.skip(format!("messages that do not decode ({e})"), || {
                         format!("at {t} s")
@@ -569,20 +572,4 @@ pub fn load(path: &Path) -> Result<(Recording, Vec<String>), StoreError> {
     let mut file = RecordingFile::open(path)?;
     let rec = file.read()?;
     Ok((rec, file.warnings))
-}
-
-/// A `foxglove.CompressedVideo` message: its format and frame (the time comes from the log
-/// time).
-fn video_frame(data: &[u8]) -> Result<(String, VideoFrame), String> {
-    use prost::Message as _;
-    let message = foxglove::messages::CompressedVideo::decode(data).map_err(|e| e.to_string())?;
-    if message.data.is_empty() {
-        return Err("an empty frame".into());
-    }
-    let frame = VideoFrame {
-        t: 0.0,
-        keyframe: is_idr(&message.data),
-        data: message.data.to_vec(),
-    };
-    Ok((message.format, frame))
 }
