@@ -132,25 +132,7 @@ impl super::paths::Files for ImportArgs {
         // The map's own sources are checked once it is read.
         let mut inputs: Vec<&std::path::Path> = self.map.iter().map(|p| p.as_path()).collect();
         inputs.extend(self.c3d.as_deref());
-        inputs.extend(
-            [
-                &self.igps_body,
-                &self.igps_left,
-                &self.igps_right,
-                &self.lpm_body,
-                &self.lpm_left,
-                &self.lpm_right,
-                &self.mocap_body,
-                &self.mocap_left,
-                &self.mocap_right,
-                &self.lean_left,
-                &self.lean_right,
-                &self.force_left,
-                &self.force_right,
-            ]
-            .into_iter()
-            .filter_map(|p| p.as_deref()),
-        );
+        inputs.extend(csv_files(self).into_iter().map(|(_, p)| p));
         inputs
     }
 
@@ -170,7 +152,7 @@ fn positive(flag: &str, x: f64) -> Result<(), Failure> {
 }
 
 /// The sensor CSV files given, with the stream each is.
-fn csv_files(args: &ImportArgs) -> Vec<(StreamId, PathBuf)> {
+fn csv_files(args: &ImportArgs) -> Vec<(StreamId, &std::path::Path)> {
     let candidates = [
         (StreamId::Igps(Location::Body), &args.igps_body),
         (StreamId::Igps(Location::LeftSkate), &args.igps_left),
@@ -188,7 +170,7 @@ fn csv_files(args: &ImportArgs) -> Vec<(StreamId, PathBuf)> {
     ];
     candidates
         .into_iter()
-        .filter_map(|(id, p)| p.clone().map(|p| (id, p)))
+        .filter_map(|(id, p)| p.as_deref().map(|p| (id, p)))
         .collect()
 }
 
@@ -352,13 +334,12 @@ pub fn import(args: ImportArgs) -> Result<(), Failure> {
     }
     meta.mass = mass;
     meta.max_gap = args.max_gap;
-    let mut inputs: Vec<&std::path::Path> = args.map.iter().map(|p| p.as_path()).collect();
-    if let Some(map) = &map {
-        inputs.extend(map.sources.iter().map(|s| s.file.as_path()));
-    }
+    // The files named on the command line were checked before; a map's sources now.
+    let sources: Vec<&std::path::Path> = (map.iter())
+        .flat_map(|m| m.sources.iter().map(|s| s.file.as_path()))
+        .collect();
+    skater::files::not_an_input(&args.out, &sources).map_err(|e| Failure::input(anyhow!(e)))?;
     let files = csv_files(&args);
-    inputs.extend(files.iter().map(|(_, p)| p.as_path()));
-    skater::files::not_an_input(&args.out, &inputs).map_err(|e| Failure::input(anyhow!(e)))?;
     let (streams, events) = match &map {
         Some(map) => {
             let (streams, extras) = map.read().map_err(Failure::input)?;
