@@ -330,17 +330,7 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
         rec.plans.len()
     );
     for v in &rec.videos {
-        say!(
-            "  video: camera {} ({}×{}, {} frames, {:.2}–{:.2} s; offset {} s, {})",
-            v.camera,
-            v.width,
-            v.height,
-            v.frames.len(),
-            v.frames.first().map_or(0.0, |f| f.t),
-            v.frames.last().map_or(0.0, |f| f.t),
-            v.offset,
-            v.sync
-        );
+        say!("  video: camera {}", super::video::words(v));
     }
     let foreign = foreign_words(&rec.foreign);
     if !foreign.is_empty() {

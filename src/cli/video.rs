@@ -168,22 +168,27 @@ fn list(rec: &skater::recording::Recording) -> Result<(), Failure> {
         say!("no video");
     }
     for v in &rec.videos {
-        let rate = (v.frames.len().saturating_sub(1)) as f64 / v.duration().max(1e-9);
-        let keyframes = v.frames.iter().filter(|f| f.keyframe).count();
-        say!(
-            "{}: {} frames ({keyframes} keyframes), {rate:.2} fps, {}×{}, {} {}, {:.3}–{:.3} s; offset {} s ({}), from {}",
-            v.camera,
-            v.frames.len(),
-            v.width,
-            v.height,
-            v.format,
-            "Annex B",
-            v.frames.first().map_or(0.0, |f| f.t),
-            v.frames.last().map_or(0.0, |f| f.t),
-            v.offset,
-            v.sync,
-            v.source
-        );
+        say!("{}", words(v));
     }
     Ok(())
+}
+
+/// A clip in one line, as `--list` and `skater info` show it: camera, frames, rate, size,
+/// format, times, offset and how it was set, and where it came from.
+pub(super) fn words(v: &skater::recording::video::Video) -> String {
+    let rate = (v.frames.len().saturating_sub(1)) as f64 / v.duration().max(1e-9);
+    let keyframes = v.frames.iter().filter(|f| f.keyframe).count();
+    format!(
+        "{}: {} frames ({keyframes} keyframes), {rate:.2} fps, {}×{}, {} Annex B, {:.3}–{:.3} s; offset {} s ({}), from {}",
+        v.camera,
+        v.frames.len(),
+        v.width,
+        v.height,
+        v.format,
+        v.frames.first().map_or(0.0, |f| f.t),
+        v.frames.last().map_or(0.0, |f| f.t),
+        v.offset,
+        v.sync,
+        v.source
+    )
 }
