@@ -146,11 +146,7 @@ impl Decoder {
                 }
             }
             StreamId::Lean(_) | StreamId::Force(_) => {
-                let width = if matches!(stream, StreamId::Lean(_)) {
-                    1
-                } else {
-                    2
-                };
+                let width = stream.columns().len();
                 let scalars = chunk.iter_slices::<f64>(component("Scalars:scalars"));
                 for (t, batch) in seconds.iter().zip(scalars) {
                     match batch.len() {
