@@ -25,6 +25,8 @@ pub struct AuditArgs {
     set: Vec<String>,
     #[command(flatten)]
     stance: StanceArgs,
+    #[command(flatten)]
+    body: super::body::BodyArgs,
     /// Write the audit as `skater-audit/1` JSON here.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -41,7 +43,7 @@ impl super::paths::Files for AuditArgs {
 }
 
 pub fn audit(args: AuditArgs) -> Result<(), Failure> {
-    let rec = open(&args.recording)?;
+    let (rec, _body) = args.body.apply(open(&args.recording)?)?;
     let mut params = rec.meta.params();
     for change in &args.set {
         apply(&mut params, change)?;

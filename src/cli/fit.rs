@@ -80,6 +80,8 @@ pub struct FitArgs {
     positions: PositionsArg,
     #[command(flatten)]
     stance: StanceArgs,
+    #[command(flatten)]
+    body: super::body::BodyArgs,
     /// Write the skater-fit/1 report.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -257,8 +259,11 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
         .with_context(|| format!("cannot lock {}", args.recording.display()))
         .map_err(Failure::input)?;
     let mut rec = open(&args.recording)?;
+    // The model runs on `model_rec` (its body point as --body says); what is saved is the
+    // recording as read, with the fit added.
+    let (model_rec, body) = args.body.apply(rec.clone())?;
     let request = FitRequest {
-        scope: scope(&args, straights(&rec).len())?,
+        scope: scope(&args, straights(&model_rec).len())?,
         constants: free,
         options: FitOptions {
             starts: args.starts.into(),
@@ -282,7 +287,7 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
         stance: args.stance.stance()?,
     };
     let jobs = match request.scope {
-        Scope::EachStraight => straights(&rec).len(),
+        Scope::EachStraight => straights(&model_rec).len(),
         _ => 1,
     };
     let progress = ProgressBar::new(request.steps(jobs) as u64);
@@ -292,10 +297,12 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
     );
     let mut request = request;
     if args.stance.fitted() {
-        request.stance.switch = fitted_switch(&rec, &request)?;
+        request.stance.switch = fitted_switch(&model_rec, &request)?;
     }
-    let fitted = fit_recording(&rec, Some(&args.recording), &request, &|_| progress.inc(1))
-        .map_err(|e| Failure::input(anyhow!("{}: {e}", args.recording.display())))?;
+    let mut fitted = fit_recording(&model_rec, Some(&args.recording), &request, &|_| {
+        progress.inc(1)
+    })
+    .map_err(|e| Failure::input(anyhow!("{}: {e}", args.recording.display())))?;
     progress.finish_and_clear();
     for (k, e) in &fitted.left_out {
         eprintln!(
@@ -304,6 +311,7 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
         );
     }
     print_tables(&fitted.report.segments);
+    fitted.report.body_point = Some(body.words());
     let report = &fitted.report;
     if let Some(path) = &args.json {
         let text = report.to_json_for_readers();

@@ -43,6 +43,11 @@ pub struct ImportArgs {
     /// `body`, `left_skate`, `right_skate`; compared trimmed and case-insensitively).
     #[arg(long, value_name = "LOCATION=LABEL", requires = "c3d")]
     marker: Vec<String>,
+    /// With --c3d: what point of the athlete the body marker is (`centre of mass`, the
+    /// default; `pelvis`, `sacrum`, `right thigh centre of gravity`, …), as `skater info`
+    /// shows it and `--body` on the model commands reads it.
+    #[arg(long, value_name = "WORDS", requires = "c3d")]
+    body_point: Option<String>,
     /// With --c3d: SIDE.VALUE=LABEL for an instrumented skate's analog channels, e.g.
     /// left.f_n=LFZ, left.f_lat=LFY (scaled as the file's ANALOG parameters say).
     #[arg(long, value_name = "SIDE.VALUE=LABEL", requires = "c3d")]
@@ -201,6 +206,9 @@ fn c3d_source(args: &ImportArgs, file: PathBuf) -> Result<Source, Failure> {
             stream: StreamId::Mocap(location).path(),
             marker: Some(label),
             optional,
+            point: (location == Location::Body)
+                .then(|| args.body_point.clone())
+                .flatten(),
             ..StreamMap::default()
         })
         .collect();

@@ -9,6 +9,8 @@ macro_rules! say {
 }
 
 mod audit;
+mod body;
+mod com;
 mod fit;
 mod import;
 mod paths;
@@ -54,6 +56,7 @@ enum Command {
     Whatif(whatif::WhatifArgs),
     Strokes(strokes::StrokesArgs),
     Audit(audit::AuditArgs),
+    Com(com::ComArgs),
     Video(video::VideoArgs),
     #[cfg(feature = "render")]
     Render(render::RenderArgs),
@@ -133,6 +136,7 @@ pub fn main() -> ExitCode {
         Command::Whatif(args) => whatif::whatif(args),
         Command::Strokes(args) => checked(args, strokes::strokes),
         Command::Audit(args) => checked(args, audit::audit),
+        Command::Com(args) => checked(args, com::com),
         Command::Video(args) => checked(args, video::video),
         #[cfg(feature = "render")]
         Command::Render(args) => checked(args, render::render),

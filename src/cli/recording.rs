@@ -6,7 +6,7 @@ use clap::Args;
 use skater::model::StrokePlan;
 use skater::recording::import::export_csv;
 use skater::recording::store::{load, save};
-use skater::recording::synth::{SynthOptions, synthesize};
+use skater::recording::synth::{BodyMarker, SynthOptions, synthesize};
 use skater::recording::{AnyTrack, Recording};
 use std::path::{Path, PathBuf};
 
@@ -70,6 +70,15 @@ pub struct SynthArgs {
     /// recording's metadata (default 1.05).
     #[arg(long, default_value_t = skater::recording::DEFAULT_LEG_LENGTH)]
     leg_length: f64,
+    /// What the body stream follows: `thigh` (the right thigh's centre of gravity, as the
+    /// public lab straight's) or `pelvis`, a marker that moves with the legs around the
+    /// truth's centre of mass; the recording says so (default: the centre of mass).
+    #[arg(long, value_name = "thigh|pelvis", value_parser = body_marker)]
+    body_marker: Option<BodyMarker>,
+}
+
+fn body_marker(text: &str) -> Result<BodyMarker, String> {
+    BodyMarker::parse(text).ok_or_else(|| format!("expected thigh or pelvis, got `{text}`"))
 }
 
 impl super::paths::Files for SynthArgs {
@@ -176,6 +185,7 @@ pub fn synth(args: SynthArgs) -> Result<(), Failure> {
             true => Some(overlap(&args.overlap)?),
             false => None,
         },
+        body_marker: args.body_marker.unwrap_or_default(),
     };
     let rec = synthesize(&options).map_err(Failure::input)?;
     save(&rec, &args.out).map_err(Failure::other)?;
@@ -256,6 +266,15 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
             coverage * 100.0,
             id.unit()
         );
+        if id.is_position() && id.path().ends_with("/body") {
+            let point = m.body_point(&id.path());
+            let said = if m.body_points.contains_key(&id.path()) {
+                ""
+            } else {
+                " (the recording does not say: taken as such)"
+            };
+            say!("      follows: {point}{said}");
+        }
         if let Some(r) = rec.reports.get(&id.path()) {
             say!("      cleaning: {r}");
             if args.removed {
@@ -331,6 +350,16 @@ pub fn info(args: InfoArgs) -> Result<(), Failure> {
     );
     for v in &rec.videos {
         say!("  video: camera {}", super::video::words(v));
+    }
+    if let Some(com) = &rec.com {
+        let get = |k: &str| com.method.get(k).map_or("?", String::as_str);
+        say!(
+            "  centre-of-mass estimate (/com/body): {} samples from {} ({}), {} harmonics of the stroke cycle taken out; --body com uses it",
+            com.positions.len(),
+            get("body_stream"),
+            get("body_point"),
+            get("harmonics")
+        );
     }
     let foreign = foreign_words(&rec.foreign);
     if !foreign.is_empty() {
@@ -461,6 +490,8 @@ pub struct PlanArgs {
     simulated_w: Option<f64>,
     #[command(flatten)]
     stance: super::stance::StanceArgs,
+    #[command(flatten)]
+    body: super::body::BodyArgs,
 }
 
 impl super::paths::Files for PlanArgs {
@@ -483,7 +514,7 @@ pub enum SegmentationArg {
 pub fn plan(args: PlanArgs) -> Result<(), Failure> {
     use skater::model::SimulatedUpperBody;
     use skater::model_input::{InputOptions, Segmentation, Vertical, session_input, straights};
-    let rec = open(&args.recording)?;
+    let (rec, _body) = args.body.apply(open(&args.recording)?)?;
     let spans = straights(&rec);
     let k = super::straight_index("--straight", args.straight, spans.len())?;
     let (t0, t1) = spans[k];

@@ -19,6 +19,8 @@ use std::time::{Duration, Instant};
 #[derive(Args)]
 pub struct RerunArgs {
     recording: PathBuf,
+    #[command(flatten)]
+    body: super::body::BodyArgs,
     /// Write an .rrd file.
     #[arg(long, conflicts_with_all = ["connect", "spawn"])]
     save: Option<PathBuf>,
@@ -51,7 +53,8 @@ pub fn rerun(args: RerunArgs) -> Result<(), Failure> {
             )));
         }
     };
-    let replay = Replay::new(open(&args.recording)?);
+    let (rec, _body) = args.body.apply(open(&args.recording)?)?;
+    let replay = Replay::new(rec);
     let logged = export(&replay, &sink).map_err(Failure::other)?;
     say!(
         "logged {} entities, {} rows{}",

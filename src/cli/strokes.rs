@@ -16,6 +16,8 @@ use std::path::{Path, PathBuf};
 #[derive(Args)]
 pub struct StrokesArgs {
     recording: PathBuf,
+    #[command(flatten)]
+    body: super::body::BodyArgs,
     /// Only this straight (numbered from 1, as `skater info` lists them); default: every
     /// straight.
     #[arg(long)]
@@ -93,7 +95,8 @@ fn table(replay: &Replay, k: usize, how: Option<Segmentation>) -> Result<Straigh
 
 pub fn strokes(args: StrokesArgs) -> Result<(), Failure> {
     let how = args.segmentation.map(Segmentation::from);
-    let replay = Replay::new(open(&args.recording)?);
+    let (rec, _body) = args.body.apply(open(&args.recording)?)?;
+    let replay = Replay::new(rec);
     let straight = (args.straight)
         .map(|n| super::straight_index("--straight", n, replay.straights.len()))
         .transpose()?;

@@ -14,6 +14,8 @@ use std::path::PathBuf;
 #[derive(Args)]
 pub struct WhatifArgs {
     recording: PathBuf,
+    #[command(flatten)]
+    body: super::body::BodyArgs,
     /// The straight (numbered from 1, as `skater info` lists them).
     #[arg(long, default_value_t = 1)]
     straight: usize,
@@ -48,7 +50,7 @@ pub(super) fn apply(params: &mut Params, change: &str) -> Result<(), Failure> {
 }
 
 pub fn whatif(args: WhatifArgs) -> Result<(), Failure> {
-    let rec = open(&args.recording)?;
+    let (rec, _body) = args.body.apply(open(&args.recording)?)?;
     let spans = straights(&rec);
     let k = super::straight_index("--straight", args.straight, spans.len())?;
     let (t0, t1) = spans[k];

@@ -28,6 +28,9 @@ pub struct FitReport {
     /// Everything that changes the result.
     #[serde(default)]
     pub options: Option<ReportedOptions>,
+    /// The point the model's B was taken from, in words (`--body`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body_point: Option<String>,
     pub segments: Vec<SegmentReport>,
 }
 
@@ -63,6 +66,7 @@ impl FitReport {
                 .collect(),
             input: None,
             options: None,
+            body_point: None,
             segments,
         }
     }

@@ -28,6 +28,10 @@ pub struct SessionMeta {
     /// Where the positions came from another frame: the transform that put them on the
     /// rink (a lab capture placed on the home straight, [`super::placement`]).
     pub placement: Option<super::import::Frame>,
+    /// What point of the athlete each body stream follows, by stream path (`mocap/body` →
+    /// `right thigh centre of gravity`); a body stream not listed follows the centre of mass
+    /// ([`SessionMeta::body_point`]).
+    pub body_points: std::collections::BTreeMap<String, String>,
 }
 
 /// The leg length of an adult speed skater about 1.80 m tall on skates [m]: a leg (greater
@@ -49,6 +53,20 @@ impl SessionMeta {
         }
     }
 
+    /// What point of the athlete body stream `path` follows: what the recording says, else
+    /// [`CENTRE_OF_MASS`].
+    pub fn body_point(&self, path: &str) -> &str {
+        self.body_points
+            .get(path)
+            .map_or(CENTRE_OF_MASS, String::as_str)
+    }
+
+    /// Whether body stream `path` follows the athlete's centre of mass (as the model's B
+    /// does): what a recording that says nothing else is taken to have.
+    pub fn body_is_centre_of_mass(&self, path: &str) -> bool {
+        is_centre_of_mass(self.body_point(path))
+    }
+
     /// The leg length to draw and check against [m]: the recording's, else the default.
     pub fn leg(&self) -> f64 {
         if self.leg_length.is_finite() && self.leg_length > 0.0 {
@@ -57,6 +75,16 @@ impl SessionMeta {
             DEFAULT_LEG_LENGTH
         }
     }
+}
+
+/// The words for the point the model's B is: the athlete's centre of mass.
+pub const CENTRE_OF_MASS: &str = "centre of mass";
+
+/// Whether a body point's description names the centre of mass (`centre of mass`, `COM`,
+/// `center of mass`, any case).
+pub fn is_centre_of_mass(point: &str) -> bool {
+    let p = point.trim().to_lowercase().replace("center", "centre");
+    p == CENTRE_OF_MASS || p == "com"
 }
 
 /// A labelled moment or span of the session.

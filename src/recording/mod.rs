@@ -14,7 +14,10 @@ pub mod synth;
 mod track;
 pub mod video;
 
-pub use meta::{CleaningReport, DEFAULT_LEG_LENGTH, Event, Removed, SessionMeta};
+pub use meta::{
+    CENTRE_OF_MASS, CleaningReport, DEFAULT_LEG_LENGTH, Event, Removed, SessionMeta,
+    is_centre_of_mass,
+};
 pub use stream::{Location, StreamId};
 pub use track::{AnyTrack, Gap, MAX_WIDTH, Track};
 
@@ -56,6 +59,17 @@ pub struct Recording {
     pub foreign: foreign::Foreign,
     /// Video clips on the session clock, one per camera.
     pub videos: Vec<video::Video>,
+    /// An estimate of the athlete's centre of mass made from this recording (`/com/body`).
+    pub com: Option<CentreOfMassTrack>,
+}
+
+/// The athlete's centre of mass as estimated from a recording's streams: its positions and,
+/// in words, how it was made (method, sources, settings, figures), as stored with it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CentreOfMassTrack {
+    pub positions: Track<3>,
+    /// How it was made: `method`, `body_stream`, `crossover`, … (the channel's metadata).
+    pub method: BTreeMap<String, String>,
 }
 
 impl Recording {
@@ -182,6 +196,11 @@ impl Recording {
         resorted.extend(
             (self.derived.iter_mut()).filter_map(|(name, tr)| tr.sort().map(|n| (name.clone(), n))),
         );
+        if let Some(com) = &mut self.com
+            && let Some(n) = com.positions.sort()
+        {
+            resorted.push(("com/body".to_owned(), n));
+        }
         self.events.sort_by(|a, b| a.t().total_cmp(&b.t()));
         for video in &mut self.videos {
             video.frames.sort_by(|a, b| a.t.total_cmp(&b.t));

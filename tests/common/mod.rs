@@ -48,7 +48,8 @@ pub fn p4_map(dir: &Path) -> Option<String> {
             r#"{{"format": "skater-import-map/1", "mass": 81.0,
                "sources": [
                  {{"file": "{q}", "kind": "mat", "rate": 99.9033,
-                   "streams": [{{"stream": "mocap/body", "x": "XB", "y": "YB", "z": "ZB"}},
+                   "streams": [{{"stream": "mocap/body", "x": "XB", "y": "YB", "z": "ZB",
+                                 "point": "right thigh centre of gravity"}},
                                {{"stream": "mocap/left_skate", "x": "XLS", "y": "YLS", "z": "ZLS"}},
                                {{"stream": "mocap/right_skate", "x": "XRS", "y": "YRS", "z": "ZRS"}},
                                {{"stream": "xsens/left_skate", "roll": "LSroll", "unit": "rad"}},

@@ -22,7 +22,7 @@ use super::c3d::C3dData;
 use super::csv::Table;
 use super::mat::MatData;
 use super::{Extras, ImportError, RawStream, Row, error};
-use crate::recording::{MAX_WIDTH, SessionMeta, StreamId};
+use crate::recording::{Location, MAX_WIDTH, SessionMeta, StreamId};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -121,6 +121,10 @@ pub struct StreamMap {
     /// Factor on every value (default 1).
     #[serde(default)]
     pub scale: Option<f64>,
+    /// What point of the athlete a body stream follows (`centre of mass`, the default;
+    /// `pelvis`, `sacrum`, `right thigh centre of gravity`, …).
+    #[serde(default)]
+    pub point: Option<String>,
     /// Column of 2-D MATLAB arrays, for every value without its own.
     #[serde(default)]
     pub column: Option<usize>,
@@ -189,6 +193,9 @@ impl ImportMap {
             setup: self.setup.clone(),
             notes: self.notes.clone(),
             leg_length: self.leg_length,
+            body_points: (self.sources.iter().flat_map(|s| &s.streams))
+                .filter_map(|s| Some((s.stream.trim().to_owned(), s.point.clone()?)))
+                .collect(),
             ..SessionMeta::default()
         }
     }
@@ -431,6 +438,17 @@ impl StreamMap {
             self.values(id)?;
         } else if !matches!(id, StreamId::Igps(_) | StreamId::Mocap(_)) {
             return Err(format!("{}: a marker gives 3D positions only", self.stream));
+        }
+        if let Some(point) = &self.point
+            && (!matches!(
+                id,
+                StreamId::Igps(Location::Body) | StreamId::Mocap(Location::Body)
+            ) || point.trim().is_empty())
+        {
+            return Err(format!(
+                "{}: `point` names what a 3D body stream (igps/body, mocap/body) follows, in words",
+                self.stream
+            ));
         }
         if let Some(scale) = self.scale
             && !(scale.is_finite() && scale != 0.0)

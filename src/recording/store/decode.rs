@@ -56,6 +56,10 @@ pub(super) fn decode_message(
                 }),
             }
         }
+        Topic::CentreOfMass => {
+            let p = position(encoding, data)?;
+            rec.com.get_or_insert_default().positions.push(t, p)
+        }
         // Frames go to their clip through the reader, which knows the channel's metadata.
         Topic::Track | Topic::Foreign | Topic::Video(_) => {}
     }

@@ -92,8 +92,16 @@ fn meta_map(meta: &SessionMeta) -> BTreeMap<String, String> {
         )
     }))
     .map(|(k, v)| (k.to_owned(), v))
+    .chain((meta.body_points.iter()).map(|(path, point)| (body_point_key(path), point.clone())))
     .collect()
 }
+
+/// The session record's key for what body stream `path` follows: `body_point:<path>`.
+fn body_point_key(path: &str) -> String {
+    format!("{BODY_POINT}{path}")
+}
+
+const BODY_POINT: &str = "body_point:";
 
 /// The range of a speed skater's mass that a recording may state [kg] (0: not known).
 pub const MASS_RANGE: std::ops::RangeInclusive<f64> = 20.0..=250.0;
@@ -129,6 +137,9 @@ fn meta_from_map(map: &BTreeMap<String, String>) -> (SessionMeta, Option<String>
         placement: map
             .get("placement")
             .and_then(|v| serde_json::from_str(v).ok()),
+        body_points: (map.iter())
+            .filter_map(|(k, v)| Some((k.strip_prefix(BODY_POINT)?.to_owned(), v.clone())))
+            .collect(),
     };
     (meta, warning)
 }

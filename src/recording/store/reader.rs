@@ -342,6 +342,8 @@ struct MessageDecoder {
     foreign: BTreeMap<u16, ForeignChannel>,
     /// Video clips by channel id, with their frames.
     videos: BTreeMap<u16, Video>,
+    /// How the centre-of-mass estimate was made (its channel's metadata).
+    com_method: Option<BTreeMap<String, String>>,
     /// Reason → (how many, the first time [s] or byte it happened at).
     skipped: BTreeMap<String, (usize, String)>,
     /// Damage, in the order met.
@@ -381,6 +383,9 @@ impl MessageDecoder {
                 schema,
                 messages: Vec::new(),
             });
+        }
+        if parsed == Topic::CentreOfMass {
+            self.com_method = Some(metadata.clone());
         }
         if let Topic::Video(camera) = &parsed {
             let number = |k: &str| metadata.get(k).and_then(|v| v.parse().ok());
@@ -543,6 +548,9 @@ impl MessageDecoder {
         rec.foreign.channels.extend(self.foreign.into_values());
         rec.videos
             .extend(self.videos.into_values().filter(|v| !v.frames.is_empty()));
+        if let (Some(com), Some(method)) = (rec.com.as_mut(), self.com_method) {
+            com.method = method;
+        }
         let mut out = self.damage;
         out.extend(
             (self.skipped.into_iter())

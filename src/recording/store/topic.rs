@@ -2,6 +2,9 @@
 
 use crate::recording::StreamId;
 
+/// The topic of the centre-of-mass estimate.
+pub(super) const COM_TOPIC: &str = "/com/body";
+
 /// What a channel carries, parsed once from its topic.
 #[derive(Clone, Debug, PartialEq)]
 pub(super) enum Topic {
@@ -12,6 +15,8 @@ pub(super) enum Topic {
     Unaligned(StreamId, usize),
     /// A position stream's track as a point cloud: a visual aid, written afresh.
     Track,
+    /// The centre-of-mass estimate (`/com/body`).
+    CentreOfMass,
     /// A camera's video (`/video/<camera>`).
     Video(String),
     /// Another writer's channel: kept as it is.
@@ -26,6 +31,9 @@ impl Topic {
         }
         if path == "events" {
             return Topic::Events;
+        }
+        if path == COM_TOPIC.trim_start_matches('/') {
+            return Topic::CentreOfMass;
         }
         if let Some(camera) = path.strip_prefix("video/")
             && !camera.is_empty()

@@ -5,6 +5,7 @@ use super::StoreError;
 use super::messages::{event_message, frame_transform, nanos, sample_message, track_clouds};
 use super::metadata::write_header;
 use super::schema;
+use super::topic::COM_TOPIC;
 use crate::files::write_atomic;
 use crate::recording::foreign::ForeignChannel;
 use crate::recording::video::Video;
@@ -312,6 +313,12 @@ fn encode_mcap(rec: &Recording) -> mcap::McapResult<Vec<u8>> {
             &seg.positions,
             &[("clock", "own clock after a reset")],
         )?;
+    }
+    if let Some(com) = &rec.com {
+        let method: Vec<(&str, &str)> = (com.method.iter())
+            .map(|(k, v)| (k.as_str(), v.as_str()))
+            .collect();
+        w.positions(COM_TOPIC, "com/body", &com.positions, &method)?;
     }
     for video in &rec.videos {
         w.video_channel(video)?;

@@ -20,7 +20,9 @@
 //! - Xsens lean, 100 Hz: bias ±3–6°, drift N(0, 0.05°/s) from each straight's start, white noise 1°
 //!   (≈ 5° mean error, Table 12).
 //! - Motion capture (in place of iGPS and LPM, where asked), 100 Hz: noise σ 0.3 mm
-//!   truncated at 1 mm, no gaps (a lab volume around the straight).
+//!   truncated at 1 mm, no gaps (a lab volume around the straight); the skates' roll from
+//!   their markers (a segment angle, as Visual3D gives it), white noise 1° without bias or
+//!   drift, in place of Xsens.
 //! - Force skates, 100 Hz: white noise 42 N on f_n, 27 N on f_lat (van der Kruk et al. 2016);
 //!   dropouts of 0.05–0.3 s at 0.1 per second.
 
@@ -36,7 +38,10 @@ use std::f64::consts::PI;
 use swing::Relative;
 pub use swing::SWING_LIFT;
 
+mod marker;
 mod swing;
+
+pub use marker::BodyMarker;
 
 /// Ground-truth simulation step [s].
 const TRUTH_DT: f64 = 0.001;
@@ -63,6 +68,9 @@ pub struct SynthOptions {
     /// Both skates on the ice this long before and after each stroke change [s]: the truth
     /// runs the compliant double stance (`docs/model-double-stance.md`); `None`: single stance.
     pub double_stance: Option<(f64, f64)>,
+    /// What the stored body stream follows: the truth's centre of mass, or a marker that
+    /// moves with the legs ([`BodyMarker`]).
+    pub body_marker: BodyMarker,
 }
 
 impl Default for SynthOptions {
@@ -76,6 +84,7 @@ impl Default for SynthOptions {
             mocap: false,
             leg_length: super::DEFAULT_LEG_LENGTH,
             double_stance: None,
+            body_marker: BodyMarker::CentreOfMass,
         }
     }
 }
@@ -109,6 +118,8 @@ impl SynthOptions {
 struct Truth {
     t0: f64,
     body: Vec<[f64; 3]>,
+    /// What the body stream measures: B, or a marker moving with the legs.
+    marker: Vec<[f64; 3]>,
     skates: [Vec<[f64; 3]>; 2],
     lean: [Vec<f64>; 2],
     f_n: [Vec<f64>; 2],
@@ -121,6 +132,7 @@ impl Truth {
         let mut truth = Truth {
             t0: s[0].t,
             body: s.iter().map(|x| [x.x_b, x.y_b, x.z_b]).collect(),
+            marker: Vec::new(),
             skates: [vec![[0.0; 3]; n], vec![[0.0; 3]; n]],
             lean: [vec![0.0; n], vec![0.0; n]],
             f_n: [vec![0.0; n], vec![0.0; n]],
@@ -270,7 +282,7 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
             date: String::new(),
             rink: "ISU 400 m long track; home straight: x lateral (right positive), y along the straight, origin where the measured straight starts".into(),
             setup: if options.mocap {
-                "motion capture 100 Hz (body, both skates), Xsens 100 Hz and instrumented skates 100 Hz (both skates); synthetic sensor models"
+                "motion capture 100 Hz (body, both skates; the skates' roll from their markers), instrumented skates 100 Hz (both skates); synthetic sensor models"
             } else {
                 "iGPS 30 Hz (body, both skates), LPM 100 Hz (body, both skates), Xsens 100 Hz and instrumented skates 100 Hz (both skates); synthetic sensor models"
             }
@@ -284,6 +296,13 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
             max_gap: 0.1,
             leg_length: options.leg_length,
             placement: None,
+            body_points: (options.body_marker != BodyMarker::CentreOfMass)
+                .then(|| {
+                    let stream = if options.mocap { StreamId::Mocap(Location::Body) } else { StreamId::Igps(Location::Body) };
+                    (stream.path(), options.body_marker.to_string())
+                })
+                .into_iter()
+                .collect(),
         },
         ..Recording::default()
     };
@@ -337,7 +356,8 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
         let mut fine = plan.clone();
         fine.dt = TRUTH_DT;
         let run = simulate(&fine)?;
-        let truth = Truth::new(&run);
+        let mut truth = Truth::new(&run);
+        truth.marker = (options.body_marker).positions(&truth.body, &truth.skates);
         let (t0, t1) = (truth.t0, truth.end());
         rec.events.push(Event::Straight { t: t0, t1 });
         rec.events
@@ -348,7 +368,7 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
         rec.plans.push(plan);
 
         let position = |loc: Location, i: usize| match loc {
-            Location::Body => truth.body[i],
+            Location::Body => truth.marker[i],
             Location::LeftSkate => truth.skates[0][i],
             Location::RightSkate => truth.skates[1][i],
         };
@@ -413,7 +433,13 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
                 let [mut f_n] = truth.at(|i| [truth.f_n[si][i]], t);
                 let mut f_lat = 0.0;
                 if options.noise {
-                    let (bias, drift) = lean_error[si];
+                    // In a lab the roll comes from the skate's markers (a segment angle, as
+                    // the public lab straight's): no bias or drift; in the field from Xsens.
+                    let (bias, drift) = if options.mocap {
+                        (0.0, 0.0)
+                    } else {
+                        lean_error[si]
+                    };
                     lean += bias
                         + drift * (t - t0)
                         + Normal::new(0.0, 1.0).expect("sd").sample(&mut rng);
