@@ -17,6 +17,7 @@ pub mod recording;
 #[cfg(feature = "render")]
 pub mod render;
 pub mod replay;
+pub mod report;
 #[cfg(feature = "rerun")]
 pub mod rerun;
 pub mod scene;

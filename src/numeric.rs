@@ -125,6 +125,41 @@ pub fn unbroken_runs(t: &[f64], period: Option<f64>) -> Vec<Range<usize>> {
     runs
 }
 
+/// A round step (1, 2 or 5 × 10ⁿ) over `span` drawn across `pixels` with marks at least
+/// `spacing` pixels apart.
+pub fn round_step(span: f64, pixels: f32, spacing: f32) -> f64 {
+    let most = (f64::from(pixels) / f64::from(spacing)).max(1.0);
+    let raw = (span / most).max(1e-9);
+    let magnitude = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * magnitude)
+        .find(|step| *step >= raw * (1.0 - 1e-12))
+        .unwrap_or(10.0 * magnitude)
+}
+
+/// Decimals that show a value on a grid of `step` (each mark differently).
+pub fn tick_decimals(step: f64) -> usize {
+    (-step.log10().floor()).clamp(0.0, 4.0) as usize
+}
+
+/// The step of a value axis `pixels` high over `span`: a round step with labels about 32
+/// pixels apart, but small enough for at least three marks on any plot.
+pub fn axis_step(span: f64, pixels: f32) -> f64 {
+    let step = round_step(span, pixels, 32.0);
+    if span / step >= 3.0 {
+        return step;
+    }
+    // The largest round step (1, 2 or 5 × 10ⁿ) that fits three times into the span.
+    let most = (span / 3.0).max(1e-12);
+    let magnitude = 10f64.powf(most.log10().floor());
+    [5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|m| m * magnitude)
+        .find(|s| *s <= most * (1.0 + 1e-12))
+        .unwrap_or(magnitude)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

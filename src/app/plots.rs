@@ -4,7 +4,7 @@
 //! out every series of every plot at that time.
 
 use super::Units;
-use super::scrub::{CURSOR, decimals, round_step, tick_step};
+use super::scrub::{CURSOR, decimals, tick_step};
 use super::session::Session;
 use super::side_by_side::SecondSeries;
 use crate::compare::Measurement;
@@ -81,22 +81,7 @@ struct PlotSpec {
     curves: Vec<Curve>,
 }
 
-/// The step of a value axis `pixels` high over `span`: a round step with labels about 32
-/// pixels apart, but small enough for at least three marks on any plot.
-pub(crate) fn axis_step(span: f64, pixels: f32) -> f64 {
-    let step = round_step(span, pixels, 32.0);
-    if span / step >= 3.0 {
-        return step;
-    }
-    // The largest round step (1, 2 or 5 × 10ⁿ) that fits three times into the span.
-    let most = (span / 3.0).max(1e-12);
-    let magnitude = 10f64.powf(most.log10().floor());
-    [5.0, 2.0, 1.0]
-        .into_iter()
-        .map(|m| m * magnitude)
-        .find(|s| *s <= most * (1.0 + 1e-12))
-        .unwrap_or(magnitude)
-}
+pub(crate) use crate::numeric::axis_step;
 
 /// The plots beside the 3D view, and the time the pointer last hovered in one of them.
 #[derive(Debug, Default)]

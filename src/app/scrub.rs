@@ -280,23 +280,7 @@ pub fn tick_step(span: f64, width: f32) -> f64 {
     round_step(span, width, LABEL_SPACING)
 }
 
-/// A round step (1, 2 or 5 × 10ⁿ) over `span` drawn across `pixels` with marks at least
-/// `spacing` pixels apart.
-pub fn round_step(span: f64, pixels: f32, spacing: f32) -> f64 {
-    let most = (f64::from(pixels) / f64::from(spacing)).max(1.0);
-    let raw = (span / most).max(1e-9);
-    let magnitude = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0]
-        .into_iter()
-        .map(|m| m * magnitude)
-        .find(|step| *step >= raw * (1.0 - 1e-12))
-        .unwrap_or(10.0 * magnitude)
-}
-
-/// Decimals that show a value on a grid of `step` (each mark differently).
-pub(super) fn decimals(step: f64) -> usize {
-    (-step.log10().floor()).clamp(0.0, 4.0) as usize
-}
+pub use crate::numeric::{round_step, tick_decimals as decimals};
 
 /// Where the cursor is, in the words of a coach: time, lap, straight and stroke.
 fn context_line(timeline: &Timeline, session: &Session, units: Units) -> String {

@@ -119,11 +119,8 @@ impl StrokesWindow {
                     x.duration, x.required, x.model_leg, x.deficit
                 ));
             }
-            if let Some(f) = a.missing_force {
-                ui.strong(format!(
-                    "over {:.1} m the model lacks {f:.1} N of mean propulsion",
-                    a.distance
-                ));
+            if let Some(words) = a.missing_force_words() {
+                ui.strong(words);
             }
         });
     }

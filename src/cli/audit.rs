@@ -158,11 +158,10 @@ fn print_audit(a: &StraightAudit) {
             model - measured
         );
     }
-    if let Some(f) = a.missing_force {
+    if let (Some(f), Some(words)) = (a.missing_force, a.missing_force_words()) {
         say!(
-            "  over {:.1} m: the model lacks {f:.1} N of mean propulsion ({:.0} W at the mean speed)",
-            a.distance,
-            f * a.distance / (a.t1 - a.t0).max(1e-9)
+            "  {words} ({:.0} W at the mean speed)",
+            (f * a.distance / (a.t1 - a.t0).max(1e-9)).abs()
         );
     }
 }

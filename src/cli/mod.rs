@@ -17,6 +17,7 @@ mod paths;
 mod recording;
 #[cfg(feature = "render")]
 mod render;
+mod report;
 #[cfg(feature = "rerun")]
 mod rerun;
 mod simulate;
@@ -57,6 +58,7 @@ enum Command {
     Strokes(strokes::StrokesArgs),
     Audit(audit::AuditArgs),
     Com(com::ComArgs),
+    Report(report::ReportArgs),
     Video(video::VideoArgs),
     #[cfg(feature = "render")]
     Render(render::RenderArgs),
@@ -137,6 +139,7 @@ pub fn main() -> ExitCode {
         Command::Strokes(args) => checked(args, strokes::strokes),
         Command::Audit(args) => checked(args, audit::audit),
         Command::Com(args) => checked(args, com::com),
+        Command::Report(args) => checked(args, report::report),
         Command::Video(args) => checked(args, video::video),
         #[cfg(feature = "render")]
         Command::Render(args) => checked(args, render::render),

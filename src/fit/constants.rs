@@ -46,6 +46,18 @@ impl Constant {
         }
     }
 
+    /// What a person reads: the constant in words with its symbol.
+    pub fn words(self) -> &'static str {
+        match self {
+            Constant::Alpha => "mass at the skates α",
+            Constant::K1 => "air friction k1",
+            Constant::Mu => "ice friction μ",
+            Constant::Shift => "time shift of the positions",
+            Constant::Phase => "phase of the vertical motion t_d/T",
+            Constant::Period => "period of the vertical motion T",
+        }
+    }
+
     /// The constant `name` names (case-insensitive), if any.
     pub fn named(name: &str) -> Option<Self> {
         Constant::ALL

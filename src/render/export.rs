@@ -13,16 +13,25 @@ fn image_error(e: image::ImageError) -> io::Error {
 
 /// Writes `frame` as a PNG.
 pub fn save_png(frame: &RgbaImage, path: &Path) -> io::Result<()> {
-    write_atomic(path, |w| {
-        PngEncoder::new(w)
-            .write_image(
-                frame.as_raw(),
-                frame.width(),
-                frame.height(),
-                image::ExtendedColorType::Rgba8,
-            )
-            .map_err(image_error)
-    })
+    write_atomic(path, |w| write_png(frame, w))
+}
+
+/// `frame` as PNG bytes (a picture inline in a page).
+pub fn png_bytes(frame: &RgbaImage) -> io::Result<Vec<u8>> {
+    let mut out = Vec::new();
+    write_png(frame, &mut out)?;
+    Ok(out)
+}
+
+fn write_png(frame: &RgbaImage, w: impl io::Write) -> io::Result<()> {
+    PngEncoder::new(w)
+        .write_image(
+            frame.as_raw(),
+            frame.width(),
+            frame.height(),
+            image::ExtendedColorType::Rgba8,
+        )
+        .map_err(image_error)
 }
 
 /// Writes `frames` as a looping GIF at `fps` frames per second.

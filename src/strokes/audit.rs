@@ -128,6 +128,28 @@ pub struct StraightAudit {
     pub speed_end: (Option<f64>, f64),
 }
 
+impl StraightAudit {
+    /// The missing force as a sentence: `over 108.6 m the model lacks 5.6 N of mean
+    /// propulsion`, or, negative, `… the model pushes 14.8 N more than the measurement
+    /// needs`; `None` where it is not known.
+    pub fn missing_force_words(&self) -> Option<String> {
+        let f = self.missing_force?;
+        let over = format!("over {:.1} m", self.distance);
+        Some(if f.abs() < 0.05 {
+            format!(
+                "{over} the model's propulsion and the measurement's needs agree (within 0.1 N)"
+            )
+        } else if f > 0.0 {
+            format!("{over} the model lacks {f:.1} N of mean propulsion")
+        } else {
+            format!(
+                "{over} the model pushes {:.1} N more than the measurement needs",
+                -f
+            )
+        })
+    }
+}
+
 /// The `skater-audit/1` file.
 #[derive(Serialize)]
 pub struct AuditFile {

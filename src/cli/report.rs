@@ -1,0 +1,93 @@
+//! `skater report`: one self-contained HTML page of a session to send (no network, prints
+//! to PDF from a browser).
+
+use super::Failure;
+use super::recording::open;
+use anyhow::{Context, anyhow};
+use clap::Args;
+use skater::files::write_atomic;
+use skater::replay::Replay;
+use std::path::PathBuf;
+
+/// Write a self-contained HTML report of a session: strokes, plots, constants, audit.
+#[derive(Args)]
+pub struct ReportArgs {
+    recording: PathBuf,
+    /// The HTML file to write.
+    #[arg(long)]
+    out: PathBuf,
+    /// Only this straight (numbered from 1, as `skater info` lists them); default: every
+    /// straight.
+    #[arg(long)]
+    straight: Option<usize>,
+    /// Leave out the pictures of the 3D view at each take-off (no renderer needed).
+    #[arg(long)]
+    no_pictures: bool,
+    #[command(flatten)]
+    body: super::body::BodyArgs,
+}
+
+impl super::paths::Files for ReportArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        vec![self.recording.as_path()]
+    }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        vec![self.out.as_path()]
+    }
+}
+
+/// Size of a picture of the 3D view in the report [px].
+#[cfg(feature = "render")]
+const PICTURE: [u32; 2] = [600, 375];
+
+pub fn report(args: ReportArgs) -> Result<(), Failure> {
+    let (rec, _body) = args.body.apply(open(&args.recording)?)?;
+    let replay = Replay::new(rec);
+    if replay.straights.is_empty() {
+        return Err(Failure::input(anyhow!(
+            "{}: no straights found to report on",
+            args.recording.display()
+        )));
+    }
+    let only = (args.straight)
+        .map(|n| super::straight_index("--straight", n, replay.straights.len()))
+        .transpose()?;
+    let mut pictures = pictures(&replay, args.no_pictures)?;
+    let page = skater::report::html(&replay, &args.recording, only, &mut *pictures);
+    write_atomic(&args.out, |w| w.write_all(page.as_bytes()))
+        .with_context(|| format!("cannot write {}", args.out.display()))
+        .map_err(Failure::other)?;
+    say!(
+        "wrote {} ({} straight{}, {:.1} MB)",
+        args.out.display(),
+        only.map_or(replay.straights.len(), |_| 1),
+        if only.is_none() && replay.straights.len() != 1 {
+            "s"
+        } else {
+            ""
+        },
+        page.len() as f64 / 1e6
+    );
+    Ok(())
+}
+
+/// What draws the 3D view at a time: the off-screen renderer, or nothing.
+fn pictures<'a>(
+    replay: &'a Replay,
+    none: bool,
+) -> Result<Box<skater::report::Picture<'a>>, Failure> {
+    #[cfg(feature = "render")]
+    if !none {
+        use skater::scene::{Scene, ViewOptions};
+        let mut offscreen =
+            skater::render::Offscreen::new(PICTURE[0], PICTURE[1]).map_err(Failure::other)?;
+        let view = ViewOptions::default();
+        return Ok(Box::new(move |t| {
+            let frame = offscreen.render(&Scene::build(replay, t, &view)).ok()?;
+            skater::render::export::png_bytes(&frame).ok()
+        }));
+    }
+    let _ = (replay, none);
+    Ok(Box::new(|_| None))
+}
