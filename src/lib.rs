@@ -4,6 +4,7 @@
 
 #[cfg(feature = "app")]
 pub mod app;
+pub mod batch;
 pub mod centre_of_mass;
 pub mod compare;
 pub mod files;

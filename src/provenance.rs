@@ -93,19 +93,26 @@ impl<T: Serialize> Written<'_, T> {
 /// differences (`1.4000000000000004` for a 1.4 s stroke that is `t1 - t0`).
 pub const SIGNIFICANT_DIGITS: usize = 15;
 
+/// `x` rounded to [`SIGNIFICANT_DIGITS`]: written, it is the shortest text of that value.
+pub fn significant(x: f64) -> f64 {
+    if !x.is_finite() {
+        return x;
+    }
+    format!("{:.*e}", SIGNIFICANT_DIGITS - 1, x)
+        .parse()
+        .unwrap_or(x)
+}
+
 /// Rounds every non-integer number in `value` to [`SIGNIFICANT_DIGITS`], so that it is
 /// written as the shortest text of that value (`1.4`, not `1.4000000000000004`).
 pub fn tidy(value: &mut serde_json::Value) {
     use serde_json::Value;
     match value {
         Value::Number(n) if n.is_f64() => {
-            if let Some(x) = n.as_f64().filter(|x| x.is_finite()) {
-                let rounded: f64 = format!("{:.*e}", SIGNIFICANT_DIGITS - 1, x)
-                    .parse()
-                    .unwrap_or(x);
-                if let Some(r) = serde_json::Number::from_f64(rounded) {
-                    *n = r;
-                }
+            if let Some(x) = n.as_f64().filter(|x| x.is_finite())
+                && let Some(r) = serde_json::Number::from_f64(significant(x))
+            {
+                *n = r;
             }
         }
         Value::Array(items) => items.iter_mut().for_each(tidy),

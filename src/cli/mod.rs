@@ -9,6 +9,7 @@ macro_rules! say {
 }
 
 mod audit;
+mod batch;
 mod body;
 mod com;
 mod fit;
@@ -59,6 +60,7 @@ enum Command {
     Audit(audit::AuditArgs),
     Com(com::ComArgs),
     Report(report::ReportArgs),
+    Batch(batch::BatchArgs),
     Video(video::VideoArgs),
     #[cfg(feature = "render")]
     Render(render::RenderArgs),
@@ -140,6 +142,7 @@ pub fn main() -> ExitCode {
         Command::Audit(args) => checked(args, audit::audit),
         Command::Com(args) => checked(args, com::com),
         Command::Report(args) => checked(args, report::report),
+        Command::Batch(args) => checked(args, batch::batch),
         Command::Video(args) => checked(args, video::video),
         #[cfg(feature = "render")]
         Command::Render(args) => checked(args, render::render),

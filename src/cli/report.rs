@@ -12,7 +12,12 @@ use std::path::PathBuf;
 /// Write a self-contained HTML report of a session: strokes, plots, constants, audit.
 #[derive(Args)]
 pub struct ReportArgs {
-    recording: PathBuf,
+    #[arg(required_unless_present = "season", conflicts_with = "season")]
+    recording: Option<PathBuf>,
+    /// A season table of `skater batch` (Parquet or CSV) in place of a recording: the
+    /// trends of speed, stroke figures and fitted constants per athlete.
+    #[arg(long, value_name = "TABLE")]
+    season: Option<PathBuf>,
     /// The HTML file to write.
     #[arg(long)]
     out: PathBuf,
@@ -29,7 +34,11 @@ pub struct ReportArgs {
 
 impl super::paths::Files for ReportArgs {
     fn inputs(&self) -> Vec<&std::path::Path> {
-        vec![self.recording.as_path()]
+        self.recording
+            .iter()
+            .chain(&self.season)
+            .map(PathBuf::as_path)
+            .collect()
     }
 
     fn outputs(&self) -> Vec<&std::path::Path> {
@@ -42,22 +51,23 @@ impl super::paths::Files for ReportArgs {
 const PICTURE: [u32; 2] = [600, 375];
 
 pub fn report(args: ReportArgs) -> Result<(), Failure> {
-    let (rec, _body) = args.body.apply(open(&args.recording)?)?;
+    let Some(recording) = &args.recording else {
+        return season(&args);
+    };
+    let (rec, _body) = args.body.apply(open(recording)?)?;
     let replay = Replay::new(rec);
     if replay.straights.is_empty() {
         return Err(Failure::input(anyhow!(
             "{}: no straights found to report on",
-            args.recording.display()
+            recording.display()
         )));
     }
     let only = (args.straight)
         .map(|n| super::straight_index("--straight", n, replay.straights.len()))
         .transpose()?;
     let mut pictures = pictures(&replay, args.no_pictures)?;
-    let page = skater::report::html(&replay, &args.recording, only, &mut *pictures);
-    write_atomic(&args.out, |w| w.write_all(page.as_bytes()))
-        .with_context(|| format!("cannot write {}", args.out.display()))
-        .map_err(Failure::other)?;
+    let page = skater::report::html(&replay, recording, only, &mut *pictures);
+    write_page(&args, &page)?;
     say!(
         "wrote {} ({} straight{}, {:.1} MB)",
         args.out.display(),
@@ -68,6 +78,39 @@ pub fn report(args: ReportArgs) -> Result<(), Failure> {
             ""
         },
         page.len() as f64 / 1e6
+    );
+    Ok(())
+}
+
+fn write_page(args: &ReportArgs, page: &str) -> Result<(), Failure> {
+    write_atomic(&args.out, |w| w.write_all(page.as_bytes()))
+        .with_context(|| format!("cannot write {}", args.out.display()))
+        .map_err(Failure::other)
+}
+
+/// The season page of a batch table.
+fn season(args: &ReportArgs) -> Result<(), Failure> {
+    let path = args
+        .season
+        .as_ref()
+        .expect("clap requires a recording or --season");
+    let rows = skater::batch::read_season(path).map_err(|e| Failure::input(anyhow!(e)))?;
+    if !rows
+        .iter()
+        .any(|r| r.contains_key("straight") && r.contains_key("mean_speed"))
+    {
+        return Err(Failure::input(anyhow!(
+            "{}: not a season table of `skater batch` (no straight and mean_speed columns)",
+            path.display()
+        )));
+    }
+    let page = skater::report::season_html(&rows, path);
+    write_page(args, &page)?;
+    say!(
+        "wrote {} ({} rows of {})",
+        args.out.display(),
+        rows.len(),
+        path.display()
     );
     Ok(())
 }

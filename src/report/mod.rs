@@ -4,8 +4,11 @@
 //! stroke-normalised curves (mean ± SD per side), the saved fit's constants, the energy
 //! audit and the 3D view at each stroke's take-off.
 
+mod season;
 mod sections;
 pub mod svg;
+
+pub use season::season_html;
 
 use crate::fit::report::FitReport;
 use crate::fit::select::Scope;
@@ -102,7 +105,7 @@ fn fit_of(
 }
 
 /// The page's styles: readable on a screen, and on paper (no backgrounds, plots whole).
-const STYLE: &str = "body{font-family:system-ui,sans-serif;margin:2em auto;max-width:960px;color:#222}\
+pub(crate) const STYLE: &str = "body{font-family:system-ui,sans-serif;margin:2em auto;max-width:960px;color:#222}\
 h1{font-size:1.6em}h2{margin-top:2em;border-bottom:2px solid #ccc}h3{margin-top:1.4em}\
 table{border-collapse:collapse;margin:0.6em 0;font-size:0.9em}th,td{border:1px solid #ccc;padding:2px 6px;text-align:right}\
 th{background:#f2f2f2}td.text,th.text{text-align:left}.note{color:#555;font-size:0.9em}\

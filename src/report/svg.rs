@@ -147,7 +147,10 @@ impl Plot {
         if x1 - x0 < 1e-9 {
             x1 = x0 + 1.0;
         }
-        let pad = ((y1 - y0) * 0.05).max(1e-6);
+        // A flat curve still gets an axis of distinct marks: at least 1 % of its value.
+        let pad = ((y1 - y0) * 0.05)
+            .max(0.01 * y0.abs().max(y1.abs()))
+            .max(1e-6);
         Some(([x0, x1], [y0 - pad, y1 + pad]))
     }
 

@@ -1,0 +1,170 @@
+//! `skater report --season`: a season's trends from the table `skater batch` wrote: per
+//! athlete, the straights in date order with speed, stroke figures and fitted constants,
+//! and their trends as plots.
+
+use super::svg::{Plot, Series, escape};
+use crate::batch::SeasonRow;
+use std::collections::BTreeMap;
+use std::fmt::Write;
+use std::path::Path;
+
+const COLOURS: [&str; 6] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#444444",
+];
+
+/// What a trend plot shows: the column, its words and unit.
+const TRENDS: [(&str, &str, &str); 6] = [
+    ("mean_speed", "mean speed", "m/s"),
+    ("stroke_rate", "stroke rate", "strokes/min"),
+    ("push_off_angle", "push-off angle", "°"),
+    ("work_per_stroke", "work per stroke", "J"),
+    ("k1", "air friction k1", "N s²/m²"),
+    ("mu", "ice friction μ", "-"),
+];
+
+/// The season page of `rows` (read from `source`).
+pub fn season_html(rows: &[SeasonRow], source: &Path) -> String {
+    let name = source.file_name().map_or_else(
+        || source.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    let mut page = String::new();
+    let _ = write!(
+        page,
+        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{}</style></head><body><h1>{}</h1>",
+        escape(&format!("skater season: {name}")),
+        super::STYLE,
+        escape(&format!("Season: {name}"))
+    );
+    let straights: Vec<&SeasonRow> = rows
+        .iter()
+        .filter(|r| r.get("straight").and_then(|c| c.number()).is_some())
+        .collect();
+    let failed = rows.len() - straights.len();
+    let _ = write!(
+        page,
+        "<p>{} straights from {}{}.</p>",
+        straights.len(),
+        escape(&source.display().to_string()),
+        match failed {
+            0 => String::new(),
+            1 => "; 1 file could not be read (its error is in the table)".into(),
+            n => format!("; {n} files could not be read (their errors are in the table)"),
+        }
+    );
+    let mut athletes: BTreeMap<String, Vec<&SeasonRow>> = BTreeMap::new();
+    for r in straights {
+        let athlete = r.get("athlete").map_or("", |c| c.text());
+        athletes
+            .entry(if athlete.is_empty() {
+                "(not named)".into()
+            } else {
+                athlete.into()
+            })
+            .or_default()
+            .push(r);
+    }
+    for (athlete, mut rows) in athletes {
+        let key = |r: &&SeasonRow| {
+            let text = |k: &str| r.get(k).map_or(String::new(), |c| c.text().to_owned());
+            (
+                text("date"),
+                text("file"),
+                r.get("straight").and_then(|c| c.number()).unwrap_or(0.0) as i64,
+            )
+        };
+        rows.sort_by_key(key);
+        let _ = write!(
+            page,
+            "<section class=\"athlete\"><h2>{}</h2>",
+            escape(&athlete)
+        );
+        table(&mut page, &rows);
+        for (column, words, unit) in TRENDS {
+            page.push_str(&trend(&rows, column, words, unit).svg());
+        }
+        page.push_str("</section>");
+    }
+    page.push_str("<footer>");
+    let _ = write!(
+        page,
+        "Written by {} {} from {}.",
+        env!("CARGO_PKG_NAME"),
+        env!("CARGO_PKG_VERSION"),
+        escape(&name)
+    );
+    page.push_str("</footer></body></html>\n");
+    page
+}
+
+fn table(page: &mut String, rows: &[&SeasonRow]) {
+    page.push_str("<table class=\"season\"><tr><th>#</th><th class=\"text\">date</th><th class=\"text\">file</th><th>straight</th>");
+    for (_, words, unit) in TRENDS {
+        let _ = write!(page, "<th>{} [{}]</th>", escape(words), escape(unit));
+    }
+    page.push_str("</tr>");
+    for (i, r) in rows.iter().enumerate() {
+        let text = |k: &str| escape(r.get(k).map_or("", |c| c.text()));
+        let _ = write!(
+            page,
+            "<tr class=\"row\"><td>{}</td><td class=\"text\">{}</td><td class=\"text\">{}</td><td>{}</td>",
+            i + 1,
+            text("date"),
+            text("file"),
+            r.get("straight")
+                .and_then(|c| c.number())
+                .map_or("–".into(), |n| format!("{n:.0}"))
+        );
+        for (column, _, _) in TRENDS {
+            let cell = r.get(column).and_then(|c| c.number());
+            let digits = if column == "mu" {
+                4
+            } else if column == "k1" {
+                3
+            } else {
+                2
+            };
+            let _ = write!(
+                page,
+                "<td>{}</td>",
+                cell.map_or("–".into(), |x| format!("{x:.digits$}"))
+            );
+        }
+        page.push_str("</tr>");
+    }
+    page.push_str("</table>");
+}
+
+/// One column over the season's straights in date order (x: the straight's place in it),
+/// with the fitted constants' intervals as a band.
+fn trend(rows: &[&SeasonRow], column: &str, words: &str, unit: &str) -> Plot {
+    let value = |r: &SeasonRow, k: &str| r.get(k).and_then(|c| c.number());
+    let points: Vec<(f64, Option<f64>)> = (rows.iter().enumerate())
+        .map(|(i, r)| ((i + 1) as f64, value(r, column)))
+        .collect();
+    let band: Vec<(f64, f64, f64)> = (rows.iter().enumerate())
+        .filter_map(|(i, r)| {
+            Some((
+                (i + 1) as f64,
+                value(r, &format!("{column}_lo"))?,
+                value(r, &format!("{column}_hi"))?,
+            ))
+        })
+        .collect();
+    Plot {
+        title: format!("{words} over the season"),
+        x_label: "straight, in date order".into(),
+        y_label: format!("{words} [{unit}]"),
+        series: vec![Series {
+            name: if band.is_empty() {
+                words.into()
+            } else {
+                format!("{words} with its 95 % interval")
+            },
+            color: COLOURS[0],
+            points,
+            dashed: false,
+            band,
+        }],
+    }
+}
