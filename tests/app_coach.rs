@@ -599,3 +599,39 @@ fn the_second_straights_curves_follow_a_change_of_the_model() {
         "B's curve mean {after} W against its run's {b_mean} W"
     );
 }
+
+#[test]
+fn file_report_writes_the_straights_page_beside_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let copy = common::sample_copy(dir.path());
+    let mut h = harness(Session::open(std::path::Path::new(&copy)).unwrap());
+    h.get_by_label("File").click();
+    h.run();
+    h.get_by_label("Report of this straight (HTML)").click();
+    let stem = std::path::Path::new(&copy)
+        .file_stem()
+        .unwrap()
+        .to_string_lossy()
+        .into_owned();
+    let page = dir.path().join(format!("{stem}-straight-1-report.html"));
+    for _ in 0..600 {
+        // A running job keeps repainting: steps, not runs to a settled frame.
+        h.step();
+        if h.state()
+            .message()
+            .is_some_and(|m| m.text.contains("report saved"))
+        {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(
+        h.state()
+            .message()
+            .is_some_and(|m| m.text.contains("report saved")),
+        "{:?}",
+        h.state().message()
+    );
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(html.contains("Straight 1 (") && html.contains("<tr class=\"stroke\">"));
+}

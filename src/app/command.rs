@@ -25,13 +25,14 @@ pub enum Command {
     Open,
     Screenshot,
     ExportGif,
+    Report,
     Help,
 }
 
 impl Command {
     /// Every command, those with Shift before their plain twins (so that Shift + Right is
     /// taken before Right).
-    pub const ALL: [Command; 18] = [
+    pub const ALL: [Command; 19] = [
         Command::PlayPause,
         Command::PreviousStroke,
         Command::NextStroke,
@@ -49,6 +50,7 @@ impl Command {
         Command::Open,
         Command::Screenshot,
         Command::ExportGif,
+        Command::Report,
         Command::Help,
     ];
 
@@ -72,6 +74,7 @@ impl Command {
             Command::Open => "Open...",
             Command::Screenshot => "Screenshot",
             Command::ExportGif => "Export loop as GIF",
+            Command::Report => "Report of this straight (HTML)",
             Command::Help => "Help",
         }
     }
@@ -96,7 +99,7 @@ impl Command {
             Command::SaveBookmarks => key(Modifiers::COMMAND, Key::S),
             Command::Open => key(Modifiers::COMMAND, Key::O),
             Command::Screenshot => key(Modifiers::COMMAND, Key::P),
-            Command::ExportGif => None,
+            Command::ExportGif | Command::Report => None,
             Command::Help => key(Modifiers::NONE, Key::F1),
         }
     }
@@ -197,6 +200,9 @@ impl Viewer {
         match command {
             Command::SaveBookmarks => self.session.path.is_some(),
             Command::ExportGif => self.jobs.gif.is_none(),
+            Command::Report => {
+                self.jobs.report.is_none() && !self.session.replay.straights.is_empty()
+            }
             _ => true,
         }
     }
@@ -248,6 +254,7 @@ impl Viewer {
             Command::Open => self.open_dialog(),
             Command::Screenshot => self.request_screenshot(ctx),
             Command::ExportGif => self.export_gif(),
+            Command::Report => self.export_report(),
             Command::Help => self.help = !self.help,
         }
     }

@@ -7,6 +7,7 @@ use super::timeline::Timeline;
 use crate::render::{Offscreen, export};
 use crate::scene::Scene;
 use crate::scene::camera::SmoothCamera;
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::thread::JoinHandle;
@@ -95,6 +96,7 @@ pub fn finished<T: Send + 'static>(slot: &mut Option<Job<T>>) -> Option<Job<T>> 
 #[derive(Default)]
 pub struct Jobs {
     pub gif: Option<Job<String>>,
+    pub report: Option<Job<String>>,
     pub fit: Option<Job<crate::fit::session::RecordingFit>>,
     #[cfg(feature = "rerun")]
     pub rerun: Option<Job<String>>,
@@ -103,7 +105,7 @@ pub struct Jobs {
 impl Jobs {
     /// Whether any job is running (frames keep coming to show its progress).
     pub fn busy(&self) -> bool {
-        let busy = self.gif.is_some() || self.fit.is_some();
+        let busy = self.gif.is_some() || self.fit.is_some() || self.report.is_some();
         #[cfg(feature = "rerun")]
         let busy = busy || self.rerun.is_some();
         busy
@@ -114,6 +116,9 @@ impl Viewer {
     /// Reports the jobs that have ended.
     pub(super) fn poll_jobs(&mut self) {
         if let Some(job) = finished(&mut self.jobs.gif) {
+            self.report_job(job);
+        }
+        if let Some(job) = finished(&mut self.jobs.report) {
             self.report_job(job);
         }
         #[cfg(feature = "rerun")]
@@ -173,6 +178,36 @@ impl Viewer {
             }
             export::save_gif(frames, GIF_FPS, &path).map_err(|e| e.to_string())?;
             Ok(format!("GIF saved to {}", path.display()))
+        }));
+    }
+
+    /// Writes the HTML report of the current straight (`skater report --straight`) beside
+    /// the recording, off the UI thread: `<recording>-straight-<n>-report.html`.
+    pub(super) fn export_report(&mut self) {
+        if self.jobs.report.is_some() || self.session.replay.straights.is_empty() {
+            return;
+        }
+        let replay = self.session.replay.clone();
+        let k = self.straight.min(replay.straights.len() - 1);
+        let source = (self.session.path.clone()).unwrap_or_else(|| PathBuf::from("session"));
+        let stem = source
+            .file_stem()
+            .map_or("session".into(), |s| s.to_string_lossy().into_owned());
+        let path = self.folder().join(format!(
+            "{stem}-straight-{}-report.html",
+            crate::numbering::number(k)
+        ));
+        self.jobs.report = Some(Job::spawn("the report", move |_| {
+            let mut offscreen = Offscreen::new(600, 375).map_err(|e| e.to_string())?;
+            let view = crate::scene::ViewOptions::default();
+            let mut picture = |t: f64| {
+                let frame = offscreen.render(&Scene::build(&replay, t, &view)).ok()?;
+                export::png_bytes(&frame).ok()
+            };
+            let page = crate::report::html(&replay, &source, Some(k), &mut picture);
+            crate::files::write_atomic(&path, |w| w.write_all(page.as_bytes()))
+                .map_err(|e| e.to_string())?;
+            Ok(format!("report saved to {}", path.display()))
         }));
     }
 

@@ -79,6 +79,11 @@ impl Viewer {
             Command::ExportGif,
             Some("the loop range, else the current straight"),
         );
+        self.command_button(
+            ui,
+            Command::Report,
+            Some("one page to send, beside the recording: strokes, plots, constants, audit, pictures"),
+        );
         #[cfg(feature = "rerun")]
         self.rerun_menu(ui);
     }
