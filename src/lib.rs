@@ -13,6 +13,7 @@ pub mod model;
 pub mod model_input;
 pub mod numbering;
 pub mod numeric;
+pub mod optimize;
 pub mod provenance;
 pub mod recording;
 #[cfg(feature = "render")]

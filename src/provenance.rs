@@ -232,6 +232,30 @@ pub const SUMMARY_UNITS: Units = &[
     ("transition_loss", "J"),
 ];
 
+/// The units of `skater-optimum/1`.
+pub const OPTIMUM_UNITS: Units = &[
+    ("mass", "kg"),
+    ("k1", "N s²/m²"),
+    ("leg_max", "m"),
+    ("power_mean", "W"),
+    ("power_peak", "W"),
+    ("stroke_time", "s"),
+    ("mean_speed", "m/s"),
+    ("mean_power", "W"),
+    ("peak_power", "W"),
+    ("push_off_angle", "rad"),
+    ("push_off_angle_deg", "deg"),
+    ("height", "m"),
+    ("start_speed", "m/s"),
+    ("theta", "rad"),
+    ("v_start", "m"),
+    ("leg_reach", "m"),
+    ("least_vertical_force", "N"),
+    ("speed_drift", "-"),
+    ("amplitude", "-"),
+    ("push", "-"),
+];
+
 /// The units of `skater-fit/1` besides its fitted constants' (`Constant::unit`, which the
 /// report adds).
 pub const FIT_UNITS: Units = &[

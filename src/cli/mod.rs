@@ -14,6 +14,7 @@ mod body;
 mod com;
 mod fit;
 mod import;
+mod optimize;
 mod paths;
 mod recording;
 #[cfg(feature = "render")]
@@ -61,6 +62,7 @@ enum Command {
     Com(com::ComArgs),
     Report(report::ReportArgs),
     Batch(batch::BatchArgs),
+    Optimize(optimize::OptimizeArgs),
     Video(video::VideoArgs),
     #[cfg(feature = "render")]
     Render(render::RenderArgs),
@@ -143,6 +145,7 @@ pub fn main() -> ExitCode {
         Command::Com(args) => checked(args, com::com),
         Command::Report(args) => checked(args, report::report),
         Command::Batch(args) => checked(args, batch::batch),
+        Command::Optimize(args) => checked(args, optimize::optimize_command),
         Command::Video(args) => checked(args, video::video),
         #[cfg(feature = "render")]
         Command::Render(args) => checked(args, render::render),

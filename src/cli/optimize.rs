@@ -1,0 +1,174 @@
+//! `skater optimize`: the fastest steady straight within an athlete's limits (thesis 7.2.3).
+
+use super::Failure;
+use anyhow::{Context, anyhow};
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use skater::files::write_atomic;
+use skater::optimize::{Athlete, Objective, Optimum, optimize};
+use std::path::PathBuf;
+
+/// The fastest technique (or the cheapest at a speed) within an athlete's limits.
+#[derive(Args)]
+pub struct OptimizeArgs {
+    /// The athlete (`skater-athlete/1` JSON: mass, alpha, k1, mu, leg_max, power_mean,
+    /// power_peak, optional stroke_time bounds).
+    #[arg(long)]
+    athlete: PathBuf,
+    /// The technique as a stroke plan (`skater-stroke-plan/1`) that `skater simulate` runs.
+    #[arg(long)]
+    out: PathBuf,
+    /// The optimum's figures (`skater-optimum/1` JSON).
+    #[arg(long)]
+    summary: PathBuf,
+    #[arg(long, value_enum, default_value = "max-speed")]
+    objective: ObjectiveArg,
+    /// With `--objective min-power`: the mean speed to hold [m/s].
+    #[arg(long)]
+    speed: Option<f64>,
+    /// Strokes in the plan (at least 6).
+    #[arg(long, default_value_t = 6)]
+    strokes: usize,
+    /// Starts of the solver, run in parallel.
+    #[arg(long, default_value_t = 8)]
+    starts: usize,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ObjectiveArg {
+    MaxSpeed,
+    MinPower,
+}
+
+impl super::paths::Files for OptimizeArgs {
+    fn inputs(&self) -> Vec<&std::path::Path> {
+        vec![self.athlete.as_path()]
+    }
+
+    fn outputs(&self) -> Vec<&std::path::Path> {
+        vec![self.out.as_path(), self.summary.as_path()]
+    }
+}
+
+/// The `skater-optimum/1` summary.
+#[derive(serde::Serialize)]
+struct Summary<'a> {
+    format: &'static str,
+    objective: Objective,
+    athlete: &'a Athlete,
+    mean_speed: f64,
+    mean_power: f64,
+    peak_power: f64,
+    stroke_time: f64,
+    push_off_angle: f64,
+    push_off_angle_deg: f64,
+    height: f64,
+    active_constraints: &'a [String],
+    optimum: &'a Optimum,
+}
+
+pub fn optimize_command(args: OptimizeArgs) -> Result<(), Failure> {
+    let text = std::fs::read_to_string(&args.athlete)
+        .with_context(|| format!("cannot read {}", args.athlete.display()))
+        .map_err(Failure::input)?;
+    let athlete = Athlete::parse(&text)
+        .map_err(|e| Failure::input(anyhow!("{}: {e}", args.athlete.display())))?;
+    if !(6..=40).contains(&args.strokes) || !(1..=64).contains(&args.starts) {
+        return Err(Failure::input(anyhow!(
+            "--strokes: 6–40 and --starts: 1–64, got {} and {}",
+            args.strokes,
+            args.starts
+        )));
+    }
+    let objective = match (args.objective, args.speed) {
+        (ObjectiveArg::MaxSpeed, None) => Objective::MaxSpeed,
+        (ObjectiveArg::MinPower, Some(v)) if v.is_finite() && (4.0..=18.0).contains(&v) => {
+            Objective::MinPower(v)
+        }
+        (ObjectiveArg::MinPower, _) => {
+            return Err(Failure::input(anyhow!(
+                "--objective min-power needs --speed V in 4–18 m/s"
+            )));
+        }
+        (ObjectiveArg::MaxSpeed, Some(_)) => {
+            return Err(Failure::input(anyhow!(
+                "--speed goes with --objective min-power"
+            )));
+        }
+    };
+    let progress = ProgressBar::new(args.starts as u64);
+    progress.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} starts, {elapsed}")
+            .expect("valid template"),
+    );
+    let found = optimize(&athlete, objective, args.strokes, args.starts, &|| {
+        progress.inc(1)
+    });
+    progress.finish_and_clear();
+    let Some(optimum) = found else {
+        return Err(Failure::input(anyhow!(
+            "no start found a steady straight within the athlete's limits (leg_max {} m, power_mean {} W, power_peak {} W){}",
+            athlete.leg_max,
+            athlete.power_mean,
+            athlete.power_peak,
+            match objective {
+                Objective::MinPower(v) => format!(" at {v} m/s"),
+                Objective::MaxSpeed => String::new(),
+            }
+        )));
+    };
+    let plan = optimum.knobs.plan(&athlete, args.strokes);
+    let e = &optimum.evaluation;
+    let summary = Summary {
+        format: "skater-optimum/1",
+        objective,
+        athlete: &athlete,
+        mean_speed: e.mean_speed,
+        mean_power: e.mean_power,
+        peak_power: e.peak_power,
+        stroke_time: optimum.knobs.stroke_time,
+        push_off_angle: optimum.knobs.theta,
+        push_off_angle_deg: optimum.knobs.theta.to_degrees(),
+        height: optimum.knobs.height,
+        active_constraints: &optimum.active,
+        optimum: &optimum,
+    };
+    let written = skater::provenance::Written::new(
+        &summary,
+        &args.athlete,
+        skater::provenance::OPTIMUM_UNITS,
+    );
+    let json = written.to_json().map_err(Failure::other)?;
+    write_atomic(&args.out, |w| writeln!(w, "{}", plan.to_json()))
+        .with_context(|| format!("cannot write {}", args.out.display()))
+        .map_err(Failure::other)?;
+    write_atomic(&args.summary, |w| writeln!(w, "{json}"))
+        .with_context(|| format!("cannot write {}", args.summary.display()))
+        .map_err(Failure::other)?;
+    say!(
+        "the fastest steady straight found: {:.2} m/s ({:.1} km/h), strokes of {:.2} s, push-off angle {:.1}°, B {:.2} m above the ice; mean leg power {:.0} W (of {:.0}), peak {:.0} W (of {:.0}), the leg reaching {:.2} m (of {:.2})",
+        e.mean_speed,
+        e.mean_speed * 3.6,
+        optimum.knobs.stroke_time,
+        optimum.knobs.theta.to_degrees(),
+        optimum.knobs.height,
+        e.mean_power,
+        athlete.power_mean,
+        e.peak_power,
+        athlete.power_peak,
+        e.leg_reach,
+        athlete.leg_max
+    );
+    say!(
+        "  limits reached: {}; {} model runs over {} starts ({} within the limits)",
+        if optimum.active.is_empty() {
+            "none".to_owned()
+        } else {
+            optimum.active.join(", ")
+        },
+        optimum.evaluations,
+        optimum.starts.len(),
+        optimum.starts.iter().filter(|s| s.feasible).count()
+    );
+    Ok(())
+}

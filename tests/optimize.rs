@@ -1,0 +1,108 @@
+//! `skater optimize`: the fastest steady straight within an athlete's limits (thesis
+//! 7.2.3). The plan it writes runs, keeps every limit, and more mean power buys speed.
+
+mod common;
+
+use common::{skater, stderr};
+use skater::model::{StrokePlan, simulate};
+use skater::optimize::{Athlete, Evaluation, Objective, optimize};
+
+fn athlete(power_mean: f64) -> Athlete {
+    Athlete::parse(&format!(
+        r#"{{"format": "skater-athlete/1", "mass": 77, "leg_max": 1.05, "power_mean": {power_mean}, "power_peak": 1200}}"#
+    ))
+    .unwrap()
+}
+
+#[test]
+fn the_optimum_runs_keeps_every_limit_and_more_mean_power_is_faster() {
+    let mut speeds = Vec::new();
+    for power in [200.0, 300.0] {
+        let a = athlete(power);
+        let optimum = optimize(&a, Objective::MaxSpeed, 6, 4, &|| {}).expect("an optimum");
+        // The plan as written, run again by the model: every limit holds.
+        let plan = optimum.knobs.plan(&a, 6);
+        let e = Evaluation::of(&plan).expect("the plan runs");
+        assert!(e.leg_reach <= a.leg_max + 1e-3, "{e:?}");
+        assert!(e.peak_power <= a.power_peak * 1.001, "{e:?}");
+        assert!(e.mean_power <= a.power_mean * 1.002, "{e:?}");
+        assert!(e.least_vertical_force >= -1.0, "{e:?}");
+        assert!(e.speed_drift.abs() <= 0.0101, "steady: {e:?}");
+        assert!(
+            optimum.active.iter().any(|c| c == "mean power"),
+            "the mean power limits the speed: {:?}",
+            optimum.margins
+        );
+        eprintln!("{power} W: {:.3} m/s, {:?}", e.mean_speed, optimum.knobs);
+        speeds.push(e.mean_speed);
+    }
+    assert!(
+        speeds[1] > speeds[0] + 0.1,
+        "more mean power, faster: {speeds:?}"
+    );
+}
+
+#[test]
+fn at_a_lower_speed_the_least_power_is_below_the_athletes_mean() {
+    let a = athlete(250.0);
+    let fastest = optimize(&a, Objective::MaxSpeed, 6, 4, &|| {}).expect("an optimum");
+    let slower = 0.95 * fastest.evaluation.mean_speed;
+    let cheapest = optimize(&a, Objective::MinPower(slower), 6, 4, &|| {}).expect("a technique");
+    let e = cheapest.evaluation;
+    assert!((e.mean_speed / slower - 1.0).abs() <= 0.0051, "{e:?}");
+    assert!(e.mean_power < 0.95 * a.power_mean, "{e:?}");
+}
+
+#[test]
+fn the_command_writes_a_plan_simulate_runs_and_a_summary_and_refuses_a_bad_athlete() {
+    let dir = tempfile::tempdir().unwrap();
+    let athlete = dir.path().join("a.json");
+    std::fs::write(
+        &athlete,
+        r#"{"format": "skater-athlete/1", "mass": 70, "leg_max": 1.0, "power_mean": 230, "power_peak": 1000, "stroke_time": [0.9, 1.6]}"#,
+    )
+    .unwrap();
+    let (plan, summary) = (dir.path().join("plan.json"), dir.path().join("s.json"));
+    let out = skater(&[
+        "optimize",
+        "--athlete",
+        athlete.to_str().unwrap(),
+        "--out",
+        plan.to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+        "--starts",
+        "3",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let plan: StrokePlan = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    assert!(plan.strokes.len() >= 6);
+    let t = plan.strokes[0].duration;
+    assert!(
+        (0.9..=1.6).contains(&t),
+        "within the stroke-time bounds: {t}"
+    );
+    simulate(&plan).expect("simulate runs the plan");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert_eq!(s["format"], "skater-optimum/1");
+    assert!(s["mean_speed"].as_f64().unwrap() > 5.0);
+    assert_eq!(s["units"]["mean_power"], "W");
+    assert!(s["program"]["name"].is_string() && s["input"]["file"].is_string());
+    // A bad athlete: one line, exit 2, nothing written.
+    std::fs::write(&athlete, r#"{"format": "skater-athlete/1", "mass": 70, "leg_max": 3.0, "power_mean": 230, "power_peak": 1000}"#).unwrap();
+    let other = dir.path().join("other.json");
+    let out = skater(&[
+        "optimize",
+        "--athlete",
+        athlete.to_str().unwrap(),
+        "--out",
+        other.to_str().unwrap(),
+        "--summary",
+        dir.path().join("s2.json").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("leg_max"), "{}", stderr(&out));
+    assert_eq!(stderr(&out).trim().lines().count(), 1);
+    assert!(!other.exists());
+}
