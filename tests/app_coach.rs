@@ -635,3 +635,23 @@ fn file_report_writes_the_straights_page_beside_the_recording() {
     let html = std::fs::read_to_string(&page).unwrap();
     assert!(html.contains("Straight 1 (") && html.contains("<tr class=\"stroke\">"));
 }
+
+#[test]
+fn between_straights_the_view_and_the_plots_say_nothing_is_measured() {
+    let mut h = bundled();
+    let (end, next) = {
+        let s = &h.state().session().replay.straights;
+        (s[0].t1, s[1].t0)
+    };
+    h.state_mut().timeline_mut().seek(0.5 * (end + next));
+    h.run();
+    let plots = h.query_all_by_label("curve: not measured here").count();
+    assert_eq!(
+        plots, 3,
+        "speed, force and lean say it (the power is the model's)"
+    );
+    // Back on the straight the words go.
+    h.state_mut().timeline_mut().seek(end - 1.0);
+    h.run();
+    assert_eq!(h.query_all_by_label("curve: not measured here").count(), 0);
+}

@@ -79,6 +79,21 @@ struct PlotSpec {
     unit: &'static str,
     decimals: usize,
     curves: Vec<Curve>,
+    /// Whether the plot has a measured quantity (the power is the model's alone), and how
+    /// many measured points it got.
+    measured: Option<usize>,
+}
+
+impl PlotSpec {
+    /// What the plot says over its curves where nothing is measured: at the cursor (a
+    /// curve of the track, between the straights) or anywhere (the recording lacks it).
+    fn not_measured(&self, in_straight: bool) -> Option<&'static str> {
+        match self.measured {
+            Some(0) => Some("not measured in this recording"),
+            Some(_) if !in_straight => Some("curve: not measured here"),
+            _ => None,
+        }
+    }
 }
 
 pub(crate) use crate::numeric::axis_step;
@@ -103,6 +118,8 @@ impl PlotsPanel {
     ) -> Option<f64> {
         let straight = session.replay.straights.get(k);
         let (t0, t1) = straight.map_or((t - LAST_SECONDS, t), |s| (s.t0, s.t1));
+        // With straights, a cursor outside this one is on a curve; a live feed has none.
+        let in_straight = straight.is_none_or(|s| t >= s.t0 && t <= s.t1);
         let mut specs = plot_specs(session, k, t, units);
         add_second(&mut specs, second, units);
         let height = ((ui.available_height() - 8.0) / specs.len() as f32 - 8.0).max(80.0);
@@ -156,6 +173,18 @@ impl PlotsPanel {
                     }
                 });
             let plot_rect = response.response.rect;
+            if let Some(words) = spec.not_measured(in_straight) {
+                // A label over the plot's middle, in its own layer: the layout of the plots
+                // stays as it is, and screen readers (and kittests) read it.
+                egui::Area::new(egui::Id::unique(("not measured", spec.id)))
+                    .fixed_pos(plot_rect.center())
+                    .pivot(egui::Align2::CENTER_CENTER)
+                    .interactable(false)
+                    .order(egui::Order::Foreground)
+                    .show(ui.ctx(), |ui| {
+                        ui.label(egui::RichText::new(words).size(14.0).weak());
+                    });
+            }
             if let Some(pos) = response.response.hover_pos() {
                 self.hover = Some(response.transform.value_from_position(pos).x);
             }
@@ -259,6 +288,8 @@ fn plot_specs(session: &mut Session, k: usize, t: f64, units: Units) -> Vec<Plot
         curves.extend(measured);
         curves
     };
+    let measured = |curves: &[Curve]| curves.iter().map(|c| c.points.len()).sum::<usize>();
+    let (n_speed, n_force, n_lean) = (speed_measured.len(), measured(&force), measured(&lean));
     let mut power = with_model("leg power P_h", &|s| s.p_h, Vec::new());
     let friction = with_model("friction loss P_w", &|s| s.p_w, Vec::new());
     for mut c in friction {
@@ -278,6 +309,7 @@ fn plot_specs(session: &mut Session, k: usize, t: f64, units: Units) -> Vec<Plot
                 &speed,
                 vec![Curve::new(sensor, LEFT, speed_measured)],
             ),
+            measured: Some(n_speed),
         },
         PlotSpec {
             id: "normal force",
@@ -285,6 +317,7 @@ fn plot_specs(session: &mut Session, k: usize, t: f64, units: Units) -> Vec<Plot
             unit: "N",
             decimals: 0,
             curves: with_model("model", &|s| s.f_n, force),
+            measured: Some(n_force),
         },
         PlotSpec {
             id: "lean",
@@ -292,6 +325,7 @@ fn plot_specs(session: &mut Session, k: usize, t: f64, units: Units) -> Vec<Plot
             unit: "°",
             decimals: 1,
             curves: with_model("model", &|s| s.lean_deg, lean),
+            measured: Some(n_lean),
         },
         PlotSpec {
             id: "power",
@@ -299,6 +333,7 @@ fn plot_specs(session: &mut Session, k: usize, t: f64, units: Units) -> Vec<Plot
             unit: "W",
             decimals: 0,
             curves: power,
+            measured: None,
         },
     ]
 }
