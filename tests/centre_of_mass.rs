@@ -126,6 +126,16 @@ fn with_field_sensors_the_lean_sensors_bias_limits_the_estimate_across_the_strai
         after[1] < before[1],
         "along the straight better than the marker"
     );
+    // The error across is what the estimate says a lean bias does: its sensitivity to 1°
+    // times the sensor's 3–6° bias.
+    let per_degree = found.lean_sensitivity[0];
+    eprintln!("a lean 1° off moves the estimate {per_degree:.4} m across");
+    assert!(per_degree > 0.005, "{per_degree}");
+    assert!(
+        after[0] < 7.0 * per_degree + 0.01,
+        "{after:?} against {per_degree} m/°"
+    );
+    assert!(found.track.method.contains_key("lean_1deg_moves_m"));
 }
 
 #[test]

@@ -55,7 +55,9 @@ impl<'a> SkateStreams<'a> {
     /// ice friction `μ` times the vertical load against the blade's heading (thesis
     /// (1.5.17), with the measured load). `n_out` is the blade's outward normal of
     /// docs/model.md (left of the heading for the left skate, right for the right).
-    pub(super) fn force_at(&self, t: f64, mu: f64) -> Result<[f64; 3], Missing> {
+    /// `lean_offset` [°] is added to the measured lean (the estimate's sensitivity to a
+    /// lean sensor's bias).
+    pub(super) fn force_at(&self, t: f64, mu: f64, lean_offset: f64) -> Result<[f64; 3], Missing> {
         let [f_n, f_lat] = self
             .force
             .interpolate(t, FORCE_BRIDGE)
@@ -80,7 +82,7 @@ impl<'a> SkateStreams<'a> {
             Side::Left => [-h[1], h[0]],
             Side::Right => [h[1], -h[0]],
         };
-        let (sin, cos) = lean_deg.to_radians().sin_cos();
+        let (sin, cos) = (lean_deg + lean_offset).to_radians().sin_cos();
         let vertical = f_n * cos + f_lat * sin;
         let across = -f_n * sin + f_lat * cos;
         let along = -mu * vertical.max(0.0);

@@ -38,6 +38,9 @@ pub struct Settings {
     pub k1: f64,
     /// Ice friction coefficient μ (thesis (1.5.17)).
     pub mu: f64,
+    /// Added to both skates' measured lean [°]: 0, but for the estimate's sensitivity to a
+    /// lean sensor's bias.
+    pub lean_offset: f64,
 }
 
 impl Default for Settings {
@@ -48,6 +51,7 @@ impl Default for Settings {
             dt: 0.01,
             k1: p.k1,
             mu: p.mu,
+            lean_offset: 0.0,
         }
     }
 }
@@ -87,11 +91,48 @@ pub struct Estimate {
     /// Body samples within the straights that got no estimate (no force, lean or heading
     /// there, or a stretch too short to fit).
     pub without_estimate: usize,
+    /// How far the estimate moves (RMS, x, y, z) when both lean sensors read 1° more [m]:
+    /// a lean sensor's bias is locked to the strokes and no marker can correct it, so this
+    /// times the sensor's bias is the estimate's error from it.
+    pub lean_sensitivity: [f64; 3],
 }
 
 /// Estimates the centre of mass over every straight of `rec` from its body stream, both
-/// force skates, both skates' lean and 3D tracks.
+/// force skates, both skates' lean and 3D tracks, and how much a lean bias of 1° moves it.
 pub fn estimate(rec: &Recording, settings: &Settings) -> Result<Estimate, CentreOfMassError> {
+    let mut found = estimate_once(rec, settings)?;
+    let shifted = Settings {
+        lean_offset: settings.lean_offset + 1.0,
+        ..*settings
+    };
+    if let Ok(other) = estimate_once(rec, &shifted) {
+        found.lean_sensitivity = rms_difference(&found.track.positions, &other.track.positions);
+    }
+    let (body_id, _) = rec
+        .position(crate::recording::Location::Body)
+        .expect("an estimate has a body track");
+    found.track.method = method(rec, body_id.path(), settings, &found);
+    Ok(found)
+}
+
+/// RMS per axis of `a − b` over the times both have.
+fn rms_difference(a: &Track<3>, b: &Track<3>) -> [f64; 3] {
+    let mut sum = [0.0; 3];
+    let mut n = 0.0;
+    let mut j = 0;
+    for (t, p) in a.t.iter().zip(&a.v) {
+        while j < b.t.len() && b.t[j] < *t {
+            j += 1;
+        }
+        if j < b.t.len() && b.t[j] == *t {
+            (0..3).for_each(|k| sum[k] += (p[k] - b.v[j][k]).powi(2));
+            n += 1.0;
+        }
+    }
+    sum.map(|s| if n > 0.0 { (s / n).sqrt() } else { 0.0 })
+}
+
+fn estimate_once(rec: &Recording, settings: &Settings) -> Result<Estimate, CentreOfMassError> {
     let lacks = |text: String| CentreOfMassError::Lacks(text);
     let (body_id, marker) = (rec.position(crate::recording::Location::Body)).ok_or_else(|| {
         lacks("the recording has no 3D body track (motion capture or iGPS)".into())
@@ -114,6 +155,7 @@ pub fn estimate(rec: &Recording, settings: &Settings) -> Result<Estimate, Centre
         skipped: Vec::new(),
         force_bridged: 0.0,
         without_estimate: 0,
+        lean_sensitivity: [0.0; 3],
     };
     for (t0, t1) in spans {
         let inside = marker.window(t0, t1 + 1e-9);
@@ -149,7 +191,7 @@ pub fn estimate(rec: &Recording, settings: &Settings) -> Result<Estimate, Centre
             reasons.join("; ")
         )));
     }
-    out.track.method = method(rec, body_id.path(), settings, &out);
+    let _ = body_id;
     Ok(out)
 }
 
@@ -171,6 +213,13 @@ fn method(
         ("mass", rec.meta.params().mass.to_string()),
         ("force_bridged_s", format!("{:.3}", estimate.force_bridged)),
         ("without_estimate", estimate.without_estimate.to_string()),
+        (
+            "lean_1deg_moves_m",
+            format!(
+                "{:.4} {:.4} {:.4}",
+                estimate.lean_sensitivity[0], estimate.lean_sensitivity[1], estimate.lean_sensitivity[2]
+            ),
+        ),
         ("straights", estimate.straights.len().to_string()),
         ("unit", "m".to_owned()),
     ]
@@ -255,7 +304,7 @@ impl Straight<'_> {
                 let mut total = drag;
                 for skate in self.skates {
                     let f = skate
-                        .force_at(t, self.settings.mu)
+                        .force_at(t, self.settings.mu, self.settings.lean_offset)
                         .map_err(|_: Missing| ())?;
                     (0..3).for_each(|a| total[a] += f[a]);
                 }

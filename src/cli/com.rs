@@ -98,6 +98,15 @@ fn describe(rec: &Recording, found: &Estimate) {
     for (t0, t1, reason) in &found.skipped {
         say!("  {t0:.2}–{t1:.2} s: no estimate ({reason})");
     }
+    let s = found.lean_sensitivity;
+    say!(
+        "  a lean 1° off moves it by {:.1} / {:.1} / {:.1} cm (RMS, across / along / up): an Xsens lean (3–6° bias) moves it {:.0}–{:.0} cm across, no better than the marker's swing where that is smaller; trust it across the straight only with the lean from the skates' markers",
+        100.0 * s[0],
+        100.0 * s[1],
+        100.0 * s[2],
+        300.0 * s[0],
+        600.0 * s[0]
+    );
     let body = rec.positions(Location::Body).map_or(0, |b| b.len());
     say!(
         "  {} of {body} body samples estimated; {} within the straights without (no force, lean or heading there); force bridged over {:.2} s",
