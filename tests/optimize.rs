@@ -106,3 +106,48 @@ fn the_command_writes_a_plan_simulate_runs_and_a_summary_and_refuses_a_bad_athle
     assert_eq!(stderr(&out).trim().lines().count(), 1);
     assert!(!other.exists());
 }
+
+#[test]
+fn from_a_measured_straight_the_summary_says_the_gain_at_its_power_and_each_figures_cost() {
+    let dir = tempfile::tempdir().unwrap();
+    let athlete = dir.path().join("a.json");
+    std::fs::write(
+        &athlete,
+        r#"{"format": "skater-athlete/1", "mass": 70, "leg_max": 1.05, "power_mean": 500, "power_peak": 1200}"#,
+    )
+    .unwrap();
+    let summary = dir.path().join("s.json");
+    let out = skater(&[
+        "optimize",
+        "--athlete",
+        athlete.to_str().unwrap(),
+        "--out",
+        dir.path().join("p.json").to_str().unwrap(),
+        "--summary",
+        summary.to_str().unwrap(),
+        "--from",
+        common::sample().to_str().unwrap(),
+        "--straight",
+        "2",
+        "--starts",
+        "2",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let from = &s["from"];
+    assert_eq!(from["straight"], 2);
+    let measured_power = from["measured"]["mean_power"].as_f64().unwrap();
+    // At the measured straight's power, not the athlete file's 500 W; its mass, 77 kg.
+    assert!(
+        (s["mean_power"].as_f64().unwrap() - measured_power).abs() < 0.01 * measured_power + 1.0
+    );
+    assert_eq!(s["athlete"]["mass"].as_f64(), Some(77.0));
+    assert!(
+        from["gain"].as_f64().unwrap() > -0.05,
+        "the optimum is no slower: {}",
+        from["gain"]
+    );
+    let changes = from["changes"].as_array().unwrap();
+    assert!(changes.len() >= 2 && changes[0]["knob"].is_string());
+}

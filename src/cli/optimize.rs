@@ -5,6 +5,7 @@ use anyhow::{Context, anyhow};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use skater::files::write_atomic;
+use skater::optimize::feedback::{Change, Measured, measured, one_at_a_time};
 use skater::optimize::{Athlete, Objective, Optimum, optimize};
 use std::path::PathBuf;
 
@@ -32,6 +33,14 @@ pub struct OptimizeArgs {
     /// Starts of the solver, run in parallel.
     #[arg(long, default_value_t = 8)]
     starts: usize,
+    /// A measured straight: the athlete's constants and mass from it (its saved fit, else
+    /// the recording's), its mean leg power as the limit, and the feedback: what the same
+    /// power gains with the optimal technique, each measured figure's cost.
+    #[arg(long, value_name = "RECORDING")]
+    from: Option<PathBuf>,
+    /// With --from: the straight (numbered from 1).
+    #[arg(long, default_value_t = 1, requires = "from")]
+    straight: usize,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -42,7 +51,9 @@ enum ObjectiveArg {
 
 impl super::paths::Files for OptimizeArgs {
     fn inputs(&self) -> Vec<&std::path::Path> {
-        vec![self.athlete.as_path()]
+        std::iter::once(self.athlete.as_path())
+            .chain(self.from.as_deref())
+            .collect()
     }
 
     fn outputs(&self) -> Vec<&std::path::Path> {
@@ -65,14 +76,58 @@ struct Summary<'a> {
     height: f64,
     active_constraints: &'a [String],
     optimum: &'a Optimum,
+    /// With --from: the measured straight and what the optimum changes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    from: Option<From>,
+}
+
+/// The feedback from a measured straight.
+#[derive(serde::Serialize)]
+struct From {
+    file: String,
+    straight: usize,
+    measured: Measured,
+    /// The optimum's mean speed less the measured straight's model speed [m/s].
+    gain: f64,
+    /// Each measured figure in place of the optimum's, largest loss first.
+    changes: Vec<Change>,
+}
+
+/// The athlete with the constants, mass and mean power of straight `number` of `path`.
+fn from_recording(
+    athlete: &mut Athlete,
+    path: &std::path::Path,
+    number: usize,
+) -> Result<(Measured, usize), Failure> {
+    let replay = skater::replay::Replay::new(super::recording::open(path)?);
+    let k = super::straight_index("--straight", number, replay.straights.len())?;
+    let measured = measured(&replay, k)
+        .map_err(|e| Failure::input(anyhow!("{}: straight {number}: {e}", path.display())))?;
+    let s = &replay.straights[k];
+    let params = s
+        .plan
+        .as_ref()
+        .map(|p| p.params)
+        .unwrap_or_else(|_| replay.recording.meta.params());
+    let saved = skater::fit::saved::saved_constants(&replay.recording, s.t0, s.t1);
+    athlete.mass = params.mass;
+    athlete.alpha = saved.get("alpha").copied().unwrap_or(params.alpha);
+    athlete.k1 = saved.get("k1").copied().unwrap_or(params.k1);
+    athlete.mu = saved.get("mu").copied().unwrap_or(params.mu);
+    athlete.power_mean = measured.mean_power.max(10.0);
+    athlete.power_peak = athlete.power_peak.max(athlete.power_mean);
+    Ok((measured, k))
 }
 
 pub fn optimize_command(args: OptimizeArgs) -> Result<(), Failure> {
     let text = std::fs::read_to_string(&args.athlete)
         .with_context(|| format!("cannot read {}", args.athlete.display()))
         .map_err(Failure::input)?;
-    let athlete = Athlete::parse(&text)
+    let mut athlete = Athlete::parse(&text)
         .map_err(|e| Failure::input(anyhow!("{}: {e}", args.athlete.display())))?;
+    let from = (args.from.as_deref())
+        .map(|path| from_recording(&mut athlete, path, args.straight))
+        .transpose()?;
     if !(6..=40).contains(&args.strokes) || !(1..=64).contains(&args.starts) {
         return Err(Failure::input(anyhow!(
             "--strokes: 6–40 and --starts: 1–64, got {} and {}",
@@ -119,6 +174,17 @@ pub fn optimize_command(args: OptimizeArgs) -> Result<(), Failure> {
     };
     let plan = optimum.knobs.plan(&athlete, args.strokes);
     let e = &optimum.evaluation;
+    let feedback = from.map(|(measured, k)| From {
+        file: args
+            .from
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_default(),
+        straight: skater::numbering::number(k),
+        measured,
+        gain: e.mean_speed - measured.mean_speed,
+        changes: one_at_a_time(&optimum.knobs, &measured, &athlete, args.strokes),
+    });
     let summary = Summary {
         format: "skater-optimum/1",
         objective,
@@ -132,6 +198,7 @@ pub fn optimize_command(args: OptimizeArgs) -> Result<(), Failure> {
         height: optimum.knobs.height,
         active_constraints: &optimum.active,
         optimum: &optimum,
+        from: feedback,
     };
     let written = skater::provenance::Written::new(
         &summary,
@@ -159,6 +226,27 @@ pub fn optimize_command(args: OptimizeArgs) -> Result<(), Failure> {
         e.leg_reach,
         athlete.leg_max
     );
+    if let Some(f) = &summary.from {
+        say!(
+            "  from {} straight {}: the model runs it at {:.2} m/s on {:.0} W; the optimum at that power {:+.2} m/s",
+            f.file,
+            f.straight,
+            f.measured.mean_speed,
+            f.measured.mean_power,
+            f.gain
+        );
+        for c in &f.changes {
+            say!(
+                "    with the measured {} {:.3} instead of {:.3}: {:.2} m/s ({:+.2}) on {:.0} W",
+                c.knob,
+                c.measured,
+                c.optimal,
+                c.mean_speed,
+                c.mean_speed - e.mean_speed,
+                c.mean_power
+            );
+        }
+    }
     say!(
         "  limits reached: {}; {} model runs over {} starts ({} within the limits)",
         if optimum.active.is_empty() {

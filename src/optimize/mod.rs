@@ -12,6 +12,7 @@
 //! bounds.
 
 pub mod athlete;
+pub mod feedback;
 mod problem;
 
 pub use athlete::{ATHLETE_FORMAT, Athlete};
