@@ -28,7 +28,7 @@ fn report(c: &mut Criterion) {
                     .ok()?;
                 skater::render::export::png_bytes(&frame).ok()
             };
-            let page = skater::report::html(&replay, &path, None, &mut picture);
+            let page = skater::report::html(&replay, &path, None, None, &mut picture);
             assert!(page.len() < 15_000_000, "{} bytes", page.len());
             page
         })

@@ -188,6 +188,12 @@ impl Viewer {
             return;
         }
         let replay = self.session.replay.clone();
+        // A fit made here (saved or not) is the one the page shows.
+        let fit = self
+            .session
+            .fit
+            .clone()
+            .map(|f| (f, "the fit made in the app"));
         let k = self.straight.min(replay.straights.len() - 1);
         let source = (self.session.path.clone()).unwrap_or_else(|| PathBuf::from("session"));
         let stem = source
@@ -204,7 +210,7 @@ impl Viewer {
                 let frame = offscreen.render(&Scene::build(&replay, t, &view)).ok()?;
                 export::png_bytes(&frame).ok()
             };
-            let page = crate::report::html(&replay, &source, Some(k), &mut picture);
+            let page = crate::report::html(&replay, &source, Some(k), fit, &mut picture);
             crate::files::write_atomic(&path, |w| w.write_all(page.as_bytes()))
                 .map_err(|e| e.to_string())?;
             Ok(format!("report saved to {}", path.display()))

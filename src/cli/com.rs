@@ -3,7 +3,7 @@
 
 use super::Failure;
 use super::recording::open;
-use anyhow::{Context, anyhow};
+use anyhow::anyhow;
 use clap::Args;
 use skater::centre_of_mass::{Estimate, Settings, estimate};
 use skater::recording::store::save;
@@ -40,11 +40,7 @@ pub fn com(args: ComArgs) -> Result<(), Failure> {
             args.harmonics
         )));
     }
-    let _lock = (args.save)
-        .then(|| skater::files::RewriteLock::acquire(&args.recording))
-        .transpose()
-        .with_context(|| format!("cannot lock {}", args.recording.display()))
-        .map_err(Failure::input)?;
+    let _lock = super::recording::rewrite_lock(&args.recording, args.save)?;
     let mut rec = open(&args.recording)?;
     let settings = Settings {
         harmonics: args.harmonics,

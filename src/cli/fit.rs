@@ -252,12 +252,7 @@ pub fn fit_command(args: FitArgs) -> Result<(), Failure> {
         }
         None => None,
     };
-    // Held from reading to writing back: two saves of one file run one after the other.
-    let _lock = (args.save)
-        .then(|| skater::files::RewriteLock::acquire(&args.recording))
-        .transpose()
-        .with_context(|| format!("cannot lock {}", args.recording.display()))
-        .map_err(Failure::input)?;
+    let _lock = super::recording::rewrite_lock(&args.recording, args.save)?;
     let mut rec = open(&args.recording)?;
     // The model runs on `model_rec` (its body point as --body says); what is saved is the
     // recording as read, with the fit added.

@@ -198,6 +198,19 @@ pub fn synth(args: SynthArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The rewrite lock on `path` where `wanted`: held from reading the recording to writing it
+/// back, so that two rewrites of one file run one after the other.
+pub(super) fn rewrite_lock(
+    path: &Path,
+    wanted: bool,
+) -> Result<Option<skater::files::RewriteLock>, Failure> {
+    wanted
+        .then(|| skater::files::RewriteLock::acquire(path))
+        .transpose()
+        .with_context(|| format!("cannot lock {}", path.display()))
+        .map_err(Failure::input)
+}
+
 /// Loads a recording; damage is a warning on stderr.
 pub(super) fn open(path: &Path) -> Result<Recording, Failure> {
     let (rec, warnings) = load(path).map_err(Failure::input)?;

@@ -66,7 +66,7 @@ pub fn report(args: ReportArgs) -> Result<(), Failure> {
         .map(|n| super::straight_index("--straight", n, replay.straights.len()))
         .transpose()?;
     let mut pictures = pictures(&replay, args.no_pictures)?;
-    let page = skater::report::html(&replay, recording, only, &mut *pictures);
+    let page = skater::report::html(&replay, recording, only, None, &mut *pictures);
     write_page(&args, &page)?;
     say!(
         "wrote {} ({} straight{}, {:.1} MB)",

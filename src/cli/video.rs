@@ -2,7 +2,7 @@
 
 use super::Failure;
 use super::recording::open;
-use anyhow::{Context, anyhow};
+use anyhow::anyhow;
 use clap::Args;
 use skater::recording::import::mp4::read_clip;
 use skater::recording::store::save;
@@ -108,9 +108,7 @@ pub fn video(args: VideoArgs) -> Result<(), Failure> {
     let Some(change) = change else {
         return list(&open(&args.recording)?);
     };
-    let _lock = skater::files::RewriteLock::acquire(&args.recording)
-        .with_context(|| format!("cannot lock {}", args.recording.display()))
-        .map_err(Failure::input)?;
+    let _lock = super::recording::rewrite_lock(&args.recording, true)?;
     let mut rec = open(&args.recording)?;
     let missing = |camera: &str, rec: &skater::recording::Recording| {
         let cameras: Vec<&str> = rec.videos.iter().map(|v| v.camera.as_str()).collect();

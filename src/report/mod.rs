@@ -25,29 +25,20 @@ use svg::escape;
 pub type Picture<'a> = dyn FnMut(f64) -> Option<Vec<u8>> + 'a;
 
 /// The report of `replay` (read from `input`), of straight `only` or every straight, with
-/// the 3D view at each take-off from `picture`.
+/// the 3D view at each take-off from `picture`; the constants of `fit` (a fit and what it
+/// is), else of the recording's saved fit, else of a fit made for the report.
 pub fn html(
     replay: &Replay,
     input: &Path,
     only: Option<usize>,
+    fit: Option<(FitReport, &'static str)>,
     picture: &mut Picture<'_>,
 ) -> String {
     let rec = &replay.recording;
-    let file = input.file_name().map_or_else(
-        || input.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    );
-    let mut page = String::new();
-    let _ = write!(
-        page,
-        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{}</style></head><body>",
-        escape(&format!("skater report: {file}")),
-        STYLE
-    );
-    let _ = write!(
-        page,
-        "<h1>{}</h1>",
-        escape(&format!("Training report: {file}"))
+    let file = file_name(input);
+    let mut page = page_start(
+        &format!("skater report: {file}"),
+        &format!("Training report: {file}"),
     );
     sections::header(
         &mut page,
@@ -63,7 +54,7 @@ pub fn html(
     };
     let params = rec.meta.params();
     let audits = audit_straights(rec, &indices, Stance::default(), &params);
-    let fit = fit_of(rec, only);
+    let fit = fit.or_else(|| fit_of(rec, only));
     for (k, audit) in indices.iter().zip(audits) {
         let straight = sections::Straight {
             k: *k,
@@ -72,16 +63,41 @@ pub fn html(
         };
         sections::straight(&mut page, replay, &straight, picture);
     }
-    page.push_str("<footer>");
-    let _ = write!(
-        page,
-        "Written by {} {} from {}. Units SI; angles in degrees. Model: the three-point-mass skater of van der Kruk (2013), as the program's docs/model.md sets out.",
-        env!("CARGO_PKG_NAME"),
-        env!("CARGO_PKG_VERSION"),
-        escape(&file)
+    page_end(
+        &mut page,
+        &format!(
+            "{}. Units SI; angles in degrees. Model: the three-point-mass skater of van der Kruk (2013), as the program's docs/model.md sets out.",
+            escape(&file)
+        ),
     );
-    page.push_str("</footer></body></html>\n");
     page
+}
+
+/// The file name of `path` (its whole path where it has none).
+fn file_name(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// A page's head (its `title`, the styles) and its first heading.
+fn page_start(title: &str, heading: &str) -> String {
+    format!(
+        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{STYLE}</style></head><body><h1>{}</h1>",
+        escape(title),
+        escape(heading)
+    )
+}
+
+/// The footer (`what` the page was made from, already escaped) and the page's end.
+fn page_end(page: &mut String, what: &str) {
+    let _ = writeln!(
+        page,
+        "<footer>Written by {} {} from {what}</footer></body></html>",
+        env!("CARGO_PKG_NAME"),
+        env!("CARGO_PKG_VERSION")
+    );
 }
 
 /// The fit the report shows: the one saved in the recording, else a fit of each reported

@@ -24,17 +24,10 @@ const TRENDS: [(&str, &str, &str); 6] = [
 
 /// The season page of `rows` (read from `source`).
 pub fn season_html(rows: &[SeasonRow], source: &Path) -> String {
-    let name = source.file_name().map_or_else(
-        || source.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    );
-    let mut page = String::new();
-    let _ = write!(
-        page,
-        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{}</style></head><body><h1>{}</h1>",
-        escape(&format!("skater season: {name}")),
-        super::STYLE,
-        escape(&format!("Season: {name}"))
+    let name = super::file_name(source);
+    let mut page = super::page_start(
+        &format!("skater season: {name}"),
+        &format!("Season: {name}"),
     );
     let straights: Vec<&SeasonRow> = rows
         .iter()
@@ -85,15 +78,7 @@ pub fn season_html(rows: &[SeasonRow], source: &Path) -> String {
         }
         page.push_str("</section>");
     }
-    page.push_str("<footer>");
-    let _ = write!(
-        page,
-        "Written by {} {} from {}.",
-        env!("CARGO_PKG_NAME"),
-        env!("CARGO_PKG_VERSION"),
-        escape(&name)
-    );
-    page.push_str("</footer></body></html>\n");
+    super::page_end(&mut page, &format!("{}.", escape(&name)));
     page
 }
 
