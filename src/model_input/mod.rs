@@ -24,9 +24,10 @@ use crate::model::{Params, Side, SimulatedUpperBody, StrokePlan};
 use crate::recording::{Location, Recording, Track};
 use prepared::Prepared;
 use rows::Coordinate;
+use rows::Fitted;
 use samples::StrokeSamples;
 use serde::Serialize;
-use template::{Fitted, map_onto_template, session_fitted};
+use template::{map_onto_template, session_fitted};
 
 /// Where the vertical input `w` comes from.
 #[derive(Clone, Copy, Debug, PartialEq)]

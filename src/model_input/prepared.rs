@@ -1,11 +1,11 @@
 //! A straight prepared for its fit: its strokes cut from the recording with their samples,
 //! and the plan made from their fitted series.
 
+use super::rows::Fitted;
 use super::samples::{Noise, StrokeSamples};
 use super::segmentation::{TIME_TOLERANCE, stroke_starts};
 use super::stroke_plans::{VELOCITY_REACH, local_fit};
 use super::switching::{self, Change, SwitchRule};
-use super::template::Fitted;
 use super::{
     InputError, InputOptions, Segmentation, StraightInput, StrokeFit, body_track, interpolation_gap,
 };

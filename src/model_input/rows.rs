@@ -202,3 +202,12 @@ pub(super) fn fit_with_period(
     s.period = (period != duration).then_some(period);
     (s, (&a * &coef - b).norm_squared())
 }
+/// One coordinate of one stroke as fitted (`template::coordinate`).
+pub(super) struct Fitted {
+    pub(super) series: Series,
+    /// RMS residual of the value rows [m or rad].
+    pub(super) rms: f64,
+    pub(super) harmonics: usize,
+    /// The stroke's own rows were too sparse for the full series: the template filled in.
+    pub(super) pooled: bool,
+}

@@ -4,7 +4,7 @@
 
 use super::InputError;
 use super::prepared::Prepared;
-use super::rows::{Coordinate, Rows, fit_series, harmonics_for};
+use super::rows::{Coordinate, Fitted, Rows, fit_series, harmonics_for};
 use super::samples::{StrokeSamples, too_few};
 use crate::model::Side;
 use crate::model::series::{HARMONICS, Series};
@@ -40,16 +40,6 @@ pub(super) fn coordinate(
         harmonics: h,
         pooled: template.is_some() && own < HARMONICS,
     })
-}
-
-/// One coordinate of one stroke as fitted ([`coordinate`]).
-pub(super) struct Fitted {
-    pub(super) series: Series,
-    /// RMS residual of the value rows [m or rad].
-    pub(super) rms: f64,
-    pub(super) harmonics: usize,
-    /// The stroke's own rows were too sparse for the full series: the template filled in.
-    pub(super) pooled: bool,
 }
 
 /// A coordinate's shape over the straight's strokes of one skate, in stroke-normalised time,
