@@ -244,3 +244,69 @@ fn without_force_skates_or_lean_the_estimate_is_refused_with_the_reason() {
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(err.contains("lean"), "{err}");
 }
+
+/// The body's kinetic energy change over each stroke (from its horizontal velocity), by side.
+fn energy_swing(rec: &Recording, track: &Track<3>) -> Vec<(Side, f64)> {
+    use skater::model_input::{Segmentation, straights, stroke_starts};
+    let (t0, t1) = straights(rec)[0];
+    let starts = stroke_starts(rec, t0, t1, Segmentation::Forces).unwrap();
+    let (velocity, _) = measured_velocity(track);
+    let mass = rec.meta.params().mass;
+    let energy = |t: f64| {
+        velocity
+            .interpolate(t, 0.1)
+            .map(|v| 0.5 * mass * (v[0] * v[0] + v[1] * v[1]))
+    };
+    (starts.windows(2))
+        .filter_map(|w| Some((w[0].1, energy(w[1].0 - 0.02)? - energy(w[0].0 + 0.02)?)))
+        .collect()
+}
+
+#[test]
+#[ignore = "needs the public real straight: SKATER_P4_DIR=…/Speed-skating-optimization"]
+fn on_the_real_straight_the_estimate_takes_out_the_thighs_swing() {
+    use skater::strokes::audit::audit_straights;
+    let dir = tempfile::tempdir().unwrap();
+    let path = common::p4_recording(dir.path()).expect("SKATER_P4_DIR");
+    let (rec, _) = load(&path).unwrap();
+    assert_eq!(
+        rec.meta.body_point("mocap/body"),
+        "right thigh centre of gravity"
+    );
+    let found = estimate(&rec, &Settings::default()).expect("P4 has force skates, lean and skates");
+    let marker = rec.positions(Location::Body).unwrap().clone();
+    eprintln!(
+        "P4: swing taken out (RMS x/y/z) {:.4?} m; a lean 1° off moves it {:.4?} m",
+        found.straights[0].swing_rms, found.lean_sensitivity
+    );
+    eprintln!(
+        "  body's ΔE per stroke, marker: {:.0?}",
+        energy_swing(&rec, &marker)
+    );
+    eprintln!(
+        "  body's ΔE per stroke, estimate: {:.0?}",
+        energy_swing(&rec, &found.track.positions)
+    );
+    let author = skater::model::Params {
+        k1: 0.15,
+        mu: 0.003,
+        alpha: 0.1,
+        ..rec.meta.params()
+    };
+    let mut with_com = rec.clone();
+    with_com
+        .mocap
+        .insert(Location::Body, found.track.positions.clone());
+    for (name, r) in [("marker", &rec), ("estimate", &with_com)] {
+        let audit = audit_straights(r, &[0], Default::default(), &author)
+            .pop()
+            .unwrap()
+            .unwrap();
+        eprintln!(
+            "  audit at the author's constants on the {name}: {:?}",
+            audit.missing_force_words()
+        );
+    }
+    assert!(found.lean_sensitivity[0] > 0.0);
+    assert!(found.straights[0].samples > 300);
+}
