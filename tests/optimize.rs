@@ -5,7 +5,15 @@ mod common;
 
 use common::{skater, stderr};
 use skater::model::{StrokePlan, simulate};
-use skater::optimize::{Athlete, Evaluation, Objective, optimize};
+use skater::optimize::{Athlete, Evaluation, Knobs, Objective, OptimizeOptions, optimize};
+
+fn options() -> OptimizeOptions {
+    OptimizeOptions {
+        strokes: 6,
+        starts: 4,
+        no_switch_gain: false,
+    }
+}
 
 fn athlete(power_mean: f64) -> Athlete {
     Athlete::parse(&format!(
@@ -19,7 +27,7 @@ fn the_optimum_runs_keeps_every_limit_and_more_mean_power_is_faster() {
     let mut speeds = Vec::new();
     for power in [200.0, 300.0] {
         let a = athlete(power);
-        let optimum = optimize(&a, Objective::MaxSpeed, 6, 4, &|| {}).expect("an optimum");
+        let optimum = optimize(&a, Objective::MaxSpeed, &options(), &|| {}).expect("an optimum");
         // The plan as written, run again by the model: every limit holds.
         let plan = optimum.knobs.plan(&a, 6);
         let e = Evaluation::of(&plan).expect("the plan runs");
@@ -28,6 +36,19 @@ fn the_optimum_runs_keeps_every_limit_and_more_mean_power_is_faster() {
         assert!(e.mean_power <= a.power_mean * 1.002, "{e:?}");
         assert!(e.least_vertical_force >= -1.0, "{e:?}");
         assert!(e.speed_drift.abs() <= 0.0101, "steady: {e:?}");
+        // The energy balance closes: legs − friction + stroke changes = ΔE, within 1 %.
+        assert!(e.energy_closing.abs() <= 0.01 * e.leg_work, "{e:?}");
+        // It beats a naive search of the same limits over three of the knobs.
+        let naive = naive_search(&a);
+        eprintln!(
+            "{power} W: the optimum {:.3} m/s against a naive grid's {naive:.3}",
+            e.mean_speed
+        );
+        assert!(
+            e.mean_speed > naive + 0.05,
+            "{} against {naive}",
+            e.mean_speed
+        );
         assert!(
             optimum.active.iter().any(|c| c == "mean power"),
             "the mean power limits the speed: {:?}",
@@ -42,12 +63,48 @@ fn the_optimum_runs_keeps_every_limit_and_more_mean_power_is_faster() {
     );
 }
 
+/// The fastest of a grid over stroke time, push-off angle and push strength (the other
+/// knobs at the recipe's, the start speed from 7 to 12 m/s) that keeps every limit.
+fn naive_search(a: &Athlete) -> f64 {
+    let mut best: f64 = 0.0;
+    for stroke_time in [0.8, 1.1, 1.4] {
+        for theta in [0.08, 0.14, 0.2] {
+            for push in [0.6, 1.0, 1.4] {
+                for start_speed in [7.0, 8.5, 10.0, 11.5] {
+                    let knobs = Knobs {
+                        start_speed,
+                        stroke_time,
+                        theta,
+                        push,
+                        v_start: 0.15,
+                        height: 0.9,
+                        amplitude: 0.07,
+                    };
+                    let Some(e) = Evaluation::of(&knobs.plan(a, 6)) else {
+                        continue;
+                    };
+                    let keeps = e.leg_reach <= a.leg_max
+                        && e.peak_power <= a.power_peak
+                        && e.mean_power <= a.power_mean
+                        && e.least_vertical_force >= 0.0
+                        && e.speed_drift.abs() <= 0.01;
+                    if keeps {
+                        best = best.max(e.mean_speed);
+                    }
+                }
+            }
+        }
+    }
+    best
+}
+
 #[test]
 fn at_a_lower_speed_the_least_power_is_below_the_athletes_mean() {
     let a = athlete(250.0);
-    let fastest = optimize(&a, Objective::MaxSpeed, 6, 4, &|| {}).expect("an optimum");
+    let fastest = optimize(&a, Objective::MaxSpeed, &options(), &|| {}).expect("an optimum");
     let slower = 0.95 * fastest.evaluation.mean_speed;
-    let cheapest = optimize(&a, Objective::MinPower(slower), 6, 4, &|| {}).expect("a technique");
+    let cheapest =
+        optimize(&a, Objective::MinPower(slower), &options(), &|| {}).expect("a technique");
     let e = cheapest.evaluation;
     assert!((e.mean_speed / slower - 1.0).abs() <= 0.0051, "{e:?}");
     assert!(e.mean_power < 0.95 * a.power_mean, "{e:?}");
@@ -82,11 +139,23 @@ fn the_command_writes_a_plan_simulate_runs_and_a_summary_and_refuses_a_bad_athle
         (0.9..=1.6).contains(&t),
         "within the stroke-time bounds: {t}"
     );
-    simulate(&plan).expect("simulate runs the plan");
+    let run = simulate(&plan).expect("simulate runs the plan");
+    // The summary's speed is that of the written plan's own run, within 0.5 %.
+    let (first, last) = (&run.samples[0], run.samples.last().unwrap());
+    let speed = (last.y_b - first.y_b) / (last.t - first.t);
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     assert_eq!(s["format"], "skater-optimum/1");
-    assert!(s["mean_speed"].as_f64().unwrap() > 5.0);
+    let summary_speed = s["mean_speed"].as_f64().unwrap();
+    assert!(
+        (summary_speed / speed - 1.0).abs() < 0.005,
+        "{summary_speed} against {speed}"
+    );
+    assert!(s["speed_over_v_star"].as_f64().unwrap() > 0.0);
+    assert!(
+        s["sensitivity"].as_array().unwrap().len() >= 12,
+        "±10 % of each knob"
+    );
     assert_eq!(s["units"]["mean_power"], "W");
     assert!(s["program"]["name"].is_string() && s["input"]["file"].is_string());
     // A bad athlete: one line, exit 2, nothing written.

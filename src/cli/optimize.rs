@@ -5,8 +5,10 @@ use anyhow::{Context, anyhow};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use skater::files::write_atomic;
-use skater::optimize::feedback::{Change, Measured, measured, one_at_a_time};
-use skater::optimize::{Athlete, Objective, Optimum, optimize};
+use skater::optimize::feedback::{
+    Change, Measured, Sensitivity, measured, one_at_a_time, sensitivity, v_star,
+};
+use skater::optimize::{Athlete, Objective, OptimizeOptions, Optimum, optimize};
 use std::path::PathBuf;
 
 /// The fastest technique (or the cheapest at a speed) within an athlete's limits.
@@ -38,6 +40,10 @@ pub struct OptimizeArgs {
     /// power gains with the optimal technique, each measured figure's cost.
     #[arg(long, value_name = "RECORDING")]
     from: Option<PathBuf>,
+    /// Keep out techniques whose speed leans on energy the stroke changes create (the
+    /// model's projection at a change can add it): the changes' net energy ≤ 0.
+    #[arg(long)]
+    no_switch_gain: bool,
     /// With --from: the straight (numbered from 1).
     #[arg(long, default_value_t = 1, requires = "from")]
     straight: usize,
@@ -75,6 +81,13 @@ struct Summary<'a> {
     push_off_angle_deg: f64,
     height: f64,
     active_constraints: &'a [String],
+    /// `k1 v*³ + μ m g v* = mean power`, and the optimum's speed over it.
+    v_star: f64,
+    speed_over_v_star: f64,
+    /// The stroke changes add energy (the model's projection), on which the speed leans.
+    leans_on_switch_energy: bool,
+    /// Each knob ±10 %, the others kept.
+    sensitivity: Vec<Sensitivity>,
     optimum: &'a Optimum,
     /// With --from: the measured straight and what the optimum changes.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -156,9 +169,12 @@ pub fn optimize_command(args: OptimizeArgs) -> Result<(), Failure> {
         ProgressStyle::with_template("{bar:40} {pos}/{len} starts, {elapsed}")
             .expect("valid template"),
     );
-    let found = optimize(&athlete, objective, args.strokes, args.starts, &|| {
-        progress.inc(1)
-    });
+    let options = OptimizeOptions {
+        strokes: args.strokes,
+        starts: args.starts,
+        no_switch_gain: args.no_switch_gain,
+    };
+    let found = optimize(&athlete, objective, &options, &|| progress.inc(1));
     progress.finish_and_clear();
     let Some(optimum) = found else {
         return Err(Failure::input(anyhow!(
@@ -197,6 +213,10 @@ pub fn optimize_command(args: OptimizeArgs) -> Result<(), Failure> {
         push_off_angle_deg: optimum.knobs.theta.to_degrees(),
         height: optimum.knobs.height,
         active_constraints: &optimum.active,
+        v_star: v_star(&athlete, e.mean_power),
+        speed_over_v_star: e.mean_speed / v_star(&athlete, e.mean_power),
+        leans_on_switch_energy: e.switch_energy > 0.01 * e.leg_work.abs(),
+        sensitivity: sensitivity(&optimum.knobs, &athlete, args.strokes),
         optimum: &optimum,
         from: feedback,
     };
@@ -225,6 +245,22 @@ pub fn optimize_command(args: OptimizeArgs) -> Result<(), Failure> {
         athlete.power_peak,
         e.leg_reach,
         athlete.leg_max
+    );
+    say!(
+        "  energy over the straight: legs {:.0} J, friction {:.0} J, stroke changes {:+.0} J, kinetic and potential {:+.0} J (unexplained {:.1} J, {:.2} % of the legs'); speed {:.2} × v* ({:.2} m/s, where drag and ice take the mean power){}",
+        e.leg_work,
+        e.friction_work,
+        e.switch_energy,
+        e.energy_change,
+        e.energy_closing,
+        100.0 * e.energy_closing.abs() / e.leg_work.abs().max(1e-9),
+        summary.speed_over_v_star,
+        summary.v_star,
+        if summary.leans_on_switch_energy {
+            "; FLAGGED: the speed leans on energy the stroke changes create (--no-switch-gain keeps it out)"
+        } else {
+            ""
+        }
     );
     if let Some(f) = &summary.from {
         say!(

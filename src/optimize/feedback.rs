@@ -110,3 +110,65 @@ pub fn one_at_a_time(
     changes.sort_by(|a, b| a.mean_speed.total_cmp(&b.mean_speed));
     changes
 }
+
+/// The speed at which the drag and the ice friction take exactly `power` [W]:
+/// `k1 v*³ + μ m g v* = power` (Newton's method from above). In this model it is not a bound
+/// (the stroke changes and the swing exchange energy), so an optimum's speed is reported
+/// against it as a ratio.
+pub fn v_star(athlete: &Athlete, power: f64) -> f64 {
+    let p = athlete.params();
+    let f = |v: f64| p.k1 * v.powi(3) + p.mu * p.mass * p.g * v - power;
+    let df = |v: f64| 3.0 * p.k1 * v * v + p.mu * p.mass * p.g;
+    let mut v = (power / p.k1.max(1e-6)).cbrt().max(1.0);
+    for _ in 0..50 {
+        let step = f(v) / df(v);
+        v -= step;
+        if step.abs() < 1e-12 {
+            break;
+        }
+    }
+    v
+}
+
+/// One knob moved by a share of its optimal value, the others kept.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Sensitivity {
+    pub knob: &'static str,
+    /// The move, a share of the optimal value (−0.1, +0.1).
+    pub change: f64,
+    pub mean_speed: f64,
+    pub mean_power: f64,
+}
+
+/// A knob of a technique, to move.
+type KnobField = fn(&mut Knobs) -> &mut f64;
+
+/// Each knob of `optimum` moved by −10 % and +10 %: how flat the optimum is (Allinger & van
+/// den Bogert's many near-equal techniques), speed and power beside each other.
+pub fn sensitivity(optimum: &Knobs, athlete: &Athlete, strokes: usize) -> Vec<Sensitivity> {
+    let knobs: [(&'static str, KnobField); 7] = [
+        ("start speed", |k| &mut k.start_speed),
+        ("stroke time", |k| &mut k.stroke_time),
+        ("push-off angle", |k| &mut k.theta),
+        ("push strength", |k| &mut k.push),
+        ("v at the stroke start", |k| &mut k.v_start),
+        ("height of B", |k| &mut k.height),
+        ("vertical amplitude", |k| &mut k.amplitude),
+    ];
+    let mut out = Vec::new();
+    for (knob, field) in knobs {
+        for change in [-0.1, 0.1] {
+            let mut moved = *optimum;
+            *field(&mut moved) *= 1.0 + change;
+            if let Some(e) = Evaluation::of(&moved.plan(athlete, strokes)) {
+                out.push(Sensitivity {
+                    knob,
+                    change,
+                    mean_speed: e.mean_speed,
+                    mean_power: e.mean_power,
+                });
+            }
+        }
+    }
+    out
+}

@@ -87,7 +87,7 @@ impl Knobs {
 }
 
 /// What one plan does: the figures the objective and the constraints read.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Evaluation {
     /// Distance along the straight over time [m/s].
     pub mean_speed: f64,
@@ -101,6 +101,15 @@ pub struct Evaluation {
     pub least_vertical_force: f64,
     /// The last sample's horizontal speed over the start speed, less 1.
     pub speed_drift: f64,
+    /// The energy balance over the straight (thesis 5.5.3), term by term [J]: the legs' work
+    /// ∫P_h dt, the friction's ∫P_w dt, what the stroke changes add (less their
+    /// transition losses; positive where the model's projection creates energy), the change
+    /// of kinetic and potential energy, and what the first four leave unexplained.
+    pub leg_work: f64,
+    pub friction_work: f64,
+    pub switch_energy: f64,
+    pub energy_change: f64,
+    pub energy_closing: f64,
 }
 
 impl Evaluation {
@@ -119,7 +128,27 @@ impl Evaluation {
                     if max { a.max(b) } else { a.min(b) }
                 })
         };
+        let mut leg_work = 0.0;
+        let mut friction_work = 0.0;
+        for k in 0..run.strokes.len() {
+            let interval: Vec<&crate::model::Sample> = run.stroke_interval(k).collect();
+            let t: Vec<f64> = interval.iter().map(|x| x.t).collect();
+            let power = |f: fn(&crate::model::Sample) -> f64| -> Vec<f64> {
+                interval.iter().map(|x| f(x)).collect()
+            };
+            leg_work += crate::model::summary::simpson(&t, &power(|x| x.p_h));
+            friction_work += crate::model::summary::simpson(&t, &power(|x| x.p_w));
+        }
+        let switch_energy = -(run.strokes.iter())
+            .filter_map(|s| s.transition_loss)
+            .sum::<f64>();
+        let energy_change = (last.ke + last.pe) - (first.ke + first.pe);
         let evaluation = Self {
+            leg_work,
+            friction_work,
+            switch_energy,
+            energy_change,
+            energy_closing: energy_change - (leg_work - friction_work + switch_energy),
             mean_speed: (last.y_b - first.y_b) / duration.max(1e-9),
             mean_power: s.iter().map(|x| x.p_h).sum::<f64>() / n,
             peak_power: fold(&|x| x.p_h, true),
@@ -147,7 +176,12 @@ impl Evaluation {
     }
 
     /// The constraints as `g ≥ 0` each, scaled to comparable sizes, with their names.
-    fn constraints(&self, athlete: &Athlete, objective: Objective) -> Vec<(&'static str, f64)> {
+    fn constraints(
+        &self,
+        athlete: &Athlete,
+        objective: Objective,
+        no_switch_gain: bool,
+    ) -> Vec<(&'static str, f64)> {
         let mut g = vec![
             (
                 "leg reach",
@@ -172,6 +206,12 @@ impl Evaluation {
         ];
         if let Objective::MinPower(v) = objective {
             g.push(("the given speed", 0.005 - (self.mean_speed / v - 1.0).abs()));
+        }
+        if no_switch_gain {
+            g.push((
+                "no energy from the stroke changes",
+                -self.switch_energy / self.leg_work.abs().max(1.0),
+            ));
         }
         g
     }
@@ -201,16 +241,37 @@ pub struct Optimum {
     pub evaluations: usize,
 }
 
-/// The best steady straight of `strokes` strokes for `athlete` by `objective`, from `starts`
-/// starts in parallel (`progress` after each); `None` where no start found a technique that
-/// keeps every limit.
+/// How the optimiser runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OptimizeOptions {
+    /// Strokes in the plan.
+    pub strokes: usize,
+    /// Solver starts, run in parallel.
+    pub starts: usize,
+    /// Keep out techniques whose speed leans on energy the stroke changes create (the
+    /// model's projection at a change can add energy): the switches' net energy ≤ 0.
+    pub no_switch_gain: bool,
+}
+
+impl Default for OptimizeOptions {
+    fn default() -> Self {
+        Self {
+            strokes: 6,
+            starts: 8,
+            no_switch_gain: false,
+        }
+    }
+}
+
+/// The best steady straight for `athlete` by `objective` (`progress` after each start);
+/// `None` where no start found a technique that keeps every limit.
 pub fn optimize(
     athlete: &Athlete,
     objective: Objective,
-    strokes: usize,
-    starts: usize,
+    options: &OptimizeOptions,
     progress: &(dyn Fn() + Sync),
 ) -> Option<Optimum> {
+    let (strokes, starts) = (options.strokes, options.starts);
     let bounds = bounds(athlete);
     let scale = |u: &[f64]| -> [f64; 7] {
         std::array::from_fn(|i| bounds[i].0 + u[i].clamp(0.0, 1.0) * (bounds[i].1 - bounds[i].0))
@@ -227,14 +288,14 @@ pub fn optimize(
     let reports: Vec<(StartReport, Vec<f64>)> = first
         .par_iter()
         .map(|u0| {
-            let report = solve(u0, &evaluate, athlete, objective);
+            let report = solve(u0, &evaluate, athlete, objective, options.no_switch_gain);
             progress();
             report
         })
         .map(|(status, u, value)| {
             let end = Knobs::from_array(scale(&u));
             let feasible = evaluate(&u).is_some_and(|e| {
-                e.constraints(athlete, objective)
+                e.constraints(athlete, objective, options.no_switch_gain)
                     .iter()
                     .all(|(_, g)| *g >= -1e-4)
             });
@@ -259,9 +320,11 @@ pub fn optimize(
         .min_by(|a, b| a.0.objective.total_cmp(&b.0.objective))?;
     let knobs = best.0.end;
     let evaluation = Evaluation::of(&knobs.plan(athlete, strokes))?;
-    let margins: Vec<(String, f64)> = (evaluation.constraints(athlete, objective).into_iter())
-        .map(|(n, g)| (n.to_owned(), g))
-        .collect();
+    let margins: Vec<(String, f64)> = (evaluation
+        .constraints(athlete, objective, options.no_switch_gain)
+        .into_iter())
+    .map(|(n, g)| (n.to_owned(), g))
+    .collect();
     let active = (margins.iter())
         .filter(|(_, g)| *g < 0.01)
         .map(|(n, _)| n.clone())
@@ -296,6 +359,7 @@ fn solve(
     evaluate: &(dyn Fn(&[f64]) -> Option<Evaluation> + Sync),
     athlete: &Athlete,
     objective: Objective,
+    no_switch_gain: bool,
 ) -> (String, Vec<f64>, f64) {
     let cost = |u: &[f64], _: &mut ()| match evaluate(u) {
         Some(e) => match objective {
@@ -306,19 +370,14 @@ fn solve(
     };
     // One closure per constraint: each runs the model again (COBYLA asks for them one by
     // one); a failed run counts as far outside.
-    let names = Evaluation {
-        mean_speed: 1.0,
-        mean_power: 0.0,
-        peak_power: 0.0,
-        leg_reach: 0.0,
-        least_vertical_force: 0.0,
-        speed_drift: 0.0,
-    }
-    .constraints(athlete, objective)
-    .len();
+    let names = Evaluation::default()
+        .constraints(athlete, objective, no_switch_gain)
+        .len();
     let constraint = |k: usize| {
         move |u: &[f64], _: &mut ()| {
-            evaluate(u).map_or(-1.0, |e| e.constraints(athlete, objective)[k].1)
+            evaluate(u).map_or(-1.0, |e| {
+                e.constraints(athlete, objective, no_switch_gain)[k].1
+            })
         }
     };
     let closures: Vec<_> = (0..names).map(constraint).collect();
