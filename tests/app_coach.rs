@@ -655,3 +655,35 @@ fn between_straights_the_view_and_the_plots_say_nothing_is_measured() {
     h.run();
     assert_eq!(h.query_all_by_label("curve: not measured here").count(), 0);
 }
+
+#[test]
+fn optimise_runs_the_fastest_technique_at_the_straights_power_beside_it() {
+    let mut h = bundled();
+    h.get_by_label("View").click();
+    h.run();
+    h.get_by_label("Optimise this straight's technique").click();
+    for _ in 0..1500 {
+        h.step();
+        if h.state()
+            .message()
+            .is_some_and(|m| m.text.contains("the optimum"))
+        {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let message = h
+        .state()
+        .message()
+        .map(|m| m.text.clone())
+        .unwrap_or_default();
+    assert!(message.contains("shown as B"), "{message}");
+    assert!(
+        h.state().side_by_side.active(),
+        "the optimum beside the straight"
+    );
+    let b = h.state().side_by_side.replay(h.state().session());
+    let run = b.straights[0].run.as_ref().expect("the optimum runs");
+    assert!(run.strokes.len() >= 6);
+    h.run();
+}

@@ -97,6 +97,8 @@ pub fn finished<T: Send + 'static>(slot: &mut Option<Job<T>>) -> Option<Job<T>> 
 pub struct Jobs {
     pub gif: Option<Job<String>>,
     pub report: Option<Job<String>>,
+    /// The optimum technique for the straight's athlete, and what it gains, in words.
+    pub optimum: Option<Job<(crate::model::StrokePlan, String)>>,
     pub fit: Option<Job<crate::fit::session::RecordingFit>>,
     #[cfg(feature = "rerun")]
     pub rerun: Option<Job<String>>,
@@ -105,7 +107,10 @@ pub struct Jobs {
 impl Jobs {
     /// Whether any job is running (frames keep coming to show its progress).
     pub fn busy(&self) -> bool {
-        let busy = self.gif.is_some() || self.fit.is_some() || self.report.is_some();
+        let busy = self.gif.is_some()
+            || self.fit.is_some()
+            || self.report.is_some()
+            || self.optimum.is_some();
         #[cfg(feature = "rerun")]
         let busy = busy || self.rerun.is_some();
         busy
@@ -120,6 +125,16 @@ impl Viewer {
         }
         if let Some(job) = finished(&mut self.jobs.report) {
             self.report_job(job);
+        }
+        if let Some(job) = finished(&mut self.jobs.optimum) {
+            match job.join() {
+                Ok((plan, words)) => {
+                    self.side_by_side
+                        .show_replay("the optimum", optimum_replay(plan));
+                    self.info(words);
+                }
+                Err(e) => self.error(format!("the optimiser found nothing: {e}")),
+            }
         }
         #[cfg(feature = "rerun")]
         if let Some(job) = finished(&mut self.jobs.rerun) {
@@ -217,6 +232,53 @@ impl Viewer {
         }));
     }
 
+    /// Finds the fastest steady straight for this straight's athlete at its mean leg power
+    /// (`skater optimize --from`), off the UI thread; the result runs as B beside the
+    /// straight (Compare two straights: the 3D view, the plots, the differences).
+    pub(super) fn optimise_straight(&mut self) {
+        if self.jobs.optimum.is_some() || self.session.replay.straights.is_empty() {
+            return;
+        }
+        let replay = self.session.replay.clone();
+        let k = self.straight.min(replay.straights.len() - 1);
+        self.jobs.optimum = Some(Job::spawn("the optimiser", move |_| {
+            use crate::optimize::{Athlete, Objective, OptimizeOptions, feedback, optimize};
+            let measured = feedback::measured(&replay, k)?;
+            let s = &replay.straights[k];
+            let params =
+                (s.plan.as_ref()).map_or_else(|_| replay.recording.meta.params(), |p| p.params);
+            let athlete = Athlete {
+                format: crate::optimize::ATHLETE_FORMAT.into(),
+                mass: params.mass,
+                alpha: params.alpha,
+                k1: params.k1,
+                mu: params.mu,
+                leg_max: replay.recording.meta.leg(),
+                power_mean: measured.mean_power.max(10.0),
+                // The straight's own peak leaves the technique no room: a sprinter's.
+                power_peak: (3.0 * measured.mean_power).max(1200.0),
+                stroke_time: None,
+            };
+            let options = OptimizeOptions {
+                starts: 4,
+                ..OptimizeOptions::default()
+            };
+            let optimum = optimize(&athlete, Objective::MaxSpeed, &options, &|| {})
+                .ok_or("no steady straight within the athlete's limits")?;
+            let e = optimum.evaluation;
+            let words = format!(
+                "the optimum at this straight's {:.0} W: {:.2} m/s ({:+.2} m/s against its {:.2}), strokes of {:.2} s, push-off angle {:.1}°; shown as B in Compare two straights",
+                measured.mean_power,
+                e.mean_speed,
+                e.mean_speed - measured.mean_speed,
+                measured.mean_speed,
+                optimum.knobs.stroke_time,
+                optimum.knobs.theta.to_degrees()
+            );
+            Ok((optimum.knobs.plan(&athlete, options.strokes), words))
+        }));
+    }
+
     /// Logs the session and its current model runs to Rerun off the UI thread.
     #[cfg(feature = "rerun")]
     pub(super) fn send_to_rerun(&mut self, sink: crate::rerun::export::Sink) {
@@ -238,6 +300,23 @@ impl Viewer {
             ))
         }));
     }
+}
+
+/// A replay of `plan` alone: one straight with its strokes, no measurement.
+fn optimum_replay(plan: crate::model::StrokePlan) -> crate::replay::Replay {
+    use crate::recording::{Event, Recording};
+    let t0 = plan.strokes.first().map_or(0.0, |s| s.t0);
+    let t1 = plan.strokes.last().map_or(t0, |s| s.t1());
+    let mut rec = Recording::default();
+    rec.meta.mass = plan.params.mass;
+    rec.events.push(Event::Straight { t: t0, t1 });
+    rec.events
+        .extend(plan.strokes.iter().map(|s| Event::Stroke {
+            t: s.t0,
+            side: s.side,
+        }));
+    rec.plans.push(plan);
+    crate::replay::Replay::new(rec)
 }
 
 /// The name of an export of straight `k` at the timeline's loop or cursor (see

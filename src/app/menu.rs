@@ -115,6 +115,20 @@ impl Viewer {
             .on_hover_text("the straight's strokes measured beside the model, sortable; their curves over 0–100 % of each stroke");
         ui.checkbox(&mut self.side_by_side.open, "Compare two straights")
             .on_hover_text("another straight of this or another recording beside this one: in the 3D view, the plots and a table of differences");
+        let optimising = self.jobs.optimum.is_some();
+        let label = if optimising {
+            "Optimising..."
+        } else {
+            "Optimise this straight's technique"
+        };
+        if ui
+            .add_enabled(!optimising, egui::Button::new(label))
+            .on_hover_text("the fastest steady straight for this athlete at this straight's mean leg power (skater optimize --from), shown beside it as B")
+            .clicked()
+        {
+            ui.close();
+            self.optimise_straight();
+        }
         ui.separator();
         let k = self.straight;
         let present = Present::of(

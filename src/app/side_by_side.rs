@@ -134,6 +134,19 @@ impl SideBySide {
         Ok(())
     }
 
+    /// Takes B from a replay made here (the optimiser's technique), named `label`.
+    pub fn show_replay(&mut self, label: &str, replay: Replay) {
+        self.source = Source::Other {
+            path: PathBuf::from(label),
+            replay: Box::new(replay),
+            kinematics: None,
+        };
+        self.straight = 0;
+        self.generation += 1;
+        self.open = true;
+        self.shown = true;
+    }
+
     /// Brings B's run up to the session's changes where B is a straight of this recording
     /// (the session re-runs a straight when it is shown), while the window is open.
     pub fn refresh(&self, session: &mut Session) {
