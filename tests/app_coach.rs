@@ -686,4 +686,9 @@ fn optimise_runs_the_fastest_technique_at_the_straights_power_beside_it() {
     let run = b.straights[0].run.as_ref().expect("the optimum runs");
     assert!(run.strokes.len() >= 6);
     h.run();
+    // Compare finds B's strokes (the run is its own, labelled, measurement).
+    assert!(
+        h.query_by_label_contains("B has no").is_none(),
+        "B's strokes are found"
+    );
 }

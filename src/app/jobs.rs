@@ -275,7 +275,12 @@ impl Viewer {
                 optimum.knobs.stroke_time,
                 optimum.knobs.theta.to_degrees()
             );
-            Ok((optimum.knobs.plan(&athlete, options.strokes), words))
+            // As many of its strokes as cover the measured straight's time (a steady
+            // straight keeps its speed over more of them), so that B runs beside A throughout.
+            let duration = s.t1 - s.t0;
+            let strokes =
+                ((duration / optimum.knobs.stroke_time).ceil() as usize).clamp(options.strokes, 60);
+            Ok((optimum.knobs.plan(&athlete, strokes), words))
         }));
     }
 
@@ -309,6 +314,26 @@ fn optimum_replay(plan: crate::model::StrokePlan) -> crate::replay::Replay {
     let t1 = plan.strokes.last().map_or(t0, |s| s.t1());
     let mut rec = Recording::default();
     rec.meta.mass = plan.params.mass;
+    rec.meta.synthetic = true;
+    rec.meta.notes = "the optimiser's technique: the model's own run, not a measurement".into();
+    // The run as its own "measurement" (labelled synthetic above): what Compare reads to
+    // find B's strokes and curves.
+    if let Ok(run) = crate::model::simulate(&plan) {
+        for s in &run.samples {
+            (rec.mocap
+                .entry(crate::recording::Location::Body)
+                .or_default())
+            .push(s.t, [s.x_b, s.y_b, s.z_b]);
+            let skate = crate::recording::Location::skate(s.side);
+            (rec.mocap.entry(skate).or_default()).push(s.t, [s.x_s, s.y_s, s.z_s]);
+            for side in [crate::model::Side::Left, crate::model::Side::Right] {
+                let f_n = if side == s.side { s.f_n } else { 0.0 };
+                (rec.force.entry(side).or_default()).push(s.t, [f_n, 0.0]);
+                let lean = if side == s.side { s.lean_deg } else { 0.0 };
+                (rec.lean.entry(side).or_default()).push(s.t, [lean]);
+            }
+        }
+    }
     rec.events.push(Event::Straight { t: t0, t1 });
     rec.events
         .extend(plan.strokes.iter().map(|s| Event::Stroke {

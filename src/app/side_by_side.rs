@@ -136,10 +136,11 @@ impl SideBySide {
 
     /// Takes B from a replay made here (the optimiser's technique), named `label`.
     pub fn show_replay(&mut self, label: &str, replay: Replay) {
+        let kinematics = Kinematics::measured(&replay.recording).map(Box::new);
         self.source = Source::Other {
             path: PathBuf::from(label),
             replay: Box::new(replay),
-            kinematics: None,
+            kinematics,
         };
         self.straight = 0;
         self.generation += 1;
