@@ -361,6 +361,20 @@ fn solve(
     objective: Objective,
     no_switch_gain: bool,
 ) -> (String, Vec<f64>, f64) {
+    // COBYLA asks for the objective and then each constraint at the same point: the model
+    // runs once per point, its figures kept for the calls that follow.
+    let last: std::cell::RefCell<Option<(Vec<f64>, Option<Evaluation>)>> = Default::default();
+    let evaluate = |u: &[f64]| {
+        if let Some((at, e)) = &*last.borrow()
+            && at.as_slice() == u
+        {
+            return *e;
+        }
+        let e = evaluate(u);
+        *last.borrow_mut() = Some((u.to_vec(), e));
+        e
+    };
+    let evaluate = &evaluate;
     let cost = |u: &[f64], _: &mut ()| match evaluate(u) {
         Some(e) => match objective {
             Objective::MaxSpeed => -e.mean_speed,
@@ -368,8 +382,8 @@ fn solve(
         },
         None => 1e3,
     };
-    // One closure per constraint: each runs the model again (COBYLA asks for them one by
-    // one); a failed run counts as far outside.
+    // One closure per constraint (COBYLA asks for them one by one); a failed run counts as
+    // far outside.
     let names = Evaluation::default()
         .constraints(athlete, objective, no_switch_gain)
         .len();
