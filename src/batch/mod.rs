@@ -11,7 +11,7 @@ pub use parquet::parquet_bytes;
 pub use read::{Cell, SeasonRow, read_season};
 pub use table::{Column, Values, columns, csv};
 
-use crate::centre_of_mass::{BodyChoice, with_body};
+use crate::centre_of_mass::{BodyChoice, into_body};
 use crate::fit::select::Scope;
 use crate::fit::session::{FitRequest, fit_recording};
 use crate::fit::{Constant, report::FitReport};
@@ -96,8 +96,8 @@ pub fn rows_of(path: &Path, options: &BatchOptions) -> Vec<Row> {
         Ok(read) => read,
         Err(e) => return failed(e.to_string(), &[]),
     };
-    let (rec, used) = match with_body(&rec, options.body) {
-        Ok((chosen, used)) => (chosen.into_owned(), used),
+    let (rec, used) = match into_body(rec, options.body) {
+        Ok(chosen) => chosen,
         Err(e) => return failed(e.to_string(), &warnings),
     };
     let replay = Replay::new(rec);

@@ -60,14 +60,20 @@ impl BodyUsed {
             }
         }
     }
+}
 
-    /// `com` or `marker`, as JSON outputs say it.
-    pub fn key(&self) -> &'static str {
-        match self.choice {
-            BodyChoice::CentreOfMass => "com",
-            BodyChoice::Marker => "marker",
-        }
-    }
+/// [`with_body`] taking the recording and giving it back, changed only where the body
+/// stream was replaced (no copy where the marker stays).
+pub fn into_body(
+    rec: Recording,
+    choice: Option<BodyChoice>,
+) -> Result<(Recording, BodyUsed), CentreOfMassError> {
+    let (chosen, used) = with_body(&rec, choice)?;
+    let replaced = match chosen {
+        Cow::Owned(replaced) => Some(replaced),
+        Cow::Borrowed(_) => None,
+    };
+    Ok((replaced.unwrap_or(rec), used))
 }
 
 /// The recording with its body stream as `choice` says (default: the centre-of-mass

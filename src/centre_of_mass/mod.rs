@@ -16,7 +16,7 @@ mod body;
 mod forces;
 mod phase;
 
-pub use body::{BodyChoice, BodyUsed, with_body};
+pub use body::{BodyChoice, BodyUsed, into_body, with_body};
 pub use forces::{FORCE_BRIDGE, HEADING_BRIDGE};
 
 use crate::model::Side;
@@ -100,17 +100,33 @@ pub struct Estimate {
 /// Estimates the centre of mass over every straight of `rec` from its body stream, both
 /// force skates, both skates' lean and 3D tracks, and how much a lean bias of 1° moves it.
 pub fn estimate(rec: &Recording, settings: &Settings) -> Result<Estimate, CentreOfMassError> {
-    let mut found = estimate_once(rec, settings)?;
+    let lacks = |text: String| CentreOfMassError::Lacks(text);
+    let (body_id, marker) = (rec.position(crate::recording::Location::Body)).ok_or_else(|| {
+        lacks("the recording has no 3D body track (motion capture or iGPS)".into())
+    })?;
+    let skates = [Side::Left, Side::Right].map(|side| SkateStreams::of(rec, side));
+    let [Ok(left), Ok(right)] = skates else {
+        let [a, b] = skates;
+        let reason = [a.err(), b.err()].into_iter().flatten().collect::<Vec<_>>();
+        return Err(lacks(reason.join("; ")));
+    };
+    let inputs = Inputs {
+        rec,
+        marker,
+        skates: [left, right],
+        spans: straights(rec),
+    };
+    if inputs.spans.is_empty() {
+        return Err(lacks("the recording has no straight".into()));
+    }
+    let mut found = inputs.estimate(settings)?;
     let shifted = Settings {
         lean_offset: settings.lean_offset + 1.0,
         ..*settings
     };
-    if let Ok(other) = estimate_once(rec, &shifted) {
+    if let Ok(other) = inputs.estimate(&shifted) {
         found.lean_sensitivity = rms_difference(&found.track.positions, &other.track.positions);
     }
-    let (body_id, _) = rec
-        .position(crate::recording::Location::Body)
-        .expect("an estimate has a body track");
     found.track.method = method(rec, body_id.path(), settings, &found);
     Ok(found)
 }
@@ -132,67 +148,63 @@ fn rms_difference(a: &Track<3>, b: &Track<3>) -> [f64; 3] {
     sum.map(|s| if n > 0.0 { (s / n).sqrt() } else { 0.0 })
 }
 
-fn estimate_once(rec: &Recording, settings: &Settings) -> Result<Estimate, CentreOfMassError> {
-    let lacks = |text: String| CentreOfMassError::Lacks(text);
-    let (body_id, marker) = (rec.position(crate::recording::Location::Body)).ok_or_else(|| {
-        lacks("the recording has no 3D body track (motion capture or iGPS)".into())
-    })?;
-    let skates = [Side::Left, Side::Right].map(|side| SkateStreams::of(rec, side));
-    let [Ok(left), Ok(right)] = skates else {
-        let [a, b] = skates;
-        let reason = [a.err(), b.err()].into_iter().flatten().collect::<Vec<_>>();
-        return Err(lacks(reason.join("; ")));
-    };
-    let skates = [left, right];
-    let spans = straights(rec);
-    if spans.is_empty() {
-        return Err(lacks("the recording has no straight".into()));
-    }
-    let params = rec.meta.params();
-    let mut out = Estimate {
-        track: CentreOfMassTrack::default(),
-        straights: Vec::new(),
-        skipped: Vec::new(),
-        force_bridged: 0.0,
-        without_estimate: 0,
-        lean_sensitivity: [0.0; 3],
-    };
-    for (t0, t1) in spans {
-        let inside = marker.window(t0, t1 + 1e-9);
-        let straight = Straight {
-            t0,
-            t1,
-            marker: &inside,
-            skates: &skates,
-            mass: params.mass,
-            gravity: params.g,
-            settings,
+/// What an estimate is made from, gathered once for the estimate and its lean sensitivity.
+struct Inputs<'a> {
+    rec: &'a Recording,
+    marker: &'a Track<3>,
+    skates: [SkateStreams<'a>; 2],
+    spans: Vec<(f64, f64)>,
+}
+
+impl Inputs<'_> {
+    /// The estimate over every straight with `settings`.
+    fn estimate(&self, settings: &Settings) -> Result<Estimate, CentreOfMassError> {
+        let (rec, marker, skates) = (self.rec, self.marker, &self.skates);
+        let params = rec.meta.params();
+        let mut out = Estimate {
+            track: CentreOfMassTrack::default(),
+            straights: Vec::new(),
+            skipped: Vec::new(),
+            force_bridged: 0.0,
+            without_estimate: 0,
+            lean_sensitivity: [0.0; 3],
         };
-        match straight.estimate(rec) {
-            Ok((found, figures)) => {
-                out.without_estimate += inside.len() - found.len();
-                out.track.positions.t.extend(found.t);
-                out.track.positions.v.extend(found.v);
-                out.straights.push(figures);
+        for &(t0, t1) in &self.spans {
+            let inside = marker.window(t0, t1 + 1e-9);
+            let straight = Straight {
+                t0,
+                t1,
+                marker: &inside,
+                skates,
+                mass: params.mass,
+                gravity: params.g,
+                settings,
+            };
+            match straight.estimate(rec) {
+                Ok((found, figures)) => {
+                    out.without_estimate += inside.len() - found.len();
+                    out.track.positions.t.extend(found.t);
+                    out.track.positions.v.extend(found.v);
+                    out.straights.push(figures);
+                }
+                Err(reason) => {
+                    out.without_estimate += inside.len();
+                    out.skipped.push((t0, t1, reason));
+                }
             }
-            Err(reason) => {
-                out.without_estimate += inside.len();
-                out.skipped.push((t0, t1, reason));
-            }
+            out.force_bridged += skates.iter().map(|s| s.bridged(t0, t1)).sum::<f64>();
         }
-        out.force_bridged += skates.iter().map(|s| s.bridged(t0, t1)).sum::<f64>();
+        if out.straights.is_empty() {
+            let reasons: Vec<String> = (out.skipped.iter())
+                .map(|(t0, t1, r)| format!("{t0:.2}–{t1:.2} s: {r}"))
+                .collect();
+            return Err(CentreOfMassError::Lacks(format!(
+                "no straight allows one ({})",
+                reasons.join("; ")
+            )));
+        }
+        Ok(out)
     }
-    if out.straights.is_empty() {
-        let reasons: Vec<String> = (out.skipped.iter())
-            .map(|(t0, t1, r)| format!("{t0:.2}–{t1:.2} s: {r}"))
-            .collect();
-        return Err(lacks(format!(
-            "no straight allows one ({})",
-            reasons.join("; ")
-        )));
-    }
-    let _ = body_id;
-    Ok(out)
 }
 
 /// How the estimate was made, in the words stored with it.

@@ -4,7 +4,7 @@
 use super::Failure;
 use anyhow::anyhow;
 use clap::Args;
-use skater::centre_of_mass::{BodyChoice, BodyUsed, with_body};
+use skater::centre_of_mass::{BodyChoice, BodyUsed, into_body};
 use skater::recording::Recording;
 
 #[derive(Args, Clone, Debug)]
@@ -24,13 +24,9 @@ fn body_choice(text: &str) -> Result<BodyChoice, String> {
 impl BodyArgs {
     /// `rec` with its body stream as asked, and what was used (said on stdout).
     pub fn apply(&self, rec: Recording) -> Result<(Recording, BodyUsed), Failure> {
-        let (chosen, used) =
-            with_body(&rec, self.body).map_err(|e| Failure::input(anyhow!("--body com: {e}")))?;
-        let replaced = match chosen {
-            std::borrow::Cow::Owned(replaced) => Some(replaced),
-            std::borrow::Cow::Borrowed(_) => None,
-        };
+        let (rec, used) =
+            into_body(rec, self.body).map_err(|e| Failure::input(anyhow!("--body com: {e}")))?;
         say!("{}", used.words());
-        Ok((replaced.unwrap_or(rec), used))
+        Ok((rec, used))
     }
 }
