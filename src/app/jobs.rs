@@ -98,7 +98,7 @@ pub struct Jobs {
     pub gif: Option<Job<String>>,
     pub report: Option<Job<String>>,
     /// The optimum technique for the straight's athlete, and what it gains, in words.
-    pub optimum: Option<Job<(crate::model::StrokePlan, String)>>,
+    pub optimum: Option<Job<(crate::replay::Replay, String)>>,
     pub fit: Option<Job<crate::fit::session::RecordingFit>>,
     #[cfg(feature = "rerun")]
     pub rerun: Option<Job<String>>,
@@ -128,9 +128,8 @@ impl Viewer {
         }
         if let Some(job) = finished(&mut self.jobs.optimum) {
             match job.join() {
-                Ok((plan, words)) => {
-                    self.side_by_side
-                        .show_replay("the optimum", optimum_replay(plan));
+                Ok((replay, words)) => {
+                    self.side_by_side.show_replay("the optimum", replay);
                     self.info(words);
                 }
                 Err(e) => self.error(format!("the optimiser found nothing: {e}")),
@@ -243,22 +242,22 @@ impl Viewer {
         let k = self.straight.min(replay.straights.len() - 1);
         self.jobs.optimum = Some(Job::spawn("the optimiser", move |_| {
             use crate::optimize::{Athlete, Objective, OptimizeOptions, feedback, optimize};
-            let measured = feedback::measured(&replay, k)?;
             let s = &replay.straights[k];
-            let params =
-                (s.plan.as_ref()).map_or_else(|_| replay.recording.meta.params(), |p| p.params);
-            let athlete = Athlete {
+            let mut athlete = Athlete {
                 format: crate::optimize::ATHLETE_FORMAT.into(),
-                mass: params.mass,
-                alpha: params.alpha,
-                k1: params.k1,
-                mu: params.mu,
                 leg_max: replay.recording.meta.leg(),
-                power_mean: measured.mean_power.max(10.0),
-                // The straight's own peak leaves the technique no room: a sprinter's.
-                power_peak: (3.0 * measured.mean_power).max(1200.0),
                 stroke_time: None,
+                // Mass, constants and mean power: the straight's (below).
+                mass: 0.0,
+                alpha: 0.0,
+                k1: 0.0,
+                mu: 0.0,
+                power_mean: 0.0,
+                power_peak: 0.0,
             };
+            let measured = feedback::athlete_at(&replay, k, &mut athlete)?;
+            // The straight's own peak leaves the technique no room: a sprinter's.
+            athlete.power_peak = (3.0 * measured.mean_power).max(1200.0);
             let options = OptimizeOptions {
                 starts: 4,
                 ..OptimizeOptions::default()
@@ -280,7 +279,7 @@ impl Viewer {
             let duration = s.t1 - s.t0;
             let strokes =
                 ((duration / optimum.knobs.stroke_time).ceil() as usize).clamp(options.strokes, 60);
-            Ok((optimum.knobs.plan(&athlete, strokes), words))
+            Ok((optimum_replay(optimum.knobs.plan(&athlete, strokes)), words))
         }));
     }
 

@@ -6,7 +6,7 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use skater::files::write_atomic;
 use skater::optimize::feedback::{
-    Change, Measured, Sensitivity, measured, one_at_a_time, sensitivity, v_star,
+    Change, Measured, Sensitivity, athlete_at, one_at_a_time, sensitivity, v_star,
 };
 use skater::optimize::{Athlete, Objective, OptimizeOptions, Optimum, optimize};
 use std::path::PathBuf;
@@ -114,21 +114,8 @@ fn from_recording(
 ) -> Result<(Measured, usize), Failure> {
     let replay = skater::replay::Replay::new(super::recording::open(path)?);
     let k = super::straight_index("--straight", number, replay.straights.len())?;
-    let measured = measured(&replay, k)
+    let measured = athlete_at(&replay, k, athlete)
         .map_err(|e| Failure::input(anyhow!("{}: straight {number}: {e}", path.display())))?;
-    let s = &replay.straights[k];
-    let params = s
-        .plan
-        .as_ref()
-        .map(|p| p.params)
-        .unwrap_or_else(|_| replay.recording.meta.params());
-    let saved = skater::fit::saved::saved_constants(&replay.recording, s.t0, s.t1);
-    athlete.mass = params.mass;
-    athlete.alpha = saved.get("alpha").copied().unwrap_or(params.alpha);
-    athlete.k1 = saved.get("k1").copied().unwrap_or(params.k1);
-    athlete.mu = saved.get("mu").copied().unwrap_or(params.mu);
-    athlete.power_mean = measured.mean_power.max(10.0);
-    athlete.power_peak = athlete.power_peak.max(athlete.power_mean);
     Ok((measured, k))
 }
 

@@ -50,6 +50,24 @@ pub fn measured(replay: &Replay, k: usize) -> Result<Measured, String> {
     })
 }
 
+/// `athlete` at straight `k`: its mass and constants from the straight (the recording's
+/// saved fit over it, else the constants its input runs with) and its model mean leg power
+/// as the limit (the peak raised to it where lower); with the straight's measured technique.
+pub fn athlete_at(replay: &Replay, k: usize, athlete: &mut Athlete) -> Result<Measured, String> {
+    let measured = measured(replay, k)?;
+    let s = &replay.straights[k];
+    let params = (s.plan.as_ref()).map_or_else(|_| replay.recording.meta.params(), |p| p.params);
+    let saved = crate::fit::saved::saved_constants(&replay.recording, s.t0, s.t1);
+    let constant = |name: &str, default: f64| saved.get(name).copied().unwrap_or(default);
+    athlete.mass = params.mass;
+    athlete.alpha = constant("alpha", params.alpha);
+    athlete.k1 = constant("k1", params.k1);
+    athlete.mu = constant("mu", params.mu);
+    athlete.power_mean = measured.mean_power.max(10.0);
+    athlete.power_peak = athlete.power_peak.max(athlete.power_mean);
+    Ok(measured)
+}
+
 /// One of the measured figures put into the optimum technique.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Change {
