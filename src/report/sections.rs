@@ -107,10 +107,10 @@ pub(super) fn laps(page: &mut String, replay: &Replay) {
     }
     page.push_str("<h2>Laps</h2><p class=\"note\">A lap runs from the start of one measured straight to the start of the next; the stroke rate is that of the straight's strokes.</p><table class=\"laps\"><tr><th>lap</th><th>lap time [s]</th><th>split: total [s]</th><th>strokes on the straight</th><th>stroke rate [strokes/min]</th></tr>");
     let mut total = 0.0;
+    let strokes = replay.recording.strokes();
     for (k, pair) in straights.windows(2).enumerate() {
         let lap = pair[1].t0 - pair[0].t0;
         total += lap;
-        let strokes = replay.recording.strokes();
         let on: Vec<f64> = (strokes.iter())
             .filter(|(t, _)| *t >= pair[0].t0 - 1e-6 && *t <= pair[0].t1)
             .map(|(t, _)| *t)
