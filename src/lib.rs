@@ -24,3 +24,4 @@ pub mod report;
 pub mod rerun;
 pub mod scene;
 pub mod strokes;
+pub mod video;

@@ -2,6 +2,8 @@
 //! plan.
 #![allow(dead_code)]
 
+pub mod clip;
+
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

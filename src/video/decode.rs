@@ -1,0 +1,120 @@
+//! H.264 frames of a stored clip decoded to pictures (OpenH264, built from its bundled
+//! source), frame-exact: a frame is decoded from the keyframe before it, continuing from the
+//! decoder's last frame where that is on the way.
+
+use super::cache::FrameCache;
+use super::{Picture, VideoError};
+use crate::recording::video::Video;
+use openh264::decoder::{DecodedYUV, Decoder};
+use openh264::formats::YUVSource;
+
+/// Decodes the frames of one clip by index, with a bounded cache of decoded pictures.
+pub struct ClipDecoder {
+    decoder: Decoder,
+    /// Where the decoder stands: the index of the frame it decoded last.
+    last_decoded: Option<usize>,
+    cache: FrameCache,
+    /// The frames decoded since this decoder was made (for tests and benchmarks).
+    pub decoded: usize,
+}
+
+impl ClipDecoder {
+    /// A decoder whose cache holds at most `cache_bytes` of pictures.
+    pub fn new(cache_bytes: usize) -> Result<Self, VideoError> {
+        Ok(Self {
+            decoder: new_decoder()?,
+            last_decoded: None,
+            cache: FrameCache::new(cache_bytes),
+            decoded: 0,
+        })
+    }
+
+    /// The picture of frame `index` of `video`.
+    pub fn picture(&mut self, video: &Video, index: usize) -> Result<Picture, VideoError> {
+        if index >= video.frames.len() {
+            return Err(VideoError::NoFrame(index, video.frames.len()));
+        }
+        if let Some(picture) = self.cache.get(index) {
+            return Ok(picture);
+        }
+        let keyframe = (0..=index)
+            .rev()
+            .find(|&k| video.frames[k].keyframe)
+            .ok_or(VideoError::NoKeyframe(index))?;
+        // Continue from the decoder's position where it lies between the keyframe and the
+        // frame asked for; otherwise start again at the keyframe.
+        let start = match self.last_decoded {
+            Some(last) if (keyframe..index).contains(&last) => last + 1,
+            _ => {
+                self.decoder = new_decoder()?;
+                keyframe
+            }
+        };
+        let mut picture = None;
+        for k in start..=index {
+            self.last_decoded = None;
+            let decoded = self
+                .decoder
+                .decode(&video.frames[k].data)
+                .map_err(|e| VideoError::Decode(k, e.to_string()))?;
+            self.decoded += 1;
+            let Some(yuv) = decoded else {
+                return Err(VideoError::Decode(k, "the decoder gave no picture".into()));
+            };
+            // Frames on the way are kept only when the cache has room to spare for them:
+            // stepping back through a group of pictures then costs no decoding.
+            if k == index || self.cache.has_room() {
+                let p = to_picture(&yuv);
+                self.cache.put(k, p.clone());
+                picture = Some(p);
+            }
+            self.last_decoded = Some(k);
+        }
+        picture.ok_or(VideoError::NoFrame(index, video.frames.len()))
+    }
+
+    /// The cache's pictures and bytes now (for the app's memory figure).
+    pub fn cached(&self) -> (usize, usize) {
+        self.cache.usage()
+    }
+}
+
+fn new_decoder() -> Result<Decoder, VideoError> {
+    Decoder::new().map_err(|e| VideoError::Decode(0, e.to_string()))
+}
+
+/// A decoded YUV 4:2:0 picture as RGBA (BT.601, as OpenH264's converter).
+fn to_picture(yuv: &DecodedYUV<'_>) -> Picture {
+    let (width, height) = yuv.dimensions();
+    let mut rgba = vec![0u8; width * height * 4];
+    yuv.write_rgba8(&mut rgba);
+    Picture {
+        width: width as u32,
+        height: height as u32,
+        rgba: rgba.into(),
+    }
+}
+
+/// The mean brightness (luma, 0–255) of every frame of `video`, decoded in order.
+pub fn mean_luma(video: &Video) -> Result<Vec<f64>, VideoError> {
+    let mut decoder = new_decoder()?;
+    let mut means = Vec::with_capacity(video.frames.len());
+    for (k, frame) in video.frames.iter().enumerate() {
+        if k == 0 && !frame.keyframe {
+            return Err(VideoError::NoKeyframe(0));
+        }
+        let yuv = decoder
+            .decode(&frame.data)
+            .map_err(|e| VideoError::Decode(k, e.to_string()))?
+            .ok_or_else(|| VideoError::Decode(k, "the decoder gave no picture".into()))?;
+        let (width, height) = yuv.dimensions();
+        let stride = yuv.strides().0;
+        let y = yuv.y();
+        let sum: u64 = (0..height)
+            .filter_map(|row| y.get(row * stride..row * stride + width))
+            .map(|line| line.iter().map(|&v| u64::from(v)).sum::<u64>())
+            .sum();
+        means.push(sum as f64 / (width * height).max(1) as f64);
+    }
+    Ok(means)
+}

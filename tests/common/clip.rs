@@ -1,0 +1,95 @@
+//! Test clips: H.264 frames with their own index drawn in them as a row of black and white
+//! blocks (bit k of the index is block k from the left), encoded by OpenH264's encoder.
+
+use openh264::OpenH264API;
+use openh264::encoder::{Encoder, EncoderConfig, FrameRate, IntraFramePeriod};
+use openh264::formats::YUVBuffer;
+use skater::recording::video::{Video, VideoFrame, is_idr};
+use skater::video::Picture;
+
+/// Bits of the frame index drawn in each frame.
+pub const BITS: usize = 12;
+
+/// The block size of the index's bits [px].
+fn block(width: usize) -> usize {
+    (width / BITS).min(64) & !15
+}
+
+/// A clip of `n` frames at `fps` from `offset` [s], `width`×`height`, a keyframe every `gop`
+/// frames, each frame showing its index (and a moving gradient below it, so that frames
+/// differ beyond the index).
+pub fn numbered_clip(offset: f64, fps: f64, n: usize, size: (usize, usize), gop: u32) -> Video {
+    encode(offset, fps, n, size, gop, |_| 0)
+}
+
+/// A numbered clip of `n` frames at `fps` whose background turns bright (a flash, a light
+/// switched on) from frame `flash` on.
+pub fn flashed_clip(offset: f64, fps: f64, n: usize, size: (usize, usize), flash: usize) -> Video {
+    encode(
+        offset,
+        fps,
+        n,
+        size,
+        30,
+        |k| if k >= flash { 90 } else { 0 },
+    )
+}
+
+fn encode(
+    offset: f64,
+    fps: f64,
+    n: usize,
+    size: (usize, usize),
+    gop: u32,
+    light: impl Fn(usize) -> usize,
+) -> Video {
+    let (width, height) = size;
+    let config = EncoderConfig::new()
+        .max_frame_rate(FrameRate::from_hz(fps as f32))
+        .intra_frame_period(IntraFramePeriod::from_num_frames(gop));
+    let mut encoder =
+        Encoder::with_api_config(OpenH264API::from_source(), config).expect("an encoder");
+    let b = block(width);
+    let mut frames = Vec::with_capacity(n);
+    for k in 0..n {
+        let mut yuv = vec![128u8; width * height * 3 / 2];
+        for y in 0..height {
+            for x in 0..width {
+                yuv[y * width + x] = if y < b && x < BITS * b {
+                    if (k >> (x / b)) & 1 == 1 { 235 } else { 16 }
+                } else {
+                    ((x + 3 * k + y / 2) % 100 + 28 + light(k)) as u8
+                };
+            }
+        }
+        let source = YUVBuffer::from_vec(yuv, width, height);
+        let data = encoder.encode(&source).expect("encodes").to_vec();
+        frames.push(VideoFrame {
+            t: offset + k as f64 / fps,
+            keyframe: is_idr(&data),
+            data,
+        });
+    }
+    Video {
+        camera: "test".into(),
+        format: "h264".into(),
+        offset,
+        sync: "manual".into(),
+        source: "numbered".into(),
+        width: width as u16,
+        height: height as u16,
+        frames,
+    }
+}
+
+/// The index drawn in a decoded frame.
+pub fn frame_number(picture: &Picture) -> usize {
+    let b = block(picture.width as usize);
+    (0..BITS)
+        .filter(|bit| {
+            let (x, y) = (bit * b + b / 2, b / 2);
+            picture.rgba[(y * picture.width as usize + x) * 4] > 128
+        })
+        .map(|bit| 1 << bit)
+        .sum()
+}

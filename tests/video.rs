@@ -1,0 +1,74 @@
+//! Decoding stored clips: every frame asked for, forwards, backwards or at random, is the
+//! frame that was encoded there; the cache stays in its bound; the flash sync finds a known
+//! offset within one frame.
+
+mod common;
+
+use common::clip::{flashed_clip, frame_number, numbered_clip};
+use skater::video::sync::find_flash;
+use skater::video::{ClipDecoder, decode::mean_luma, frame_shown_at};
+
+#[test]
+fn random_seeks_show_exactly_the_frame_at_floor_of_time_since_offset_times_rate() {
+    let (offset, fps) = (2.5, 30.0);
+    let clip = numbered_clip(offset, fps, 300, (320, 240), 30);
+    assert_eq!(clip.frames.iter().filter(|f| f.keyframe).count(), 10);
+    let mut decoder = ClipDecoder::new(16 << 20).unwrap();
+    // A fixed pseudo-random walk over the clip, forwards and backwards.
+    let mut state = 0x2545_f491_u64;
+    for _ in 0..60 {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let t = offset + (state % 9_990) as f64 / 1000.0;
+        let expected = ((t - offset) * fps).floor() as usize;
+        let k = frame_shown_at(&clip, t).expect("inside the clip");
+        assert_eq!(k, expected, "frame index at {t} s");
+        let picture = decoder.picture(&clip, k).unwrap();
+        assert_eq!((picture.width, picture.height), (320, 240));
+        assert_eq!(frame_number(&picture), expected, "picture at {t} s");
+    }
+    let (_, bytes) = decoder.cached();
+    assert!(bytes <= 16 << 20, "{bytes} bytes cached");
+}
+
+#[test]
+fn stepping_back_through_a_group_of_pictures_decodes_it_once() {
+    let clip = numbered_clip(0.0, 25.0, 50, (320, 240), 25);
+    let mut decoder = ClipDecoder::new(64 << 20).unwrap();
+    for k in (0..25).rev() {
+        assert_eq!(frame_number(&decoder.picture(&clip, k).unwrap()), k);
+    }
+    assert_eq!(decoder.decoded, 25, "frames decoded for 25 steps back");
+    // Forward steps continue from the decoder's position.
+    for k in 25..50 {
+        assert_eq!(frame_number(&decoder.picture(&clip, k).unwrap()), k);
+    }
+    assert_eq!(decoder.decoded, 50);
+}
+
+#[test]
+fn a_frame_past_the_clip_or_a_damaged_frame_is_an_error_not_a_panic() {
+    let mut clip = numbered_clip(0.0, 30.0, 10, (160, 128), 30);
+    let mut decoder = ClipDecoder::new(1 << 20).unwrap();
+    assert!(decoder.picture(&clip, 10).is_err());
+    clip.frames[3].data = vec![0, 0, 0, 1, 0x41, 0xff, 0xff];
+    for k in 0..10 {
+        // Whatever OpenH264 makes of the damage, the call returns.
+        let _ = decoder.picture(&clip, k);
+    }
+}
+
+#[test]
+fn the_flash_sync_finds_a_known_offset_within_one_frame() {
+    // The clip's frame 37 is the first with the light on; the event was at 4.0 s.
+    let clip = flashed_clip(0.0, 30.0, 90, (160, 128), 37);
+    let luma = mean_luma(&clip).unwrap();
+    assert_eq!(luma.len(), 90);
+    let flash = find_flash(&luma).unwrap();
+    assert!(flash.is_clear(), "{flash:?}");
+    assert_eq!(flash.frame, 37);
+    let event = 4.0;
+    let offset = event - (clip.frames[flash.frame].t - clip.offset);
+    assert!((offset - (4.0 - 37.0 / 30.0)).abs() < 1.0 / 30.0);
+}
