@@ -33,18 +33,19 @@ fn random_seeks_show_exactly_the_frame_at_floor_of_time_since_offset_times_rate(
 }
 
 #[test]
-fn stepping_back_through_a_group_of_pictures_decodes_it_once() {
+fn stepping_back_through_a_group_of_pictures_decodes_it_a_few_times_not_once_a_step() {
     let clip = numbered_clip(0.0, 25.0, 50, (320, 240), 25);
     let mut decoder = ClipDecoder::new(64 << 20).unwrap();
     for k in (0..25).rev() {
         assert_eq!(frame_number(&decoder.picture(&clip, k).unwrap()), k);
     }
-    assert_eq!(decoder.decoded, 25, "frames decoded for 25 steps back");
+    // 25 + 16 + 7 (the last 8 frames on the way are kept), not a group per step (325).
+    assert_eq!(decoder.decoded, 48, "frames decoded for 25 steps back");
     // Forward steps continue from the decoder's position.
     for k in 25..50 {
         assert_eq!(frame_number(&decoder.picture(&clip, k).unwrap()), k);
     }
-    assert_eq!(decoder.decoded, 50);
+    assert_eq!(decoder.decoded, 73);
 }
 
 #[test]

@@ -78,7 +78,7 @@ mod tests {
         Picture {
             width: 1,
             height: 1,
-            rgba: vec![0; bytes].into(),
+            rgba: std::sync::Arc::new(vec![0; bytes]),
         }
     }
 

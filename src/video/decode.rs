@@ -7,6 +7,13 @@ use super::{Picture, VideoError};
 use crate::recording::video::Video;
 use openh264::decoder::{DecodedYUV, Decoder};
 use openh264::formats::YUVSource;
+use std::sync::Arc;
+
+/// Frames before the one asked for that a decode on the way to it keeps in the cache.
+const KEPT_ON_THE_WAY: usize = 8;
+
+/// Buffers of earlier pictures kept for reuse.
+const SPARE_BUFFERS: usize = 4;
 
 /// Decodes the frames of one clip by index, with a bounded cache of decoded pictures.
 pub struct ClipDecoder {
@@ -14,6 +21,9 @@ pub struct ClipDecoder {
     /// Where the decoder stands: the index of the frame it decoded last.
     last_decoded: Option<usize>,
     cache: FrameCache,
+    /// The buffers of the last pictures made, written again once nobody else holds them:
+    /// a fresh 8 MB buffer per 1080p frame costs more in page faults than the conversion.
+    buffers: Vec<Arc<Vec<u8>>>,
     /// The frames decoded since this decoder was made (for tests and benchmarks).
     pub decoded: usize,
 }
@@ -25,6 +35,7 @@ impl ClipDecoder {
             decoder: new_decoder()?,
             last_decoded: None,
             cache: FrameCache::new(cache_bytes),
+            buffers: Vec::new(),
             decoded: 0,
         })
     }
@@ -59,12 +70,18 @@ impl ClipDecoder {
                 .map_err(|e| VideoError::Decode(k, e.to_string()))?;
             self.decoded += 1;
             let Some(yuv) = decoded else {
-                return Err(VideoError::Decode(k, "the decoder gave no picture".into()));
+                if k == index {
+                    return Err(VideoError::Decode(k, "the decoder gave no picture".into()));
+                }
+                // A frame on the way without a picture of its own (SEI only, say).
+                self.last_decoded = Some(k);
+                continue;
             };
-            // Frames on the way are kept only when the cache has room to spare for them:
-            // stepping back through a group of pictures then costs no decoding.
-            if k == index || self.cache.has_room() {
-                let p = to_picture(&yuv);
+            // The last few frames on the way are kept too, where the cache has room to spare
+            // for them: stepping back through a group of pictures then costs one decoding
+            // every few steps, and a seek converts only a few more pictures than it shows.
+            if k == index || (index - k <= KEPT_ON_THE_WAY && self.cache.has_room()) {
+                let p = to_picture(&mut self.buffers, &yuv);
                 self.cache.put(k, p.clone());
                 picture = Some(p);
             }
@@ -83,15 +100,25 @@ fn new_decoder() -> Result<Decoder, VideoError> {
     Decoder::new().map_err(|e| VideoError::Decode(0, e.to_string()))
 }
 
-/// A decoded YUV 4:2:0 picture as RGBA (BT.601, as OpenH264's converter).
-fn to_picture(yuv: &DecodedYUV<'_>) -> Picture {
+/// A decoded YUV 4:2:0 picture as RGBA (BT.601, OpenH264's converter), into a buffer
+/// of an earlier picture where one is free.
+fn to_picture(buffers: &mut Vec<Arc<Vec<u8>>>, yuv: &DecodedYUV<'_>) -> Picture {
     let (width, height) = yuv.dimensions();
-    let mut rgba = vec![0u8; width * height * 4];
-    yuv.write_rgba8(&mut rgba);
+    let len = width * height * 4;
+    let free = (buffers.iter()).position(|b| b.len() == len && Arc::strong_count(b) == 1);
+    let mut buffer = free
+        .and_then(|k| Arc::try_unwrap(buffers.swap_remove(k)).ok())
+        .unwrap_or_else(|| vec![0u8; len]);
+    yuv.write_rgba8(&mut buffer);
+    let rgba = Arc::new(buffer);
+    buffers.push(rgba.clone());
+    if buffers.len() > SPARE_BUFFERS {
+        buffers.remove(0);
+    }
     Picture {
         width: width as u32,
         height: height as u32,
-        rgba: rgba.into(),
+        rgba,
     }
 }
 

@@ -17,7 +17,8 @@ pub use decode::ClipDecoder;
 pub struct Picture {
     pub width: u32,
     pub height: u32,
-    pub rgba: Arc<[u8]>,
+    /// Shared, so that the cache, the screen and the decoder's buffer reuse hold one copy.
+    pub rgba: Arc<Vec<u8>>,
 }
 
 /// Why a frame could not be shown.

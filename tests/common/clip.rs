@@ -2,7 +2,7 @@
 //! blocks (bit k of the index is block k from the left), encoded by OpenH264's encoder.
 
 use openh264::OpenH264API;
-use openh264::encoder::{Encoder, EncoderConfig, FrameRate, IntraFramePeriod};
+use openh264::encoder::{BitRate, Encoder, EncoderConfig, FrameRate, IntraFramePeriod};
 use openh264::formats::YUVBuffer;
 use skater::recording::video::{Video, VideoFrame, is_idr};
 use skater::video::Picture;
@@ -46,7 +46,10 @@ fn encode(
     let (width, height) = size;
     let config = EncoderConfig::new()
         .max_frame_rate(FrameRate::from_hz(fps as f32))
-        .intra_frame_period(IntraFramePeriod::from_num_frames(gop));
+        .intra_frame_period(IntraFramePeriod::from_num_frames(gop))
+        // Every frame encoded (the rate control would otherwise drop some at 1080p).
+        .skip_frames(false)
+        .bitrate(BitRate::from_bps((width * height * 4) as u32));
     let mut encoder =
         Encoder::with_api_config(OpenH264API::from_source(), config).expect("an encoder");
     let b = block(width);
