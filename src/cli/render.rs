@@ -8,9 +8,11 @@ use indicatif::{ProgressBar, ProgressStyle};
 use skater::files::StagedDir;
 use skater::render::Offscreen;
 use skater::render::export::{save_gif, save_png};
+use skater::render::video::{picture_image, side_by_side};
 use skater::replay::Replay;
 use skater::scene::camera::CameraMode;
 use skater::scene::{Scene, ViewOptions};
+use skater::video::{ClipDecoder, Picture, frame_period, frame_shown_at};
 use std::path::PathBuf;
 
 /// Render a recording off-screen: one frame (--time), a sequence (--frames) or a GIF.
@@ -46,6 +48,74 @@ pub struct RenderArgs {
     /// Also draw the leg force.
     #[arg(long)]
     leg_force: bool,
+    /// The clip of this camera (`skater video --list`): its frame shown at each time, at
+    /// the clip's own resolution, or beside the 3D view with --layout side-by-side.
+    #[arg(long, value_name = "CAMERA")]
+    video: Option<String>,
+    /// With --video: the frame alone, or the frame (scaled to --size's height) left of the
+    /// 3D view.
+    #[arg(long, value_enum, default_value_t = Layout::Video, requires = "video")]
+    layout: Layout,
+}
+
+#[derive(Clone, Copy, PartialEq, clap::ValueEnum)]
+enum Layout {
+    Video,
+    SideBySide,
+}
+
+/// A clip and its decoder, for the frames of a render.
+struct Clip {
+    video: skater::recording::video::Video,
+    decoder: ClipDecoder,
+}
+
+impl Clip {
+    /// The clip of `camera` in the recording, or one line naming the cameras it has.
+    fn of(rec: &skater::recording::Recording, camera: &str) -> Result<Self, Failure> {
+        let video = (rec.videos.iter().find(|v| v.camera == camera)).ok_or_else(|| {
+            let names: Vec<&str> = rec.videos.iter().map(|v| v.camera.as_str()).collect();
+            Failure::input(anyhow!(
+                "--video: no clip of camera `{camera}` (the recording has: {})",
+                if names.is_empty() {
+                    "none".to_owned()
+                } else {
+                    names.join(", ")
+                }
+            ))
+        })?;
+        // A sequence renders in time order: a small cache is enough.
+        let decoder = ClipDecoder::new(64 << 20).map_err(Failure::other)?;
+        Ok(Self {
+            video: video.clone(),
+            decoder,
+        })
+    }
+
+    /// The picture shown at `t`, `None` outside the clip.
+    fn at(&mut self, t: f64) -> Result<Option<Picture>, Failure> {
+        let Some(k) = frame_shown_at(&self.video, t) else {
+            return Ok(None);
+        };
+        self.decoder
+            .picture(&self.video, k)
+            .map(Some)
+            .map_err(|e| Failure::input(anyhow!("--video {}: {e}", self.video.camera)))
+    }
+
+    /// Refuses times outside the clip, for frames of the clip alone.
+    fn check_covers(&self, times: &[f64]) -> Result<(), Failure> {
+        let v = &self.video;
+        let (first, last) = (v.frames[0].t, v.frames[v.frames.len() - 1].t);
+        match times.iter().find(|t| frame_shown_at(v, **t).is_none()) {
+            Some(t) => Err(Failure::input(anyhow!(
+                "--video {}: no frame at {t} s; the clip runs from {first:.3} to {:.3} s (--layout side-by-side shows the 3D view alone there)",
+                v.camera,
+                last + frame_period(v)
+            ))),
+            None => Ok(()),
+        }
+    }
 }
 
 impl super::paths::Files for RenderArgs {
@@ -156,7 +226,18 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
         leg_force: args.leg_force,
         ..ViewOptions::default()
     };
-    let mut offscreen = Offscreen::with_msaa(width, height, args.msaa).map_err(Failure::other)?;
+    let mut clip = (args.video.as_deref())
+        .map(|camera| Clip::of(&replay.recording, camera))
+        .transpose()?;
+    let video_alone = clip.is_some() && args.layout == Layout::Video;
+    if let (Some(clip), true) = (&clip, video_alone) {
+        clip.check_covers(&times)?;
+    }
+    // The frame alone needs no 3D view.
+    let mut offscreen = match video_alone {
+        true => None,
+        false => Some(Offscreen::with_msaa(width, height, args.msaa).map_err(Failure::other)?),
+    };
     let single = args.time.is_some();
     // Frames go into a hidden folder first and move into place when all are written.
     let staged = match (single, &args.out) {
@@ -177,9 +258,25 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
     }
     let mut frames = Vec::new();
     for (k, &t) in times.iter().enumerate() {
-        let frame = offscreen
-            .render(&Scene::build(&replay, t, &view))
-            .map_err(Failure::other)?;
+        let view_frame = match &mut offscreen {
+            Some(o) => Some(
+                o.render(&Scene::build(&replay, t, &view))
+                    .map_err(Failure::other)?,
+            ),
+            None => None,
+        };
+        let frame = match (&mut clip, view_frame) {
+            (Some(clip), Some(view)) => {
+                let size = (u32::from(clip.video.width), u32::from(clip.video.height));
+                side_by_side(clip.at(t)?.as_ref(), size, &view)
+            }
+            (Some(clip), None) => match clip.at(t)? {
+                Some(picture) => picture_image(&picture),
+                None => return Err(Failure::input(anyhow!("--video: no frame at {t} s"))),
+            },
+            (None, Some(view)) => view,
+            (None, None) => return Err(Failure::other(anyhow!("nothing to render"))),
+        };
         if let Some(out) = &args.out {
             let name = format!("frame_{k:05}.png");
             let path = match &staged {
@@ -210,11 +307,26 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
             .map_err(Failure::other)?;
     }
     progress.finish_and_clear();
-    say!(
-        "rendered {} frame(s) of {width}×{height} on {} ({}× MSAA)",
-        times.len(),
-        offscreen.gpu.describe(),
-        offscreen.sample_count()
-    );
+    match (&offscreen, &clip) {
+        (Some(o), _) => say!(
+            "rendered {} frame(s) of {width}×{height} on {} ({}× MSAA){}",
+            times.len(),
+            o.gpu.describe(),
+            o.sample_count(),
+            if clip.is_some() {
+                ", the video frame beside it"
+            } else {
+                ""
+            }
+        ),
+        (None, Some(c)) => say!(
+            "wrote {} frame(s) of camera {} ({}×{})",
+            times.len(),
+            c.video.camera,
+            c.video.width,
+            c.video.height
+        ),
+        (None, None) => {}
+    }
     Ok(())
 }

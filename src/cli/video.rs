@@ -4,8 +4,13 @@ use super::Failure;
 use super::recording::open;
 use anyhow::anyhow;
 use clap::Args;
+use skater::recording::Recording;
 use skater::recording::import::mp4::read_clip;
 use skater::recording::store::save;
+use skater::recording::video::Video;
+use skater::video::decode::mean_luma;
+use skater::video::frame_period;
+use skater::video::sync::{Flash, find_flash};
 use std::path::PathBuf;
 
 /// Add, list, re-sync or remove the video clips of a recording (MP4/MOV with H.264; stored
@@ -25,6 +30,14 @@ pub struct VideoArgs {
     /// clip already stored.
     #[arg(long, allow_negative_numbers = true)]
     offset: Option<String>,
+    /// Set the offset automatically: `flash` puts the clip's first bright frame (a flash,
+    /// a light switched on) at --flash-at. With --add, or with --camera for a stored clip.
+    #[arg(long, value_enum, conflicts_with = "offset")]
+    sync: Option<SyncArg>,
+    /// With --sync flash: the session time of the flash [s] (default: the recording's first
+    /// sample, where a lab's trigger fires its light).
+    #[arg(long, requires = "sync", allow_negative_numbers = true)]
+    flash_at: Option<f64>,
     /// List the clips: camera, frames, rate, size, offset and how it was set.
     #[arg(long)]
     list: bool,
@@ -45,10 +58,22 @@ impl super::paths::Files for VideoArgs {
     }
 }
 
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum SyncArg {
+    Flash,
+}
+
+/// How a clip's offset is set.
+enum Sync {
+    Offset(f64),
+    /// At the flash, which happened at this session time (`None`: the recording's start).
+    Flash(Option<f64>),
+}
+
 /// What the command changes.
 enum Change {
-    Add(PathBuf, String, f64),
-    Offset(String, f64),
+    Add(PathBuf, String, Sync),
+    Resync(String, Sync),
     Remove(String),
 }
 
@@ -74,13 +99,24 @@ fn camera_name(name: &str) -> Result<String, Failure> {
 }
 
 fn change(args: &VideoArgs) -> Result<Option<Change>, Failure> {
+    if let Some(t) = args.flash_at.filter(|t| !t.is_finite()) {
+        return Err(Failure::input(anyhow!("--flash-at: `{t}` is not a time")));
+    }
+    let flash = args.sync.map(|SyncArg::Flash| Sync::Flash(args.flash_at));
     Ok(match (&args.add, &args.remove, &args.offset) {
         (Some(clip), _, offset) => {
             let camera = camera_name(args.camera.as_deref().unwrap_or_default())?;
-            let offset = offset
-                .as_deref()
-                .map_or(Ok(0.0), |o| seconds(o, "--offset"))?;
-            Some(Change::Add(clip.clone(), camera, offset))
+            let sync = match (flash, offset) {
+                (Some(flash), _) => flash,
+                (None, Some(o)) => Sync::Offset(seconds(o, "--offset")?),
+                (None, None) => Sync::Offset(0.0),
+            };
+            Some(Change::Add(clip.clone(), camera, sync))
+        }
+        (None, Some(_), Some(_)) => {
+            return Err(Failure::input(anyhow!(
+                "--remove and --offset: one at a time"
+            )));
         }
         (None, Some(camera), None) => Some(Change::Remove(camera.clone())),
         (None, None, Some(spec)) => {
@@ -89,18 +125,58 @@ fn change(args: &VideoArgs) -> Result<Option<Change>, Failure> {
                     "--offset without --add: CAMERA=SECONDS, got `{spec}`"
                 ))
             })?;
-            Some(Change::Offset(
-                camera.trim().to_owned(),
-                seconds(s, "--offset")?,
-            ))
+            let offset = Sync::Offset(seconds(s, "--offset")?);
+            Some(Change::Resync(camera.trim().to_owned(), offset))
         }
-        (None, Some(_), Some(_)) => {
-            return Err(Failure::input(anyhow!(
-                "--remove and --offset: one at a time"
-            )));
-        }
-        (None, None, None) => None,
+        (None, None, None) => match (flash, &args.camera) {
+            (Some(flash), Some(camera)) => Some(Change::Resync(camera.clone(), flash)),
+            (Some(_), None) => {
+                return Err(Failure::input(anyhow!(
+                    "--sync without --add: name the stored clip with --camera"
+                )));
+            }
+            (None, _) => None,
+        },
     })
+}
+
+/// Sets the clip's offset as `sync` says, and refuses an offset that puts none of its frames
+/// inside the recording.
+fn apply_sync(rec: &Recording, video: &mut Video, sync: &Sync) -> Result<(), Failure> {
+    let (first, last) = rec.time_range().unwrap_or((0.0, 0.0));
+    match sync {
+        Sync::Offset(offset) => {
+            video.set_offset(*offset);
+            video.sync = "manual".into();
+        }
+        Sync::Flash(at) => {
+            let luma = mean_luma(video)
+                .map_err(|e| Failure::input(anyhow!("camera {}: {e}", video.camera)))?;
+            let flash = find_flash(&luma).filter(Flash::is_clear).ok_or_else(|| {
+                Failure::input(anyhow!(
+                    "camera {}: no clear flash in the clip ({}); give --offset instead",
+                    video.camera,
+                    find_flash(&luma).map_or("it never brightens".into(), |f| f
+                        .words(frame_period(video)))
+                ))
+            })?;
+            let at = at.unwrap_or(first);
+            let since_start = video.frames[flash.frame].t - video.offset;
+            video.set_offset(at - since_start);
+            video.sync = format!("flash at {at} s: {}", flash.words(frame_period(video)));
+        }
+    }
+    let inside = (video.frames.iter()).any(|f| (first..=last).contains(&f.t));
+    if !inside {
+        return Err(Failure::input(anyhow!(
+            "camera {}: at offset {} s none of its frames ({:.3}–{:.3} s) lies inside the recording ({first:.3}–{last:.3} s)",
+            video.camera,
+            video.offset,
+            video.frames.first().map_or(0.0, |f| f.t),
+            video.frames.last().map_or(0.0, |f| f.t)
+        )));
+    }
+    Ok(())
 }
 
 pub fn video(args: VideoArgs) -> Result<(), Failure> {
@@ -122,31 +198,38 @@ pub fn video(args: VideoArgs) -> Result<(), Failure> {
         ))
     };
     match change {
-        Change::Add(clip, camera, offset) => {
+        Change::Add(clip, camera, sync) => {
             if rec.videos.iter().any(|v| v.camera == camera) {
                 return Err(Failure::input(anyhow!(
                     "camera `{camera}` has a clip already; --remove {camera} first, or give another --camera"
                 )));
             }
-            let video = read_clip(&clip, &camera, offset).map_err(Failure::input)?;
+            let mut video = read_clip(&clip, &camera, 0.0).map_err(Failure::input)?;
+            apply_sync(&rec, &mut video, &sync)?;
             say!(
-                "added {} frames of {} ({}×{}, {:.2} s) as camera {camera} from {offset} s",
+                "added {} frames of {} ({}×{}, {:.2} s) as camera {camera} from {} s ({})",
                 video.frames.len(),
                 clip.display(),
                 video.width,
                 video.height,
-                video.duration()
+                video.duration(),
+                video.offset,
+                video.sync
             );
             rec.videos.push(video);
         }
-        Change::Offset(camera, offset) => {
+        Change::Resync(camera, sync) => {
             let Some(k) = rec.videos.iter().position(|v| v.camera == camera) else {
                 return Err(missing(&camera, &rec));
             };
-            let video = &mut rec.videos[k];
-            video.set_offset(offset);
-            video.sync = "manual".into();
-            say!("camera {camera} now starts at {offset} s");
+            let mut video = rec.videos[k].clone();
+            apply_sync(&rec, &mut video, &sync)?;
+            say!(
+                "camera {camera} now starts at {} s ({})",
+                video.offset,
+                video.sync
+            );
+            rec.videos[k] = video;
         }
         Change::Remove(camera) => {
             let before = rec.videos.len();

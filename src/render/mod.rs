@@ -9,6 +9,7 @@ mod labels;
 mod offscreen;
 mod pipelines;
 mod ui_picture;
+pub mod video;
 
 pub use labels::paint_labels;
 pub use offscreen::{FrameTextures, Gpu, Offscreen, supported_samples};

@@ -1,0 +1,41 @@
+//! Video frames as images: the decoded picture at its own resolution, or beside the 3D view
+//! at the view's height (the layout a coach compares in: the athlete left, the model right).
+
+use crate::video::Picture;
+use image::imageops::{FilterType, resize};
+use image::{Rgba, RgbaImage};
+
+/// The background where no frame is shown (the clip has none at that time).
+const NO_FRAME: Rgba<u8> = Rgba([24, 24, 28, 255]);
+
+/// The picture as an image at its own resolution.
+pub fn picture_image(picture: &Picture) -> RgbaImage {
+    RgbaImage::from_raw(picture.width, picture.height, picture.rgba.to_vec())
+        .unwrap_or_else(|| RgbaImage::from_pixel(picture.width, picture.height, NO_FRAME))
+}
+
+/// The width a picture of `picture_size` takes at `height`, its aspect kept (a 4:3 panel
+/// where there is no picture).
+pub fn panel_width(picture_size: Option<(u32, u32)>, height: u32) -> u32 {
+    let (w, h) = picture_size.unwrap_or((4, 3));
+    ((u64::from(w) * u64::from(height)) / u64::from(h.max(1))).max(1) as u32
+}
+
+/// The video panel (scaled to the view's height, or dark where there is no frame) to the
+/// left of the 3D view `view`; `clip_size` fixes the panel's width so that every frame of a
+/// sequence has the same size.
+pub fn side_by_side(
+    picture: Option<&Picture>,
+    clip_size: (u32, u32),
+    view: &RgbaImage,
+) -> RgbaImage {
+    let height = view.height();
+    let panel = panel_width(Some(clip_size), height);
+    let mut out = RgbaImage::from_pixel(panel + view.width(), height, NO_FRAME);
+    if let Some(picture) = picture {
+        let scaled = resize(&picture_image(picture), panel, height, FilterType::Triangle);
+        image::imageops::replace(&mut out, &scaled, 0, 0);
+    }
+    image::imageops::replace(&mut out, view, i64::from(panel), 0);
+    out
+}
