@@ -13,6 +13,8 @@ pub enum Command {
     NextStroke,
     FrameBack,
     FrameForward,
+    VideoFrameBack,
+    VideoFrameForward,
     PreviousStraight,
     NextStraight,
     Start,
@@ -32,12 +34,14 @@ pub enum Command {
 impl Command {
     /// Every command, those with Shift before their plain twins (so that Shift + Right is
     /// taken before Right).
-    pub const ALL: [Command; 19] = [
+    pub const ALL: [Command; 21] = [
         Command::PlayPause,
         Command::PreviousStroke,
         Command::NextStroke,
         Command::FrameBack,
         Command::FrameForward,
+        Command::VideoFrameBack,
+        Command::VideoFrameForward,
         Command::PreviousStraight,
         Command::NextStraight,
         Command::Start,
@@ -62,6 +66,8 @@ impl Command {
             Command::NextStroke => "Next stroke",
             Command::FrameBack => "One frame back",
             Command::FrameForward => "One frame forward",
+            Command::VideoFrameBack => "One video frame back",
+            Command::VideoFrameForward => "One video frame forward",
             Command::PreviousStraight => "Previous straight",
             Command::NextStraight => "Next straight",
             Command::Start => "Start (of the loop)",
@@ -88,6 +94,8 @@ impl Command {
             Command::NextStroke => key(Modifiers::SHIFT, Key::ArrowRight),
             Command::FrameBack => key(Modifiers::NONE, Key::ArrowLeft),
             Command::FrameForward => key(Modifiers::NONE, Key::ArrowRight),
+            Command::VideoFrameBack => key(Modifiers::NONE, Key::Comma),
+            Command::VideoFrameForward => key(Modifiers::NONE, Key::Period),
             Command::PreviousStraight => key(Modifiers::NONE, Key::PageUp),
             Command::NextStraight => key(Modifiers::NONE, Key::PageDown),
             Command::Start => key(Modifiers::NONE, Key::Home),
@@ -137,16 +145,22 @@ fn key_name(key: Key) -> &'static str {
         Key::OpenBracket => "[",
         Key::CloseBracket => "]",
         Key::Escape => "Esc",
+        Key::Comma => ",",
+        Key::Period => ".",
         other => other.name(),
     }
 }
 
 /// The help's rows: commands that go in pairs share one (`Shift + Left / Right`).
-pub const HELP: [(&[Command], &str); 12] = [
+pub const HELP: [(&[Command], &str); 13] = [
     (&[Command::PlayPause], "play / pause"),
     (
         &[Command::FrameBack, Command::FrameForward],
         "one frame back / forward",
+    ),
+    (
+        &[Command::VideoFrameBack, Command::VideoFrameForward],
+        "one video frame back / forward (by the clip's own frames)",
     ),
     (
         &[Command::PreviousStroke, Command::NextStroke],
@@ -234,6 +248,8 @@ impl Viewer {
             Command::NextStroke => self.jump(next_after(&strokes, t)),
             Command::FrameBack => self.timeline.step(-1),
             Command::FrameForward => self.timeline.step(1),
+            Command::VideoFrameBack => self.jump(self.video_pane.step(&self.session, t, -1)),
+            Command::VideoFrameForward => self.jump(self.video_pane.step(&self.session, t, 1)),
             Command::PreviousStraight => self.jump(previous_before(&straights, t)),
             Command::NextStraight => self.jump(next_after(&straights, t)),
             Command::Start => self.jump(Some(self.timeline.start())),

@@ -115,6 +115,14 @@ impl Viewer {
             .on_hover_text("the straight's strokes measured beside the model, sortable; their curves over 0–100 % of each stroke");
         ui.checkbox(&mut self.side_by_side.open, "Compare two straights")
             .on_hover_text("another straight of this or another recording beside this one: in the 3D view, the plots and a table of differences");
+        if !self.session.recording().videos.is_empty() {
+            let mut shown = !self.video_pane.hidden;
+            ui.checkbox(&mut shown, "Video beside the 3D view")
+                .on_hover_text(
+                    "the recording's camera clips at the cursor; , and . step by the clip's frames",
+                );
+            self.video_pane.hidden = !shown;
+        }
         let optimising = self.jobs.optimum.is_some();
         let label = if optimising {
             "Optimising..."

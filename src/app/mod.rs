@@ -26,6 +26,7 @@ mod stance_panel;
 pub mod stroke_curves;
 pub mod strokes_window;
 pub mod timeline;
+pub mod video_pane;
 mod viewport;
 mod window;
 
@@ -130,6 +131,8 @@ pub struct Viewer {
     jobs: Jobs,
     camera: SmoothCamera,
     viewport: Option<Viewport>,
+    /// The video pane beside the 3D view.
+    pub video_pane: video_pane::VideoPane,
     frame_rate: frame_rate::FrameRate,
     screenshot_tx: mpsc::Sender<Arc<egui::ColorImage>>,
     screenshot_rx: mpsc::Receiver<Arc<egui::ColorImage>>,
@@ -163,6 +166,7 @@ impl Viewer {
             jobs: Jobs::default(),
             camera: SmoothCamera::default(),
             viewport: None,
+            video_pane: Default::default(),
             frame_rate: Default::default(),
             screenshot_tx,
             screenshot_rx,
@@ -318,6 +322,19 @@ impl Viewer {
                 );
                 self.jump(seek);
             });
+        if self.video_pane.shows(&self.session) {
+            let t = self.timeline.t;
+            let request = egui::Panel::left("video")
+                .resizable(true)
+                .default_size(380.0)
+                .show(ui, |ui| self.video_pane.ui(ui, &mut self.session, t))
+                .inner;
+            match request {
+                Some(video_pane::PaneRequest::Seek(t)) => self.jump(Some(t)),
+                Some(video_pane::PaneRequest::Save) => self.save(),
+                None => {}
+            }
+        }
         let view = egui::CentralPanel::default()
             .frame(egui::Frame::NONE)
             .show(ui, |ui| self.viewport_ui(ui, gpu))

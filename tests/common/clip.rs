@@ -1,6 +1,8 @@
 //! Test clips: H.264 frames with their own index drawn in them as a row of black and white
 //! blocks (bit k of the index is block k from the left), encoded by OpenH264's encoder.
 
+#![allow(dead_code)]
+
 use openh264::OpenH264API;
 use openh264::encoder::{BitRate, Encoder, EncoderConfig, FrameRate, IntraFramePeriod};
 use openh264::formats::YUVBuffer;

@@ -1,0 +1,210 @@
+//! The video pane beside the 3D view: the frame of the chosen camera shown at the cursor,
+//! frame steps by the clip's own frames (`,` and `.`), and the clip's offset, dragged and
+//! saved into the recording.
+
+use super::session::Session;
+use crate::recording::video::Video;
+use crate::video::{ClipDecoder, frame_period, frame_shown_at, step_frame};
+
+/// The decoded pictures the pane keeps around the cursor (about 30 frames of 1080p).
+const CACHE_BYTES: usize = 256 << 20;
+
+/// What the pane shows and keeps.
+#[derive(Default)]
+pub struct VideoPane {
+    /// Hidden by View ▸ Video.
+    pub hidden: bool,
+    /// The camera shown (the recording's first where unset or gone).
+    camera: Option<String>,
+    /// The decoder of the camera shown, for the clip it was made for.
+    decoder: Option<(ClipKey, ClipDecoder)>,
+    /// The frame on screen.
+    texture: Option<(ClipKey, usize, egui::TextureHandle)>,
+    /// What went wrong with the last frame, said in the pane.
+    error: Option<String>,
+}
+
+/// A clip told apart from another recording's: its camera, frame count and first frame's
+/// position in the clip (the offset can change without the frames changing).
+#[derive(Clone, Debug, PartialEq)]
+struct ClipKey {
+    camera: String,
+    frames: usize,
+    first_bytes: usize,
+}
+
+impl ClipKey {
+    fn of(video: &Video) -> Self {
+        Self {
+            camera: video.camera.clone(),
+            frames: video.frames.len(),
+            first_bytes: video.frames.first().map_or(0, |f| f.data.len()),
+        }
+    }
+}
+
+/// What the user asked of the pane.
+pub enum PaneRequest {
+    /// Go to this session time (a frame step).
+    Seek(f64),
+    /// Write the recording with its clips' offsets.
+    Save,
+}
+
+impl VideoPane {
+    /// Whether the pane has something to show.
+    pub fn shows(&self, session: &Session) -> bool {
+        !self.hidden && !session.recording().videos.is_empty()
+    }
+
+    /// The index of the clip shown among the recording's videos.
+    fn chosen(&self, session: &Session) -> Option<usize> {
+        let videos = &session.recording().videos;
+        (self.camera.as_ref())
+            .and_then(|c| videos.iter().position(|v| &v.camera == c))
+            .or((!videos.is_empty()).then_some(0))
+    }
+
+    /// The start of the frame `by` frames from the one at `t` of the clip shown.
+    pub fn step(&self, session: &Session, t: f64, by: i64) -> Option<f64> {
+        let k = self.chosen(session)?;
+        step_frame(&session.recording().videos[k], t, by).map(|(_, t)| t)
+    }
+
+    /// The pane: the camera's choice, its frame at `t` scaled to fit, its frame number and
+    /// time, and its offset.
+    pub fn ui(&mut self, ui: &mut egui::Ui, session: &mut Session, t: f64) -> Option<PaneRequest> {
+        let k = self.chosen(session)?;
+        let mut request = None;
+        let cameras: Vec<String> = (session.recording().videos.iter())
+            .map(|v| v.camera.clone())
+            .collect();
+        ui.horizontal(|ui| {
+            egui::ComboBox::from_label("Camera")
+                .selected_text(&cameras[k])
+                .show_ui(ui, |ui| {
+                    for c in &cameras {
+                        if ui.selectable_label(*c == cameras[k], c).clicked() {
+                            self.camera = Some(c.clone());
+                        }
+                    }
+                });
+        });
+        let k = self.chosen(session)?;
+        request = request.or(self.offset_row(ui, session, k));
+        let video = &session.recording().videos[k];
+        let frame = frame_shown_at(video, t);
+        ui.horizontal(|ui| {
+            for (text, by, hover) in [
+                ("‹", -1, "one video frame back (,)"),
+                ("›", 1, "one video frame forward (.)"),
+            ] {
+                if ui.small_button(text).on_hover_text(hover).clicked() {
+                    request = step_frame(video, t, by).map(|(_, t)| PaneRequest::Seek(t));
+                }
+            }
+            ui.label(match frame {
+                Some(f) => format!(
+                    "frame {} of {} · {:.3} s into the clip · {:.1} fps",
+                    f + 1,
+                    video.frames.len(),
+                    video.frames[f].t - video.offset,
+                    1.0 / frame_period(video)
+                ),
+                None => format!(
+                    "no frame at {t:.2} s: the clip runs from {:.2} to {:.2} s",
+                    video.frames[0].t,
+                    video.frames[video.frames.len() - 1].t + frame_period(video)
+                ),
+            });
+        });
+        if let Some(f) = frame {
+            self.show_frame(ui, video, f);
+        }
+        if let Some(e) = &self.error {
+            ui.colored_label(ui.visuals().error_fg_color, e);
+        }
+        request
+    }
+
+    /// The offset: dragged by frames, typed in seconds; saved into the recording on request.
+    fn offset_row(
+        &mut self,
+        ui: &mut egui::Ui,
+        session: &mut Session,
+        k: usize,
+    ) -> Option<PaneRequest> {
+        let video = &session.recording().videos[k];
+        let (mut offset, period, sync) = (video.offset, frame_period(video), video.sync.clone());
+        let mut request = None;
+        ui.horizontal(|ui| {
+            let label = ui.label("Offset");
+            let drag = ui
+                .add(
+                    egui::DragValue::new(&mut offset)
+                        .speed(period / 4.0)
+                        .suffix(" s")
+                        .max_decimals(3),
+                )
+                .labelled_by(label.id)
+                .on_hover_text(format!(
+                    "the session time of the clip's first frame; drag to shift the clip (set: {sync})"
+                ));
+            if drag.changed() && offset.is_finite() {
+                let video = &mut session.replay.recording.videos[k];
+                video.set_offset(offset);
+                video.sync = "manual".into();
+                session.unsaved = true;
+            }
+            let can_save = session.path.is_some() && session.unsaved;
+            if ui
+                .add_enabled(can_save, egui::Button::new("Save"))
+                .on_hover_text("write the recording with this offset (and the bookmarks)")
+                .clicked()
+            {
+                request = Some(PaneRequest::Save);
+            }
+        });
+        request
+    }
+
+    /// Decodes frame `f` where it is not the one on screen, and draws it to fit the pane.
+    fn show_frame(&mut self, ui: &mut egui::Ui, video: &Video, f: usize) {
+        let key = ClipKey::of(video);
+        let on_screen = matches!(&self.texture, Some((k, i, _)) if *k == key && *i == f);
+        if !on_screen {
+            if !matches!(&self.decoder, Some((k, _)) if *k == key) {
+                self.decoder = ClipDecoder::new(CACHE_BYTES)
+                    .map(|d| (key.clone(), d))
+                    .map_err(|e| self.error = Some(e.to_string()))
+                    .ok();
+            }
+            let Some((_, decoder)) = &mut self.decoder else {
+                return;
+            };
+            match decoder.picture(video, f) {
+                Ok(picture) => {
+                    let size = [picture.width as usize, picture.height as usize];
+                    let image = egui::ColorImage::from_rgba_unmultiplied(size, &picture.rgba);
+                    let texture =
+                        ui.ctx()
+                            .load_texture("video frame", image, egui::TextureOptions::LINEAR);
+                    self.texture = Some((key.clone(), f, texture));
+                    self.error = None;
+                }
+                Err(e) => self.error = Some(format!("camera {}: {e}", video.camera)),
+            }
+        }
+        if let Some((_, _, texture)) = &self.texture {
+            let size = texture.size_vec2();
+            let room = ui.available_size();
+            let scale = (room.x / size.x).min(room.y / size.y).max(0.01);
+            ui.image((texture.id(), size * scale));
+        }
+    }
+
+    /// The decoded pictures held now and their bytes (the app's memory for video).
+    pub fn cached(&self) -> (usize, usize) {
+        self.decoder.as_ref().map_or((0, 0), |(_, d)| d.cached())
+    }
+}

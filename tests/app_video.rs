@@ -1,0 +1,77 @@
+//! The video pane, driven through egui_kittest: it shows the frame at the cursor, steps by
+//! the clip's own frames with `,` and `.`, says where the clip has no frame, and a dragged
+//! offset is saved into the recording.
+#![cfg(feature = "app")]
+
+mod common;
+
+use common::clip::numbered_clip;
+use egui::Key;
+use egui_kittest::kittest::Queryable;
+use skater::app::Session;
+use skater::recording::store::{load, save};
+use skater::video::frame_shown_at;
+
+/// The bundled session with a 4 s, 30 fps numbered clip from 1.0 s, saved in `dir`.
+fn session_with_clip(dir: &std::path::Path) -> std::path::PathBuf {
+    let (mut rec, _) = load(&common::sample()).unwrap();
+    let mut clip = numbered_clip(1.0, 30.0, 120, (320, 240), 30);
+    clip.camera = "side".into();
+    rec.videos.push(clip);
+    let path = dir.join("with-video.mcap");
+    save(&rec, &path).unwrap();
+    path
+}
+
+#[test]
+fn the_pane_follows_the_cursor_and_steps_by_the_clips_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = session_with_clip(dir.path());
+    let mut h = common::harness(Session::open(&path).unwrap());
+    h.run();
+    h.state_mut().timeline_mut().seek(2.0);
+    h.run();
+    h.get_by_label_contains("frame 31 of 120");
+    h.key_press(Key::Period);
+    h.run();
+    let t = h.state().timeline().t;
+    assert!((t - (1.0 + 31.0 / 30.0)).abs() < 1e-9, "{t}");
+    h.get_by_label_contains("frame 32 of 120");
+    for _ in 0..3 {
+        h.key_press(Key::Comma);
+        h.run();
+    }
+    h.get_by_label_contains("frame 29 of 120");
+    let video = &h.state().session().recording().videos[0];
+    assert_eq!(frame_shown_at(video, h.state().timeline().t), Some(28));
+    // Past the clip's end the pane says where it runs.
+    h.state_mut().timeline_mut().seek(6.0);
+    h.run();
+    h.get_by_label_contains("the clip runs from 1.00 to 5.00 s");
+}
+
+#[test]
+fn a_changed_offset_is_saved_into_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = session_with_clip(dir.path());
+    let mut h = common::harness(Session::open(&path).unwrap());
+    h.run();
+    // The offset typed into its field, as a coach would after reading the clap's frame.
+    let field = h.get_by_label("Offset");
+    field.click();
+    h.run();
+    h.get_by_label("Offset").type_text("1.5");
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    assert!(
+        h.state().session().unsaved,
+        "the offset change waits to be saved"
+    );
+    h.get_by_label("Save").click();
+    h.run();
+    let (rec, _) = load(&path).unwrap();
+    assert_eq!(rec.videos[0].sync, "manual");
+    assert!((rec.videos[0].offset - 1.5).abs() < 1e-9);
+    assert!((rec.videos[0].frames[30].t - 2.5).abs() < 1e-6);
+}
