@@ -129,8 +129,8 @@ fn rgb(c: [f32; 4]) -> re_sdk_types::components::Color {
 }
 
 /// Column-wise logging on the session's timelines.
-struct Logger<'a> {
-    stream: &'a RecordingStream,
+pub(super) struct Logger<'a> {
+    pub(super) stream: &'a RecordingStream,
     start: Option<f64>,
     logged: Logged,
 }
@@ -153,7 +153,7 @@ impl Logger<'_> {
         }
     }
 
-    fn send(
+    pub(super) fn send(
         &mut self,
         path: &str,
         t: &[f64],
@@ -483,15 +483,19 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
             .with_origin(format!("plots/{p}"))
             .into()
     });
+    log.videos(&rec.videos)?;
+    let rink = Spatial3DView::new("rink")
+        .with_origin("/")
+        .with_contents(["rink/**", "skater/**"])
+        .into();
+    // The clips, where the recording has any, beside each other under the 3D view.
+    let videos = super::video::video_views(&rec.videos);
+    let left = match videos.is_empty() {
+        true => rink,
+        false => Vertical::new([rink, Horizontal::new(videos).into()]).into(),
+    };
     let blueprint = Blueprint::new(
-        Horizontal::new([
-            Spatial3DView::new("rink")
-                .with_origin("/")
-                .with_contents(["rink/**", "skater/**"])
-                .into(),
-            Vertical::new(plots).into(),
-        ])
-        .with_column_shares([3.0, 2.0]),
+        Horizontal::new([left, Vertical::new(plots).into()]).with_column_shares([3.0, 2.0]),
     );
     blueprint.send(
         stream,

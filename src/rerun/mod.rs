@@ -13,12 +13,16 @@
 //! - `plots/speed/{model,igps}`, `plots/f_n/{model,left,right}`, `plots/lean/{model,left,right}`,
 //!   `plots/power/{p_h,p_w}`, `plots/residuals/{x_b,y_b,vx_b,vy_b,f_n}` and `plots/J`: Scalars
 //!   with SeriesLines styling (residuals at each straight's end).
+//! - `video/<camera>`: each camera clip as a VideoStream (codec H.264 static, one Annex B
+//!   sample per frame at its session time, with its keyframe flag), in a 2D view under the
+//!   3D view ([`video`]). Not read by [`ingest`] yet.
 //!
 //! Read by [`ingest`] besides the positions: `skater/xsens/{left,right}` (Scalars: roll [°],
 //! inward positive) and `skater/skate_force/{left,right}` (Scalars: f_n [, f_lat] [N]).
 
 pub mod export;
 pub mod ingest;
+pub mod video;
 
 use crate::recording::Location;
 
