@@ -48,3 +48,41 @@ fn the_report_of_a_straight_is_one_page_with_its_strokes_plots_constants_and_not
     assert!(stderr(&wrong).contains("1–3"), "{}", stderr(&wrong));
     assert!(!dir.path().join("x.html").exists());
 }
+
+#[test]
+fn a_recording_with_video_shows_its_frame_beside_each_take_off_picture() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut rec, _) = skater::recording::store::load(&sample()).unwrap();
+    // 12 s of a numbered 4:3 clip from the session's start.
+    let mut clip = common::clip::numbered_clip(0.0, 25.0, 300, (320, 240), 25);
+    clip.camera = "side".into();
+    rec.videos.push(clip);
+    let input = dir.path().join("with-video.mcap");
+    skater::recording::store::save(&rec, &input).unwrap();
+    let out = dir.path().join("r.html");
+    let result = skater(&[
+        "report".as_ref(),
+        input.as_os_str(),
+        "--straight".as_ref(),
+        "1".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert!(result.status.success(), "{}", stderr(&result));
+    let page = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        page.contains("Video: camera side"),
+        "the header names the camera"
+    );
+    let pictures: Vec<&str> = (page.split("data:image/png;base64,").skip(1))
+        .map(|p| &p[..p.find('"').unwrap()])
+        .collect();
+    assert!(!pictures.is_empty());
+    use base64::Engine;
+    for p in pictures {
+        let png = base64::engine::general_purpose::STANDARD.decode(p).unwrap();
+        let image = image::load_from_memory(&png).unwrap();
+        // The 600 × 375 view with a 4:3 panel of 500 × 375 beside it.
+        assert_eq!((image.width(), image.height()), (1100, 375));
+    }
+}

@@ -218,12 +218,9 @@ impl Viewer {
             crate::numbering::number(k)
         ));
         self.jobs.report = Some(Job::spawn("the report", move |_| {
-            let mut offscreen = Offscreen::new(600, 375).map_err(|e| e.to_string())?;
-            let view = crate::scene::ViewOptions::default();
-            let mut picture = |t: f64| {
-                let frame = offscreen.render(&Scene::build(&replay, t, &view)).ok()?;
-                export::png_bytes(&frame).ok()
-            };
+            let mut pictures = crate::render::video::ReportPictures::new(&replay, [600, 375])
+                .map_err(|e| e.to_string())?;
+            let mut picture = |t: f64| pictures.png_at(t);
             let page = crate::report::html(&replay, &source, Some(k), fit, &mut picture);
             crate::files::write_atomic(&path, |w| w.write_all(page.as_bytes()))
                 .map_err(|e| e.to_string())?;

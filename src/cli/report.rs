@@ -115,21 +115,17 @@ fn season(args: &ReportArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// What draws the 3D view at a time: the off-screen renderer, or nothing.
+/// What draws the 3D view at a time (with the first camera's frame beside it, where the
+/// recording has video): the off-screen renderer, or nothing.
 fn pictures<'a>(
     replay: &'a Replay,
     none: bool,
 ) -> Result<Box<skater::report::Picture<'a>>, Failure> {
     #[cfg(feature = "render")]
     if !none {
-        use skater::scene::{Scene, ViewOptions};
-        let mut offscreen =
-            skater::render::Offscreen::new(PICTURE[0], PICTURE[1]).map_err(Failure::other)?;
-        let view = ViewOptions::default();
-        return Ok(Box::new(move |t| {
-            let frame = offscreen.render(&Scene::build(replay, t, &view)).ok()?;
-            skater::render::export::png_bytes(&frame).ok()
-        }));
+        let mut pictures =
+            skater::render::video::ReportPictures::new(replay, PICTURE).map_err(Failure::other)?;
+        return Ok(Box::new(move |t| pictures.png_at(t)));
     }
     let _ = (replay, none);
     Ok(Box::new(|_| None))

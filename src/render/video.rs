@@ -39,3 +39,48 @@ pub fn side_by_side(
     image::imageops::replace(&mut out, view, i64::from(panel), 0);
     out
 }
+
+/// A report's pictures: the 3D view at a time, with the frame of the recording's first camera
+/// beside it where the recording has video (what the CLI's and the app's reports draw).
+pub struct ReportPictures<'a> {
+    offscreen: crate::render::Offscreen,
+    replay: &'a crate::replay::Replay,
+    view: crate::scene::ViewOptions,
+    clip: Option<(
+        &'a crate::recording::video::Video,
+        crate::video::ClipDecoder,
+    )>,
+}
+
+impl<'a> ReportPictures<'a> {
+    /// Pictures of `replay` with a 3D view of `width`×`height` pixels.
+    pub fn new(
+        replay: &'a crate::replay::Replay,
+        [width, height]: [u32; 2],
+    ) -> Result<Self, crate::render::RenderError> {
+        let clip = (replay.recording.videos.first())
+            .and_then(|v| Some((v, crate::video::ClipDecoder::new(64 << 20).ok()?)));
+        Ok(Self {
+            offscreen: crate::render::Offscreen::new(width, height)?,
+            replay,
+            view: crate::scene::ViewOptions::default(),
+            clip,
+        })
+    }
+
+    /// The picture at `t` as PNG bytes; `None` where the view cannot be drawn.
+    pub fn png_at(&mut self, t: f64) -> Option<Vec<u8>> {
+        let scene = crate::scene::Scene::build(self.replay, t, &self.view);
+        let view = self.offscreen.render(&scene).ok()?;
+        let frame = match &mut self.clip {
+            Some((video, decoder)) => {
+                let picture = crate::video::frame_shown_at(video, t)
+                    .and_then(|k| decoder.picture(video, k).ok());
+                let size = (u32::from(video.width), u32::from(video.height));
+                side_by_side(picture.as_ref(), size, &view)
+            }
+            None => view,
+        };
+        crate::render::export::png_bytes(&frame).ok()
+    }
+}

@@ -95,7 +95,13 @@ pub(super) fn header(
     }
     page.push_str("</table>");
     if !rec.videos.is_empty() {
-        page.push_str("<p class=\"note\">The recording has video; this report shows no frames of it yet (no decoder in this build).</p>");
+        let cameras: Vec<&str> = rec.videos.iter().map(|v| v.camera.as_str()).collect();
+        let _ = write!(
+            page,
+            "<p class=\"note\">Video: camera {}; the pictures at each take-off show camera {}'s frame beside the 3D view.</p>",
+            escape(&cameras.join(", ")),
+            escape(cameras[0])
+        );
     }
 }
 
