@@ -177,17 +177,26 @@ impl Viewer {
         let replay = self.session.replay.clone();
         let view = self.view;
         let path = self.output_path("gif");
+        // The clip of the video pane, where it shows one, beside the 3D view.
+        let clip = self.video_pane.shown_clip(&self.session).cloned();
         self.jobs.gif = Some(Job::spawn("GIF export", move |progress| {
             progress.set_total(total);
             let mut offscreen =
                 Offscreen::new(GIF_SIZE[0], GIF_SIZE[1]).map_err(|e| e.to_string())?;
+            let mut decoder =
+                crate::video::ClipDecoder::new(64 << 20).map_err(|e| e.to_string())?;
             let mut camera = SmoothCamera::default();
             let mut frames = Vec::with_capacity(total);
             for i in 0..total {
                 let t = a + i as f64 / f64::from(GIF_FPS);
                 let mut scene = Scene::build(&replay, t, &view);
                 scene.camera = camera.update(scene.camera, 1.0 / GIF_FPS as f32);
-                frames.push(offscreen.render(&scene).map_err(|e| e.to_string())?);
+                let view = offscreen.render(&scene).map_err(|e| e.to_string())?;
+                frames.push(match &clip {
+                    Some(video) => crate::render::video::beside_view(video, &mut decoder, t, &view)
+                        .map_err(|e| format!("camera {}: {e}", video.camera))?,
+                    None => view,
+                });
                 progress.set_done(i + 1);
             }
             export::save_gif(frames, GIF_FPS, &path).map_err(|e| e.to_string())?;

@@ -65,6 +65,12 @@ impl VideoPane {
             .or((!videos.is_empty()).then_some(0))
     }
 
+    /// The clip the pane shows, where it is shown (what a GIF puts beside the 3D view).
+    pub fn shown_clip<'a>(&self, session: &'a Session) -> Option<&'a Video> {
+        let k = self.chosen(session).filter(|_| self.shows(session))?;
+        session.recording().videos.get(k)
+    }
+
     /// The start of the frame `by` frames from the one at `t` of the clip shown.
     pub fn step(&self, session: &Session, t: f64, by: i64) -> Option<f64> {
         let k = self.chosen(session)?;

@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use skater::files::StagedDir;
 use skater::render::Offscreen;
 use skater::render::export::{save_gif, save_png};
-use skater::render::video::{picture_image, side_by_side};
+use skater::render::video::{beside_view, picture_image};
 use skater::replay::Replay;
 use skater::scene::camera::CameraMode;
 use skater::scene::{Scene, ViewOptions};
@@ -266,10 +266,8 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
             None => None,
         };
         let frame = match (&mut clip, view_frame) {
-            (Some(clip), Some(view)) => {
-                let size = (u32::from(clip.video.width), u32::from(clip.video.height));
-                side_by_side(clip.at(t)?.as_ref(), size, &view)
-            }
+            (Some(clip), Some(view)) => beside_view(&clip.video, &mut clip.decoder, t, &view)
+                .map_err(|e| Failure::input(anyhow!("--video {}: {e}", clip.video.camera)))?,
             (Some(clip), None) => match clip.at(t)? {
                 Some(picture) => picture_image(&picture),
                 None => return Err(Failure::input(anyhow!("--video: no frame at {t} s"))),

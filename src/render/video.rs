@@ -40,6 +40,22 @@ pub fn side_by_side(
     out
 }
 
+/// `view` with the frame of `video` shown at `t` to its left (a dark panel where the clip has
+/// no frame then); an error where that frame does not decode.
+pub fn beside_view(
+    video: &crate::recording::video::Video,
+    decoder: &mut crate::video::ClipDecoder,
+    t: f64,
+    view: &RgbaImage,
+) -> Result<RgbaImage, crate::video::VideoError> {
+    let picture = match crate::video::frame_shown_at(video, t) {
+        Some(k) => Some(decoder.picture(video, k)?),
+        None => None,
+    };
+    let size = (u32::from(video.width), u32::from(video.height));
+    Ok(side_by_side(picture.as_ref(), size, view))
+}
+
 /// A report's pictures: the 3D view at a time, with the frame of the recording's first camera
 /// beside it where the recording has video (what the CLI's and the app's reports draw).
 pub struct ReportPictures<'a> {
@@ -73,12 +89,11 @@ impl<'a> ReportPictures<'a> {
         let scene = crate::scene::Scene::build(self.replay, t, &self.view);
         let view = self.offscreen.render(&scene).ok()?;
         let frame = match &mut self.clip {
-            Some((video, decoder)) => {
-                let picture = crate::video::frame_shown_at(video, t)
-                    .and_then(|k| decoder.picture(video, k).ok());
-                let size = (u32::from(video.width), u32::from(video.height));
-                side_by_side(picture.as_ref(), size, &view)
-            }
+            // A frame that does not decode leaves its panel dark; the report says nothing
+            // false about it (its caption is the 3D view's time).
+            Some((video, decoder)) => beside_view(video, decoder, t, &view).unwrap_or_else(|_| {
+                side_by_side(None, (video.width.into(), video.height.into()), &view)
+            }),
             None => view,
         };
         crate::render::export::png_bytes(&frame).ok()
