@@ -35,6 +35,16 @@ pub fn read_clip(path: &Path, camera: &str, offset: f64) -> Result<Video, Import
             ));
         }
     };
+    let matrix = &track.trak(&mp4).tkhd.matrix;
+    let rotation = rotation_degrees((matrix.a, matrix.b));
+    if rotation != 0 {
+        return Err(error(
+            path,
+            format!(
+                "the clip is shown turned {rotation}° counterclockwise (its track's display matrix, as phones write it); this build stores upright frames only: `ffmpeg -i IN -c:v libx264 -bf 0 OUT.mp4` turns them upright"
+            ),
+        ));
+    }
     let length_size = usize::from(avc.length_size_minus_one & 3) + 1;
     let parameter_sets: Vec<u8> = (avc.sequence_parameter_sets.iter())
         .chain(&avc.picture_parameter_sets)
@@ -97,4 +107,13 @@ fn append_annex_b(mut data: &[u8], length_size: usize, out: &mut Vec<u8>) -> Opt
         data = &data[length_size + length..];
     }
     Some(())
+}
+
+/// The turn a track's display matrix asks for, counterclockwise in whole degrees (0, 90,
+/// 180 or 270, as ffmpeg reports it; a mirrored or sheared matrix reads as its nearest
+/// turn).
+fn rotation_degrees((a, b): (i32, i32)) -> i32 {
+    // a = cos, b = sin in 16.16 fixed point (ISO/IEC 14496-12, 8.3.2).
+    let degrees = -f64::from(b).atan2(f64::from(a)).to_degrees();
+    (((degrees / 90.0).round() as i32 * 90) + 360) % 360
 }
