@@ -14,8 +14,13 @@ use skater::video::frame_shown_at;
 
 /// The bundled session with a 4 s, 30 fps numbered clip from 1.0 s, saved in `dir`.
 fn session_with_clip(dir: &std::path::Path) -> std::path::PathBuf {
+    session_with(dir, 120, 30.0)
+}
+
+/// The bundled session with `frames` of a numbered clip at `fps` from 1.0 s, saved in `dir`.
+fn session_with(dir: &std::path::Path, frames: usize, fps: f64) -> std::path::PathBuf {
     let (mut rec, _) = load(&common::sample()).unwrap();
-    let mut clip = numbered_clip(1.0, 30.0, 120, (320, 240), 30);
+    let mut clip = numbered_clip(1.0, fps, frames, (320, 240), fps as u32);
     clip.camera = "side".into();
     rec.videos.push(clip);
     let path = dir.join("with-video.mcap");
@@ -74,4 +79,52 @@ fn a_changed_offset_is_saved_into_the_recording() {
     assert_eq!(rec.videos[0].sync, "manual");
     assert!((rec.videos[0].offset - 1.5).abs() < 1e-9);
     assert!((rec.videos[0].frames[30].t - 2.5).abs() < 1e-6);
+}
+
+#[test]
+fn compare_shows_bs_frame_under_as_at_bs_synced_time() {
+    let dir = tempfile::tempdir().unwrap();
+    // 80 s at 10 fps: every straight of the session.
+    let path = session_with(dir.path(), 800, 10.0);
+    let mut h = common::harness(Session::open(&path).unwrap());
+    h.run();
+    let straights: Vec<(f64, f64)> = (h.state().session().replay.straights.iter())
+        .map(|s| (s.t0, s.t1))
+        .collect();
+    assert!(straights.len() >= 2);
+    let t = straights[0].0 + 1.0;
+    h.state_mut().timeline_mut().seek(t);
+    {
+        let compare = &mut h.state_mut().side_by_side;
+        compare.open = true;
+        compare.shown = true;
+        compare.straight = 1;
+    }
+    h.run();
+    h.run();
+    let node = h.get_by_label_contains("B · camera side · frame");
+    let text = node.value().unwrap_or_default();
+    // B's time lies in B's straight, and the frame shown is the one at that time.
+    let t_b: f64 = text
+        .rsplit(" at ")
+        .next()
+        .unwrap()
+        .trim_end_matches(" s")
+        .parse()
+        .unwrap();
+    assert!(t_b > straights[1].0 - 0.5 && t_b < straights[1].1, "{text}");
+    let frame: usize = text
+        .split("frame ")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(
+        frame,
+        ((t_b - 1.0) * 10.0 + 1e-6).floor() as usize + 1,
+        "{text}"
+    );
 }

@@ -324,10 +324,15 @@ impl Viewer {
             });
         if self.video_pane.shows(&self.session) {
             let t = self.timeline.t;
+            let b_t = (self.side_by_side).b_time(&self.session, self.straight, t);
+            let b = (self.side_by_side.active()).then(|| video_pane::BClip {
+                t: b_t,
+                videos: self.side_by_side.other_videos(),
+            });
             let request = egui::Panel::left("video")
                 .resizable(true)
                 .default_size(380.0)
-                .show(ui, |ui| self.video_pane.ui(ui, &mut self.session, t))
+                .show(ui, |ui| self.video_pane.ui(ui, &mut self.session, t, b))
                 .inner;
             match request {
                 Some(video_pane::PaneRequest::Seek(t)) => self.jump(Some(t)),

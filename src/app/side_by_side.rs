@@ -178,6 +178,26 @@ impl SideBySide {
         self.prepared.as_ref().map(|(_, p)| p)
     }
 
+    /// B's time synced to A's time `t`, where B is shown and has a synced moment.
+    pub fn b_time(&mut self, session: &Session, k: usize, t: f64) -> Option<f64> {
+        if !self.active() {
+            return None;
+        }
+        self.prepared(session, k)?;
+        match &self.prepared {
+            Some((_, Ok(p))) => p.synced.b_time(t),
+            _ => None,
+        }
+    }
+
+    /// B's camera clips where B is of another recording (`None`: B's are this recording's).
+    pub fn other_videos(&self) -> Option<&[crate::recording::video::Video]> {
+        match &self.source {
+            Source::Other { replay, .. } => Some(&replay.recording.videos),
+            Source::ThisRecording => None,
+        }
+    }
+
     /// B's skater for the 3D view with the cursor at A's time `t`; `None` when not shown.
     pub fn second_skater<'a>(
         &'a mut self,

@@ -16,12 +16,28 @@ pub struct VideoPane {
     pub hidden: bool,
     /// The camera shown (the recording's first where unset or gone).
     camera: Option<String>,
-    /// The decoder of the camera shown, for the clip it was made for.
+    /// A's clip on screen.
+    a: ClipView,
+    /// B's clip on screen, where Compare shows B and B's recording has video.
+    b: ClipView,
+}
+
+/// One clip's decoder and the frame on screen.
+#[derive(Default)]
+struct ClipView {
+    /// The decoder, for the clip it was made for.
     decoder: Option<(ClipKey, ClipDecoder)>,
     /// The frame on screen.
     texture: Option<(ClipKey, usize, egui::TextureHandle)>,
     /// What went wrong with the last frame, said in the pane.
     error: Option<String>,
+}
+
+/// B of the Compare window, for the pane: its time synced to A's cursor, and its clips where
+/// B is of another recording (`None`: this recording's).
+pub struct BClip<'a> {
+    pub t: Option<f64>,
+    pub videos: Option<&'a [Video]>,
 }
 
 /// A clip told apart from another recording's: its camera, frame count and first frame's
@@ -79,7 +95,13 @@ impl VideoPane {
 
     /// The pane: the camera's choice, its frame at `t` scaled to fit, its frame number and
     /// time, and its offset.
-    pub fn ui(&mut self, ui: &mut egui::Ui, session: &mut Session, t: f64) -> Option<PaneRequest> {
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        session: &mut Session,
+        t: f64,
+        b: Option<BClip<'_>>,
+    ) -> Option<PaneRequest> {
         let k = self.chosen(session)?;
         let mut request = None;
         let cameras: Vec<String> = (session.recording().videos.iter())
@@ -124,11 +146,38 @@ impl VideoPane {
                 ),
             });
         });
+        // With B, each clip takes half the pane's height.
+        let b_clip = b.and_then(|b| {
+            let videos = b.videos.unwrap_or(&session.recording().videos);
+            let same = videos.iter().find(|v| v.camera == video.camera);
+            Some((same.or(videos.first())?, b.t))
+        });
+        let height = match b_clip {
+            Some(_) => ui.available_height() / 2.0 - 24.0,
+            None => ui.available_height(),
+        };
         if let Some(f) = frame {
-            self.show_frame(ui, video, f);
+            self.a.show(ui, video, f, height);
         }
-        if let Some(e) = &self.error {
-            ui.colored_label(ui.visuals().error_fg_color, e);
+        self.a.say_error(ui);
+        if let Some((b_video, t_b)) = b_clip {
+            ui.separator();
+            let f = t_b.and_then(|t_b| frame_shown_at(b_video, t_b));
+            ui.label(match (f, t_b) {
+                (Some(f), Some(t_b)) => format!(
+                    "B · camera {} · frame {} at {t_b:.3} s",
+                    b_video.camera,
+                    f + 1
+                ),
+                (None, Some(t_b)) => {
+                    format!("B · camera {}: no frame at {t_b:.2} s", b_video.camera)
+                }
+                (_, None) => format!("B · camera {}: no synced moment", b_video.camera),
+            });
+            if let Some(f) = f {
+                self.b.show(ui, b_video, f, height);
+            }
+            self.b.say_error(ui);
         }
         request
     }
@@ -174,8 +223,16 @@ impl VideoPane {
         request
     }
 
+    /// The decoded pictures held now and their bytes (the app's memory for video).
+    pub fn cached(&self) -> (usize, usize) {
+        let (a, b) = (self.a.cached(), self.b.cached());
+        (a.0 + b.0, a.1 + b.1)
+    }
+}
+
+impl ClipView {
     /// Decodes frame `f` where it is not the one on screen, and draws it to fit the pane.
-    fn show_frame(&mut self, ui: &mut egui::Ui, video: &Video, f: usize) {
+    fn show(&mut self, ui: &mut egui::Ui, video: &Video, f: usize, height: f32) {
         let key = ClipKey::of(video);
         let on_screen = matches!(&self.texture, Some((k, i, _)) if *k == key && *i == f);
         if !on_screen {
@@ -203,14 +260,19 @@ impl VideoPane {
         }
         if let Some((_, _, texture)) = &self.texture {
             let size = texture.size_vec2();
-            let room = ui.available_size();
+            let room = egui::vec2(ui.available_width(), height.max(16.0));
             let scale = (room.x / size.x).min(room.y / size.y).max(0.01);
             ui.image((texture.id(), size * scale));
         }
     }
 
-    /// The decoded pictures held now and their bytes (the app's memory for video).
-    pub fn cached(&self) -> (usize, usize) {
+    fn say_error(&self, ui: &mut egui::Ui) {
+        if let Some(e) = &self.error {
+            ui.colored_label(ui.visuals().error_fg_color, e);
+        }
+    }
+
+    fn cached(&self) -> (usize, usize) {
         self.decoder.as_ref().map_or((0, 0), |(_, d)| d.cached())
     }
 }

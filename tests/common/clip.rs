@@ -4,7 +4,9 @@
 #![allow(dead_code)]
 
 use openh264::OpenH264API;
-use openh264::encoder::{BitRate, Encoder, EncoderConfig, FrameRate, IntraFramePeriod};
+use openh264::encoder::{
+    BitRate, Encoder, EncoderConfig, FrameRate, IntraFramePeriod, RateControlMode,
+};
 use openh264::formats::YUVBuffer;
 use skater::recording::video::{Video, VideoFrame, is_idr};
 use skater::video::Picture;
@@ -49,7 +51,8 @@ fn encode(
     let config = EncoderConfig::new()
         .max_frame_rate(FrameRate::from_hz(fps as f32))
         .intra_frame_period(IntraFramePeriod::from_num_frames(gop))
-        // Every frame encoded (the rate control would otherwise drop some at 1080p).
+        // Every frame encoded: no rate control, which would drop some at 1080p.
+        .rate_control_mode(RateControlMode::Off)
         .skip_frames(false)
         .bitrate(BitRate::from_bps((width * height * 4) as u32));
     let mut encoder =
