@@ -601,19 +601,25 @@ fn the_second_straights_curves_follow_a_change_of_the_model() {
 }
 
 #[test]
-fn file_report_writes_the_straights_page_beside_the_recording() {
+fn file_report_asks_where_and_proposes_the_straights_name_beside_the_recording() {
     let dir = tempfile::tempdir().unwrap();
     let copy = common::sample_copy(dir.path());
     let mut h = harness(Session::open(std::path::Path::new(&copy)).unwrap());
     h.get_by_label("File").click();
     h.run();
     h.get_by_label("Report of this straight (HTML)").click();
+    h.run();
     let stem = std::path::Path::new(&copy)
         .file_stem()
         .unwrap()
         .to_string_lossy()
         .into_owned();
     let page = dir.path().join(format!("{stem}-straight-1-report.html"));
+    // No desktop dialog here: the app's own picker, in its save mode, with the name proposed.
+    h.get_by_label("Save as .html");
+    let proposed = page.display().to_string();
+    assert!(h.query_all_by_value(&proposed).next().is_some(), "{proposed} proposed");
+    h.get_by_label("Save").click();
     for _ in 0..600 {
         // A running job keeps repainting: steps, not runs to a settled frame.
         h.step();

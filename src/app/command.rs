@@ -2,6 +2,7 @@
 //! drive the menus, the keyboard and the F1 help alike (as Rerun's `UICommand` does).
 
 use super::Viewer;
+use super::exports::Export;
 use super::timeline::{next_after, previous_before};
 use egui::{Key, KeyboardShortcut, Modifiers};
 
@@ -232,13 +233,13 @@ impl Viewer {
                 continue;
             };
             if ctx.input_mut(|i| i.consume_shortcut(&shortcut)) && self.enabled(command) {
-                self.execute(command, ctx);
+                self.execute(command);
             }
         }
     }
 
     /// Runs `command`.
-    pub fn execute(&mut self, command: Command, ctx: &egui::Context) {
+    pub fn execute(&mut self, command: Command) {
         let t = self.timeline.t;
         let strokes: Vec<f64> = self.session.stroke_starts().iter().map(|s| s.0).collect();
         let straights: Vec<f64> = self.session.replay.straights.iter().map(|s| s.t0).collect();
@@ -268,9 +269,9 @@ impl Viewer {
             Command::Bookmark => self.bookmark(),
             Command::SaveBookmarks => self.save(),
             Command::Open => self.open_dialog(),
-            Command::Screenshot => self.request_screenshot(ctx),
-            Command::ExportGif => self.export_gif(),
-            Command::Report => self.export_report(),
+            Command::Screenshot => self.ask_export(Export::Screenshot),
+            Command::ExportGif => self.ask_export(Export::Gif),
+            Command::Report => self.ask_export(Export::Report),
             Command::Help => self.help = !self.help,
         }
     }

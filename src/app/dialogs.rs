@@ -97,6 +97,7 @@ impl Viewer {
             match std::mem::replace(&mut self.picking, Picking::Session) {
                 Picking::Session => self.open(&path),
                 Picking::SecondStraight => self.load_second(&path),
+                Picking::Export(export) => self.export_to(export, path),
             }
         }
         if let Some(pending) = self.pending.clone() {

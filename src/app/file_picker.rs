@@ -1,11 +1,13 @@
 //! The app's own file picker: a path to type (Enter opens it) above the folder's recordings
 //! and subfolders to click through. It opens where no desktop file dialog is (no portal on
-//! the session bus: a bare X server, a container), and as File ▸ Open path.
+//! the session bus: a bare X server, a container), and as File ▸ Open path. In its save mode
+//! (an export's place) it proposes a name, lists the folder's files of that kind, and asks
+//! before it replaces one.
 
 use egui::{Key, Ui};
 use std::path::{Path, PathBuf};
 
-/// Which files the list shows.
+/// Which files the list shows when opening.
 const EXTENSIONS: [&str; 1] = ["mcap"];
 /// Most entries listed from one folder.
 const MOST_ENTRIES: usize = 2000;
@@ -32,17 +34,33 @@ pub struct FilePicker {
     focus: bool,
     /// Whether entries were left out of a huge folder.
     truncated: bool,
+    /// Save mode: the extension of the file to write (`None`: opening a recording).
+    save: Option<&'static str>,
+    /// In save mode, the existing file the user was asked about (a second Save replaces it).
+    replace: Option<PathBuf>,
 }
 
 impl FilePicker {
     /// Opens the picker on `folder` with the path field focused.
     pub fn show_in(&mut self, folder: &Path) {
+        self.save = None;
         self.open = true;
         self.focus = true;
         self.list(folder);
         if self.path.is_empty() {
             self.path = with_separator(folder);
         }
+    }
+
+    /// Opens the picker to choose where a file of `extension` goes, proposing `name` in
+    /// `folder`.
+    pub fn show_save(&mut self, folder: &Path, name: &str, extension: &'static str) {
+        self.save = Some(extension);
+        self.replace = None;
+        self.open = true;
+        self.focus = true;
+        self.list(folder);
+        self.path = folder.join(name).display().to_string();
     }
 
     pub fn is_open(&self) -> bool {
@@ -77,10 +95,14 @@ impl FilePicker {
             }
             let name = entry.file_name().to_string_lossy().into_owned();
             let folder = entry.path().is_dir();
+            let listed: &[&str] = match &self.save {
+                Some(extension) => std::slice::from_ref(extension),
+                None => &EXTENSIONS,
+            };
             let wanted = folder
                 || Path::new(&name)
                     .extension()
-                    .is_some_and(|e| EXTENSIONS.iter().any(|x| e.eq_ignore_ascii_case(x)));
+                    .is_some_and(|e| listed.iter().any(|x| e.eq_ignore_ascii_case(x)));
             if wanted && !name.starts_with('.') {
                 self.entries.push(Entry { name, folder });
             }
@@ -96,7 +118,11 @@ impl FilePicker {
         }
         let mut chosen = None;
         let mut open = true;
-        egui::Window::new("Open a recording")
+        let title = match self.save {
+            Some(extension) => format!("Save as .{extension}"),
+            None => "Open a recording".to_owned(),
+        };
+        egui::Window::new(title)
             .collapsible(false)
             .default_width(460.0)
             .open(&mut open)
@@ -110,16 +136,21 @@ impl FilePicker {
     fn contents(&mut self, ui: &mut Ui) -> Option<PathBuf> {
         let mut chosen = None;
         ui.horizontal(|ui| {
+            let hint = match self.save {
+                Some(_) => "path of the file to write",
+                None => "path of an .mcap recording",
+            };
             let field = ui.add(
                 egui::TextEdit::singleline(&mut self.path)
-                    .hint_text("path of an .mcap recording")
+                    .hint_text(hint)
                     .desired_width(360.0),
             );
             if std::mem::take(&mut self.focus) {
                 field.request_focus();
             }
             let entered = field.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter));
-            if ui.button("Open").clicked() || entered {
+            let verb = if self.save.is_some() { "Save" } else { "Open" };
+            if ui.button(verb).clicked() || entered {
                 chosen = self.take_path();
             }
         });
@@ -139,7 +170,10 @@ impl FilePicker {
             .max_height(320.0)
             .show(ui, |ui| {
                 if self.entries.is_empty() && self.problem.is_none() {
-                    ui.label("no recordings or folders here");
+                    ui.label(match self.save {
+                        Some(extension) => format!("no .{extension} files or folders here"),
+                        None => "no recordings or folders here".to_owned(),
+                    });
                 }
                 for entry in &self.entries {
                     let text = if entry.folder {
@@ -173,14 +207,32 @@ impl FilePicker {
         chosen
     }
 
-    /// The typed path: a folder is listed instead, a file is the choice.
+    /// The typed path: a folder is listed instead, a file is the choice. In save mode the
+    /// extension is added where it is missing, and an existing file is the choice only when
+    /// Save is pressed again for it.
     fn take_path(&mut self) -> Option<PathBuf> {
-        let path = PathBuf::from(self.path.trim());
+        let mut path = PathBuf::from(self.path.trim());
         if path.as_os_str().is_empty() {
             return None;
         }
         if path.is_dir() {
             self.list(&path);
+            return None;
+        }
+        let Some(extension) = self.save else {
+            return Some(path);
+        };
+        let has = (path.extension()).is_some_and(|e| e.eq_ignore_ascii_case(extension));
+        if !has {
+            path = PathBuf::from(format!("{}.{extension}", path.display()));
+            self.path = path.display().to_string();
+        }
+        if path.exists() && self.replace.as_ref() != Some(&path) {
+            self.problem = Some(format!(
+                "{} exists: Save again to replace it",
+                path.display()
+            ));
+            self.replace = Some(path);
             return None;
         }
         Some(path)
@@ -226,5 +278,33 @@ mod tests {
         assert!(picker.entries.is_empty());
         picker.list(&dir.path().join("missing"));
         assert!(picker.problem.as_deref().unwrap().contains("cannot list"));
+    }
+
+    #[test]
+    fn saving_proposes_a_name_adds_the_extension_and_asks_before_replacing() {
+        let dir = tempfile::tempdir().unwrap();
+        for name in ["old.gif", "s.mcap"] {
+            std::fs::write(dir.path().join(name), b"").unwrap();
+        }
+        let mut picker = FilePicker::default();
+        picker.show_save(dir.path(), "s-straight-2-strokes-3-4.gif", "gif");
+        let names: Vec<&str> = picker.entries.iter().map(|e| e.name.as_str()).collect();
+        assert_eq!(names, ["old.gif"], "the folder's GIFs only");
+        assert_eq!(
+            picker.take_path(),
+            Some(dir.path().join("s-straight-2-strokes-3-4.gif"))
+        );
+        picker.path = dir.path().join("mine").display().to_string();
+        assert_eq!(picker.take_path(), Some(dir.path().join("mine.gif")));
+        picker.path = dir.path().join("old.gif").display().to_string();
+        assert_eq!(picker.take_path(), None, "asked first");
+        assert!(
+            picker
+                .problem
+                .as_deref()
+                .unwrap()
+                .contains("Save again to replace")
+        );
+        assert_eq!(picker.take_path(), Some(dir.path().join("old.gif")));
     }
 }

@@ -161,8 +161,9 @@ impl Viewer {
         }
     }
 
-    /// Renders the loop range (else the current straight) to a GIF off the UI thread.
-    pub(super) fn export_gif(&mut self) {
+    /// Renders the loop range (else the current straight) to a GIF at `path` off the UI
+    /// thread.
+    pub(super) fn export_gif(&mut self, path: PathBuf) {
         if self.jobs.gif.is_some() {
             return;
         }
@@ -176,7 +177,6 @@ impl Viewer {
         let total = (((b - a) * f64::from(GIF_FPS)).floor() as usize + 1).min(2000);
         let replay = self.session.replay.clone();
         let view = self.view;
-        let path = self.output_path("gif");
         // The clip of the video pane, where it shows one, beside the 3D view.
         let clip = self.video_pane.shown_clip(&self.session).cloned();
         self.jobs.gif = Some(Job::spawn("GIF export", move |progress| {
@@ -204,9 +204,9 @@ impl Viewer {
         }));
     }
 
-    /// Writes the HTML report of the current straight (`skater report --straight`) beside
-    /// the recording, off the UI thread: `<recording>-straight-<n>-report.html`.
-    pub(super) fn export_report(&mut self) {
+    /// Writes the HTML report of the current straight (`skater report --straight`) to
+    /// `path`, off the UI thread.
+    pub(super) fn export_report(&mut self, path: PathBuf) {
         if self.jobs.report.is_some() || self.session.replay.straights.is_empty() {
             return;
         }
@@ -219,13 +219,6 @@ impl Viewer {
             .map(|f| (f, "the fit made in the app"));
         let k = self.straight.min(replay.straights.len() - 1);
         let source = (self.session.path.clone()).unwrap_or_else(|| PathBuf::from("session"));
-        let stem = source
-            .file_stem()
-            .map_or("session".into(), |s| s.to_string_lossy().into_owned());
-        let path = self.folder().join(format!(
-            "{stem}-straight-{}-report.html",
-            crate::numbering::number(k)
-        ));
         self.jobs.report = Some(Job::spawn("the report", move |_| {
             let mut pictures = crate::render::video::ReportPictures::new(&replay, [600, 375])
                 .map_err(|e| e.to_string())?;

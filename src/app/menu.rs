@@ -19,7 +19,7 @@ impl Viewer {
         }
         if response.clicked() {
             ui.close();
-            self.execute(command, &ui.ctx().clone());
+            self.execute(command);
         }
     }
 

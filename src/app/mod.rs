@@ -9,6 +9,7 @@
 mod bookmarks;
 pub mod command;
 pub mod dialogs;
+mod exports;
 mod file_picker;
 mod fit_panel;
 mod frame_rate;
@@ -41,7 +42,6 @@ pub use session::Session;
 pub use timeline::Timeline;
 pub use window::{CLEAR_COLOR, ViewError, check_display, run};
 
-use crate::render::export;
 use crate::scene::camera::SmoothCamera;
 use crate::scene::legend::{LEGEND, Present};
 use crate::scene::{Beside, Scene, ViewOptions};
@@ -62,6 +62,8 @@ enum Picking {
     Session,
     /// As the second straight's recording (the Compare window).
     SecondStraight,
+    /// Where an export goes.
+    Export(exports::Export),
 }
 
 /// How speeds are shown.
@@ -136,6 +138,9 @@ pub struct Viewer {
     frame_rate: frame_rate::FrameRate,
     screenshot_tx: mpsc::Sender<Arc<egui::ColorImage>>,
     screenshot_rx: mpsc::Receiver<Arc<egui::ColorImage>>,
+    /// Where the screenshots asked for go: the next one to request (after the save dialog
+    /// has closed, so that it is not in the picture) and the one on its way.
+    screenshot_to: exports::ScreenshotTo,
     #[cfg(feature = "rerun")]
     live: Option<live::LiveFeed>,
 }
@@ -170,6 +175,7 @@ impl Viewer {
             frame_rate: Default::default(),
             screenshot_tx,
             screenshot_rx,
+            screenshot_to: Default::default(),
             #[cfg(feature = "rerun")]
             live: None,
         };
@@ -247,7 +253,7 @@ impl Viewer {
         self.guard_close(&ctx);
         self.shortcuts(&ctx);
         self.dropped_files(&ctx);
-        self.screenshots();
+        self.screenshots(&ctx);
         self.poll_jobs();
         #[cfg(feature = "rerun")]
         self.poll_live(&ctx);
@@ -473,49 +479,6 @@ impl Viewer {
         if let Some(path) = dropped.first() {
             self.open(path);
         }
-    }
-
-    /// Asks the window for a screenshot; [`Viewer::screenshots`] saves it when it arrives.
-    pub(super) fn request_screenshot(&self, ctx: &egui::Context) {
-        let (tx, repaint) = (self.screenshot_tx.clone(), ctx.clone());
-        ctx.request_screenshot(move |image| {
-            let _ = tx.send(image);
-            repaint.request_repaint();
-        });
-    }
-
-    fn screenshots(&mut self) {
-        while let Ok(shot) = self.screenshot_rx.try_recv() {
-            let [w, h] = shot.size;
-            let pixels = shot
-                .pixels
-                .iter()
-                .flat_map(|c| c.to_srgba_unmultiplied())
-                .collect();
-            let path = self.output_path("png");
-            let saved = image::RgbaImage::from_raw(w as u32, h as u32, pixels)
-                .ok_or_else(|| "the screenshot has the wrong size".to_owned())
-                .and_then(|img| export::save_png(&img, &path).map_err(|e| e.to_string()));
-            match saved {
-                Ok(()) => self.info(format!("screenshot saved to {}", path.display())),
-                Err(e) => self.error(format!("could not save the screenshot: {e}")),
-            }
-        }
-    }
-
-    /// Where an export goes: `<recording>-straight-<n>-strokes-<a>-<b>.<ext>` for the loop
-    /// (its first and last stroke, counted from 1 in the straight, as the app shows them),
-    /// else `<recording>-straight-<n>-at-<t>s.<ext>`, in the recording's folder (else the
-    /// working directory).
-    pub(super) fn output_path(&self, ext: &str) -> PathBuf {
-        let stem = self
-            .session
-            .path
-            .as_ref()
-            .and_then(|p| p.file_stem())
-            .map_or("session".into(), |s| s.to_string_lossy().into_owned());
-        let name = jobs::export_name(&stem, &self.session, self.straight, &self.timeline);
-        self.folder().join(format!("{name}.{ext}"))
     }
 
     fn viewport_ui(&mut self, ui: &mut Ui, gpu: Option<&egui_wgpu::RenderState>) {

@@ -1,0 +1,148 @@
+//! Exports a coach can find: the screenshot, the GIF and the report go where the user says,
+//! through the desktop's save dialog or the app's own picker, proposed under a name after the
+//! straight and the loop (`sample-straight-2-strokes-3-4.gif`) in the recording's folder.
+
+use super::{Picking, Viewer, file_picker, jobs};
+use crate::render::export;
+use std::path::{Path, PathBuf};
+
+/// What is exported.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Export {
+    Screenshot,
+    Gif,
+    Report,
+}
+
+impl Export {
+    /// The file's extension.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Export::Screenshot => "png",
+            Export::Gif => "gif",
+            Export::Report => "html",
+        }
+    }
+
+    /// The name proposed after the session's stem and what the export shows.
+    fn suffix(self) -> &'static str {
+        match self {
+            Export::Report => "-report",
+            Export::Screenshot | Export::Gif => "",
+        }
+    }
+
+    fn what(self) -> &'static str {
+        match self {
+            Export::Screenshot => "PNG picture",
+            Export::Gif => "GIF animation",
+            Export::Report => "HTML report",
+        }
+    }
+}
+
+/// The screenshot to take on the next frame and the one on its way, with where they go.
+#[derive(Debug, Default)]
+pub struct ScreenshotTo {
+    due: Option<PathBuf>,
+    taking: Option<PathBuf>,
+}
+
+impl Viewer {
+    /// Asks where `export` goes (the desktop's save dialog, else the app's picker), proposing
+    /// [`Viewer::output_path`]; the export starts once a place is chosen.
+    pub(super) fn ask_export(&mut self, export: Export) {
+        let proposed = self.output_path(export);
+        let folder = self.folder();
+        let name =
+            (proposed.file_name()).map_or(String::new(), |n| n.to_string_lossy().into_owned());
+        if file_picker::desktop_dialog_available() {
+            let asked = std::time::Instant::now();
+            let dialog = rfd::FileDialog::new()
+                .add_filter(export.what(), &[export.extension()])
+                .set_directory(&folder)
+                .set_file_name(&name);
+            match dialog.save_file() {
+                Some(path) => return self.export_to(export, path),
+                None if asked.elapsed() > std::time::Duration::from_millis(300) => {
+                    return self.info("nothing exported: no file chosen".into());
+                }
+                // Nobody answers a dialog this fast: the portal is not there after all.
+                None => {}
+            }
+        }
+        self.picking = Picking::Export(export);
+        self.picker.show_save(&folder, &name, export.extension());
+    }
+
+    /// Starts `export` into `path`, unless `path` is the recording itself.
+    pub(super) fn export_to(&mut self, export: Export, path: PathBuf) {
+        if self.is_the_recording(&path) {
+            return self.error(format!(
+                "{} is the recording itself: choose another name for the {}",
+                path.display(),
+                export.what()
+            ));
+        }
+        match export {
+            Export::Screenshot => self.screenshot_to.due = Some(path),
+            Export::Gif => self.export_gif(path),
+            Export::Report => self.export_report(path),
+        }
+    }
+
+    fn is_the_recording(&self, path: &Path) -> bool {
+        let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => a == b,
+        };
+        self.session.path.as_deref().is_some_and(|p| same(p, path))
+    }
+
+    /// Asks the window for the screenshot due (on the frame after its place was chosen) and
+    /// saves those that arrived.
+    pub(super) fn screenshots(&mut self, ctx: &egui::Context) {
+        if let Some(path) = self.screenshot_to.due.take() {
+            self.screenshot_to.taking = Some(path);
+            let (tx, repaint) = (self.screenshot_tx.clone(), ctx.clone());
+            ctx.request_screenshot(move |image| {
+                let _ = tx.send(image);
+                repaint.request_repaint();
+            });
+        }
+        while let Ok(shot) = self.screenshot_rx.try_recv() {
+            let [w, h] = shot.size;
+            let pixels = (shot.pixels.iter())
+                .flat_map(|c| c.to_srgba_unmultiplied())
+                .collect();
+            let path = (self.screenshot_to.taking.take())
+                .unwrap_or_else(|| self.output_path(Export::Screenshot));
+            let saved = image::RgbaImage::from_raw(w as u32, h as u32, pixels)
+                .ok_or_else(|| "the screenshot has the wrong size".to_owned())
+                .and_then(|img| export::save_png(&img, &path).map_err(|e| e.to_string()));
+            match saved {
+                Ok(()) => self.info(format!("screenshot saved to {}", path.display())),
+                Err(e) => self.error(format!("could not save the screenshot: {e}")),
+            }
+        }
+    }
+
+    /// The place proposed for `export`: `<recording>-straight-<n>-strokes-<a>-<b>.<ext>` for
+    /// the loop (its first and last stroke, counted from 1 in the straight, as the app shows
+    /// them), else `<recording>-straight-<n>-at-<t>s.<ext>` (the report:
+    /// `<recording>-straight-<n>-report.html`), in the recording's folder (else the working
+    /// directory).
+    pub(super) fn output_path(&self, export: Export) -> PathBuf {
+        let stem = (self.session.path.as_ref())
+            .and_then(|p| p.file_stem())
+            .map_or("session".into(), |s| s.to_string_lossy().into_owned());
+        let name = match export {
+            Export::Report => format!(
+                "{stem}-straight-{}",
+                crate::numbering::number(self.straight)
+            ),
+            _ => jobs::export_name(&stem, &self.session, self.straight, &self.timeline),
+        };
+        (self.folder()).join(format!("{name}{}.{}", export.suffix(), export.extension()))
+    }
+}
