@@ -618,7 +618,10 @@ fn file_report_asks_where_and_proposes_the_straights_name_beside_the_recording()
     // No desktop dialog here: the app's own picker, in its save mode, with the name proposed.
     h.get_by_label("Save as .html");
     let proposed = page.display().to_string();
-    assert!(h.query_all_by_value(&proposed).next().is_some(), "{proposed} proposed");
+    assert!(
+        h.query_all_by_value(&proposed).next().is_some(),
+        "{proposed} proposed"
+    );
     h.get_by_label("Save").click();
     for _ in 0..600 {
         // A running job keeps repainting: steps, not runs to a settled frame.

@@ -12,6 +12,9 @@ pub enum Export {
     Screenshot,
     Gif,
     Report,
+    /// The session as a Rerun `.rrd` file.
+    #[cfg(feature = "rerun")]
+    Rerun,
 }
 
 impl Export {
@@ -21,6 +24,8 @@ impl Export {
             Export::Screenshot => "png",
             Export::Gif => "gif",
             Export::Report => "html",
+            #[cfg(feature = "rerun")]
+            Export::Rerun => "rrd",
         }
     }
 
@@ -28,7 +33,7 @@ impl Export {
     fn suffix(self) -> &'static str {
         match self {
             Export::Report => "-report",
-            Export::Screenshot | Export::Gif => "",
+            _ => "",
         }
     }
 
@@ -37,6 +42,8 @@ impl Export {
             Export::Screenshot => "PNG picture",
             Export::Gif => "GIF animation",
             Export::Report => "HTML report",
+            #[cfg(feature = "rerun")]
+            Export::Rerun => "Rerun recording",
         }
     }
 }
@@ -88,6 +95,8 @@ impl Viewer {
             Export::Screenshot => self.screenshot_to.due = Some(path),
             Export::Gif => self.export_gif(path),
             Export::Report => self.export_report(path),
+            #[cfg(feature = "rerun")]
+            Export::Rerun => self.send_to_rerun(crate::rerun::export::Sink::Save(path)),
         }
     }
 

@@ -65,6 +65,12 @@ impl LiveFeed {
                 {
                     let _ = tx.send(Update::Error(format!("undecodable message: {e}")));
                 }
+                // Streamed video goes into the record only (the live view shows no clip).
+                let frames = std::mem::take(&mut decoder.frames);
+                if let Some(Err(e)) = recorder.as_mut().map(|r| r.append_video(&frames)) {
+                    let _ = tx.send(Update::Error(format!("recording stopped: {e}")));
+                    recorder = None;
+                }
                 if let Some(Err(e)) = recorder.as_mut().map(|r| r.append(&samples)) {
                     let _ = tx.send(Update::Error(format!("recording stopped: {e}")));
                     recorder = None;

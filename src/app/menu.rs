@@ -101,10 +101,9 @@ impl Viewer {
                     ui.close();
                     self.send_to_rerun(Sink::Connect(re_sdk::DEFAULT_CONNECT_URL.into()));
                 }
-                if ui.button("an .rrd file in the working directory").clicked() {
+                if ui.button("an .rrd file...").clicked() {
                     ui.close();
-                    let path = self.output_path("rrd");
-                    self.send_to_rerun(Sink::Save(path));
+                    self.ask_export(super::exports::Export::Rerun);
                 }
             });
         });

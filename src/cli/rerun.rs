@@ -114,6 +114,7 @@ pub fn listen(args: ListenArgs) -> Result<(), Failure> {
     say!("listening on {}", listener.url());
     let mut decoder = Decoder::default();
     let mut samples = Vec::new();
+    let mut before_keyframe = 0;
     // Idle time counts from the start and from the last message of any kind.
     let mut last_message = Instant::now();
     let idle = args.idle;
@@ -127,6 +128,7 @@ pub fn listen(args: ListenArgs) -> Result<(), Failure> {
             }
             recorder.append(&samples)?;
             samples.clear();
+            before_keyframe += recorder.append_video(&std::mem::take(&mut decoder.frames))?;
             if idle.is_some_and(|idle| last_message.elapsed() >= idle) {
                 break;
             }
@@ -142,6 +144,14 @@ pub fn listen(args: ListenArgs) -> Result<(), Failure> {
     for (stream, track) in kept.streams() {
         say!("  {}: {} samples", stream.path(), track.times().len());
         total += track.times().len();
+    }
+    for video in &kept.videos {
+        say!("  video/{}: {} frames", video.camera, video.frames.len());
+    }
+    if before_keyframe > 0 {
+        say!(
+            "ignored {before_keyframe} video frames before their camera's first keyframe (nothing decodes them)"
+        );
     }
     say!(
         "recorded {total} samples into {}{}",

@@ -12,6 +12,7 @@ use re_sdk::external::re_grpc_server;
 use re_sdk::log::{Chunk, LogMsg};
 use re_sdk::time::TimeType;
 use re_sdk::{ComponentIdentifier, MemoryLimit, ServerOptions};
+use re_sdk_types::components::VideoCodec;
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
@@ -60,17 +61,50 @@ pub struct Decoder {
     pub invalid: usize,
     /// First timestamp seen, when `time` is a timestamp timeline: times count from it.
     epoch: Option<i64>,
+    /// Video frames received on `skater/video/<camera>` since the caller last took them.
+    pub frames: Vec<super::video::StreamedFrame>,
+    /// The codec each video entity declared (its static `VideoStream:codec`).
+    pub(super) codecs: BTreeMap<String, VideoCodec>,
 }
 
-fn component(name: &'static str) -> ComponentIdentifier {
+pub(super) fn component(name: &'static str) -> ComponentIdentifier {
     ComponentIdentifier::from_static_str(name)
 }
 
 impl Decoder {
-    fn ignore(&mut self, entity: &str, why: &str, rows: usize) {
+    pub(super) fn ignore(&mut self, entity: &str, why: &str, rows: usize) {
         *(self.ignored)
             .entry((entity.to_owned(), why.to_owned()))
             .or_default() += rows;
+    }
+
+    /// The times of `chunk`'s rows on the `time` timeline [s] (NaN where the SDK saturated
+    /// them); `None`, with the rows counted as ignored, where it has no such timeline.
+    pub(super) fn seconds_of(&mut self, chunk: &Chunk, path: &str) -> Option<Vec<f64>> {
+        let Some(time) = chunk.timelines().get(&TIMELINE.into()) else {
+            self.ignore(path, "without a `time` timeline", chunk.num_rows());
+            return None;
+        };
+        let raw = time.times_raw();
+        // The SDK saturates times it cannot hold (±inf, NaN, beyond ±292 years) to the ends
+        // of its range: those are no times at all.
+        let saturated = |ns: i64| ns == i64::MAX || ns <= i64::MIN + 1;
+        // Timestamps count from the first one seen; durations from zero.
+        let epoch = match time.timeline().typ() {
+            TimeType::Sequence => {
+                self.ignore(path, "on a sequence `time` timeline", raw.len());
+                return None;
+            }
+            TimeType::TimestampNs => *self.epoch.get_or_insert(raw.first().copied().unwrap_or(0)),
+            _ => 0,
+        };
+        let seconds: Vec<f64> = (raw.iter())
+            .map(|&ns| match saturated(ns) {
+                true => f64::NAN,
+                false => (i128::from(ns) - i128::from(epoch)) as f64 * 1e-9,
+            })
+            .collect();
+        Some(seconds)
     }
 
     /// Appends the samples of a log message (data chunks of recordings; blueprints are the
@@ -87,35 +121,18 @@ impl Decoder {
     /// Appends the samples of `chunk` to `out`.
     pub fn chunk(&mut self, chunk: &Chunk, out: &mut Vec<Sample>) {
         let path = chunk.entity_path().to_string();
+        if let Some(camera) = super::video::camera_of(&path) {
+            return self.video_chunk(chunk, &path, camera);
+        }
         let Some(stream) = stream_of(&path) else {
             if !path.trim_start_matches('/').starts_with("__") {
                 *self.unknown.entry(path).or_default() += chunk.num_rows();
             }
             return;
         };
-        let Some(time) = chunk.timelines().get(&TIMELINE.into()) else {
-            self.ignore(&path, "without a `time` timeline", chunk.num_rows());
+        let Some(seconds) = self.seconds_of(chunk, &path) else {
             return;
         };
-        let raw = time.times_raw();
-        // The SDK saturates times it cannot hold (±inf, NaN, beyond ±292 years) to the ends
-        // of its range: those are no times at all.
-        let saturated = |ns: i64| ns == i64::MAX || ns <= i64::MIN + 1;
-        // Timestamps count from the first one seen; durations from zero.
-        let epoch = match time.timeline().typ() {
-            TimeType::Sequence => {
-                self.ignore(&path, "on a sequence `time` timeline", raw.len());
-                return;
-            }
-            TimeType::TimestampNs => *self.epoch.get_or_insert(raw.first().copied().unwrap_or(0)),
-            _ => 0,
-        };
-        let seconds: Vec<f64> = (raw.iter())
-            .map(|&ns| match saturated(ns) {
-                true => f64::NAN,
-                false => (i128::from(ns) - i128::from(epoch)) as f64 * 1e-9,
-            })
-            .collect();
         let before = out.len();
         // One value per row: a row of several points (or more scalars than the stream has
         // values) is no sample of one place.
@@ -210,6 +227,28 @@ impl Recorder {
             writer: StreamWriter::create(path, meta)?,
             last_flush: Instant::now(),
         })
+    }
+
+    /// Appends streamed video frames (the first keyframe of each camera declares its
+    /// channel with the picture's size); returns how many came before their camera's first
+    /// keyframe and were not written.
+    pub fn append_video(
+        &mut self,
+        frames: &[super::video::StreamedFrame],
+    ) -> Result<usize, StoreError> {
+        let mut skipped = 0;
+        for f in frames {
+            let size = (!self.writer.has_camera(&f.camera) && f.keyframe)
+                .then(|| crate::video::decode::frame_size(&f.data).ok())
+                .flatten();
+            if !self
+                .writer
+                .video_frame(&f.camera, f.t, (&f.data, f.keyframe), size)?
+            {
+                skipped += 1;
+            }
+        }
+        Ok(skipped)
     }
 
     /// Appends `samples` (none is fine: it still flushes what is due).

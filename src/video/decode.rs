@@ -122,6 +122,16 @@ fn to_picture(buffers: &mut Vec<Arc<Vec<u8>>>, yuv: &DecodedYUV<'_>) -> Picture 
     }
 }
 
+/// The picture size of a keyframe's access unit (decoded once).
+pub fn frame_size(annex_b: &[u8]) -> Result<(u32, u32), VideoError> {
+    let mut decoder = new_decoder()?;
+    let yuv = (decoder.decode(annex_b))
+        .map_err(|e| VideoError::Decode(0, e.to_string()))?
+        .ok_or_else(|| VideoError::Decode(0, "the decoder gave no picture".into()))?;
+    let (width, height) = yuv.dimensions();
+    Ok((width as u32, height as u32))
+}
+
 /// The mean brightness (luma, 0–255) of every frame of `video`, decoded in order.
 pub fn mean_luma(video: &Video) -> Result<Vec<f64>, VideoError> {
     let mut decoder = new_decoder()?;

@@ -3,8 +3,10 @@
 use super::StoreError;
 use super::messages::{nanos, sample_message};
 use super::metadata::session_metadata;
-use super::writer::Writer;
+use super::writer::{Writer, video_message};
+use crate::recording::video::Video;
 use crate::recording::{MAX_WIDTH, SessionMeta, StreamId};
+use prost::Message;
 use std::collections::HashMap;
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -16,6 +18,8 @@ use std::path::{Path, PathBuf};
 pub struct StreamWriter {
     writer: Writer<std::io::BufWriter<File>>,
     channels: HashMap<StreamId, u16>,
+    /// Each streamed camera's channel, declared at its first keyframe.
+    video_channels: HashMap<String, (u16, Video)>,
     path: PathBuf,
     unflushed: usize,
 }
@@ -41,6 +45,7 @@ impl StreamWriter {
         Ok(Self {
             writer,
             channels: HashMap::new(),
+            video_channels: HashMap::new(),
             path: path.to_owned(),
             unflushed: 0,
         })
@@ -68,6 +73,52 @@ impl StreamWriter {
         })();
         self.unflushed += 1;
         result.map_err(|e| self.error(e))
+    }
+
+    /// Whether camera `camera` has frames written (its channel is declared).
+    pub fn has_camera(&self, camera: &str) -> bool {
+        self.video_channels.contains_key(camera)
+    }
+
+    /// Appends one H.264 access unit (Annex B) of camera `camera` at `t` as a message of
+    /// `/video/<camera>`; `Ok(false)` where it comes before the camera's first keyframe
+    /// (nothing could decode it) and is not written. The first keyframe declares the channel
+    /// with the picture's `size` (width, height), which the caller decodes.
+    pub fn video_frame(
+        &mut self,
+        camera: &str,
+        t: f64,
+        (data, keyframe): (&[u8], bool),
+        size: Option<(u32, u32)>,
+    ) -> Result<bool, StoreError> {
+        if !self.video_channels.contains_key(camera) {
+            if !keyframe {
+                return Ok(false);
+            }
+            let (width, height) = size.unwrap_or((0, 0));
+            let video = Video {
+                camera: camera.to_owned(),
+                format: "h264".into(),
+                // The clip starts at its first keyframe.
+                offset: t,
+                sync: "streamed through Rerun (session time)".into(),
+                source: "rerun".into(),
+                width: width.min(u32::from(u16::MAX)) as u16,
+                height: height.min(u32::from(u16::MAX)) as u16,
+                ..Video::default()
+            };
+            let ch = (self.writer.video_channel_of(&video)).map_err(|e| self.error(e))?;
+            self.video_channels.insert(camera.to_owned(), (ch, video));
+        }
+        let (ch, video) = &self.video_channels[camera];
+        let ns = nanos(t.max(0.0));
+        let message = video_message(video, ns, data).encode_to_vec();
+        let ch = *ch;
+        self.writer
+            .write_now(ch, ns, &message)
+            .map_err(|e| self.error(e))?;
+        self.unflushed += 1;
+        Ok(true)
     }
 
     /// Closes the current chunk and pushes it to disk.

@@ -158,6 +158,16 @@ impl<W: std::io::Write + Seek> Writer<W> {
     /// A camera's clip: channel `/video/<camera>` (`foxglove.CompressedVideo`, its offset,
     /// sync, source and size in the channel metadata), one message per frame.
     fn video_channel(&mut self, video: &Video) -> mcap::McapResult<()> {
+        let ch = self.video_channel_of(video)?;
+        for frame in &video.frames {
+            let ns = nanos(frame.t.max(0.0));
+            self.push(ch, ns, &video_message(video, ns, &frame.data));
+        }
+        Ok(())
+    }
+
+    /// Declares the channel of `video`'s camera (its frames aside).
+    pub(super) fn video_channel_of(&mut self, video: &Video) -> mcap::McapResult<u16> {
         let offset = video.offset.to_string();
         let (width, height) = (video.width.to_string(), video.height.to_string());
         let meta = [
@@ -168,18 +178,7 @@ impl<W: std::io::Write + Seek> Writer<W> {
             ("height", height.as_str()),
         ];
         let topic = format!("/video/{}", video.camera);
-        let ch = self.foxglove_channel::<CompressedVideo>(&topic, &meta)?;
-        for frame in &video.frames {
-            let ns = nanos(frame.t.max(0.0));
-            let message = CompressedVideo {
-                timestamp: Some(super::messages::timestamp(ns)),
-                frame_id: video.camera.clone(),
-                data: frame.data.clone().into(),
-                format: video.format.clone(),
-            };
-            self.push(ch, ns, &message);
-        }
-        Ok(())
+        self.foxglove_channel::<CompressedVideo>(&topic, &meta)
     }
 
     fn foxglove_channel<T: Encode>(
@@ -327,6 +326,16 @@ fn encode_mcap(rec: &Recording) -> mcap::McapResult<Vec<u8>> {
         w.foreign_channel(channel)?;
     }
     w.finish(streams)
+}
+
+/// One frame of `video` as the message logged at `ns`.
+pub(super) fn video_message(video: &Video, ns: u64, data: &[u8]) -> CompressedVideo {
+    CompressedVideo {
+        timestamp: Some(super::messages::timestamp(ns)),
+        frame_id: video.camera.clone(),
+        data: data.to_vec().into(),
+        format: video.format.clone(),
+    }
 }
 
 /// Writes a recording to `path` atomically.
