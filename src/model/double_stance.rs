@@ -4,87 +4,12 @@
 //! that skate (`measured_force`) or a compliant lateral constraint with a linear load transfer
 //! (`compliant`). Without overlaps the model is the spec's, bit for bit.
 
-use super::dynamics::{Blade, Mechanics};
+use super::dynamics::Blade;
+pub use super::dynamics::{Law, Secondary};
 use super::plan::{PlanError, Side, Stroke};
+pub use super::stance_plan::{DoubleStance, Overlap, STIFFNESS, SecondForce, Variant};
 use glam::{DVec2, DVec3};
-use serde::{Deserialize, Serialize};
-
-/// How the secondary skate acts on the body.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Variant {
-    /// Its measured normal force, leaned by its measured lean: an input.
-    MeasuredForce,
-    /// A stiff, damped lateral-slip law `λ_lat2 = c s2 (n_out2 · v_S2)`, `s2` the skate's
-    /// share of the weight, which moves linearly over the overlap: from kinematics alone.
-    #[default]
-    Compliant,
-}
-
-impl Variant {
-    pub fn name(self) -> &'static str {
-        match self {
-            Variant::MeasuredForce => "measured_force",
-            Variant::Compliant => "compliant",
-        }
-    }
-}
-
-/// The default lateral stiffness of the compliant law [N s/m].
-pub const STIFFNESS: f64 = 2.0e4;
-
-/// The part of a stroke plan that adds double stance.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DoubleStance {
-    pub variant: Variant,
-    /// The compliant law's lateral stiffness `c` [N s/m] (capped at `2.5 m / dt` for RK4's
-    /// stability).
-    #[serde(default = "default_stiffness")]
-    pub stiffness: f64,
-    /// One per stroke change, in order.
-    pub overlaps: Vec<Overlap>,
-}
-
-fn default_stiffness() -> f64 {
-    STIFFNESS
-}
-
-/// Both skates on the ice around one stroke change: from the new skate's touchdown to the
-/// old skate's lift-off.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Overlap {
-    pub touchdown: f64,
-    pub lift_off: f64,
-    /// The new skate's measured force from its touchdown to the change (`measured_force`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub new_force: Option<SecondForce>,
-    /// The old skate's measured force from the change to its lift-off (`measured_force`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub old_force: Option<SecondForce>,
-}
-
-/// Samples of a skate's measured normal force and lean.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SecondForce {
-    /// Times [s], increasing.
-    pub t: Vec<f64>,
-    /// Normal force in the plane of the leaned blade [N].
-    pub f_n: Vec<f64>,
-    /// Lean, inward positive [rad]; empty: upright.
-    #[serde(default)]
-    pub lean: Vec<f64>,
-    /// The skate's heading from its measured velocity, positive outward [rad] (spec
-    /// "Measured data → model input"); empty: its stroke's θ series.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub heading: Vec<f64>,
-    /// The skate's horizontal velocity relative to B, measured [m/s] (the compliant law's
-    /// `ṙ2`); empty: from its stroke's series.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub relative_velocity: Vec<[f64; 2]>,
-}
+use serde::Serialize;
 
 /// What a skate's samples say at one time.
 #[derive(Clone, Copy, Debug)]
@@ -125,47 +50,6 @@ impl SecondForce {
             heading: series(&self.heading),
             relative_velocity,
         }
-    }
-}
-
-/// What the secondary skate's force follows at one instant.
-#[derive(Clone, Copy, Debug)]
-pub enum Law {
-    /// The measured force along the measured blade's inward normal `n_in` and up.
-    Measured { f_n: f64, lean: f64, n_in: DVec2 },
-    /// `c` the stiffness, `share` the secondary skate's part of the weight.
-    Compliant { c: f64, share: f64 },
-}
-
-/// The secondary skate at one instant: its blade (from its own stroke's extension) and law.
-#[derive(Clone, Copy, Debug)]
-pub struct Secondary {
-    pub blade: Blade,
-    pub law: Law,
-}
-
-impl Secondary {
-    /// The ice force on the secondary skate `F2` for body velocity `v_b`, with the primary
-    /// blade's vertical motion giving the weight to share (`W = M_B (ẅ + g) + M_S g`).
-    pub fn force(&self, mech: &Mechanics, primary: &Blade, v_b: DVec2) -> DVec3 {
-        match self.law {
-            Law::Measured { f_n, lean, n_in } => {
-                let (sin, cos) = lean.sin_cos();
-                (f_n * sin * n_in).extend(f_n * cos)
-            }
-            Law::Compliant { c, share } => {
-                // The lateral grip grows with the skate's load: no jump at touchdown or
-                // lift-off, where its share is zero.
-                let slip = self.slip(v_b);
-                let weight = mech.vertical_load(primary);
-                (c * share * slip * -self.blade.n_out).extend(share * weight)
-            }
-        }
-    }
-
-    /// Lateral slip velocity of the secondary skate, `n_out2 · v_S2` [m/s].
-    pub fn slip(&self, v_b: DVec2) -> f64 {
-        self.blade.n_out.dot(self.blade.skate_velocity(v_b))
     }
 }
 

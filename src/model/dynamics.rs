@@ -2,7 +2,6 @@
 //! (spec "Inputs", "Constraints (2.5)", "Forces (2.6, 1.5.13, 1.5.18)" and
 //! "Equations of motion", the reduced form of (1.6.4)).
 
-use super::double_stance::Secondary;
 use super::plan::{LegExtension, Params, Side};
 use glam::{DVec2, DVec3};
 
@@ -232,5 +231,46 @@ impl Forces {
         let a_s = self.a_b + blade.r_ddot.truncate();
         let horizontal = mech.m_skate * a_s + self.lambda_lat * blade.n_out - self.f_skate;
         horizontal.extend(-self.lambda_n + mech.m_skate * mech.g)
+    }
+}
+
+/// What the secondary skate's force follows at one instant.
+#[derive(Clone, Copy, Debug)]
+pub enum Law {
+    /// The measured force along the measured blade's inward normal `n_in` and up.
+    Measured { f_n: f64, lean: f64, n_in: DVec2 },
+    /// `c` the stiffness, `share` the secondary skate's part of the weight.
+    Compliant { c: f64, share: f64 },
+}
+
+/// The secondary skate at one instant: its blade (from its own stroke's extension) and law.
+#[derive(Clone, Copy, Debug)]
+pub struct Secondary {
+    pub blade: Blade,
+    pub law: Law,
+}
+
+impl Secondary {
+    /// The ice force on the secondary skate `F2` for body velocity `v_b`, with the primary
+    /// blade's vertical motion giving the weight to share (`W = M_B (ẅ + g) + M_S g`).
+    pub fn force(&self, mech: &Mechanics, primary: &Blade, v_b: DVec2) -> DVec3 {
+        match self.law {
+            Law::Measured { f_n, lean, n_in } => {
+                let (sin, cos) = lean.sin_cos();
+                (f_n * sin * n_in).extend(f_n * cos)
+            }
+            Law::Compliant { c, share } => {
+                // The lateral grip grows with the skate's load: no jump at touchdown or
+                // lift-off, where its share is zero.
+                let slip = self.slip(v_b);
+                let weight = mech.vertical_load(primary);
+                (c * share * slip * -self.blade.n_out).extend(share * weight)
+            }
+        }
+    }
+
+    /// Lateral slip velocity of the secondary skate, `n_out2 · v_S2` [m/s].
+    pub fn slip(&self, v_b: DVec2) -> f64 {
+        self.blade.n_out.dot(self.blade.skate_velocity(v_b))
     }
 }

@@ -1,8 +1,8 @@
 //! The stroke plan: the model input exchanged as `skater-stroke-plan/1` JSON
 //! (spec "The stroke-plan exchange file"), with its validation.
 
-use super::double_stance::DoubleStance;
 use super::series::{Jet, Series};
+use super::stance_plan::DoubleStance;
 use serde::{Deserialize, Serialize};
 
 /// The `format` tag of a stroke-plan file.

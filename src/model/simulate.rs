@@ -1,12 +1,10 @@
-//! Forward simulation (spec "Integration (2.8, appendix C)"): classic RK4 on
-//! `y = (x_B, y_B, vx_B, vy_B)` with the velocity projection after every step and an
-//! impulsive projection at each stroke change, sampled on the plan's grid.
+//! What a forward simulation gives (spec "Integration (2.8, appendix C)"): the run, its
+//! samples and strokes, and why a run failed. [`super::schedule::simulate`] makes runs.
 
 use super::double_stance::{SecondSample, Secondary};
 use super::dynamics::{Blade, Mechanics};
 use super::dynamics::{BladeFrame, Forces};
-use super::plan::{PlanError, Side, StrokePlan};
-use super::schedule::Schedule;
+use super::plan::{PlanError, Side};
 use glam::{DVec2, DVec3};
 use serde::{Serialize, Serializer};
 
@@ -323,28 +321,4 @@ pub enum SimulationError {
         /// When [s].
         t: f64,
     },
-}
-
-/// Simulates a plan: validates it, projects the initial velocity onto the first skate's
-/// constraint (spec "Integration", (1.7.2)), then integrates stroke by stroke with RK4 on the
-/// grid `t0 + n dt` (2.8, appendix C); a step that would cross a stroke change is split
-/// there, so switches happen exactly at the boundary.
-///
-/// # Example
-/// ```
-/// use skater::model::{Summary, example::SteadyStraight, simulate};
-///
-/// // The spec's steady straight: six strokes of 1.4 s at 8.7 m/s.
-/// let run = simulate(&SteadyStraight::default().plan())?;
-/// assert_eq!(run.strokes.len(), 6);
-/// let summary = Summary::of(&run);
-/// assert!((summary.mean_speed - 8.7).abs() < 0.2);
-/// // Energy balance (spec "Outputs"): Δ(ke + pe) = ∫ p_h dt - ∫ p_w dt within each stroke.
-/// assert!(summary.strokes.iter().all(|s| s.energy_residual.abs() < 0.05));
-/// # Ok::<(), skater::model::SimulationError>(())
-/// ```
-pub fn simulate(plan: &StrokePlan) -> Result<Run, SimulationError> {
-    let run = Schedule::new(plan)?.run(&plan.params, &plan.initial)?;
-    run.finite()?;
-    Ok(run)
 }
