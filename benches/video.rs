@@ -13,6 +13,11 @@ const HD: (usize, usize) = (1920, 1080);
 
 fn decode_1080p(c: &mut Criterion) {
     let video = clip::numbered_clip(0.0, 30.0, 60, HD, 30);
+    let bytes: usize = video.frames.iter().map(|f| f.data.len()).sum();
+    eprintln!(
+        "video/decode_1080p: the clip is {:.1} Mbit/s",
+        bytes as f64 * 8.0 / 2.0 / 1e6
+    );
     let mut group = c.benchmark_group("video");
     group.sample_size(10);
     group.throughput(Throughput::Elements(video.frames.len() as u64));

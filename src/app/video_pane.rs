@@ -6,8 +6,9 @@ use super::session::Session;
 use crate::recording::video::Video;
 use crate::video::{ClipDecoder, frame_period, frame_shown_at, step_frame};
 
-/// The decoded pictures the pane keeps around the cursor (about 30 frames of 1080p).
-const CACHE_BYTES: usize = 256 << 20;
+/// The decoded pictures the pane keeps around the cursor (about 15 frames of 1080p: the app
+/// with a 1-minute 1080p clip played and scrubbed held 523 MB resident with 256 MB here).
+const CACHE_BYTES: usize = 128 << 20;
 
 /// What the pane shows and keeps.
 #[derive(Default)]

@@ -51,8 +51,8 @@ fn encode(
     let config = EncoderConfig::new()
         .max_frame_rate(FrameRate::from_hz(fps as f32))
         .intra_frame_period(IntraFramePeriod::from_num_frames(gop))
-        // Every frame encoded: no rate control, which would drop some at 1080p.
-        .rate_control_mode(RateControlMode::Off)
+        // Every frame encoded (the rate control would otherwise drop some at 1080p; OpenH264
+        // warns that it then cannot hold the bit rate, which is fine for a test clip).
         .skip_frames(false)
         .bitrate(BitRate::from_bps((width * height * 4) as u32));
     let mut encoder =
