@@ -4,9 +4,7 @@
 #![allow(dead_code)]
 
 use openh264::OpenH264API;
-use openh264::encoder::{
-    BitRate, Encoder, EncoderConfig, FrameRate, IntraFramePeriod, RateControlMode,
-};
+use openh264::encoder::{BitRate, Encoder, EncoderConfig, FrameRate, IntraFramePeriod};
 use openh264::formats::YUVBuffer;
 use skater::recording::video::{Video, VideoFrame, is_idr};
 use skater::video::Picture;
