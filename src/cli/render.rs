@@ -165,6 +165,98 @@ fn parse_frames(text: &str) -> Option<Vec<f64>> {
     )
 }
 
+/// The times asked for: --time's one, or --frames' sequence.
+fn requested_times(args: &RenderArgs) -> Result<Vec<f64>, Failure> {
+    Ok(match (&args.time, &args.frames) {
+        (Some(t), None) if t.is_finite() => vec![*t],
+        (None, Some(f)) => parse_frames(f).ok_or_else(|| Failure::input(anyhow!("--frames: expected START:END:STEP with STEP > 0, END ≥ START and at most 10000 frames, got `{f}`")))?,
+        _ => return Err(Failure::input(anyhow!("give --time T for one frame or --frames START:END:STEP"))),
+    })
+}
+
+/// Refuses times outside the recording, with its range.
+fn check_inside(
+    args: &RenderArgs,
+    rec: &skater::recording::Recording,
+    times: &[f64],
+) -> Result<(), Failure> {
+    let (first, last) = rec.time_range().ok_or_else(|| {
+        Failure::input(anyhow!(
+            "{}: the recording has no samples to render",
+            args.recording.display()
+        ))
+    })?;
+    match (times.iter()).find(|t| **t < first - 1e-9 || **t > last + 1e-9) {
+        Some(t) => {
+            let what = if args.time.is_some() {
+                "--time"
+            } else {
+                "--frames"
+            };
+            Err(Failure::input(anyhow!(
+                "{what}: {t} s is outside the recording, which runs from {first:.2} to {last:.2} s"
+            )))
+        }
+        None => Ok(()),
+    }
+}
+
+/// What draws each frame: the 3D view, the clip's frame, or both side by side.
+struct Painter {
+    offscreen: Option<Offscreen>,
+    clip: Option<Clip>,
+}
+
+impl Painter {
+    fn frame(
+        &mut self,
+        replay: &Replay,
+        view: &ViewOptions,
+        t: f64,
+    ) -> Result<image::RgbaImage, Failure> {
+        let view_frame = match &mut self.offscreen {
+            Some(o) => Some(
+                o.render(&Scene::build(replay, t, view))
+                    .map_err(Failure::other)?,
+            ),
+            None => None,
+        };
+        Ok(match (&mut self.clip, view_frame) {
+            (Some(clip), Some(view)) => beside_view(&clip.video, &mut clip.decoder, t, &view)
+                .map_err(|e| Failure::input(anyhow!("--video {}: {e}", clip.video.camera)))?,
+            (Some(clip), None) => match clip.at(t)? {
+                Some(picture) => picture_image(&picture),
+                None => return Err(Failure::input(anyhow!("--video: no frame at {t} s"))),
+            },
+            (None, Some(view)) => view,
+            (None, None) => return Err(Failure::other(anyhow!("nothing to render"))),
+        })
+    }
+
+    /// What was written, in one line.
+    fn say_done(&self, frames: usize, (width, height): (u32, u32)) {
+        match (&self.offscreen, &self.clip) {
+            (Some(o), clip) => say!(
+                "rendered {frames} frame(s) of {width}×{height} on {} ({}× MSAA){}",
+                o.gpu.describe(),
+                o.sample_count(),
+                if clip.is_some() {
+                    ", the video frame beside it"
+                } else {
+                    ""
+                }
+            ),
+            (None, Some(c)) => say!(
+                "wrote {frames} frame(s) of camera {} ({}×{})",
+                c.video.camera,
+                c.video.width,
+                c.video.height
+            ),
+            (None, None) => {}
+        }
+    }
+}
+
 pub fn render(args: RenderArgs) -> Result<(), Failure> {
     let (width, height) = parse_size(&args.size).ok_or_else(|| {
         Failure::input(anyhow!(
@@ -177,36 +269,14 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
             "--trail: must be a positive number of seconds"
         )));
     }
-    let times = match (&args.time, &args.frames) {
-        (Some(t), None) if t.is_finite() => vec![*t],
-        (None, Some(f)) => parse_frames(f).ok_or_else(|| Failure::input(anyhow!("--frames: expected START:END:STEP with STEP > 0, END ≥ START and at most 10000 frames, got `{f}`")))?,
-        _ => return Err(Failure::input(anyhow!("give --time T for one frame or --frames START:END:STEP"))),
-    };
+    let times = requested_times(&args)?;
     if args.out.is_none() && args.gif.is_none() {
         return Err(Failure::input(anyhow!(
             "--out: where to write the frame(s)"
         )));
     }
     let replay = Replay::new(open(&args.recording)?);
-    let (first, last) = replay.recording.time_range().ok_or_else(|| {
-        Failure::input(anyhow!(
-            "{}: the recording has no samples to render",
-            args.recording.display()
-        ))
-    })?;
-    if let Some(t) = times
-        .iter()
-        .find(|t| **t < first - 1e-9 || **t > last + 1e-9)
-    {
-        let what = if args.time.is_some() {
-            "--time"
-        } else {
-            "--frames"
-        };
-        return Err(Failure::input(anyhow!(
-            "{what}: {t} s is outside the recording, which runs from {first:.2} to {last:.2} s"
-        )));
-    }
+    check_inside(&args, &replay.recording, &times)?;
     for (k, s) in replay.straights.iter().enumerate() {
         if let Err(e) = &s.run {
             eprintln!(
@@ -226,7 +296,7 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
         leg_force: args.leg_force,
         ..ViewOptions::default()
     };
-    let mut clip = (args.video.as_deref())
+    let clip = (args.video.as_deref())
         .map(|camera| Clip::of(&replay.recording, camera))
         .transpose()?;
     let video_alone = clip.is_some() && args.layout == Layout::Video;
@@ -234,10 +304,11 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
         clip.check_covers(&times)?;
     }
     // The frame alone needs no 3D view.
-    let mut offscreen = match video_alone {
+    let offscreen = match video_alone {
         true => None,
         false => Some(Offscreen::with_msaa(width, height, args.msaa).map_err(Failure::other)?),
     };
+    let mut painter = Painter { offscreen, clip };
     let single = args.time.is_some();
     // Frames go into a hidden folder first and move into place when all are written.
     let staged = match (single, &args.out) {
@@ -258,23 +329,7 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
     }
     let mut frames = Vec::new();
     for (k, &t) in times.iter().enumerate() {
-        let view_frame = match &mut offscreen {
-            Some(o) => Some(
-                o.render(&Scene::build(&replay, t, &view))
-                    .map_err(Failure::other)?,
-            ),
-            None => None,
-        };
-        let frame = match (&mut clip, view_frame) {
-            (Some(clip), Some(view)) => beside_view(&clip.video, &mut clip.decoder, t, &view)
-                .map_err(|e| Failure::input(anyhow!("--video {}: {e}", clip.video.camera)))?,
-            (Some(clip), None) => match clip.at(t)? {
-                Some(picture) => picture_image(&picture),
-                None => return Err(Failure::input(anyhow!("--video: no frame at {t} s"))),
-            },
-            (None, Some(view)) => view,
-            (None, None) => return Err(Failure::other(anyhow!("nothing to render"))),
-        };
+        let frame = painter.frame(&replay, &view, t)?;
         if let Some(out) = &args.out {
             let name = format!("frame_{k:05}.png");
             let path = match &staged {
@@ -305,26 +360,6 @@ pub fn render(args: RenderArgs) -> Result<(), Failure> {
             .map_err(Failure::other)?;
     }
     progress.finish_and_clear();
-    match (&offscreen, &clip) {
-        (Some(o), _) => say!(
-            "rendered {} frame(s) of {width}×{height} on {} ({}× MSAA){}",
-            times.len(),
-            o.gpu.describe(),
-            o.sample_count(),
-            if clip.is_some() {
-                ", the video frame beside it"
-            } else {
-                ""
-            }
-        ),
-        (None, Some(c)) => say!(
-            "wrote {} frame(s) of camera {} ({}×{})",
-            times.len(),
-            c.video.camera,
-            c.video.width,
-            c.video.height
-        ),
-        (None, None) => {}
-    }
+    painter.say_done(times.len(), (width, height));
     Ok(())
 }
