@@ -128,3 +128,27 @@ fn compare_shows_bs_frame_under_as_at_bs_synced_time() {
         "{text}"
     );
 }
+
+#[test]
+fn bs_clip_alone_shows_when_only_bs_recording_has_video() {
+    let dir = tempfile::tempdir().unwrap();
+    let with_video = session_with(dir.path(), 800, 10.0);
+    let mut h = common::harness(Session::open(&common::sample()).unwrap());
+    h.run();
+    assert!(h.query_by_label_contains("B · camera").is_none());
+    {
+        let compare = &mut h.state_mut().side_by_side;
+        compare.load(&with_video).unwrap();
+        compare.open = true;
+        compare.shown = true;
+        compare.straight = 1;
+    }
+    h.state_mut().timeline_mut().seek(1.0);
+    h.run();
+    h.run();
+    h.get_by_label_contains("B · camera side · frame");
+    assert!(
+        h.query_by_label("Camera").is_none(),
+        "A has no clip to choose"
+    );
+}

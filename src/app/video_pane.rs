@@ -69,9 +69,10 @@ pub enum PaneRequest {
 }
 
 impl VideoPane {
-    /// Whether the pane has something to show.
-    pub fn shows(&self, session: &Session) -> bool {
-        !self.hidden && !session.recording().videos.is_empty()
+    /// Whether the pane has something to show: A's clips, or B's (`b_has_video`, where
+    /// Compare shows B).
+    pub fn shows(&self, session: &Session, b_has_video: bool) -> bool {
+        !self.hidden && (!session.recording().videos.is_empty() || b_has_video)
     }
 
     /// The index of the clip shown among the recording's videos.
@@ -84,7 +85,7 @@ impl VideoPane {
 
     /// The clip the pane shows, where it is shown (what a GIF puts beside the 3D view).
     pub fn shown_clip<'a>(&self, session: &'a Session) -> Option<&'a Video> {
-        let k = self.chosen(session).filter(|_| self.shows(session))?;
+        let k = self.chosen(session).filter(|_| !self.hidden)?;
         session.recording().videos.get(k)
     }
 
@@ -94,8 +95,9 @@ impl VideoPane {
         step_frame(&session.recording().videos[k], t, by).map(|(_, t)| t)
     }
 
-    /// The pane: the camera's choice, its frame at `t` scaled to fit, its frame number and
-    /// time, and its offset.
+    /// The pane: A's camera choice, its offset and its frame at `t` (scaled to fit, with its
+    /// number and time), and under it B's frame at B's synced time where Compare shows B.
+    /// With video in B's recording only, B's frame alone.
     pub fn ui(
         &mut self,
         ui: &mut egui::Ui,
@@ -103,8 +105,42 @@ impl VideoPane {
         t: f64,
         b: Option<BClip<'_>>,
     ) -> Option<PaneRequest> {
-        let k = self.chosen(session)?;
-        let mut request = None;
+        let a = self.chosen(session);
+        let request = a.and_then(|k| self.a_header(ui, session, k, t));
+        let a_video = a.map(|k| &session.recording().videos[k]);
+        let b_clip = b.and_then(|b| {
+            let videos = b.videos.unwrap_or(&session.recording().videos);
+            let same = a_video.and_then(|a| videos.iter().find(|v| v.camera == a.camera));
+            Some((same.or(videos.first())?, b.t))
+        });
+        // With both, each clip takes half the pane's height.
+        let height = match (a_video, b_clip) {
+            (Some(_), Some(_)) => ui.available_height() / 2.0 - 24.0,
+            _ => ui.available_height() - 24.0,
+        };
+        if let Some(video) = a_video {
+            if let Some(f) = frame_shown_at(video, t) {
+                self.a.show(ui, video, f, height);
+            }
+            self.a.say_error(ui);
+        }
+        if let Some((b_video, t_b)) = b_clip {
+            if a_video.is_some() {
+                ui.separator();
+            }
+            self.b_part(ui, b_video, t_b, height);
+        }
+        request
+    }
+
+    /// A's camera choice, offset, frame steps and frame number.
+    fn a_header(
+        &mut self,
+        ui: &mut egui::Ui,
+        session: &mut Session,
+        k: usize,
+        t: f64,
+    ) -> Option<PaneRequest> {
         let cameras: Vec<String> = (session.recording().videos.iter())
             .map(|v| v.camera.clone())
             .collect();
@@ -120,7 +156,7 @@ impl VideoPane {
                 });
         });
         let k = self.chosen(session)?;
-        request = request.or(self.offset_row(ui, session, k));
+        let mut request = self.offset_row(ui, session, k);
         let video = &session.recording().videos[k];
         let frame = frame_shown_at(video, t);
         ui.horizontal(|ui| {
@@ -147,40 +183,25 @@ impl VideoPane {
                 ),
             });
         });
-        // With B, each clip takes half the pane's height.
-        let b_clip = b.and_then(|b| {
-            let videos = b.videos.unwrap_or(&session.recording().videos);
-            let same = videos.iter().find(|v| v.camera == video.camera);
-            Some((same.or(videos.first())?, b.t))
-        });
-        let height = match b_clip {
-            Some(_) => ui.available_height() / 2.0 - 24.0,
-            None => ui.available_height(),
-        };
-        if let Some(f) = frame {
-            self.a.show(ui, video, f, height);
-        }
-        self.a.say_error(ui);
-        if let Some((b_video, t_b)) = b_clip {
-            ui.separator();
-            let f = t_b.and_then(|t_b| frame_shown_at(b_video, t_b));
-            ui.label(match (f, t_b) {
-                (Some(f), Some(t_b)) => format!(
-                    "B · camera {} · frame {} at {t_b:.3} s",
-                    b_video.camera,
-                    f + 1
-                ),
-                (None, Some(t_b)) => {
-                    format!("B · camera {}: no frame at {t_b:.2} s", b_video.camera)
-                }
-                (_, None) => format!("B · camera {}: no synced moment", b_video.camera),
-            });
-            if let Some(f) = f {
-                self.b.show(ui, b_video, f, height);
-            }
-            self.b.say_error(ui);
-        }
         request
+    }
+
+    /// B's frame at its synced time `t_b`, with its camera and number.
+    fn b_part(&mut self, ui: &mut egui::Ui, video: &Video, t_b: Option<f64>, height: f32) {
+        let f = t_b.and_then(|t_b| frame_shown_at(video, t_b));
+        ui.label(match (f, t_b) {
+            (Some(f), Some(t_b)) => format!(
+                "B · camera {} · frame {} at {t_b:.3} s",
+                video.camera,
+                f + 1
+            ),
+            (None, Some(t_b)) => format!("B · camera {}: no frame at {t_b:.2} s", video.camera),
+            (_, None) => format!("B · camera {}: no synced moment", video.camera),
+        });
+        if let Some(f) = f {
+            self.b.show(ui, video, f, height);
+        }
+        self.b.say_error(ui);
     }
 
     /// The offset: dragged by frames, typed in seconds; saved into the recording on request.
