@@ -1,6 +1,7 @@
 //! Decoding stored clips at 1080p: frames per second decoding in order (goal ≥ 120 fps on
-//! 2 cores) and a seek to a random frame of a 10 s clip with a 1 s group of pictures (goal
-//! p95 ≤ 100 ms; the p95 is printed, criterion measures the mean).
+//! 2 cores; `SKATER_BENCH_CLIP=clip.mp4` measures a clip of your own) and a seek to a random
+//! frame of a 10 s clip with a 1 s group of pictures (goal p95 ≤ 100 ms; the p95 is
+//! printed, criterion measures the mean).
 
 #[path = "../tests/common/clip.rs"]
 mod clip;
@@ -11,12 +12,25 @@ use std::time::Instant;
 
 const HD: (usize, usize) = (1920, 1080);
 
+/// The clip to decode: `SKATER_BENCH_CLIP` (an MP4 with H.264, e.g. camera footage or
+/// ffmpeg's libx264 High profile, whose CABAC decodes slower than OpenH264's own baseline
+/// stream), else 60 synthetic 1080p frames from OpenH264's encoder.
+fn bench_clip() -> skater::recording::video::Video {
+    if let Some(path) = std::env::var_os("SKATER_BENCH_CLIP") {
+        let mut video = skater::recording::import::mp4::read_clip(path.as_ref(), "bench", 0.0)
+            .expect("SKATER_BENCH_CLIP: an MP4 with H.264");
+        video.frames.truncate(300);
+        return video;
+    }
+    clip::numbered_clip(0.0, 30.0, 60, HD, 30)
+}
+
 fn decode_1080p(c: &mut Criterion) {
-    let video = clip::numbered_clip(0.0, 30.0, 60, HD, 30);
+    let video = bench_clip();
     let bytes: usize = video.frames.iter().map(|f| f.data.len()).sum();
     eprintln!(
         "video/decode_1080p: the clip is {:.1} Mbit/s",
-        bytes as f64 * 8.0 / 2.0 / 1e6
+        bytes as f64 * 8.0 / (video.duration() + 1.0 / 30.0) / 1e6
     );
     let mut group = c.benchmark_group("video");
     group.sample_size(10);

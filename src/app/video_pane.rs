@@ -28,8 +28,8 @@ pub struct VideoPane {
 struct ClipView {
     /// The decoder, for the clip it was made for.
     decoder: Option<(ClipKey, ClipDecoder)>,
-    /// The frame on screen.
-    texture: Option<(ClipKey, usize, egui::TextureHandle)>,
+    /// The frame on screen, and how many times smaller than the clip it was uploaded.
+    texture: Option<(ClipKey, usize, u32, egui::TextureHandle)>,
     /// What went wrong with the last frame, said in the pane.
     error: Option<String>,
 }
@@ -256,7 +256,17 @@ impl ClipView {
     /// Decodes frame `f` where it is not the one on screen, and draws it to fit the pane.
     fn show(&mut self, ui: &mut egui::Ui, video: &Video, f: usize, height: f32) {
         let key = ClipKey::of(video);
-        let on_screen = matches!(&self.texture, Some((k, i, _)) if *k == key && *i == f);
+        let room = egui::vec2(ui.available_width(), height.max(16.0));
+        // Shrunk to about the pane's pixels before the upload: a 1080p frame is 8 MB to
+        // convert and send each frame, the pane shows a fifth of it each way.
+        let pixels = room * ui.pixels_per_point();
+        let (w, h) = (
+            f32::from(video.width.max(1)),
+            f32::from(video.height.max(1)),
+        );
+        let factor = ((w / pixels.x).min(h / pixels.y).floor() as u32).clamp(1, 8);
+        let on_screen = matches!(&self.texture,
+            Some((k, i, shrink, _)) if *k == key && *i == f && *shrink == factor);
         if !on_screen {
             if !matches!(&self.decoder, Some((k, _)) if *k == key) {
                 self.decoder = ClipDecoder::new(CACHE_BYTES)
@@ -269,20 +279,26 @@ impl ClipView {
             };
             match decoder.picture(video, f) {
                 Ok(picture) => {
-                    let size = [picture.width as usize, picture.height as usize];
-                    let image = egui::ColorImage::from_rgba_unmultiplied(size, &picture.rgba);
-                    let texture =
-                        ui.ctx()
-                            .load_texture("video frame", image, egui::TextureOptions::LINEAR);
-                    self.texture = Some((key.clone(), f, texture));
+                    let small = picture.shrunk(factor);
+                    let size = [small.width as usize, small.height as usize];
+                    let image = egui::ColorImage::from_rgba_unmultiplied(size, &small.rgba);
+                    let options = egui::TextureOptions::LINEAR;
+                    let texture = match self.texture.take() {
+                        // The same texture, written again: no allocation per frame.
+                        Some((_, _, _, mut texture)) => {
+                            texture.set(image, options);
+                            texture
+                        }
+                        None => ui.ctx().load_texture("video frame", image, options),
+                    };
+                    self.texture = Some((key.clone(), f, factor, texture));
                     self.error = None;
                 }
                 Err(e) => self.error = Some(format!("camera {}: {e}", video.camera)),
             }
         }
-        if let Some((_, _, texture)) = &self.texture {
+        if let Some((_, _, _, texture)) = &self.texture {
             let size = texture.size_vec2();
-            let room = egui::vec2(ui.available_width(), height.max(16.0));
             let scale = (room.x / size.x).min(room.y / size.y).max(0.01);
             ui.image((texture.id(), size * scale));
         }

@@ -30,14 +30,17 @@ impl FrameCache {
     }
 
     /// Keeps `picture` as frame `index`, dropping the least recently used to stay in bounds
-    /// (a picture larger than the whole bound is not kept).
-    pub fn put(&mut self, index: usize, picture: Picture) {
+    /// (a picture larger than the whole bound is not kept); returns the pictures dropped, so
+    /// that their buffers can be written again.
+    pub fn put(&mut self, index: usize, picture: Picture) -> Vec<Picture> {
         let size = picture.rgba.len();
         if size > self.limit {
-            return;
+            return vec![picture];
         }
+        let mut dropped = Vec::new();
         if let Some(old) = self.pictures.insert(index, picture) {
             self.bytes -= old.rgba.len();
+            dropped.push(old);
         }
         self.bytes += size;
         self.touch(index);
@@ -47,8 +50,10 @@ impl FrameCache {
             };
             if let Some(p) = self.pictures.remove(&oldest) {
                 self.bytes -= p.rgba.len();
+                dropped.push(p);
             }
         }
+        dropped
     }
 
     /// Whether at least half the bound is free (pictures on the way to a frame are kept only

@@ -21,8 +21,9 @@ pub struct ClipDecoder {
     /// Where the decoder stands: the index of the frame it decoded last.
     last_decoded: Option<usize>,
     cache: FrameCache,
-    /// The buffers of the last pictures made, written again once nobody else holds them:
-    /// a fresh 8 MB buffer per 1080p frame costs more in page faults than the conversion.
+    /// The buffers of pictures the cache let go (or never kept), written again once nobody
+    /// else holds them: a fresh 8 MB buffer per 1080p frame costs more in page faults than
+    /// the conversion.
     buffers: Vec<Arc<Vec<u8>>>,
     /// The frames decoded since this decoder was made (for tests and benchmarks).
     pub decoded: usize,
@@ -80,9 +81,15 @@ impl ClipDecoder {
             // The last few frames on the way are kept too, where the cache has room to spare
             // for them: stepping back through a group of pictures then costs one decoding
             // every few steps, and a seek converts only a few more pictures than it shows.
-            if k == index || (index - k <= KEPT_ON_THE_WAY && self.cache.has_room()) {
+            // Played forwards (the decoder continuing), frames on the way are passed over.
+            let on_the_way = start == keyframe && index - k <= KEPT_ON_THE_WAY;
+            if k == index || (on_the_way && self.cache.has_room()) {
                 let p = to_picture(&mut self.buffers, &yuv);
-                self.cache.put(k, p.clone());
+                let dropped = self.cache.put(k, p.clone());
+                // The buffers of pictures the cache let go are written again.
+                self.buffers.extend(dropped.into_iter().map(|d| d.rgba));
+                let surplus = self.buffers.len().saturating_sub(SPARE_BUFFERS);
+                self.buffers.drain(..surplus);
                 picture = Some(p);
             }
             self.last_decoded = Some(k);
@@ -100,8 +107,8 @@ fn new_decoder() -> Result<Decoder, VideoError> {
     Decoder::new().map_err(|e| VideoError::Decode(0, e.to_string()))
 }
 
-/// A decoded YUV 4:2:0 picture as RGBA (BT.601, OpenH264's converter), into a buffer
-/// of an earlier picture where one is free.
+/// A decoded YUV 4:2:0 picture as RGBA (BT.601, OpenH264's converter), into one of
+/// `buffers` where one is free (nobody else holds it).
 fn to_picture(buffers: &mut Vec<Arc<Vec<u8>>>, yuv: &DecodedYUV<'_>) -> Picture {
     let (width, height) = yuv.dimensions();
     let len = width * height * 4;
@@ -111,10 +118,6 @@ fn to_picture(buffers: &mut Vec<Arc<Vec<u8>>>, yuv: &DecodedYUV<'_>) -> Picture 
         .unwrap_or_else(|| vec![0u8; len]);
     yuv.write_rgba8(&mut buffer);
     let rgba = Arc::new(buffer);
-    buffers.push(rgba.clone());
-    if buffers.len() > SPARE_BUFFERS {
-        buffers.remove(0);
-    }
     Picture {
         width: width as u32,
         height: height as u32,

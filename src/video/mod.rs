@@ -21,6 +21,43 @@ pub struct Picture {
     pub rgba: Arc<Vec<u8>>,
 }
 
+impl Picture {
+    /// The picture `factor` times smaller each way (rounded down), each pixel the mean of
+    /// four samples of its `factor`×`factor` block: a preview's worth at a fraction of the
+    /// pixels to convert and upload (`factor` 1: the picture itself).
+    pub fn shrunk(&self, factor: u32) -> Picture {
+        let f = factor.max(1) as usize;
+        if f == 1 {
+            return self.clone();
+        }
+        let (w, h) = (self.width as usize, self.height as usize);
+        let (out_w, out_h) = ((w / f).max(1), (h / f).max(1));
+        let mut rgba = vec![0u8; out_w * out_h * 4];
+        // Samples at a quarter and three quarters of the block, each way.
+        let (a, b) = (f / 4, (3 * f / 4).min(f - 1));
+        let at = |x: usize, y: usize, c: usize| {
+            u16::from(self.rgba[(y.min(h - 1) * w + x.min(w - 1)) * 4 + c])
+        };
+        for y in 0..out_h {
+            for x in 0..out_w {
+                let (x0, y0) = (x * f, y * f);
+                for c in 0..4 {
+                    let sum = at(x0 + a, y0 + a, c)
+                        + at(x0 + b, y0 + a, c)
+                        + at(x0 + a, y0 + b, c)
+                        + at(x0 + b, y0 + b, c);
+                    rgba[(y * out_w + x) * 4 + c] = (sum / 4) as u8;
+                }
+            }
+        }
+        Picture {
+            width: out_w as u32,
+            height: out_h as u32,
+            rgba: Arc::new(rgba),
+        }
+    }
+}
+
 /// Why a frame could not be shown.
 #[derive(Debug, thiserror::Error)]
 pub enum VideoError {
@@ -106,6 +143,29 @@ mod tests {
         assert_eq!(frame_shown_at(&v, 1.2), None);
         assert_eq!(frame_shown_at(&v, 1.25 + 300.0 / 30.0 + 0.001), None);
         assert_eq!(frame_shown_at(&v, f64::NAN), None);
+    }
+
+    #[test]
+    fn a_shrunk_picture_keeps_its_blocks_colours() {
+        // 8 × 4 pixels: the left half red, the right half blue.
+        let rgba: Vec<u8> = (0..32)
+            .flat_map(|i| {
+                if i % 8 < 4 {
+                    [255, 0, 0, 255]
+                } else {
+                    [0, 0, 255, 255]
+                }
+            })
+            .collect();
+        let picture = Picture {
+            width: 8,
+            height: 4,
+            rgba: Arc::new(rgba),
+        };
+        let small = picture.shrunk(4);
+        assert_eq!((small.width, small.height), (2, 1));
+        assert_eq!(&small.rgba[..], &[255, 0, 0, 255, 0, 0, 255, 255]);
+        assert_eq!(picture.shrunk(1), picture);
     }
 
     #[test]

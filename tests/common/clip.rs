@@ -64,7 +64,7 @@ fn encode(
                 yuv[y * width + x] = if y < b && x < BITS * b {
                     if (k >> (x / b)) & 1 == 1 { 235 } else { 16 }
                 } else {
-                    ((x + 3 * k + y / 2) % 100 + 28 + light(k)) as u8
+                    ((x + 3 * k + y / 2) % 100 + 28 + light(k) + grain(x, y, k)) as u8
                 };
             }
         }
@@ -86,6 +86,15 @@ fn encode(
         height: height as u16,
         frames,
     }
+}
+
+/// Film grain: a little noise of its own in every frame, so that the encoder spends bits
+/// as on camera footage (about 6 Mbit/s at 1080p) and the decoder works as hard.
+fn grain(x: usize, y: usize, k: usize) -> usize {
+    let h = (x as u32).wrapping_mul(0x9e37_79b1)
+        ^ (y as u32).wrapping_mul(0x85eb_ca6b)
+        ^ (k as u32).wrapping_mul(0xc2b2_ae35);
+    ((h ^ (h >> 15)).wrapping_mul(0x2c1b_3c6d) >> 28) as usize
 }
 
 /// The index drawn in a decoded frame.
