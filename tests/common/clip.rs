@@ -49,6 +49,8 @@ fn encode(
     let config = EncoderConfig::new()
         .max_frame_rate(FrameRate::from_hz(fps as f32))
         .intra_frame_period(IntraFramePeriod::from_num_frames(gop))
+        // Keyframes every `gop` frames and nowhere else (the grain would look like cuts).
+        .scene_change_detect(false)
         // Every frame encoded (the rate control would otherwise drop some at 1080p; OpenH264
         // warns that it then cannot hold the bit rate, which is fine for a test clip).
         .skip_frames(false)
