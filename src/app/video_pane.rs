@@ -4,7 +4,7 @@
 
 use super::session::Session;
 use crate::recording::video::Video;
-use crate::video::{ClipDecoder, frame_period, frame_shown_at, step_frame};
+use crate::video::{ClipDecoder, frame_period, frame_shown_at, shown_until, step_frame};
 
 /// The decoded pictures the pane keeps around the cursor (about 15 frames of 1080p: the app
 /// with a 1-minute 1080p clip played and scrubbed held 523 MB resident with 256 MB here).
@@ -32,6 +32,9 @@ struct ClipView {
     texture: Option<(ClipKey, usize, u32, egui::TextureHandle)>,
     /// What went wrong with the last frame, said in the pane.
     error: Option<String>,
+    /// The clip's frame period, worked out once per clip (a median over all its frames,
+    /// too slow for every frame of a long clip).
+    period: Option<(ClipKey, f64)>,
 }
 
 /// B of the Compare window, for the pane: its time synced to A's cursor, and its clips where
@@ -159,6 +162,7 @@ impl VideoPane {
         let mut request = self.offset_row(ui, session, k);
         let video = &session.recording().videos[k];
         let frame = frame_shown_at(video, t);
+        let period = self.a.period(video);
         ui.horizontal(|ui| {
             for (text, by, hover) in [
                 ("‹", -1, "one video frame back (,)"),
@@ -174,12 +178,12 @@ impl VideoPane {
                     f + 1,
                     video.frames.len(),
                     video.frames[f].t - video.offset,
-                    1.0 / frame_period(video)
+                    1.0 / period
                 ),
                 None => format!(
                     "no frame at {t:.2} s: the clip runs from {:.2} to {:.2} s",
                     video.frames[0].t,
-                    video.frames[video.frames.len() - 1].t + frame_period(video)
+                    shown_until(video, period).unwrap_or(video.frames[0].t)
                 ),
             });
         });
@@ -212,7 +216,7 @@ impl VideoPane {
         k: usize,
     ) -> Option<PaneRequest> {
         let video = &session.recording().videos[k];
-        let (mut offset, period, sync) = (video.offset, frame_period(video), video.sync.clone());
+        let (mut offset, period, sync) = (video.offset, self.a.period(video), video.sync.clone());
         let mut request = None;
         ui.horizontal(|ui| {
             let label = ui.label("Offset");
@@ -301,6 +305,19 @@ impl ClipView {
             let size = texture.size_vec2();
             let scale = (room.x / size.x).min(room.y / size.y).max(0.01);
             ui.image((texture.id(), size * scale));
+        }
+    }
+
+    /// The clip's frame period [s], from the cache where it is this clip's.
+    fn period(&mut self, video: &Video) -> f64 {
+        let key = ClipKey::of(video);
+        match &self.period {
+            Some((k, period)) if *k == key => *period,
+            _ => {
+                let period = frame_period(video);
+                self.period = Some((key, period));
+                period
+            }
         }
     }
 

@@ -12,7 +12,7 @@ use skater::render::video::{beside_view, picture_image};
 use skater::replay::Replay;
 use skater::scene::camera::CameraMode;
 use skater::scene::{Scene, ViewOptions};
-use skater::video::{ClipDecoder, Picture, frame_period, frame_shown_at};
+use skater::video::{ClipDecoder, Picture, frame_period, frame_shown_at, shown_until};
 use std::path::PathBuf;
 
 /// Render a recording off-screen: one frame (--time), a sequence (--frames) or a GIF.
@@ -106,12 +106,12 @@ impl Clip {
     /// Refuses times outside the clip, for frames of the clip alone.
     fn check_covers(&self, times: &[f64]) -> Result<(), Failure> {
         let v = &self.video;
-        let (first, last) = (v.frames[0].t, v.frames[v.frames.len() - 1].t);
+        let first = v.frames[0].t;
+        let end = shown_until(v, frame_period(v)).unwrap_or(first);
         match times.iter().find(|t| frame_shown_at(v, **t).is_none()) {
             Some(t) => Err(Failure::input(anyhow!(
-                "--video {}: no frame at {t} s; the clip runs from {first:.3} to {:.3} s (--layout side-by-side shows the 3D view alone there)",
-                v.camera,
-                last + frame_period(v)
+                "--video {}: no frame at {t} s; the clip runs from {first:.3} to {end:.3} s (--layout side-by-side shows the 3D view alone there)",
+                v.camera
             ))),
             None => Ok(()),
         }

@@ -83,7 +83,13 @@ pub fn frame_shown_at(video: &Video, t: f64) -> Option<usize> {
     }
     let k = frames.partition_point(|f| f.t <= t + ON_THE_FRAME) - 1;
     let last = frames.len() - 1;
-    (k < last || t < frames[last].t + frame_period(video)).then_some(k)
+    (k < last || shown_until(video, frame_period(video)).is_some_and(|end| t < end)).then_some(k)
+}
+
+/// When the clip stops being shown: its last frame's start plus one frame `period` [s]
+/// ([`frame_period`], which a caller showing the clip every frame works out once).
+pub fn shown_until(video: &Video, period: f64) -> Option<f64> {
+    video.frames.last().map(|f| f.t + period)
 }
 
 /// The clip's typical frame period [s] (the median step between frames; 1/30 s for a clip
