@@ -7,7 +7,7 @@ use clap::Args;
 use skater::recording::Recording;
 use skater::recording::import::mp4::read_clip;
 use skater::recording::store::save;
-use skater::recording::video::Video;
+use skater::recording::video::{Video, is_camera_name};
 use skater::video::decode::mean_luma;
 use skater::video::frame_period;
 use skater::video::sync::{Flash, find_flash};
@@ -86,16 +86,13 @@ fn seconds(text: &str, what: &str) -> Result<f64, Failure> {
 }
 
 fn camera_name(name: &str) -> Result<String, Failure> {
-    let ok = !name.is_empty()
-        && name.len() <= 64
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
-    ok.then(|| name.to_owned()).ok_or_else(|| {
-        Failure::input(anyhow!(
-            "--camera `{name}`: letters, digits, `-` and `_` only (at most 64)"
-        ))
-    })
+    is_camera_name(name)
+        .then(|| name.to_owned())
+        .ok_or_else(|| {
+            Failure::input(anyhow!(
+                "--camera `{name}`: letters, digits, `-` and `_` only (at most 64)"
+            ))
+        })
 }
 
 fn change(args: &VideoArgs) -> Result<Option<Change>, Failure> {

@@ -53,6 +53,14 @@ impl Video {
     }
 }
 
+/// Whether `name` can name a camera: 1 to 64 letters, digits, `-` and `_` (it is a topic's
+/// and an entity path's last part).
+pub fn is_camera_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= 64
+        && (name.chars()).all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+}
+
 /// Whether an H.264 Annex B access unit holds an IDR slice (NAL type 5).
 pub fn is_idr(annex_b: &[u8]) -> bool {
     nal_units(annex_b).any(|nal| nal.first().is_some_and(|h| h & 0x1f == 5))

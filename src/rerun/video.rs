@@ -7,7 +7,7 @@ use super::RerunError;
 use super::export::Logger;
 use super::ingest::{Decoder, component};
 use crate::recording::clock;
-use crate::recording::video::{Video, is_idr, nal_units};
+use crate::recording::video::{Video, is_camera_name, is_idr, nal_units};
 use re_sdk::blueprint::{ContainerLike, Spatial2DView};
 use re_sdk::log::Chunk;
 use re_sdk_types::archetypes::VideoStream;
@@ -61,10 +61,7 @@ pub struct StreamedFrame {
 /// The camera an input path carries: `skater/video/<camera>` (letters, digits, `-`, `_`).
 pub fn camera_of(path: &str) -> Option<&str> {
     let camera = path.trim_start_matches('/').strip_prefix("skater/video/")?;
-    let ok = !camera.is_empty()
-        && camera.len() <= 64
-        && (camera.chars()).all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
-    ok.then_some(camera)
+    is_camera_name(camera).then_some(camera)
 }
 
 impl Decoder {
