@@ -65,14 +65,11 @@ impl ClipDecoder {
         let mut picture = None;
         for k in start..=index {
             self.last_decoded = None;
-            let decoded = self
-                .decoder
-                .decode(&video.frames[k].data)
-                .map_err(|e| VideoError::Decode(k, e.to_string()))?;
+            let decoded = decode(&mut self.decoder, k, &video.frames[k].data)?;
             self.decoded += 1;
             let Some(yuv) = decoded else {
                 if k == index {
-                    return Err(VideoError::Decode(k, "the decoder gave no picture".into()));
+                    return Err(no_picture(k));
                 }
                 // A frame on the way without a picture of its own (SEI only, say).
                 self.last_decoded = Some(k);
@@ -103,6 +100,19 @@ impl ClipDecoder {
     }
 }
 
+/// Frame `k`'s access unit through `decoder`: its picture, or `None` where it makes none.
+fn decode<'a>(
+    decoder: &'a mut Decoder,
+    k: usize,
+    annex_b: &[u8],
+) -> Result<Option<DecodedYUV<'a>>, VideoError> {
+    (decoder.decode(annex_b)).map_err(|e| VideoError::Decode(k, e.to_string()))
+}
+
+fn no_picture(k: usize) -> VideoError {
+    VideoError::Decode(k, "the decoder gave no picture".into())
+}
+
 fn new_decoder() -> Result<Decoder, VideoError> {
     Decoder::new().map_err(|e| VideoError::Decode(0, e.to_string()))
 }
@@ -128,9 +138,7 @@ fn to_picture(buffers: &mut Vec<Arc<Vec<u8>>>, yuv: &DecodedYUV<'_>) -> Picture 
 /// The picture size of a keyframe's access unit (decoded once).
 pub fn frame_size(annex_b: &[u8]) -> Result<(u32, u32), VideoError> {
     let mut decoder = new_decoder()?;
-    let yuv = (decoder.decode(annex_b))
-        .map_err(|e| VideoError::Decode(0, e.to_string()))?
-        .ok_or_else(|| VideoError::Decode(0, "the decoder gave no picture".into()))?;
+    let yuv = decode(&mut decoder, 0, annex_b)?.ok_or_else(|| no_picture(0))?;
     let (width, height) = yuv.dimensions();
     Ok((width as u32, height as u32))
 }
@@ -143,10 +151,7 @@ pub fn mean_luma(video: &Video) -> Result<Vec<f64>, VideoError> {
         if k == 0 && !frame.keyframe {
             return Err(VideoError::NoKeyframe(0));
         }
-        let yuv = decoder
-            .decode(&frame.data)
-            .map_err(|e| VideoError::Decode(k, e.to_string()))?
-            .ok_or_else(|| VideoError::Decode(k, "the decoder gave no picture".into()))?;
+        let yuv = decode(&mut decoder, k, &frame.data)?.ok_or_else(|| no_picture(k))?;
         let (width, height) = yuv.dimensions();
         let stride = yuv.strides().0;
         let y = yuv.y();
