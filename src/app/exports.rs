@@ -100,12 +100,9 @@ impl Viewer {
         }
     }
 
+    /// Whether `path` is the recording's file (through links, `..` or hard links).
     fn is_the_recording(&self, path: &Path) -> bool {
-        let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
-            (Ok(a), Ok(b)) => a == b,
-            _ => a == b,
-        };
-        self.session.path.as_deref().is_some_and(|p| same(p, path))
+        (self.session.path.as_deref()).is_some_and(|p| crate::files::same_file(p, path))
     }
 
     /// Asks the window for the screenshot due (on the frame after its place was chosen) and
