@@ -177,14 +177,22 @@ impl Viewer {
         let total = (((b - a) * f64::from(GIF_FPS)).floor() as usize + 1).min(2000);
         let replay = self.session.replay.clone();
         let view = self.view;
-        // The clip of the video pane, where it shows one, beside the 3D view.
-        let clip = self.video_pane.shown_clip(&self.session).cloned();
+        // The clip of the video pane, where it shows one, beside the 3D view (the replay's
+        // own copy of it).
+        let camera = (self.video_pane.shown_clip(&self.session)).map(|v| v.camera.clone());
         self.jobs.gif = Some(Job::spawn("GIF export", move |progress| {
             progress.set_total(total);
             let mut offscreen =
                 Offscreen::new(GIF_SIZE[0], GIF_SIZE[1]).map_err(|e| e.to_string())?;
-            let mut decoder =
-                crate::video::ClipDecoder::new(64 << 20).map_err(|e| e.to_string())?;
+            let clip = (camera.as_ref())
+                .and_then(|c| replay.recording.videos.iter().find(|v| &v.camera == c));
+            let mut clip = match clip {
+                Some(video) => Some((
+                    video,
+                    crate::video::ClipDecoder::new(64 << 20).map_err(|e| e.to_string())?,
+                )),
+                None => None,
+            };
             let mut camera = SmoothCamera::default();
             let mut frames = Vec::with_capacity(total);
             for i in 0..total {
@@ -192,9 +200,11 @@ impl Viewer {
                 let mut scene = Scene::build(&replay, t, &view);
                 scene.camera = camera.update(scene.camera, 1.0 / GIF_FPS as f32);
                 let view = offscreen.render(&scene).map_err(|e| e.to_string())?;
-                frames.push(match &clip {
-                    Some(video) => crate::render::video::beside_view(video, &mut decoder, t, &view)
-                        .map_err(|e| format!("camera {}: {e}", video.camera))?,
+                frames.push(match &mut clip {
+                    Some((video, decoder)) => {
+                        crate::render::video::beside_view(video, decoder, t, &view)
+                            .map_err(|e| format!("camera {}: {e}", video.camera))?
+                    }
                     None => view,
                 });
                 progress.set_done(i + 1);
@@ -307,7 +317,7 @@ impl Viewer {
 
 /// A replay of `plan` alone: one straight with its strokes, no measurement.
 fn optimum_replay(plan: crate::model::StrokePlan) -> crate::replay::Replay {
-    use crate::recording::{Event, Recording};
+    use crate::recording::Recording;
     let t0 = plan.strokes.first().map_or(0.0, |s| s.t0);
     let t1 = plan.strokes.last().map_or(t0, |s| s.t1());
     let mut rec = Recording::default();
@@ -332,13 +342,7 @@ fn optimum_replay(plan: crate::model::StrokePlan) -> crate::replay::Replay {
             }
         }
     }
-    rec.events.push(Event::Straight { t: t0, t1 });
-    rec.events
-        .extend(plan.strokes.iter().map(|s| Event::Stroke {
-            t: s.t0,
-            side: s.side,
-        }));
-    rec.plans.push(plan);
+    rec.add_planned_straight(plan, t0, t1);
     crate::replay::Replay::new(rec)
 }
 

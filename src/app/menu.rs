@@ -114,10 +114,7 @@ impl Viewer {
             .on_hover_text("the straight's strokes measured beside the model, sortable; their curves over 0–100 % of each stroke");
         ui.checkbox(&mut self.side_by_side.open, "Compare two straights")
             .on_hover_text("another straight of this or another recording beside this one: in the 3D view, the plots and a table of differences");
-        let b_videos = self
-            .side_by_side
-            .other_videos()
-            .is_some_and(|v| !v.is_empty());
+        let b_videos = !self.side_by_side.b_videos(&self.session).is_empty();
         if !self.session.recording().videos.is_empty() || b_videos {
             let mut shown = !self.video_pane.hidden;
             ui.checkbox(&mut shown, "Video beside the 3D view")

@@ -328,9 +328,8 @@ impl Viewer {
                 );
                 self.jump(seek);
             });
-        let b_videos =
-            (self.side_by_side.other_videos()).map_or(&self.session.recording().videos[..], |v| v);
-        let b_has_video = self.side_by_side.active() && !b_videos.is_empty();
+        let b_has_video =
+            self.side_by_side.active() && !self.side_by_side.b_videos(&self.session).is_empty();
         if self.video_pane.shows(&self.session, b_has_video) {
             let t = self.timeline.t;
             let b_t = (self.side_by_side).b_time(&self.session, self.straight, t);

@@ -190,6 +190,11 @@ impl SideBySide {
         }
     }
 
+    /// B's camera clips: its recording's (this one's, where B is of this recording).
+    pub fn b_videos<'a>(&'a self, session: &'a Session) -> &'a [crate::recording::video::Video] {
+        self.other_videos().unwrap_or(&session.recording().videos)
+    }
+
     /// B's camera clips where B is of another recording (`None`: B's are this recording's).
     pub fn other_videos(&self) -> Option<&[crate::recording::video::Video]> {
         match &self.source {

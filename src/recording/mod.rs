@@ -159,6 +159,17 @@ impl Recording {
             .reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)))
     }
 
+    /// Adds a straight from `t0` to `t1` skated to `plan`: its event, an event at each of the
+    /// plan's strokes, and the plan itself.
+    pub fn add_planned_straight(&mut self, plan: StrokePlan, t0: f64, t1: f64) {
+        self.events.push(Event::Straight { t: t0, t1 });
+        (self.events).extend(plan.strokes.iter().map(|s| Event::Stroke {
+            t: s.t0,
+            side: s.side,
+        }));
+        self.plans.push(plan);
+    }
+
     /// Drops the measured samples before `t` (a live view keeping a bounded window).
     pub fn drop_before(&mut self, t: f64) {
         self.streams_mut().for_each(|(_, tr)| tr.drop_before(t));

@@ -27,7 +27,7 @@
 //!   dropouts of 0.05–0.3 s at 0.1 per second.
 
 use super::clean::{CleanOptions, clean};
-use super::{Event, Location, Recording, SessionMeta, StreamId};
+use super::{Location, Recording, SessionMeta, StreamId};
 use crate::model::double_stance::{DoubleStance, Overlap, STIFFNESS, SecondSample, Variant};
 use crate::model::example::SteadyStraight;
 use crate::model::{Run, Side, SimulationError, simulate};
@@ -359,13 +359,7 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
         let mut truth = Truth::new(&run);
         truth.marker = (options.body_marker).positions(&truth.body, &truth.skates);
         let (t0, t1) = (truth.t0, truth.end());
-        rec.events.push(Event::Straight { t: t0, t1 });
-        rec.events
-            .extend(plan.strokes.iter().map(|s| Event::Stroke {
-                t: s.t0,
-                side: s.side,
-            }));
-        rec.plans.push(plan);
+        rec.add_planned_straight(plan, t0, t1);
 
         let position = |loc: Location, i: usize| match loc {
             Location::Body => truth.marker[i],
