@@ -248,12 +248,6 @@ impl VideoPane {
         });
         request
     }
-
-    /// The decoded pictures held now and their bytes (the app's memory for video).
-    pub fn cached(&self) -> (usize, usize) {
-        let (a, b) = (self.a.cached(), self.b.cached());
-        (a.0 + b.0, a.1 + b.1)
-    }
 }
 
 impl ClipView {
@@ -325,9 +319,5 @@ impl ClipView {
         if let Some(e) = &self.error {
             ui.colored_label(ui.visuals().error_fg_color, e);
         }
-    }
-
-    fn cached(&self) -> (usize, usize) {
-        self.decoder.as_ref().map_or((0, 0), |(_, d)| d.cached())
     }
 }

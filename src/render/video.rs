@@ -16,7 +16,7 @@ pub fn picture_image(picture: &Picture) -> RgbaImage {
 
 /// The width a picture of `picture_size` takes at `height`, its aspect kept (a 4:3 panel
 /// where there is no picture).
-pub fn panel_width(picture_size: Option<(u32, u32)>, height: u32) -> u32 {
+fn panel_width(picture_size: Option<(u32, u32)>, height: u32) -> u32 {
     let (w, h) = picture_size.unwrap_or((4, 3));
     ((u64::from(w) * u64::from(height)) / u64::from(h.max(1))).max(1) as u32
 }
