@@ -10,7 +10,7 @@ use skater::recording::store::save;
 use skater::recording::video::{Video, is_camera_name};
 use skater::video::decode::mean_luma;
 use skater::video::frame_period;
-use skater::video::sync::{Flash, find_flash};
+use skater::video::sync::find_flash;
 use std::path::PathBuf;
 
 /// Add, list, re-sync or remove the video clips of a recording (MP4/MOV with H.264; stored
@@ -149,18 +149,21 @@ fn apply_sync(rec: &Recording, video: &mut Video, sync: &Sync) -> Result<(), Fai
         Sync::Flash(at) => {
             let luma = mean_luma(video)
                 .map_err(|e| Failure::input(anyhow!("camera {}: {e}", video.camera)))?;
-            let flash = find_flash(&luma).filter(Flash::is_clear).ok_or_else(|| {
-                Failure::input(anyhow!(
-                    "camera {}: no clear flash in the clip ({}); give --offset instead",
-                    video.camera,
-                    find_flash(&luma).map_or("it never brightens".into(), |f| f
-                        .words(frame_period(video)))
-                ))
-            })?;
+            let period = frame_period(video);
+            let flash = match find_flash(&luma) {
+                Some(flash) if flash.is_clear() => flash,
+                found => {
+                    return Err(Failure::input(anyhow!(
+                        "camera {}: no clear flash in the clip ({}); give --offset instead",
+                        video.camera,
+                        found.map_or("it never brightens".into(), |f| f.words(period))
+                    )));
+                }
+            };
             let at = at.unwrap_or(first);
             let since_start = video.frames[flash.frame].t - video.offset;
             video.set_offset(at - since_start);
-            video.sync = format!("flash at {at} s: {}", flash.words(frame_period(video)));
+            video.sync = format!("flash at {at} s: {}", flash.words(period));
         }
     }
     let inside = (video.frames.iter()).any(|f| (first..=last).contains(&f.t));
