@@ -48,12 +48,7 @@ fn a_folder_becomes_a_row_per_straight_and_a_row_per_bad_file_with_units_in_the_
     }
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut reader = csv::Reader::from_reader(text.as_bytes());
-    let header: Vec<String> = reader
-        .headers()
-        .unwrap()
-        .iter()
-        .map(str::to_owned)
-        .collect();
+    let header = common::csv_header(&mut reader);
     for column in [
         "mean_speed [m/s]",
         "stroke_rate [1/min]",

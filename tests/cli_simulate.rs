@@ -36,12 +36,7 @@ fn writes_one_row_per_sample_with_the_required_columns() {
     );
 
     let mut reader = csv::Reader::from_path(&out).unwrap();
-    let header: Vec<String> = reader
-        .headers()
-        .unwrap()
-        .iter()
-        .map(str::to_owned)
-        .collect();
+    let header = common::csv_header(&mut reader);
     let required: Vec<&str> = COLUMNS.split(',').collect();
     for name in &required {
         assert!(

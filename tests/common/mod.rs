@@ -16,6 +16,12 @@ pub fn skater<S: AsRef<OsStr>>(args: &[S]) -> Output {
         .expect("the skater binary runs")
 }
 
+/// The column names of a CSV file being read.
+pub fn csv_header<R: std::io::Read>(reader: &mut csv::Reader<R>) -> Vec<String> {
+    let header = reader.headers().expect("a CSV header");
+    header.iter().map(str::to_owned).collect()
+}
+
 /// A file of the repository.
 pub fn repo_file(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
