@@ -23,7 +23,7 @@ fn fitting(c: &mut Criterion) {
         plan: rec.plans[0].clone(),
         measurement: Measurement::new(&rec, t0, t1),
     }];
-    let free: Vec<Bounded> = [Constant::Alpha, Constant::K1, Constant::Mu]
+    let free: Vec<Bounded> = Constant::MODEL
         .iter()
         .map(|c| (*c, c.default_bounds()))
         .collect();

@@ -267,6 +267,10 @@ fn the_fit_runs_while_frames_keep_coming_and_its_save_is_the_fitted_preset() {
         reopened.replay.straights[0].t0,
         reopened.replay.straights[0].t1,
     );
-    assert_eq!(reopened.fitted_constants(t0, t1)["k1"], k1);
+    let fitted = reopened.fitted_constants(t0, t1);
+    assert!(
+        fitted.contains(&(skater::fit::Constant::K1, k1)),
+        "{fitted:?}"
+    );
     assert!(reopened.recording().derived.contains_key("fit/speed"));
 }

@@ -300,7 +300,7 @@ fn overlapping_laps(seed: u64) -> skater::recording::Recording {
 
 fn three_constants() -> Vec<skater::fit::Bounded> {
     use skater::fit::Constant;
-    [Constant::Alpha, Constant::K1, Constant::Mu]
+    Constant::MODEL
         .iter()
         .map(|c| (*c, c.default_bounds()))
         .collect()

@@ -70,7 +70,7 @@ fn noisy_laps(seed: u64, straights: usize) -> Recording {
 
 /// α, k1 and μ, each within its default bounds.
 fn three_constants() -> Vec<Bounded> {
-    [Constant::Alpha, Constant::K1, Constant::Mu]
+    Constant::MODEL
         .iter()
         .map(|c| (*c, c.default_bounds()))
         .collect()

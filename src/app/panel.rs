@@ -132,18 +132,9 @@ impl ModelPanel {
         results(ui, session, k, units);
     }
 
-    /// Takes α, k1 and μ from `fitted` (`name → value`), where it has them.
-    pub fn apply_fitted(&mut self, fitted: &std::collections::BTreeMap<String, f64>) {
-        let p = &mut self.params;
-        for (name, value) in [
-            ("alpha", &mut p.alpha),
-            ("k1", &mut p.k1),
-            ("mu", &mut p.mu),
-        ] {
-            if let Some(v) = fitted.get(name) {
-                *value = *v;
-            }
-        }
+    /// Takes α, k1 and μ from `fitted`, where it has them.
+    pub fn apply_fitted(&mut self, fitted: &[(crate::fit::Constant, f64)]) {
+        self.params = crate::fit::with_fitted(self.params, fitted);
     }
 
     fn presets(&mut self, ui: &mut Ui, session: &Session, k: usize) {

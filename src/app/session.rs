@@ -280,9 +280,9 @@ impl Session {
         self.fit_runs = runs;
     }
 
-    /// The fitted constants (`name → value`) for [t0, t1]: of the app's fit, else of the
-    /// recording's saved fit (`skater fit --save`); empty without either.
-    pub fn fitted_constants(&self, t0: f64, t1: f64) -> std::collections::BTreeMap<String, f64> {
+    /// The fitted constants for [t0, t1]: of the app's fit, else of the recording's saved
+    /// fit (`skater fit --save`); empty without either.
+    pub fn fitted_constants(&self, t0: f64, t1: f64) -> crate::fit::Fitted {
         match &self.fit {
             Some(fit) => fit.constants_over(t0, t1),
             None => saved_constants(self.recording(), t0, t1),

@@ -3,6 +3,7 @@
 use super::Failure;
 use anyhow::{Context, anyhow};
 use clap::Args;
+use skater::fit::Constant;
 use skater::model::StrokePlan;
 use skater::recording::import::export_csv;
 use skater::recording::store::{load, save};
@@ -141,9 +142,12 @@ pub fn synth(args: SynthArgs) -> Result<(), Failure> {
     let mut recipe = base.recipe;
     let speed_spread = args.speed_spread.unwrap_or(base.speed_spread);
     let p = &mut recipe.params;
-    p.k1 = args.k1.unwrap_or(p.k1);
-    p.mu = args.mu.unwrap_or(p.mu);
-    p.alpha = args.alpha.unwrap_or(p.alpha);
+    let constants = [Constant::K1, Constant::Mu, Constant::Alpha];
+    for (c, value) in constants.into_iter().zip([args.k1, args.mu, args.alpha]) {
+        if let (Some(field), Some(value)) = (c.in_params_mut(p), value) {
+            *field = value;
+        }
+    }
     p.mass = args.mass.unwrap_or(p.mass);
     recipe.duration = args.stroke_time.unwrap_or(recipe.duration);
     recipe.theta = args.theta.unwrap_or(recipe.theta);

@@ -4,6 +4,7 @@ use super::Failure;
 use super::recording::open;
 use anyhow::anyhow;
 use clap::Args;
+use skater::fit::Constant;
 use skater::model::summary::time_to_cover;
 use skater::model::{Params, StrokePlan, Summary, simulate};
 use skater::model_input::{InputOptions, session_input, straights};
@@ -33,10 +34,7 @@ pub(super) fn apply(params: &mut Params, change: &str) -> Result<(), Failure> {
     let (name, value) = change.split_once('=').ok_or_else(bad)?;
     let field = match name.trim() {
         "mass" => &mut params.mass,
-        "alpha" => &mut params.alpha,
-        "k1" => &mut params.k1,
-        "mu" => &mut params.mu,
-        _ => return Err(bad()),
+        name => (Constant::named(name).and_then(|c| c.in_params_mut(params))).ok_or_else(bad)?,
     };
     let value = value.trim();
     *field = if let Some(p) = value.strip_suffix('%') {

@@ -34,6 +34,26 @@ impl Constant {
         Constant::Period,
     ];
 
+    /// The model's own constants (α, k1, μ): the default set to fit, the ones a [`Params`]
+    /// holds.
+    pub const MODEL: [Constant; 3] = [Constant::Alpha, Constant::K1, Constant::Mu];
+
+    /// This constant's field in `params`, where it is one of the model's ([`Self::MODEL`]).
+    pub fn in_params_mut(self, params: &mut Params) -> Option<&mut f64> {
+        match self {
+            Constant::Alpha => Some(&mut params.alpha),
+            Constant::K1 => Some(&mut params.k1),
+            Constant::Mu => Some(&mut params.mu),
+            Constant::Shift | Constant::Phase | Constant::Period => None,
+        }
+    }
+
+    /// This constant's value in `params`, where it is one of the model's.
+    pub fn in_params(self, params: &Params) -> Option<f64> {
+        let mut copy = *params;
+        self.in_params_mut(&mut copy).copied()
+    }
+
     /// The name in `--fit`, `--bounds` and the reports.
     pub fn name(self) -> &'static str {
         match self {
@@ -124,6 +144,19 @@ impl Constant {
     }
 }
 
+/// Fitted values, a pair per constant.
+pub type Fitted = Vec<(Constant, f64)>;
+
+/// `params` with the model's constants among `fitted` put in (the others left alone).
+pub fn with_fitted(mut params: Params, fitted: &[(Constant, f64)]) -> Params {
+    for &(c, value) in fitted {
+        if let Some(field) = c.in_params_mut(&mut params) {
+            *field = value;
+        }
+    }
+    params
+}
+
 /// A constant to fit with its (lower, upper) bounds.
 pub type Bounded = (Constant, (f64, f64));
 
@@ -152,21 +185,21 @@ impl Trial {
     /// period: 0 while it is each stroke's own).
     pub fn get(&self, c: Constant) -> f64 {
         match c {
-            Constant::Alpha => self.params.alpha,
-            Constant::K1 => self.params.k1,
-            Constant::Mu => self.params.mu,
             Constant::Shift => self.shift,
             Constant::Phase => self.upper_body.map_or(0.0, |u| u.phase),
             Constant::Period => self.upper_body.and_then(|u| u.period).unwrap_or(0.0),
+            model => model.in_params(&self.params).unwrap_or(0.0),
         }
     }
 
     /// Sets constant `c` (the vertical motion's only where the trial has one).
     pub fn set(&mut self, c: Constant, x: f64) {
         match c {
-            Constant::Alpha => self.params.alpha = x,
-            Constant::K1 => self.params.k1 = x,
-            Constant::Mu => self.params.mu = x,
+            Constant::Alpha | Constant::K1 | Constant::Mu => {
+                if let Some(field) = c.in_params_mut(&mut self.params) {
+                    *field = x;
+                }
+            }
             Constant::Shift => self.shift = x,
             Constant::Phase => {
                 if let Some(u) = &mut self.upper_body {

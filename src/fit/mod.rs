@@ -39,7 +39,7 @@ pub mod saved;
 pub mod select;
 pub mod session;
 
-pub use constants::{Bounded, Constant, Estimate, StartOffset, Trial};
+pub use constants::{Bounded, Constant, Estimate, Fitted, StartOffset, Trial, with_fitted};
 pub use intervals::sensitivity;
 pub use intervals::{ProfilePoint, Profiles};
 pub use objective::objective;

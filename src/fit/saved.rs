@@ -2,10 +2,10 @@
 //! fitted model's speed, normal force and lean as derived series; read back by the app's
 //! "Fitted" preset and by `skater fit --start fitted`.
 
+use super::constants::{Constant, Fitted};
 use super::report::{FitReport, SegmentReport};
 use crate::model::Run;
 use crate::recording::Recording;
-use std::collections::BTreeMap;
 
 /// Name of the attachment that `skater fit --save` writes into a recording.
 pub const SAVED_FIT: &str = "fit.json";
@@ -28,13 +28,13 @@ impl FitReport {
             .max_by(|a, b| overlap(a.t0, a.t1).total_cmp(&overlap(b.t0, b.t1)))
     }
 
-    /// The fitted constants (`name → value`) of the segment that overlaps [t0, t1] the most;
-    /// empty where none does.
-    pub fn constants_over(&self, t0: f64, t1: f64) -> BTreeMap<String, f64> {
+    /// The fitted constants of the segment that overlaps [t0, t1] the most (those this
+    /// program knows by name); empty where none does.
+    pub fn constants_over(&self, t0: f64, t1: f64) -> Fitted {
         self.segment_over(t0, t1)
             .map(|s| {
                 (s.constants.iter())
-                    .map(|(name, e)| (name.clone(), e.value))
+                    .filter_map(|(name, e)| Some((Constant::named(name)?, e.value)))
                     .collect()
             })
             .unwrap_or_default()
@@ -67,6 +67,6 @@ impl FitReport {
 
 /// The fitted constants of `recording`'s saved fit over [t0, t1]
 /// ([`FitReport::constants_over`]); empty without a saved fit.
-pub fn saved_constants(recording: &Recording, t0: f64, t1: f64) -> BTreeMap<String, f64> {
-    FitReport::saved(recording).map_or_else(BTreeMap::new, |r| r.constants_over(t0, t1))
+pub fn saved_constants(recording: &Recording, t0: f64, t1: f64) -> Fitted {
+    FitReport::saved(recording).map_or_else(Fitted::new, |r| r.constants_over(t0, t1))
 }

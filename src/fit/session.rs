@@ -41,7 +41,7 @@ impl Default for FitRequest {
     fn default() -> Self {
         Self {
             scope: Scope::EachStraight,
-            constants: [Constant::Alpha, Constant::K1, Constant::Mu]
+            constants: Constant::MODEL
                 .iter()
                 .map(|c| (*c, c.default_bounds()))
                 .collect(),

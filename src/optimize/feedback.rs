@@ -58,11 +58,11 @@ pub fn athlete_at(replay: &Replay, k: usize, athlete: &mut Athlete) -> Result<Me
     let s = &replay.straights[k];
     let params = (s.plan.as_ref()).map_or_else(|_| replay.recording.meta.params(), |p| p.params);
     let saved = crate::fit::saved::saved_constants(&replay.recording, s.t0, s.t1);
-    let constant = |name: &str, default: f64| saved.get(name).copied().unwrap_or(default);
+    let params = crate::fit::with_fitted(params, &saved);
     athlete.mass = params.mass;
-    athlete.alpha = constant("alpha", params.alpha);
-    athlete.k1 = constant("k1", params.k1);
-    athlete.mu = constant("mu", params.mu);
+    athlete.alpha = params.alpha;
+    athlete.k1 = params.k1;
+    athlete.mu = params.mu;
     athlete.power_mean = measured.mean_power.max(10.0);
     athlete.power_peak = athlete.power_peak.max(athlete.power_mean);
     Ok(measured)
