@@ -1,6 +1,6 @@
 //! Small numerical tools the data layers share: medians and robust spreads, the white-noise
-//! level of a sampled signal, local least-squares polynomials in time, and runs of samples
-//! that no gap interrupts.
+//! level of a sampled signal, local least-squares polynomials in time, runs of samples
+//! that no gap interrupts, and linear interpolation between sorted samples.
 
 use nalgebra::{DMatrix, DVector, SVD};
 use std::ops::Range;
@@ -160,6 +160,109 @@ pub fn axis_step(span: f64, pixels: f32) -> f64 {
         .unwrap_or(magnitude)
 }
 
+/// What [`bracket`] does with a time outside the samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ends {
+    /// No value: only times from the first sample to the last have one.
+    Inside,
+    /// The end sample's value, held.
+    Hold,
+    /// The line through the two end samples, continued.
+    Extend,
+}
+
+/// Where a time falls among sorted samples: the samples `lo` and `hi` on either side and how
+/// far `t` is from `lo` to `hi` (`f`: 0 at `lo`, 1 at `hi`). On a sample, or at a held end,
+/// `lo == hi` and `f` is 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bracket {
+    pub lo: usize,
+    pub hi: usize,
+    pub f: f64,
+}
+
+impl Bracket {
+    /// The value at the time, linearly between sample values `value(lo)` and `value(hi)`.
+    pub fn lerp(&self, value: impl Fn(usize) -> f64) -> f64 {
+        let a = value(self.lo);
+        if self.lo == self.hi {
+            a
+        } else {
+            a + self.f * (value(self.hi) - a)
+        }
+    }
+
+    /// Like [`Bracket::lerp`], for each of `N` coordinates.
+    pub fn lerp_each<const N: usize>(&self, value: impl Fn(usize) -> [f64; N]) -> [f64; N] {
+        let (a, b) = (value(self.lo), value(self.hi));
+        std::array::from_fn(|k| {
+            if self.lo == self.hi {
+                a[k]
+            } else {
+                a[k] + self.f * (b[k] - a[k])
+            }
+        })
+    }
+}
+
+/// Where `t` falls among the `len` sorted sample times `time(0) ≤ … ≤ time(len − 1)`, with
+/// `ends` deciding outside them; `None` without samples (and for [`Ends::Extend`], with one).
+/// A time on a sample (the first of equal ones) is that sample.
+pub fn bracket(len: usize, time: impl Fn(usize) -> f64, t: f64) -> Option<Bracket> {
+    bracket_with(len, time, t, Ends::Inside, 0.0)
+}
+
+/// [`bracket`] with the ends' rule and a `tolerance` within which a time is on a sample [s].
+pub fn bracket_with(
+    len: usize,
+    time: impl Fn(usize) -> f64,
+    t: f64,
+    ends: Ends,
+    tolerance: f64,
+) -> Option<Bracket> {
+    if len == 0 || t.is_nan() {
+        return None;
+    }
+    // The first sample at or after t − tolerance.
+    let (mut lo, mut hi) = (0, len);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if time(mid) < t - tolerance {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    let i = lo;
+    let on = |k: usize| Bracket {
+        lo: k,
+        hi: k,
+        f: 0.0,
+    };
+    if i < len && (time(i) - t).abs() <= tolerance {
+        return Some(on(i));
+    }
+    let between = |a: usize, b: usize| {
+        let span = time(b) - time(a);
+        let f = if span > 0.0 {
+            (t - time(a)) / span
+        } else {
+            0.0
+        };
+        Bracket { lo: a, hi: b, f }
+    };
+    match (i, ends) {
+        (_, Ends::Extend) if len < 2 => None,
+        (0, Ends::Extend) => Some(between(0, 1)),
+        (i, Ends::Extend) if i == len => Some(between(len - 2, len - 1)),
+        (0, Ends::Hold) => Some(on(0)),
+        (i, Ends::Hold) if i == len => Some(on(len - 1)),
+        (0, Ends::Inside) => None,
+        (i, Ends::Inside) if i == len => None,
+        (i, _) => Some(between(i - 1, i)),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -201,5 +304,85 @@ mod tests {
         let (centre, spread) = robust_centre_spread(&mut values);
         assert_eq!(centre, 1.0);
         assert!(spread < 0.2, "{spread}");
+    }
+
+    #[test]
+    fn a_bracket_follows_its_ends_rule() {
+        let t = [0.0, 1.0, 1.0, 3.0];
+        let time = |i: usize| t[i];
+        let at = |x, ends| bracket_with(4, time, x, ends, 0.0);
+        assert_eq!(
+            at(2.0, Ends::Inside),
+            Some(Bracket {
+                lo: 2,
+                hi: 3,
+                f: 0.5
+            })
+        );
+        assert_eq!(
+            at(1.0, Ends::Inside),
+            Some(Bracket {
+                lo: 1,
+                hi: 1,
+                f: 0.0
+            })
+        );
+        assert_eq!(
+            at(3.0, Ends::Inside),
+            Some(Bracket {
+                lo: 3,
+                hi: 3,
+                f: 0.0
+            })
+        );
+        assert_eq!(at(3.5, Ends::Inside), None);
+        assert_eq!(at(-1.0, Ends::Inside), None);
+        assert_eq!(
+            at(3.5, Ends::Hold),
+            Some(Bracket {
+                lo: 3,
+                hi: 3,
+                f: 0.0
+            })
+        );
+        assert_eq!(
+            at(-1.0, Ends::Hold),
+            Some(Bracket {
+                lo: 0,
+                hi: 0,
+                f: 0.0
+            })
+        );
+        assert_eq!(
+            at(4.0, Ends::Extend),
+            Some(Bracket {
+                lo: 2,
+                hi: 3,
+                f: 1.5
+            })
+        );
+        assert_eq!(
+            at(-1.0, Ends::Extend),
+            Some(Bracket {
+                lo: 0,
+                hi: 1,
+                f: -1.0
+            })
+        );
+        assert_eq!(at(f64::NAN, Ends::Hold), None);
+        assert_eq!(bracket_with(1, time, 5.0, Ends::Extend, 0.0), None);
+        assert_eq!(bracket(0, time, 0.0), None);
+        let near = bracket_with(4, time, 3.0 + 1e-10, Ends::Inside, 1e-9);
+        assert_eq!(
+            near,
+            Some(Bracket {
+                lo: 3,
+                hi: 3,
+                f: 0.0
+            })
+        );
+        let b = at(2.0, Ends::Inside).unwrap();
+        assert_eq!(b.lerp(|i| 10.0 * t[i]), 20.0);
+        assert_eq!(b.lerp_each(|i| [t[i], -t[i]]), [2.0, -2.0]);
     }
 }

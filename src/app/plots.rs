@@ -58,17 +58,7 @@ impl Curve {
     /// The curve's value at `t`, linearly between its points; `None` outside them.
     fn at(&self, t: f64) -> Option<f64> {
         let p = &self.points;
-        let i = p.partition_point(|q| q[0] < t);
-        if i == 0 || i == p.len() {
-            return p.get(i).filter(|q| q[0] == t).map(|q| q[1]);
-        }
-        let (a, b) = (p[i - 1], p[i]);
-        let f = if b[0] > a[0] {
-            (t - a[0]) / (b[0] - a[0])
-        } else {
-            0.0
-        };
-        Some(a[1] + f * (b[1] - a[1]))
+        crate::numeric::bracket(p.len(), |i| p[i][0], t).map(|b| b.lerp(|i| p[i][1]))
     }
 }
 

@@ -2,6 +2,7 @@
 //! legs' swing keeps.
 
 use crate::model::Side;
+use crate::numeric::Ends;
 
 /// The stroke-cycle phase as a piecewise-linear function of time: 0 (mod 1) at each left
 /// stroke's start, 0.5 at each right one's, straight lines between, the first and last
@@ -33,9 +34,8 @@ impl CyclePhase {
     /// The phase at `t` (cycles, unwrapped).
     pub(super) fn at(&self, t: f64) -> f64 {
         let a = &self.anchors;
-        let k = a.partition_point(|(s, _)| *s <= t).clamp(1, a.len() - 1);
-        let ((t0, p0), (t1, p1)) = (a[k - 1], a[k]);
-        p0 + (t - t0) * (p1 - p0) / (t1 - t0)
+        crate::numeric::bracket_with(a.len(), |i| a[i].0, t, Ends::Extend, 0.0)
+            .map_or(a[0].1, |b| b.lerp(|i| a[i].1))
     }
 
     /// The mean duration of a stroke [s] (half a cycle).

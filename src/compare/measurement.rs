@@ -7,7 +7,7 @@ use super::{Comparison, Pairs, PerVariable, Variable, WEIGHTS};
 use crate::model::Sample;
 use crate::model::sensitivity::{Columns, DIRECTIONS, SampleTangent};
 use crate::model::{Run, Side};
-use crate::numeric::{LocalPolynomial, noise_level};
+use crate::numeric::{Ends, LocalPolynomial, bracket_with, noise_level};
 use crate::recording::{Location, Recording, Track};
 
 /// Where a time falls among a run's samples: at fraction `f` from sample `a` to sample `b`
@@ -37,20 +37,16 @@ impl Located {
     /// stroke change and the new one from it on; a time on a sample is that sample.
     fn new(run: &Run, t: f64) -> Option<Self> {
         let s = &run.samples;
-        let i = s.partition_point(|x| x.t < t - 1e-9);
-        let b = s.get(i)?;
-        if (b.t - t).abs() <= 1e-9 {
+        let at = bracket_with(s.len(), |i| s[i].t, t, Ends::Inside, 1e-9)?;
+        if at.lo == at.hi {
             return Some(Self {
-                a: i,
-                b: i,
+                a: at.lo,
+                b: at.lo,
                 f: 0.0,
-                on_ice: OnIce::Sample(i),
+                on_ice: OnIce::Sample(at.lo),
             });
         }
-        if i == 0 {
-            return None;
-        }
-        let a = &s[i - 1];
+        let (i, a, b) = (at.hi, &s[at.lo], &s[at.hi]);
         let on_ice = if a.side == b.side {
             OnIce::Both
         } else {
@@ -60,9 +56,9 @@ impl Located {
             OnIce::Sample(if t < change - 1e-9 { i - 1 } else { i })
         };
         Some(Self {
-            a: i - 1,
-            b: i,
-            f: (t - a.t) / (b.t - a.t),
+            a: at.lo,
+            b: at.hi,
+            f: at.f,
             on_ice,
         })
     }

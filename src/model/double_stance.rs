@@ -8,6 +8,7 @@ use super::dynamics::Blade;
 pub use super::dynamics::{Law, Secondary};
 use super::plan::{PlanError, Side, Stroke};
 pub use super::stance_plan::{DoubleStance, Overlap, STIFFNESS, SecondForce, Variant};
+use crate::numeric::{Ends, bracket_with};
 use glam::{DVec2, DVec3};
 use serde::Serialize;
 
@@ -23,8 +24,7 @@ struct SampledSkate {
 impl SecondForce {
     /// The samples at `t`, linear between them, held at the ends.
     fn at(&self, t: f64) -> SampledSkate {
-        // Where `t` falls: between samples `j` and `i` at fraction `f`.
-        let Some(last) = self.t.len().checked_sub(1) else {
+        let Some(b) = bracket_with(self.t.len(), |i| self.t[i], t, Ends::Hold, 0.0) else {
             return SampledSkate {
                 f_n: 0.0,
                 lean: 0.0,
@@ -32,17 +32,10 @@ impl SecondForce {
                 relative_velocity: None,
             };
         };
-        let i = self.t.partition_point(|&s| s < t).min(last);
-        let j = i.saturating_sub(1);
-        let f = match self.t[i] - self.t[j] {
-            span if span > 0.0 => ((t - self.t[j]) / span).clamp(0.0, 1.0),
-            _ => 1.0,
-        };
-        let lerp = |p: f64, q: f64| p + f * (q - p);
-        let series = |v: &[f64]| (!v.is_empty()).then(|| lerp(v[j], v[i]));
+        let series = |v: &[f64]| (!v.is_empty()).then(|| b.lerp(|i| v[i]));
         let relative_velocity = (!self.relative_velocity.is_empty()).then(|| {
-            let (p, q) = (self.relative_velocity[j], self.relative_velocity[i]);
-            DVec2::new(lerp(p[0], q[0]), lerp(p[1], q[1]))
+            let [x, y] = b.lerp_each(|i| self.relative_velocity[i]);
+            DVec2::new(x, y)
         });
         SampledSkate {
             f_n: series(&self.f_n).unwrap_or(0.0),

@@ -100,21 +100,8 @@ impl<const N: usize> Track<N> {
 
     /// Linear interpolation at `t`, only across intervals no longer than `max_gap`.
     pub fn interpolate(&self, t: f64, max_gap: f64) -> Option<[f64; N]> {
-        let i = self.t.partition_point(|&s| s < t);
-        if i < self.t.len() && self.t[i] == t {
-            return Some(self.v[i]);
-        }
-        if i == 0 || i == self.t.len() {
-            return None;
-        }
-        let (t0, t1) = (self.t[i - 1], self.t[i]);
-        if t1 - t0 > max_gap {
-            return None;
-        }
-        let f = (t - t0) / (t1 - t0);
-        Some(std::array::from_fn(|k| {
-            self.v[i - 1][k] + f * (self.v[i][k] - self.v[i - 1][k])
-        }))
+        let b = crate::numeric::bracket(self.t.len(), |i| self.t[i], t)?;
+        (self.t[b.hi] - self.t[b.lo] <= max_gap).then(|| b.lerp_each(|i| self.v[i]))
     }
 }
 

@@ -8,6 +8,7 @@ use super::Kinematics;
 use super::figures::EnergyTaken;
 use crate::model::{Params, Run, Side};
 use crate::model_input::Change;
+use crate::numeric::Ends;
 use serde::Serialize;
 
 /// The `format` tag of an audit file.
@@ -188,12 +189,8 @@ fn phases(run: &Run, changes: &[Change]) -> Vec<Vec<(Phase, f64, f64)>> {
 fn model_integral(run: &Run, a: f64, b: f64, f: impl Fn(usize) -> f64) -> f64 {
     let s = &run.samples;
     let value = |t: f64| {
-        let i = s.partition_point(|x| x.t < t).clamp(1, s.len().max(2) - 1);
-        let (p, q) = (i - 1, i);
-        match s[q].t - s[p].t {
-            h if h > 0.0 => f(p) + (f(q) - f(p)) * (t - s[p].t) / h,
-            _ => f(p),
-        }
+        crate::numeric::bracket_with(s.len(), |i| s[i].t, t, Ends::Extend, 0.0)
+            .map_or(0.0, |b| b.lerp(&f))
     };
     if s.len() < 2 {
         return 0.0;

@@ -125,16 +125,8 @@ impl Path {
         if !(t0..=t1).contains(&t) {
             return None;
         }
-        let i = self.t.partition_point(|&s| s < t);
-        let y = match i {
-            0 => self.y[0],
-            _ => {
-                let (ta, tb) = (self.t[i - 1], self.t[i]);
-                let f = if tb > ta { (t - ta) / (tb - ta) } else { 1.0 };
-                self.y[i - 1] + f * (self.y[i] - self.y[i - 1])
-            }
-        };
-        Some(y - self.y[0])
+        let b = crate::numeric::bracket(self.t.len(), |i| self.t[i], t)?;
+        Some(b.lerp(|i| self.y[i]) - self.y[0])
     }
 
     /// The time at which the body has covered `distance` from the start, within the path
