@@ -210,14 +210,21 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-/// Refuses an output that is one of the inputs (writing it would destroy what is read).
-pub fn not_an_input(output: &Path, inputs: &[&Path]) -> Result<(), String> {
+/// An output that is one of the inputs (writing it would destroy what is read).
+#[derive(Debug, thiserror::Error)]
+#[error("{} is also an input ({}); write the output elsewhere", output.display(), input.display())]
+pub struct OutputIsInput {
+    pub output: PathBuf,
+    pub input: PathBuf,
+}
+
+/// Refuses an output that is one of the inputs.
+pub fn not_an_input(output: &Path, inputs: &[&Path]) -> Result<(), OutputIsInput> {
     match inputs.iter().find(|input| same_file(output, input)) {
-        Some(input) => Err(format!(
-            "{} is also an input ({}); write the output elsewhere",
-            output.display(),
-            input.display()
-        )),
+        Some(input) => Err(OutputIsInput {
+            output: output.to_owned(),
+            input: input.to_path_buf(),
+        }),
         None => Ok(()),
     }
 }

@@ -28,17 +28,34 @@ pub fn out_of_range_as(label: &str, what: &str, number: usize, count: usize) -> 
     format!("{label} {number}: {range}{counted}")
 }
 
-/// The index of the `what` numbered `number` among `count`, or [`out_of_range`]'s message.
-pub fn index_of(what: &str, number: usize, count: usize) -> Result<usize, String> {
+/// A number that names none of the `count` things (straights, strokes) a recording has.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{}", out_of_range_as(label, what, *number, *count))]
+pub struct OutOfRange {
+    /// What names the number (`--straight`, `straight`).
+    pub label: String,
+    /// What is numbered (`straight`).
+    pub what: String,
+    pub number: usize,
+    pub count: usize,
+}
+
+/// The index of the `what` numbered `number` among `count`.
+pub fn index_of(what: &str, number: usize, count: usize) -> Result<usize, OutOfRange> {
     index_as(what, what, number, count)
 }
 
 /// [`index_of`] with the number named by `label` in the message.
-pub fn index_as(label: &str, what: &str, number: usize, count: usize) -> Result<usize, String> {
+pub fn index_as(label: &str, what: &str, number: usize, count: usize) -> Result<usize, OutOfRange> {
     if (1..=count).contains(&number) {
         Ok(number - 1)
     } else {
-        Err(out_of_range_as(label, what, number, count))
+        Err(OutOfRange {
+            label: label.into(),
+            what: what.into(),
+            number,
+            count,
+        })
     }
 }
 
@@ -51,19 +68,19 @@ mod tests {
         assert_eq!(number(0), 1);
         assert_eq!(index_of("straight", 3, 3), Ok(2));
         assert_eq!(
-            index_of("straight", 9, 3).unwrap_err(),
+            index_of("straight", 9, 3).unwrap_err().to_string(),
             "straight 9: the recording has straights 1–3"
         );
         assert_eq!(
-            index_of("straight", 0, 3).unwrap_err(),
+            index_of("straight", 0, 3).unwrap_err().to_string(),
             "straight 0: the recording has straights 1–3 (straights are counted from 1)"
         );
         assert_eq!(
-            index_of("stroke", 2, 1).unwrap_err(),
+            index_of("stroke", 2, 1).unwrap_err().to_string(),
             "stroke 2: the recording has stroke 1 only"
         );
         assert_eq!(
-            index_of("straight", 1, 0).unwrap_err(),
+            index_of("straight", 1, 0).unwrap_err().to_string(),
             "straight 1: the recording has no straight"
         );
     }

@@ -264,7 +264,8 @@ impl Viewer {
                 power_mean: 0.0,
                 power_peak: 0.0,
             };
-            let measured = feedback::athlete_at(&replay, k, &mut athlete)?;
+            let measured =
+                feedback::athlete_at(&replay, k, &mut athlete).map_err(|e| e.to_string())?;
             // The straight's own peak leaves the technique no room: a sprinter's.
             athlete.power_peak = (3.0 * measured.mean_power).max(1200.0);
             let options = OptimizeOptions {

@@ -31,16 +31,25 @@ pub(super) enum Missing {
     Heading,
 }
 
+/// A skate's stream the estimate needs and the recording lacks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub(super) enum MissingStream {
+    #[error("no force skate on the {} skate", .0.name())]
+    Force(Side),
+    #[error("no lean (roll) of the {} skate", .0.name())]
+    Lean(Side),
+    #[error("no 3D track of the {} skate (its blade's heading)", .0.name())]
+    Track(Side),
+}
+
 impl<'a> SkateStreams<'a> {
-    /// The streams of `side`'s skate, or the one it lacks in words.
-    pub(super) fn of(rec: &'a Recording, side: Side) -> Result<Self, String> {
-        let name = side.name();
-        let force = (rec.force.get(&side).filter(|t| !t.is_empty()))
-            .ok_or_else(|| format!("no force skate on the {name} skate"))?;
-        let lean = (rec.lean.get(&side).filter(|t| !t.is_empty()))
-            .ok_or_else(|| format!("no lean (roll) of the {name} skate"))?;
-        let positions = (rec.positions(Location::skate(side)))
-            .ok_or_else(|| format!("no 3D track of the {name} skate (its blade's heading)"))?;
+    /// The streams of `side`'s skate, or the one it lacks.
+    pub(super) fn of(rec: &'a Recording, side: Side) -> Result<Self, MissingStream> {
+        let force =
+            (rec.force.get(&side).filter(|t| !t.is_empty())).ok_or(MissingStream::Force(side))?;
+        let lean =
+            (rec.lean.get(&side).filter(|t| !t.is_empty())).ok_or(MissingStream::Lean(side))?;
+        let positions = (rec.positions(Location::skate(side))).ok_or(MissingStream::Track(side))?;
         Ok(Self {
             side,
             force,

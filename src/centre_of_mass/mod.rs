@@ -107,7 +107,11 @@ pub fn estimate(rec: &Recording, settings: &Settings) -> Result<Estimate, Centre
     let skates = [Side::Left, Side::Right].map(|side| SkateStreams::of(rec, side));
     let [Ok(left), Ok(right)] = skates else {
         let [a, b] = skates;
-        let reason = [a.err(), b.err()].into_iter().flatten().collect::<Vec<_>>();
+        let reason: Vec<String> = [a.err(), b.err()]
+            .into_iter()
+            .flatten()
+            .map(|e| e.to_string())
+            .collect();
         return Err(lacks(reason.join("; ")));
     };
     let inputs = Inputs {

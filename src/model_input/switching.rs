@@ -37,18 +37,21 @@ pub enum SwitchRule {
     Shift(f64),
 }
 
+/// A switch rule's text that names none.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("`{0}`: expected touchdown, crossover, lift-off or shift=SECONDS")]
+pub struct UnknownSwitchRule(pub String);
+
 impl SwitchRule {
     /// `touchdown`, `crossover`, `lift-off` or `shift=SECONDS`.
-    pub fn parse(text: &str) -> Result<Self, String> {
+    pub fn parse(text: &str) -> Result<Self, UnknownSwitchRule> {
         match text.trim() {
             "touchdown" => Ok(Self::Touchdown),
             "crossover" => Ok(Self::Crossover),
             "lift-off" | "liftoff" => Ok(Self::LiftOff),
             other => match other.strip_prefix("shift=").map(str::parse::<f64>) {
                 Some(Ok(s)) if s.is_finite() => Ok(Self::Shift(s)),
-                _ => Err(format!(
-                    "`{other}`: expected touchdown, crossover, lift-off or shift=SECONDS"
-                )),
+                _ => Err(UnknownSwitchRule(other.into())),
             },
         }
     }

@@ -41,24 +41,48 @@ fn default_mu() -> f64 {
     Params::default().mu
 }
 
+/// Why an athlete file cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum AthleteError {
+    #[error("{at}: {problem}")]
+    Json {
+        at: String,
+        problem: serde_json::Error,
+    },
+    #[error("format: expected \"{ATHLETE_FORMAT}\", got \"{0}\"")]
+    Format(String),
+    #[error("{name}: must lie in [{lo}, {hi}], got {value}")]
+    Range {
+        name: &'static str,
+        value: f64,
+        lo: f64,
+        hi: f64,
+    },
+}
+
 impl Athlete {
-    /// Reads and checks an athlete file's text; the problem in words.
-    pub fn parse(text: &str) -> Result<Self, String> {
+    /// Reads and checks an athlete file's text.
+    pub fn parse(text: &str) -> Result<Self, AthleteError> {
         let mut de = serde_json::Deserializer::from_str(text);
         let a: Athlete = serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let at = e.path().to_string();
-            format!("{at}: {}", e.into_inner())
+            AthleteError::Json {
+                at,
+                problem: e.into_inner(),
+            }
         })?;
         if a.format != ATHLETE_FORMAT {
-            return Err(format!(
-                "format: expected \"{ATHLETE_FORMAT}\", got \"{}\"",
-                a.format
-            ));
+            return Err(AthleteError::Format(a.format));
         }
-        let check = |name: &str, v: f64, lo: f64, hi: f64| {
-            (v.is_finite() && (lo..=hi).contains(&v))
+        let check = |name: &'static str, value: f64, lo: f64, hi: f64| {
+            (value.is_finite() && (lo..=hi).contains(&value))
                 .then_some(())
-                .ok_or_else(|| format!("{name}: must lie in [{lo}, {hi}], got {v}"))
+                .ok_or(AthleteError::Range {
+                    name,
+                    value,
+                    lo,
+                    hi,
+                })
         };
         check("mass", a.mass, 20.0, 250.0)?;
         check("alpha", a.alpha, 0.0, 0.4)?;

@@ -3,7 +3,7 @@
 //! figures costs when put back into the optimum one at a time.
 
 use super::{Athlete, Evaluation, Knobs};
-use crate::replay::Replay;
+use crate::replay::{Replay, ReplayError};
 use serde::Serialize;
 
 /// The measured straight's technique, as the model runs it from the measurement.
@@ -21,15 +21,26 @@ pub struct Measured {
     pub height: f64,
 }
 
-/// The measured technique of straight `k`; why there is none.
-pub fn measured(replay: &Replay, k: usize) -> Result<Measured, String> {
-    let s = replay.straights.get(k).ok_or("no such straight")?;
-    let plan = s.plan.as_ref().map_err(|e| e.to_string())?;
-    let run = s.run.as_ref().map_err(|e| e.to_string())?;
+/// Why a straight has no measured technique.
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum NoTechnique {
+    #[error("no such straight")]
+    NoStraight,
+    #[error(transparent)]
+    Replay(#[from] ReplayError),
+    #[error("an empty run")]
+    EmptyRun,
+}
+
+/// The measured technique of straight `k`.
+pub fn measured(replay: &Replay, k: usize) -> Result<Measured, NoTechnique> {
+    let s = replay.straights.get(k).ok_or(NoTechnique::NoStraight)?;
+    let plan = s.plan.as_ref().map_err(|e| e.clone())?;
+    let run = s.run.as_ref().map_err(|e| e.clone())?;
     let samples = &run.samples;
     let (first, last) = (
-        samples.first().ok_or("an empty run")?,
-        samples.last().ok_or("an empty run")?,
+        samples.first().ok_or(NoTechnique::EmptyRun)?,
+        samples.last().ok_or(NoTechnique::EmptyRun)?,
     );
     let n = samples.len() as f64;
     let angles: Vec<f64> = match replay.stroke_table(k, None) {
@@ -53,7 +64,11 @@ pub fn measured(replay: &Replay, k: usize) -> Result<Measured, String> {
 /// `athlete` at straight `k`: its mass and constants from the straight (the recording's
 /// saved fit over it, else the constants its input runs with) and its model mean leg power
 /// as the limit (the peak raised to it where lower); with the straight's measured technique.
-pub fn athlete_at(replay: &Replay, k: usize, athlete: &mut Athlete) -> Result<Measured, String> {
+pub fn athlete_at(
+    replay: &Replay,
+    k: usize,
+    athlete: &mut Athlete,
+) -> Result<Measured, NoTechnique> {
     let measured = measured(replay, k)?;
     let s = &replay.straights[k];
     let params = (s.plan.as_ref()).map_or_else(|_| replay.recording.meta.params(), |p| p.params);

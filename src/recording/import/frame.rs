@@ -36,12 +36,29 @@ struct FrameSpec {
     offset: [f64; 3],
 }
 
-impl TryFrom<FrameSpec> for Frame {
-    type Error = String;
+/// Why a lab frame cannot be used.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FrameError {
+    #[error("give either axes or a rotation, not both")]
+    AxesAndRotation,
+    #[error("{0:?} is not a rotation (orthonormal rows, determinant +1)")]
+    NotARotation([[f64; 3]; 3]),
+    #[error("offset {0:?} must be finite")]
+    Offset([f64; 3]),
+    #[error("axes `{0}`: expected e.g. `x=-y,y=x,z=z`")]
+    Axes(String),
+    #[error("axes `{0}`: rink axis given twice")]
+    AxisTwice(String),
+    #[error("axes `{0}`: all of x, y and z are needed")]
+    AxisMissing(String),
+}
 
-    fn try_from(spec: FrameSpec) -> Result<Self, String> {
+impl TryFrom<FrameSpec> for Frame {
+    type Error = FrameError;
+
+    fn try_from(spec: FrameSpec) -> Result<Self, FrameError> {
         let rotation = match (&spec.axes, spec.rotation) {
-            (Some(_), Some(_)) => return Err("give either axes or a rotation, not both".into()),
+            (Some(_), Some(_)) => return Err(FrameError::AxesAndRotation),
             (Some(axes), None) => Frame::parse_axes(axes)?.rotation,
             (None, Some(r)) => r,
             (None, None) => Frame::default().rotation,
@@ -63,26 +80,24 @@ impl From<Frame> for FrameSpec {
 impl Frame {
     /// A frame with `rotation` (which must be a rotation: orthonormal, determinant +1, to
     /// 1e-6) and `offset` (finite).
-    pub fn new(rotation: [[f64; 3]; 3], offset: [f64; 3]) -> Result<Self, String> {
+    pub fn new(rotation: [[f64; 3]; 3], offset: [f64; 3]) -> Result<Self, FrameError> {
         let r = glam::DMat3::from_cols_array_2d(&rotation).transpose();
         let orthonormal = (r * r.transpose() - glam::DMat3::IDENTITY)
             .to_cols_array()
             .iter()
             .all(|x| x.abs() < 1e-6);
         if !(orthonormal && (r.determinant() - 1.0).abs() < 1e-6) {
-            return Err(format!(
-                "{rotation:?} is not a rotation (orthonormal rows, determinant +1)"
-            ));
+            return Err(FrameError::NotARotation(rotation));
         }
         if !offset.iter().all(|x| x.is_finite()) {
-            return Err(format!("offset {offset:?} must be finite"));
+            return Err(FrameError::Offset(offset));
         }
         Ok(Self { rotation, offset })
     }
 
     /// The frame written as axes: `x=-y,y=x,z=z` puts the lab's -y along the rink's x, its x
     /// along the rink's y, and keeps z; each rink axis once, a right-handed result.
-    pub fn parse_axes(text: &str) -> Result<Self, String> {
+    pub fn parse_axes(text: &str) -> Result<Self, FrameError> {
         let mut rotation = [[0.0; 3]; 3];
         let mut seen = [false; 3];
         let axis = |name: &str| match name.trim() {
@@ -91,7 +106,7 @@ impl Frame {
             "z" => Some(2),
             _ => None,
         };
-        let bad = || format!("axes `{text}`: expected e.g. `x=-y,y=x,z=z`");
+        let bad = || FrameError::Axes(text.into());
         for part in text.split(',') {
             let (rink, lab) = part.split_once('=').ok_or_else(bad)?;
             let rink = axis(rink).ok_or_else(bad)?;
@@ -102,13 +117,13 @@ impl Frame {
             };
             let lab = axis(lab).ok_or_else(bad)?;
             if seen[rink] {
-                return Err(format!("axes `{text}`: rink axis given twice"));
+                return Err(FrameError::AxisTwice(text.into()));
             }
             seen[rink] = true;
             rotation[rink][lab] = sign;
         }
         if !seen.iter().all(|&s| s) {
-            return Err(format!("axes `{text}`: all of x, y and z are needed"));
+            return Err(FrameError::AxisMissing(text.into()));
         }
         Frame::new(rotation, [0.0; 3])
     }

@@ -218,22 +218,51 @@ enum Opened {
     C3d(Box<C3dData>),
 }
 
+/// What is wrong with a source or stream of an import map, before its file is read.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MapError {
+    #[error("rate: must be positive, got {0}")]
+    Rate(f64),
+    #[error("start: must not be negative, got {0}")]
+    Start(f64),
+    #[error("a .mat source needs `rate` or `time`")]
+    MatClock,
+    #[error("streams[{index}]: {problem}")]
+    Stream {
+        index: usize,
+        problem: Box<MapError>,
+    },
+    #[error("unknown stream `{stream}` (known: {known})")]
+    UnknownStream { stream: String, known: String },
+    #[error("{0}: a marker gives 3D positions only")]
+    MarkerNot3d(String),
+    #[error("{0}: `point` names what a 3D body stream (igps/body, mocap/body) follows, in words")]
+    Point(String),
+    #[error("{0}: scale must be a finite, non-zero number")]
+    Scale(String),
+    #[error("{stream}: `{value}` is missing")]
+    Missing { stream: String, value: &'static str },
+}
+
 impl Source {
     /// What can be checked without the file: rate, streams and their values.
-    fn check(&self) -> Result<(), String> {
+    fn check(&self) -> Result<(), MapError> {
         if let Some(rate) = self.rate
             && !(rate.is_finite() && rate > 0.0)
         {
-            return Err(format!("rate: must be positive, got {rate}"));
+            return Err(MapError::Rate(rate));
         }
         if !self.start.is_finite() || self.start < 0.0 {
-            return Err(format!("start: must not be negative, got {}", self.start));
+            return Err(MapError::Start(self.start));
         }
         if self.kind == SourceKind::Mat && self.rate.is_none() && self.time.is_none() {
-            return Err("a .mat source needs `rate` or `time`".into());
+            return Err(MapError::MatClock);
         }
-        for (k, s) in self.streams.iter().enumerate() {
-            s.id().map_err(|p| format!("streams[{k}]: {p}"))?;
+        for (index, s) in self.streams.iter().enumerate() {
+            s.id().map_err(|p| MapError::Stream {
+                index,
+                problem: Box::new(p),
+            })?;
         }
         Ok(())
     }
@@ -255,7 +284,7 @@ impl Source {
             }
         }
         for s in &self.streams {
-            let id = s.id().map_err(|p| error(&self.file, p))?;
+            let id = s.id().map_err(|p| error(&self.file, p.to_string()))?;
             let mut rows = match self.rows(&opened, s, id) {
                 Err(e) if s.optional => {
                     extras.warnings.push(e.to_string());
@@ -310,7 +339,7 @@ impl Source {
                 .map(|(t, p)| (t, p.map(|p| p.map(|x| x * factor))))
                 .collect());
         }
-        let wanted = s.values(id).map_err(|p| error(&self.file, p))?;
+        let wanted = s.values(id).map_err(|p| error(&self.file, p.to_string()))?;
         let names: Vec<&Value> = wanted.iter().flatten().collect();
         let (times, given): (Vec<f64>, Vec<Vec<f64>>) = match opened {
             Opened::Csv(table) => {
@@ -425,19 +454,18 @@ impl Value {
 
 impl StreamMap {
     /// The stream this maps.
-    fn id(&self) -> Result<StreamId, String> {
+    fn id(&self) -> Result<StreamId, MapError> {
         let id = StreamId::from_path(self.stream.trim()).ok_or_else(|| {
             let known: Vec<String> = StreamId::all().map(StreamId::path).collect();
-            format!(
-                "unknown stream `{}` (known: {})",
-                self.stream,
-                known.join(", ")
-            )
+            MapError::UnknownStream {
+                stream: self.stream.clone(),
+                known: known.join(", "),
+            }
         })?;
         if self.marker.is_none() {
             self.values(id)?;
         } else if !matches!(id, StreamId::Igps(_) | StreamId::Mocap(_)) {
-            return Err(format!("{}: a marker gives 3D positions only", self.stream));
+            return Err(MapError::MarkerNot3d(self.stream.clone()));
         }
         if let Some(point) = &self.point
             && (!matches!(
@@ -445,29 +473,24 @@ impl StreamMap {
                 StreamId::Igps(Location::Body) | StreamId::Mocap(Location::Body)
             ) || point.trim().is_empty())
         {
-            return Err(format!(
-                "{}: `point` names what a 3D body stream (igps/body, mocap/body) follows, in words",
-                self.stream
-            ));
+            return Err(MapError::Point(self.stream.clone()));
         }
         if let Some(scale) = self.scale
             && !(scale.is_finite() && scale != 0.0)
         {
-            return Err(format!(
-                "{}: scale must be a finite, non-zero number",
-                self.stream
-            ));
+            return Err(MapError::Scale(self.stream.clone()));
         }
         Ok(id)
     }
 
     /// The values of stream `id` in its columns' order; each is required, but a force
     /// stream's f_lat (`None`: 0 where not measured).
-    fn values(&self, id: StreamId) -> Result<Vec<Option<Value>>, String> {
-        let need = |name: &str, v: &Option<Value>| {
-            v.clone()
-                .map(Some)
-                .ok_or_else(|| format!("{}: `{name}` is missing", self.stream))
+    fn values(&self, id: StreamId) -> Result<Vec<Option<Value>>, MapError> {
+        let need = |value: &'static str, v: &Option<Value>| {
+            v.clone().map(Some).ok_or_else(|| MapError::Missing {
+                stream: self.stream.clone(),
+                value,
+            })
         };
         Ok(match id {
             StreamId::Igps(_) | StreamId::Mocap(_) => {

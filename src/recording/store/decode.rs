@@ -1,6 +1,8 @@
 //! One message into the recording it belongs to.
 
-use super::messages::{Encoding, event_fields, event_from, position, sample_values, scalar_value};
+use super::messages::{
+    DecodeError, Encoding, event_fields, event_from, position, sample_values, scalar_value,
+};
 use super::topic::Topic;
 use crate::recording::{Event, Recording, Track, UnalignedSegment, clock};
 
@@ -12,13 +14,13 @@ pub(super) fn decode_message(
     encoding: Encoding,
     ns: u64,
     data: &[u8],
-) -> Result<(), String> {
+) -> Result<(), DecodeError> {
     let t = clock::seconds(ns);
     match topic {
         Topic::Stream(id) => {
             let v = sample_values(*id, encoding, data)?;
             if !v.iter().all(|x| x.is_finite()) {
-                return Err(format!("a value of {} is not finite", id.path()));
+                return Err(DecodeError::NotFinite(id.path()));
             }
             rec.push_sample(*id, t, v)
         }
@@ -34,7 +36,7 @@ pub(super) fn decode_message(
             if let Event::Straight { t1, .. } = event
                 && !(t1 >= t && clock::representable(t1))
             {
-                return Err(format!("a straight from {t} s that ends at {t1} s"));
+                return Err(DecodeError::StraightEnd { t, t1 });
             }
             rec.events.push(event)
         }

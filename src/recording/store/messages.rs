@@ -155,27 +155,59 @@ pub(super) enum Encoding {
 
 impl Encoding {
     /// The encoding named `name`, or the reason it cannot be read.
-    pub(super) fn of(name: &str) -> Result<Self, String> {
+    pub(super) fn of(name: &str) -> Result<Self, DecodeError> {
         match name {
             "protobuf" => Ok(Self::Protobuf),
             "json" => Ok(Self::Json),
-            "cdr" | "ros1" | "flatbuffer" | "cbor" | "msgpack" => Err(format!(
-                "messages encoded as `{name}` (this reader decodes protobuf and JSON)"
-            )),
-            other => Err(format!("messages of the unknown encoding `{other}`")),
+            "cdr" | "ros1" | "flatbuffer" | "cbor" | "msgpack" => {
+                Err(DecodeError::OtherEncoding(name.into()))
+            }
+            other => Err(DecodeError::UnknownEncoding(other.into())),
         }
     }
 }
 
+/// Why a message did not decode (the text is also the key under which such messages are
+/// counted).
+#[derive(Debug, thiserror::Error)]
+pub(super) enum DecodeError {
+    #[error("messages encoded as `{0}` (this reader decodes protobuf and JSON)")]
+    OtherEncoding(String),
+    #[error("messages of the unknown encoding `{0}`")]
+    UnknownEncoding(String),
+    #[error("{0}")]
+    Protobuf(#[from] prost::DecodeError),
+    #[error("a JSON message that is not an object")]
+    NotAnObject,
+    #[error("JSON: {0}")]
+    Json(#[from] serde_json::Error),
+    #[error("a JSON message without the number `{0}`")]
+    MissingNumber(String),
+    #[error("a pose without a translation")]
+    NoTranslation,
+    #[error("a JSON pose without a translation")]
+    JsonNoTranslation,
+    #[error("a JSON event without its `kind`")]
+    NoKind,
+    #[error("video frames that are not protobuf")]
+    VideoNotProtobuf,
+    #[error("an empty frame")]
+    EmptyFrame,
+    #[error("a value of {0} is not finite")]
+    NotFinite(String),
+    #[error("a straight from {t} s that ends at {t1} s")]
+    StraightEnd { t: f64, t1: f64 },
+}
+
 /// Why a message did not decode.
-type DecodeResult<T> = Result<T, String>;
+type DecodeResult<T> = Result<T, DecodeError>;
 
 /// The JSON object of a message, or why it is not one.
 fn json_object(data: &[u8]) -> DecodeResult<serde_json::Map<String, serde_json::Value>> {
     match serde_json::from_slice(data) {
         Ok(serde_json::Value::Object(map)) => Ok(map),
-        Ok(_) => Err("a JSON message that is not an object".into()),
-        Err(e) => Err(format!("JSON: {e}")),
+        Ok(_) => Err(DecodeError::NotAnObject),
+        Err(e) => Err(DecodeError::Json(e)),
     }
 }
 
@@ -185,21 +217,21 @@ fn json_number(
     name: &str,
 ) -> DecodeResult<f64> {
     (object.get(name).and_then(serde_json::Value::as_f64))
-        .ok_or_else(|| format!("a JSON message without the number `{name}`"))
+        .ok_or_else(|| DecodeError::MissingNumber(name.into()))
 }
 
 /// The position a pose message carries; a pose without a translation is no position.
 pub(super) fn position(encoding: Encoding, data: &[u8]) -> DecodeResult<[f64; 3]> {
     match encoding {
         Encoding::Protobuf => {
-            let pose = FrameTransform::decode(data).map_err(|e| e.to_string())?;
-            let tr = pose.translation.ok_or("a pose without a translation")?;
+            let pose = FrameTransform::decode(data)?;
+            let tr = pose.translation.ok_or(DecodeError::NoTranslation)?;
             Ok([tr.x, tr.y, tr.z])
         }
         Encoding::Json => {
             let object = json_object(data)?;
             let Some(serde_json::Value::Object(tr)) = object.get("translation") else {
-                return Err("a JSON pose without a translation".into());
+                return Err(DecodeError::JsonNoTranslation);
             };
             Ok([
                 json_number(tr, "x")?,
@@ -218,16 +250,13 @@ pub(super) fn sample_values(
     encoding: Encoding,
     data: &[u8],
 ) -> DecodeResult<[f64; MAX_WIDTH]> {
-    let protobuf = |e: prost::DecodeError| e.to_string();
     match (id, encoding) {
         (StreamId::Igps(_) | StreamId::Lpm(_) | StreamId::Mocap(_), _) => position(encoding, data),
-        (StreamId::Lean(_), Encoding::Protobuf) => Ok([
-            schema::Lean::decode(data).map_err(protobuf)?.roll_deg,
-            0.0,
-            0.0,
-        ]),
+        (StreamId::Lean(_), Encoding::Protobuf) => {
+            Ok([schema::Lean::decode(data)?.roll_deg, 0.0, 0.0])
+        }
         (StreamId::Force(_), Encoding::Protobuf) => {
-            let f = schema::SkateForce::decode(data).map_err(protobuf)?;
+            let f = schema::SkateForce::decode(data)?;
             Ok([f.f_n, f.f_lat, 0.0])
         }
         (StreamId::Lean(_), Encoding::Json) => {
@@ -247,9 +276,7 @@ pub(super) fn sample_values(
 /// The value of a derived series' message.
 pub(super) fn scalar_value(encoding: Encoding, data: &[u8]) -> DecodeResult<f64> {
     match encoding {
-        Encoding::Protobuf => Ok(schema::Scalar::decode(data)
-            .map_err(|e| e.to_string())?
-            .value),
+        Encoding::Protobuf => Ok(schema::Scalar::decode(data)?.value),
         Encoding::Json => json_number(&json_object(data)?, "value"),
     }
 }
@@ -257,7 +284,7 @@ pub(super) fn scalar_value(encoding: Encoding, data: &[u8]) -> DecodeResult<f64>
 /// The event message's fields.
 pub(super) fn event_fields(encoding: Encoding, data: &[u8]) -> DecodeResult<schema::Event> {
     match encoding {
-        Encoding::Protobuf => schema::Event::decode(data).map_err(|e| e.to_string()),
+        Encoding::Protobuf => Ok(schema::Event::decode(data)?),
         Encoding::Json => {
             let object = json_object(data)?;
             let text = |name: &str| {
@@ -267,7 +294,7 @@ pub(super) fn event_fields(encoding: Encoding, data: &[u8]) -> DecodeResult<sche
             };
             let kind = text("kind");
             if kind.is_empty() {
-                return Err("a JSON event without its `kind`".into());
+                return Err(DecodeError::NoKind);
             }
             Ok(schema::Event {
                 kind,
@@ -287,11 +314,11 @@ pub(super) fn video_frame(
     data: &[u8],
 ) -> DecodeResult<(String, VideoFrame)> {
     if encoding != Encoding::Protobuf {
-        return Err("video frames that are not protobuf".into());
+        return Err(DecodeError::VideoNotProtobuf);
     }
-    let message = CompressedVideo::decode(data).map_err(|e| e.to_string())?;
+    let message = CompressedVideo::decode(data)?;
     if message.data.is_empty() {
-        return Err("an empty frame".into());
+        return Err(DecodeError::EmptyFrame);
     }
     let frame = VideoFrame {
         t,

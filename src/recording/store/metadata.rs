@@ -1,6 +1,6 @@
 //! Session metadata, cleaning reports and attachments: the records besides the messages.
 
-use crate::model::StrokePlan;
+use crate::model::{PlanError, StrokePlan};
 use crate::recording::foreign;
 use crate::recording::{CleaningReport, Recording, SessionMeta};
 use mcap::Attachment;
@@ -166,13 +166,27 @@ pub(super) fn apply_metadata(rec: &mut Recording, m: &Metadata) -> Option<String
     None
 }
 
+/// Why an attachment was not taken as what its name says.
+#[derive(Debug, thiserror::Error)]
+pub(super) enum AttachmentError {
+    #[error("{name}: no plan for straight {missing} before it; kept as an attachment")]
+    NoStraight { name: String, missing: usize },
+    #[error("{name}: {problem}")]
+    Text {
+        name: String,
+        problem: std::str::Utf8Error,
+    },
+    #[error("{name}: {problem}")]
+    Plan { name: String, problem: PlanError },
+}
+
 /// Takes an attachment into `rec`: a stroke plan by its name, else kept as it is with its
 /// media type and times.
 pub(super) fn apply_attachment(
     rec: &mut Recording,
     header: &AttachmentHeader,
     data: &[u8],
-) -> Result<(), String> {
+) -> Result<(), AttachmentError> {
     let name = header.name.as_str();
     let index = name
         .strip_prefix("stroke-plan-")
@@ -183,13 +197,19 @@ pub(super) fn apply_attachment(
         // missing has no straight to belong to, and is kept as a plain attachment.
         if k > rec.plans.len() {
             keep_attachment(rec, header, data);
-            return Err(format!(
-                "{name}: no plan for straight {} before it; kept as an attachment",
-                rec.plans.len()
-            ));
+            return Err(AttachmentError::NoStraight {
+                name: name.into(),
+                missing: rec.plans.len(),
+            });
         }
-        let text = std::str::from_utf8(data).map_err(|e| format!("{name}: {e}"))?;
-        let plan = StrokePlan::from_json(text).map_err(|e| format!("{name}: {e}"))?;
+        let text = std::str::from_utf8(data).map_err(|e| AttachmentError::Text {
+            name: name.into(),
+            problem: e,
+        })?;
+        let plan = StrokePlan::from_json(text).map_err(|e| AttachmentError::Plan {
+            name: name.into(),
+            problem: e,
+        })?;
         if k == rec.plans.len() {
             rec.plans.push(plan);
         } else {

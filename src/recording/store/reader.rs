@@ -4,7 +4,7 @@
 use super::StoreError;
 use super::chunk::{CHUNK, Chunk, FOOTER, RawRecord, RawRecords};
 use super::decode::decode_message;
-use super::messages::{Encoding, video_frame};
+use super::messages::{DecodeError, Encoding, video_frame};
 use super::metadata::{apply_attachment, apply_metadata};
 use super::topic::Topic;
 use crate::recording::Recording;
@@ -170,7 +170,7 @@ impl RecordingFile {
                 mcap::parse_record(buf[0], &buf[9..])
                 && let Err(e) = apply_attachment(&mut self.header, &header, &data)
             {
-                self.warnings.push(e);
+                self.warnings.push(e.to_string());
             }
         }
         Ok(())
@@ -328,12 +328,20 @@ impl std::fmt::Display for Place {
     }
 }
 
+/// A channel whose messages cannot be read, and why.
+#[derive(Debug, thiserror::Error)]
+#[error("{problem} on {topic}")]
+struct UnreadableChannel {
+    problem: DecodeError,
+    topic: String,
+}
+
 /// Turns records into the recording: channels, messages (within a window, if given),
 /// metadata and attachments; what it had to skip, counted by reason.
 #[derive(Default)]
 struct MessageDecoder {
     /// Each channel's topic, and its message encoding or why it cannot be read.
-    channels: HashMap<u16, (Topic, Result<Encoding, String>)>,
+    channels: HashMap<u16, (Topic, Result<Encoding, UnreadableChannel>)>,
     /// Whether other writers' channels and messages are kept (a whole read, not a window).
     keep_foreign: bool,
     /// Schema records met so far, for the foreign channels that name them.
@@ -374,7 +382,10 @@ impl MessageDecoder {
     ) {
         let encoding = encoding_name;
         let parsed = Topic::parse(topic);
-        let encoding = Encoding::of(encoding).map_err(|e| format!("{e} on {topic}"));
+        let encoding = Encoding::of(encoding).map_err(|problem| UnreadableChannel {
+            problem,
+            topic: topic.into(),
+        });
         if parsed == Topic::Foreign && self.keep_foreign {
             self.foreign.entry(id).or_insert_with(|| ForeignChannel {
                 topic: topic.to_owned(),
@@ -488,10 +499,7 @@ impl MessageDecoder {
                 }
                 let encoding = match encoding {
                     Ok(encoding) => *encoding,
-                    Err(e) => {
-                        let reason = e.clone();
-                        return self.skip(reason, || format!("at {t} s"));
-                    }
+                    Err(e) => return self.skip(e.to_string(), || format!("at {t} s")),
                 };
                 if let Topic::Video(_) = topic {
                     match (
@@ -529,7 +537,7 @@ impl MessageDecoder {
             }
             Record::Attachment { header, data, .. } if window.is_none() => {
                 if let Err(e) = apply_attachment(rec, &header, &data) {
-                    self.damage(e);
+                    self.damage(e.to_string());
                 }
             }
             _ => {}
