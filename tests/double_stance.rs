@@ -298,29 +298,11 @@ fn overlapping_laps(seed: u64) -> skater::recording::Recording {
     .expect("synthesizes")
 }
 
-fn three_constants() -> Vec<skater::fit::Bounded> {
-    use skater::fit::Constant;
-    Constant::MODEL
-        .iter()
-        .map(|c| (*c, c.default_bounds()))
-        .collect()
-}
-
 fn default_start() -> skater::fit::Trial {
     skater::fit::Trial {
         params: skater::model::Params::default(),
         shift: 0.0,
         upper_body: None,
-    }
-}
-
-/// The truth of a constant and the fit tests' tolerance for it (α 0.05, k1 5 %, μ 0.001).
-fn truth_of(c: &skater::fit::Constant, truth: &skater::model::Params) -> (f64, f64) {
-    use skater::fit::Constant;
-    match c {
-        Constant::Alpha => (truth.alpha, 0.05),
-        Constant::K1 => (truth.k1, 0.05 * truth.k1),
-        _ => (truth.mu, 0.001),
     }
 }
 
@@ -349,13 +331,13 @@ fn the_fit_recovers_the_constants_of_sessions_with_double_stance() {
         let f = fit(
             &segments,
             default_start(),
-            &three_constants(),
+            &common::synth::model_constants(),
             &options,
             |_| {},
         )
         .unwrap();
         for (c, e) in &f.estimates {
-            let (t, tolerance) = truth_of(c, &truth);
+            let (t, tolerance) = common::synth::truth_and_tolerance(*c, &truth);
             assert!(
                 (e.value - t).abs() < tolerance,
                 "seed {seed}, {}: {e:?} vs truth {t}",
@@ -392,7 +374,7 @@ fn from_measurement_the_measured_force_variant_undoes_the_bias_of_single_stance(
         fit(
             &segments,
             default_start(),
-            &three_constants(),
+            &common::synth::model_constants(),
             &options,
             |_| {},
         )
@@ -427,7 +409,7 @@ fn from_measurement_the_measured_force_variant_undoes_the_bias_of_single_stance(
     );
     for c in [Constant::K1, Constant::Mu] {
         let e = estimate(&measured, c);
-        let (t, _) = truth_of(&c, &truth);
+        let (t, _) = common::synth::truth_and_tolerance(c, &truth);
         assert!(e.lo <= t && t <= e.hi, "{}: {e:?} vs truth {t}", c.name());
     }
 }

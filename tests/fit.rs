@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::synth;
+
 use skater::compare::{Measurement, Positions};
 use skater::fit::select::{input_replicates as replicates_of, straight_segments};
 use skater::fit::{
@@ -22,24 +24,6 @@ fn truth() -> Params {
         mu: 0.006,
         ..Params::default()
     }
-}
-
-fn session(seed: u64, noise: bool) -> Recording {
-    let recipe = SteadyStraight {
-        params: truth(),
-        ..SteadyStraight::default()
-    };
-    synthesize(&SynthOptions {
-        seed,
-        straights: 1,
-        recipe,
-        noise,
-        speed_spread: 0.0,
-        mocap: false,
-        double_stance: None,
-        ..SynthOptions::default()
-    })
-    .unwrap()
 }
 
 /// J of the model run on input built from `rec` (appendix T) with the true constants.
@@ -66,23 +50,6 @@ fn noisy_laps(seed: u64, straights: usize) -> Recording {
         ..SynthOptions::default()
     })
     .unwrap()
-}
-
-/// α, k1 and μ, each within its default bounds.
-fn three_constants() -> Vec<Bounded> {
-    Constant::MODEL
-        .iter()
-        .map(|c| (*c, c.default_bounds()))
-        .collect()
-}
-
-/// The true value of a fitted constant and the tolerance for it.
-fn truth_of(c: &Constant) -> (f64, f64) {
-    match c {
-        Constant::Alpha => (truth().alpha, 0.05),
-        Constant::K1 => (truth().k1, 0.05 * truth().k1),
-        _ => (truth().mu, 0.001),
-    }
 }
 
 /// Each straight of `rec` with its true plan, compared with the body track from `positions`.
@@ -136,7 +103,7 @@ fn false_input_data_raise_j_monotonically() {
     // Thesis 5.5.1.3: `A cos(2πt/T)`, T = 140 ms, added to the skates' velocity in x and y
     // (their positions get its integral) corrupts the input (heading, u, v); the fit of the
     // input must not absorb it, so J has to grow with the amplitude A [m/s].
-    let clean = session(1, false);
+    let clean = synth::session(1, 1, false, truth());
     let mut last = j_from_measured_input(&clean);
     let period = 0.14;
     for amplitude in [0.2, 0.4, 0.8, 1.6] {
@@ -161,7 +128,7 @@ fn false_input_data_raise_j_monotonically() {
 
 #[test]
 fn a_fit_recovers_the_total_resistance_of_a_steady_straight() {
-    let rec = session(2, true);
+    let rec = synth::session(2, 1, true, truth());
     let (t0, t1) = rec.straights()[0];
     let measurement = Measurement::new(&rec, t0, t1);
     let plan = rec.plans[0].clone();
@@ -319,7 +286,7 @@ fn alpha_k1_and_mu_come_back_when_the_start_is_fitted() {
     // gives): fitting the starts alongside, α, k1 and μ come back within the issue's
     // tolerances (α 0.05, k1 5 %, μ 0.001) for several seeds, their intervals contain the
     // truth; taking the start as measured biases them.
-    let constants = three_constants();
+    let constants = synth::model_constants();
     let start = Trial {
         params: Params::default(),
         shift: 0.0,
@@ -357,7 +324,7 @@ fn alpha_k1_and_mu_come_back_when_the_start_is_fitted() {
         )
         .unwrap();
         for (c, e) in &fitted.estimates {
-            let (t, tolerance) = truth_of(c);
+            let (t, tolerance) = synth::truth_and_tolerance(*c, &truth());
             assert!(
                 (e.value - t).abs() < tolerance && e.lo <= t && t <= e.hi,
                 "seed {seed}, {}: {e:?} vs truth {t}",
@@ -374,7 +341,7 @@ fn alpha_k1_and_mu_come_back_when_the_start_is_fitted() {
             f.estimates
                 .iter()
                 .map(|(c, e)| {
-                    let (t, tolerance) = truth_of(c);
+                    let (t, tolerance) = synth::truth_and_tolerance(*c, &truth());
                     (e.value - t).abs() / tolerance
                 })
                 .fold(0.0, f64::max)
@@ -411,13 +378,13 @@ fn alpha_k1_and_mu_come_back_from_the_leg_extension_built_from_measurement() {
         let f = fit(
             &measured_segments(&rec),
             start,
-            &three_constants(),
+            &synth::model_constants(),
             &options,
             |_| {},
         )
         .unwrap();
         for (c, e) in &f.estimates {
-            let (t, tolerance) = truth_of(c);
+            let (t, tolerance) = synth::truth_and_tolerance(*c, &truth());
             assert!(
                 (e.value - t).abs() < tolerance,
                 "seed {seed}, {}: {e:?} vs truth {t}",
@@ -450,7 +417,7 @@ fn intervals_stay_honest_when_the_model_input_is_built_from_measurement() {
         let mut f = fitter.fit(|_| {}).unwrap();
         fitter.widen_to_input_spread(&mut f, &input_replicates(&rec, 4));
         for (c, e) in &f.estimates {
-            let t = truth_of(c).0;
+            let t = synth::truth_and_tolerance(*c, &truth()).0;
             let outside = (e.lo - t).max(t - e.hi);
             if outside > 0.0 {
                 misses.push((seed, c.name(), *e, outside / (e.hi - e.lo)));
@@ -485,7 +452,7 @@ fn the_input_rebuilt_with_its_noise_again_shows_a_bias_all_straights_share() {
     // Refitting with the input rebuilt from the data with their noise added once more shows
     // how closely the input, and with it the constants, is determined: widened to that
     // spread (k1 [0.294, 0.326], μ [0.0038, 0.0066], α [0, 0.30]) they contain the truth.
-    let constants = three_constants();
+    let constants = synth::model_constants();
     let (_, start) = friction_fit();
     let options = FitOptions {
         starts: 1,
@@ -497,11 +464,11 @@ fn the_input_rebuilt_with_its_noise_again_shows_a_bias_all_straights_share() {
     let mut fitter = Fitter::new(&segments, start, &constants, options).unwrap();
     let mut f = fitter.fit(|_| {}).unwrap();
     let narrow_misses = (f.estimates.iter())
-        .filter(|(c, e)| !(e.lo..=e.hi).contains(&truth_of(c).0))
+        .filter(|(c, e)| !(e.lo..=e.hi).contains(&synth::truth_and_tolerance(*c, &truth()).0))
         .count();
     fitter.widen_to_input_spread(&mut f, &input_replicates(&rec, 6));
     for (c, e) in &f.estimates {
-        let t = truth_of(c).0;
+        let t = synth::truth_and_tolerance(*c, &truth()).0;
         assert!(
             e.lo <= t && t <= e.hi,
             "{}: {e:?} misses the truth {t}",
@@ -568,7 +535,7 @@ fn pooled_strokes_do_not_carry_the_input_errors_at_the_stroke_changes() {
             "{}: {m:?} with the measured input, {t:?} with the true one",
             c.name()
         );
-        let truth = truth_of(c).0;
+        let truth = synth::truth_and_tolerance(*c, &truth()).0;
         assert!(m.lo <= truth && truth <= m.hi, "{}: {m:?}", c.name());
     }
 }
@@ -579,7 +546,7 @@ fn the_phase_of_the_simulated_vertical_motion_comes_back() {
     // quarter period (lowest at the stroke change, amplitude 7 %). With that motion in place
     // of the measured height and the other constants true, the phase fitted from 0.1 returns
     // to 0.25, through the normal force it shapes (λ_n = M_B (ẅ + g) + M_S g).
-    let rec = session(1, false);
+    let rec = synth::session(1, 1, false, truth());
     let (t0, t1) = rec.straights()[0];
     let segments = [Segment {
         plan: rec.plans[0].clone(),
@@ -635,7 +602,7 @@ fn estimates_of(
     fit(
         &segments,
         Trial::new(params),
-        &three_constants(),
+        &synth::model_constants(),
         &options,
         |_| {},
     )

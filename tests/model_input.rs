@@ -1,26 +1,20 @@
 //! Appendix T on synthetic data: the leg extension recovered from noise-free synthetic
 //! positions reproduces the generating plan, and re-simulating it reproduces the body track.
 
+mod common;
+
+use common::synth;
 use skater::model::plan::Stroke;
 use skater::model::{Side, SimulatedUpperBody, simulate};
 use skater::model_input::{
     InputOptions, Segmentation, session_input, straight_input, straights, stroke_starts,
 };
+use skater::recording::Location;
 use skater::recording::synth::{SynthOptions, synthesize};
-use skater::recording::{Location, Recording};
-
-fn ideal_session() -> Recording {
-    synthesize(&SynthOptions {
-        noise: false,
-        straights: 2,
-        ..SynthOptions::default()
-    })
-    .expect("synthesizes")
-}
 
 #[test]
 fn strokes_are_found_from_forces_and_from_kinematics() {
-    let mut rec = ideal_session();
+    let mut rec = synth::exact(2);
     let truth = rec.strokes();
     rec.events
         .retain(|e| !matches!(e, skater::recording::Event::Stroke { .. }));
@@ -63,7 +57,7 @@ fn strokes_are_found_from_forces_and_from_kinematics() {
 
 #[test]
 fn leg_extension_is_recovered_from_noise_free_positions() {
-    let rec = ideal_session();
+    let rec = synth::exact(2);
     let spans = straights(&rec);
     assert_eq!(spans.len(), 2);
     let truth = rec.plans.clone();
@@ -174,7 +168,7 @@ fn noisy_forces_still_cross_at_the_stroke_changes() {
 
 #[test]
 fn simulated_vertical_motion_is_lowest_at_the_stroke_change() {
-    let rec = ideal_session();
+    let rec = synth::exact(2);
     let (t0, t1) = straights(&rec)[0];
     let mut options = InputOptions::new(rec.plans[0].params);
     options.vertical = skater::model_input::Vertical::Simulated(SimulatedUpperBody {

@@ -2,22 +2,14 @@
 
 mod common;
 
-use common::skater;
+use common::{skater, synth};
+use skater::model::Params;
 use skater::model::{Run, Side, simulate};
 use skater::recording::store::{RecordingFile, encode, load, save};
 use skater::recording::synth::{SynthOptions, synthesize};
 use skater::recording::{Event, Location, Recording, Track};
 use std::path::Path;
 use std::process::Output;
-
-fn session(seed: u64, straights: usize) -> Recording {
-    synthesize(&SynthOptions {
-        seed,
-        straights,
-        ..SynthOptions::default()
-    })
-    .expect("synthesizes")
-}
 
 fn assert_same_tracks<const N: usize>(name: &str, a: &Track<N>, b: &Track<N>) {
     assert_eq!(a.t.len(), b.t.len(), "{name}: sample count");
@@ -44,7 +36,7 @@ fn assert_same_streams(a: &Recording, b: &Recording) {
 
 #[test]
 fn mcap_round_trip_keeps_everything() {
-    let mut rec = session(7, 2);
+    let mut rec = synth::session(7, 2, true, Params::default());
     rec.events.push(Event::Bookmark {
         t: 3.25,
         label: "late push".into(),
@@ -80,7 +72,7 @@ fn mcap_round_trip_keeps_everything() {
 fn an_indexed_window_read_matches_the_full_read() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("s.mcap");
-    save(&session(3, 2), &path).unwrap();
+    save(&synth::session(3, 2, true, Params::default()), &path).unwrap();
     let mut file = RecordingFile::open(&path).unwrap();
     assert!(file.warnings.is_empty(), "{:?}", file.warnings);
     let full = file.read().unwrap();
@@ -286,7 +278,7 @@ fn bad_csv_files_are_refused_with_a_clear_message() {
 #[test]
 fn truncated_and_random_files_keep_what_is_intact_or_fail_clearly() {
     let dir = tempfile::tempdir().unwrap();
-    let bytes = encode(&session(9, 2)).unwrap();
+    let bytes = encode(&synth::session(9, 2, true, Params::default())).unwrap();
     let whole = dir.path().join("whole.mcap");
     std::fs::write(&whole, &bytes).unwrap();
     let (full, _) = load(&whole).unwrap();
@@ -378,7 +370,7 @@ fn stats(x: &[f64]) -> (f64, f64) {
 fn synthetic_sensors_match_the_thesis_figures() {
     let (mut body_cov, mut skate_cov) = (Vec::new(), Vec::new());
     for seed in [11, 12, 13] {
-        let rec = session(seed, 8);
+        let rec = synth::session(seed, 8, true, Params::default());
         let runs = truth_runs(&rec);
         let spans = rec.straights();
         let coverage = |tr: &Track<3>| {

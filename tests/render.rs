@@ -1,25 +1,18 @@
 //! Off-screen rendering (GL on llvmpipe in CI): what the frames show, checked in pixels.
 #![cfg(feature = "render")]
 
+mod common;
+
+use common::synth;
 use glam::Vec3;
 use image::RgbaImage;
 use skater::model::Params;
-use skater::recording::synth::{SynthOptions, synthesize};
-use skater::recording::{Location, Recording};
+use skater::recording::Location;
 use skater::render::Offscreen;
 use skater::replay::Replay;
 use skater::scene::camera::{CameraMode, CameraPose};
 use skater::scene::{Color, Scene, ViewOptions, palette};
 use std::path::Path;
-
-fn session() -> Recording {
-    synthesize(&SynthOptions {
-        noise: false,
-        straights: 1,
-        ..SynthOptions::default()
-    })
-    .unwrap()
-}
 
 /// Only the layers a test asks for.
 fn bare() -> ViewOptions {
@@ -68,7 +61,7 @@ fn above(point: Vec3, height: f32) -> CameraPose {
 
 #[test]
 fn ice_dominates_a_top_down_frame() {
-    let replay = Replay::new(session());
+    let replay = Replay::new(synth::exact(1));
     let mut gpu = Offscreen::new(480, 270).unwrap();
     let frame = gpu
         .render(&Scene::build(
@@ -93,7 +86,7 @@ fn ice_dominates_a_top_down_frame() {
 
 #[test]
 fn the_skater_moves_by_its_projected_displacement() {
-    let replay = Replay::new(session());
+    let replay = Replay::new(synth::exact(1));
     let (t1, t2) = (3.0, 3.5);
     let body = |t| {
         let s = replay.sample_at(t).unwrap();
@@ -161,14 +154,14 @@ fn the_force_arrow_grows_with_the_force() {
         ..bare()
     };
     let light = Replay::with_params(
-        session(),
+        synth::exact(1),
         Some(Params {
             mass: 60.0,
             ..Params::default()
         }),
     );
     let heavy = Replay::with_params(
-        session(),
+        synth::exact(1),
         Some(Params {
             mass: 90.0,
             ..Params::default()
@@ -202,7 +195,7 @@ fn the_force_arrow_grows_with_the_force() {
 
 #[test]
 fn a_gap_in_the_igps_track_leaves_no_pixels() {
-    let mut rec = session();
+    let mut rec = synth::exact(1);
     rec.igps.retain(|loc, _| *loc == Location::Body);
     let body = rec.igps.get_mut(&Location::Body).unwrap();
     let keep: Vec<bool> = body.t.iter().map(|t| !(2.0..3.0).contains(t)).collect();
@@ -266,7 +259,7 @@ fn difference(a: &RgbaImage, b: &RgbaImage) -> (f64, f64) {
 
 #[test]
 fn every_camera_matches_its_golden_image() {
-    let replay = Replay::new(session());
+    let replay = Replay::new(synth::exact(1));
     let mut gpu = Offscreen::new(640, 360).unwrap();
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
     for mode in CameraMode::ALL {
@@ -323,7 +316,7 @@ fn every_camera_matches_its_golden_image() {
 
 #[test]
 fn an_srgb_target_shows_the_pixels_of_a_plain_one() {
-    let replay = Replay::new(session());
+    let replay = Replay::new(synth::exact(1));
     let mut scene = Scene::build(&replay, 3.9, &ViewOptions::default());
     // egui's translucent label boxes blend in linear light there by design; the scene's
     // shader is what is checked.
@@ -360,7 +353,7 @@ fn width_in_row(frame: &RgbaImage, y: u32, color: Color) -> usize {
 #[test]
 fn a_line_is_as_wide_in_pixels_near_the_camera_as_far_away() {
     // One polyline running away from the camera over the ice, 3 px wide, from 2 m to 60 m.
-    let replay = Replay::new(session());
+    let replay = Replay::new(synth::exact(1));
     let mut scene = Scene::build(&replay, 3.0, &bare());
     scene.mesh = Default::default();
     scene.labels.clear();
@@ -401,7 +394,7 @@ fn a_line_is_as_wide_in_pixels_near_the_camera_as_far_away() {
 
 #[test]
 fn the_ghost_never_hides_the_current_skater() {
-    let replay = Replay::new(session());
+    let replay = Replay::new(synth::exact(1));
     let t = 3.2;
     let straight = replay.straight_at(t).unwrap();
     let mut ghost = straight.run.as_ref().unwrap().clone();

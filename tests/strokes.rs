@@ -1,12 +1,15 @@
 //! Stroke analysis on synthetic sessions, whose generating plan is the truth: the stroke
 //! table, the stroke-normalised curves and two straights side by side.
 
+mod common;
+
+use common::synth;
 use skater::model::example::SteadyStraight;
 use skater::model::summary::time_to_cover;
 use skater::model::{Params, StrokePlan, simulate};
 use skater::model_input::Segmentation;
+use skater::recording::Location;
 use skater::recording::synth::{SynthOptions, synthesize};
-use skater::recording::{Location, Recording};
 use skater::replay::Replay;
 use skater::strokes::normalised::{self, Quantity, band, curves, time_at};
 use skater::strokes::side_by_side::{
@@ -14,19 +17,6 @@ use skater::strokes::side_by_side::{
 };
 use skater::strokes::{Kinematics, StraightStrokes, Stroke};
 use std::path::Path;
-
-fn session(params: Params) -> Recording {
-    synthesize(&SynthOptions {
-        noise: false,
-        straights: 1,
-        recipe: SteadyStraight {
-            params,
-            ..SteadyStraight::default()
-        },
-        ..SynthOptions::default()
-    })
-    .expect("synthesizes")
-}
 
 /// The table with strokes found where the forces cross (not from the stored events).
 fn table(replay: &Replay) -> StraightStrokes {
@@ -42,7 +32,7 @@ fn truth(replay: &Replay) -> &StrokePlan {
 
 #[test]
 fn the_stroke_table_matches_the_generating_plan() {
-    let replay = Replay::new(session(Params::default()));
+    let replay = Replay::new(synth::session(1, 1, false, Params::default()));
     let table = table(&replay);
     let plan = truth(&replay);
     let dt = 0.01;
@@ -85,7 +75,7 @@ fn the_stroke_table_matches_the_generating_plan() {
 
 #[test]
 fn identical_strokes_have_no_spread_and_the_ends_map_to_0_and_100_percent() {
-    let replay = Replay::new(session(Params::default()));
+    let replay = Replay::new(synth::session(1, 1, false, Params::default()));
     let table = table(&replay);
     let plan = truth(&replay);
     let model = Kinematics::simulated(replay.straights[0].run.as_ref().unwrap());
@@ -134,7 +124,7 @@ fn path(k: &Kinematics, t: &StraightStrokes) -> BodyPath {
 
 #[test]
 fn one_straight_against_itself_differs_in_nothing() {
-    let replay = Replay::new(session(Params::default()));
+    let replay = Replay::new(synth::session(1, 1, false, Params::default()));
     let t = table(&replay);
     let k = Kinematics::measured(&replay.recording).unwrap();
     let d = differences((&t, &path(&k, &t)), (&t, &path(&k, &t)));
@@ -156,7 +146,10 @@ fn doubled_ice_friction_loses_the_time_whatif_predicts() {
         mu: 2.0 * base.mu,
         ..base
     };
-    let (a, b) = (Replay::new(session(base)), Replay::new(session(doubled)));
+    let (a, b) = (
+        Replay::new(synth::session(1, 1, false, base)),
+        Replay::new(synth::session(1, 1, false, doubled)),
+    );
     let (ta, tb) = (table(&a), table(&b));
     let (ka, kb) = (
         Kinematics::measured(&a.recording).unwrap(),
@@ -190,7 +183,10 @@ fn synced_times_go_to_the_same_distance_the_same_stroke_phase_and_back() {
         mu: 2.0 * base.mu,
         ..base
     };
-    let (a, b) = (Replay::new(session(base)), Replay::new(session(slower)));
+    let (a, b) = (
+        Replay::new(synth::session(1, 1, false, base)),
+        Replay::new(synth::session(1, 1, false, slower)),
+    );
     let (ta, tb) = (table(&a), table(&b));
     let (ka, kb) = (
         Kinematics::measured(&a.recording).unwrap(),

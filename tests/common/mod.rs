@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod clip;
+pub mod synth;
 
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
