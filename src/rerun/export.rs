@@ -296,8 +296,23 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
         "/",
         &re_sdk_types::archetypes::ViewCoordinates::RIGHT_HAND_Z_UP(),
     )?;
+    log_rink(&mut log)?;
+    log_measurement(&mut log, rec)?;
+    let runs: Vec<(&Run, f64, f64)> = replay
+        .straights
+        .iter()
+        .filter_map(|s| s.run.as_ref().ok().map(|r| (r, s.t0, s.t1)))
+        .collect();
+    log_model(&mut log, rec, &runs)?;
+    log_fit_quality(&mut log, rec, &runs)?;
+    log_strokes(&mut log, replay)?;
+    log.videos(&rec.videos)?;
+    send_blueprint(&log, rec)?;
+    Ok(log.logged)
+}
 
-    // The rink.
+/// The rink's lane lines, finish and 500 m start lines, in the rink frame.
+fn log_rink(log: &mut Logger) -> Result<(), RerunError> {
     let rink = Rink::default();
     let flat = |pts: Vec<glam::Vec2>| pts.iter().map(|p| [p.x, p.y, 0.0]).collect::<Vec<_>>();
     let lanes = [0.0, LANE_WIDTH, 2.0 * LANE_WIDTH]
@@ -313,8 +328,12 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
         flat(rink.start_line_500m().to_vec()),
     ];
     log.strips("rink/lines", lines, palette::FINISH, 0.05)?;
+    Ok(())
+}
 
-    // The measurement.
+/// The measured tracks (iGPS, motion capture, LPM on the ice) and the measured speed,
+/// normal force and lean as plots.
+fn log_measurement(log: &mut Logger, rec: &Recording) -> Result<(), RerunError> {
     for (sensor, tracks, color) in [
         ("igps", &rec.igps, palette::IGPS),
         ("mocap", &rec.mocap, palette::MOCAP),
@@ -360,13 +379,16 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
             log.scalars(&path, &name, color, &l.t, l.v.iter().map(|v| v[0]))?;
         }
     }
+    Ok(())
+}
 
-    // The model, straight by straight.
-    let runs: Vec<(&Run, f64, f64)> = replay
-        .straights
-        .iter()
-        .filter_map(|s| s.run.as_ref().ok().map(|r| (r, s.t0, s.t1)))
-        .collect();
+/// The model runs of the straights (`(run, t0, t1)`): B and the skate, B's trajectory, the
+/// ice's force on each skate, and the model's speed, force, lean and powers as plots.
+fn log_model(
+    log: &mut Logger,
+    rec: &Recording,
+    runs: &[(&Run, f64, f64)],
+) -> Result<(), RerunError> {
     let samples: Vec<&crate::model::Sample> =
         runs.iter().flat_map(|(r, _, _)| &r.samples).collect();
     let t: Vec<f64> = samples.iter().map(|s| s.t).collect();
@@ -408,7 +430,7 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
             .map(|s| (s.ice_force() * FORCE_SCALE).as_vec3().to_array());
         let origins = active.iter().map(|s| [s.x_s as f32, s.y_s as f32, 0.0]);
         let path = format!("skater/forces/{}", side.name());
-        stream.log_static(
+        log.stream.log_static(
             path.as_str(),
             &Arrows3D::update_fields().with_colors([rgb(palette::ICE_FORCE)]),
         )?;
@@ -454,8 +476,15 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
         &t,
         values(|s| s.p_w),
     )?;
+    Ok(())
+}
 
-    // Residuals and J per straight, at its end.
+/// Residuals and J of each straight's model run against the measurement, at its end.
+fn log_fit_quality(
+    log: &mut Logger,
+    rec: &Recording,
+    runs: &[(&Run, f64, f64)],
+) -> Result<(), RerunError> {
     let comparisons: Vec<(f64, crate::compare::Comparison)> = runs
         .iter()
         .map(|(r, t0, t1)| (*t1, Measurement::new(rec, *t0, *t1).compare(r, 0.0)))
@@ -475,15 +504,16 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
         &ends,
         comparisons.iter().map(|(_, c)| c.j),
     )?;
+    Ok(())
+}
 
-    log_strokes(&mut log, replay)?;
-
+/// The blueprint: the 3D view (with the clips beside each other under it) beside the plots.
+fn send_blueprint(log: &Logger, rec: &Recording) -> Result<(), RerunError> {
     let plots = ["speed", "f_n", "lean", "power"].map(|p| {
         TimeSeriesView::new(p)
             .with_origin(format!("plots/{p}"))
             .into()
     });
-    log.videos(&rec.videos)?;
     let rink = Spatial3DView::new("rink")
         .with_origin("/")
         .with_contents(["rink/**", "skater/**"])
@@ -498,13 +528,13 @@ pub fn log_replay(stream: &RecordingStream, replay: &Replay) -> Result<Logged, R
         Horizontal::new([left, Vertical::new(plots).into()]).with_column_shares([3.0, 2.0]),
     );
     blueprint.send(
-        stream,
+        log.stream,
         BlueprintActivation {
             make_active: true,
             make_default: true,
         },
     )?;
-    Ok(log.logged)
+    Ok(())
 }
 
 /// The stroke tables (`skater strokes`) of every straight: `strokes/{measured,model}/{left,

@@ -26,19 +26,17 @@
 //! - Force skates, 100 Hz: white noise 42 N on f_n, 27 N on f_lat (van der Kruk et al. 2016);
 //!   dropouts of 0.05–0.3 s at 0.1 per second.
 
-use super::clean::{CleanOptions, clean};
 use super::{Location, Recording, SessionMeta, StreamId};
 use crate::model::double_stance::{DoubleStance, Overlap, STIFFNESS, SecondSample, Variant};
 use crate::model::example::SteadyStraight;
 use crate::model::{Run, Side, SimulationError, simulate};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
-use rand_distr::{Distribution, Normal};
-use std::f64::consts::PI;
 use swing::Relative;
 pub use swing::SWING_LIFT;
 
 mod marker;
+mod sensors;
 mod swing;
 
 pub use marker::BodyMarker;
@@ -210,6 +208,15 @@ impl Truth {
         truth
     }
 
+    /// Where the sensor at `loc` is at fine step `i`: the body's marker or a skate.
+    fn position(&self, loc: Location, i: usize) -> [f64; 3] {
+        match loc {
+            Location::Body => self.marker[i],
+            Location::LeftSkate => self.skates[0][i],
+            Location::RightSkate => self.skates[1][i],
+        }
+    }
+
     fn end(&self) -> f64 {
         self.t0 + (self.body.len() - 1) as f64 * TRUTH_DT
     }
@@ -221,52 +228,6 @@ impl Truth {
         let f = (x - i as f64).min(1.0);
         let (a, b) = (series(i), series(i + 1));
         std::array::from_fn(|k| a[k] + f * (b[k] - a[k]))
-    }
-}
-
-/// Times of a sensor running at `rate` over [t0, t1], rounded to nanoseconds.
-fn clock(t0: f64, t1: f64, rate: f64, jitter: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
-    let n = ((t1 - t0) * rate + 1e-6).floor() as usize;
-    (0..=n)
-        .map(|k| {
-            let j = if jitter > 0.0 {
-                rng.random_range(-jitter..jitter)
-            } else {
-                0.0
-            };
-            ((t0 + k as f64 / rate + j).max(t0) * 1e9).round() / 1e9
-        })
-        .collect()
-}
-
-/// Keeps the times outside clustered gaps so that the share kept is about `coverage`.
-fn with_gaps(times: Vec<f64>, coverage: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
-    let (lo, hi) = (0.07f64, 1.84f64);
-    let mean_gap = (hi - lo) / (hi / lo).ln();
-    let mean_on = mean_gap * coverage / (1.0 - coverage);
-    let (Some(&start), Some(&end)) = (times.first(), times.last()) else {
-        return times;
-    };
-    let mut gaps = Vec::new();
-    let mut t = start + -mean_on * (1.0 - rng.random::<f64>()).ln();
-    while t < end {
-        let gap = lo * (hi / lo).powf(rng.random::<f64>());
-        gaps.push((t, t + gap));
-        t += gap - mean_on * (1.0 - rng.random::<f64>()).ln();
-    }
-    times
-        .into_iter()
-        .filter(|t| !gaps.iter().any(|(a, b)| (*a..*b).contains(t)))
-        .collect()
-}
-
-fn truncated_normal(sd: f64, limit: f64, rng: &mut ChaCha8Rng) -> f64 {
-    let normal = Normal::new(0.0, sd).expect("finite sd");
-    loop {
-        let x: f64 = normal.sample(rng);
-        if x.abs() <= limit {
-            return x;
-        }
     }
 }
 
@@ -306,23 +267,8 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
         },
         ..Recording::default()
     };
-    let mut raw_igps: [Vec<(f64, Option<[f64; 3]>)>; 3] = Default::default();
-    let mut raw_mocap: [Vec<(f64, Option<[f64; 3]>)>; 3] = Default::default();
-    let mut raw_lpm: [Vec<(f64, Option<[f64; 2]>)>; 3] = Default::default();
-    let mut raw_lean: [Vec<(f64, Option<[f64; 1]>)>; 2] = Default::default();
-    let mut raw_force: [Vec<(f64, Option<[f64; 2]>)>; 2] = Default::default();
-    let lpm_bias: [[f64; 2]; 3] = std::array::from_fn(|_| {
-        let a = rng.random_range(0.0..2.0 * PI);
-        [0.17 * a.cos(), 0.17 * a.sin()]
-    });
-    let lean_error: [(f64, f64); 2] = std::array::from_fn(|_| {
-        let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
-        (
-            sign * rng.random_range(3.0..6.0),
-            Normal::new(0.0, 0.05).expect("sd").sample(&mut rng),
-        )
-    });
-    let mut lpm_noise = [[0.0f64; 2]; 3];
+    let mut raw = sensors::Raw::default();
+    let mut lasting = sensors::Lasting::draw(&mut rng);
 
     for k in 0..options.straights {
         let lap_recipe = if options.speed_spread > 0.0 {
@@ -361,130 +307,8 @@ pub fn synthesize(options: &SynthOptions) -> Result<Recording, SimulationError> 
         let (t0, t1) = (truth.t0, truth.end());
         rec.add_planned_straight(plan, t0, t1);
 
-        let position = |loc: Location, i: usize| match loc {
-            Location::Body => truth.marker[i],
-            Location::LeftSkate => truth.skates[0][i],
-            Location::RightSkate => truth.skates[1][i],
-        };
-        for (li, loc) in Location::ALL.into_iter().enumerate() {
-            if options.mocap {
-                for t in clock(t0, t1, 100.0, 0.0, &mut rng) {
-                    let mut p = truth.at(|i| position(loc, i), t);
-                    if options.noise {
-                        for x in &mut p {
-                            *x += truncated_normal(0.0003, 0.001, &mut rng);
-                        }
-                    }
-                    raw_mocap[li].push((t, Some(p)));
-                }
-                continue;
-            }
-            let mut times = clock(
-                t0,
-                t1,
-                30.0,
-                if options.noise { 0.001 } else { 0.0 },
-                &mut rng,
-            );
-            if options.noise {
-                times = with_gaps(
-                    times,
-                    if loc == Location::Body { 0.82 } else { 0.67 },
-                    &mut rng,
-                );
-            }
-            for t in times {
-                let mut p = truth.at(|i| position(loc, i), t);
-                if options.noise {
-                    for x in &mut p {
-                        *x += truncated_normal(0.0015, 0.006, &mut rng);
-                    }
-                    if loc != Location::Body && rng.random::<f64>() < 0.01 {
-                        p[2] -= rng.random_range(0.05..0.3);
-                    }
-                }
-                raw_igps[li].push((t, Some(p)));
-            }
-            let phi = (-0.01f64 / 0.25).exp();
-            let innovation = Normal::new(0.0, 0.13 * (1.0 - phi * phi).sqrt()).expect("sd");
-            for t in clock(t0, t1, 100.0, 0.0, &mut rng) {
-                let p = truth.at(|i| position(loc, i), t);
-                let mut xy = [p[0], p[1]];
-                if options.noise {
-                    for (a, e) in lpm_noise[li].iter_mut().enumerate() {
-                        *e = phi * *e + innovation.sample(&mut rng);
-                        xy[a] += lpm_bias[li][a] + *e;
-                    }
-                }
-                raw_lpm[li].push((t, Some(xy)));
-            }
-        }
-        for side in [Side::Left, Side::Right] {
-            let si = side.index();
-            let mut dropout_until = f64::NEG_INFINITY;
-            for t in clock(t0, t1, 100.0, 0.0, &mut rng) {
-                let [mut lean] = truth.at(|i| [truth.lean[si][i]], t);
-                let [mut f_n] = truth.at(|i| [truth.f_n[si][i]], t);
-                let mut f_lat = 0.0;
-                if options.noise {
-                    // In a lab the roll comes from the skate's markers (a segment angle, as
-                    // the public lab straight's): no bias or drift; in the field from Xsens.
-                    let (bias, drift) = if options.mocap {
-                        (0.0, 0.0)
-                    } else {
-                        lean_error[si]
-                    };
-                    lean += bias
-                        + drift * (t - t0)
-                        + Normal::new(0.0, 1.0).expect("sd").sample(&mut rng);
-                    f_n += Normal::new(0.0, 42.0).expect("sd").sample(&mut rng);
-                    f_lat += Normal::new(0.0, 27.0).expect("sd").sample(&mut rng);
-                    if rng.random::<f64>() < 0.1 * 0.01 {
-                        dropout_until = t + rng.random_range(0.05..0.3);
-                    }
-                }
-                raw_lean[si].push((t, Some([lean])));
-                raw_force[si].push((t, (t >= dropout_until).then_some([f_n, f_lat])));
-            }
-        }
+        raw.sample(&truth, (t0, t1), options, &mut lasting, &mut rng);
     }
-
-    let cleaning = |id: StreamId| CleanOptions {
-        reset_gap: None,
-        remove_outliers: options.noise,
-        accuracy: id.accuracy().unwrap_or(0.0),
-    };
-    for (li, loc) in Location::ALL.into_iter().enumerate() {
-        if options.mocap {
-            let id = StreamId::Mocap(loc);
-            let mocap = clean(std::mem::take(&mut raw_mocap[li]), &cleaning(id));
-            rec.reports.insert(id.path(), mocap.report);
-            rec.mocap.insert(loc, mocap.track);
-            continue;
-        }
-        let igps = clean(
-            std::mem::take(&mut raw_igps[li]),
-            &cleaning(StreamId::Igps(loc)),
-        );
-        rec.reports.insert(StreamId::Igps(loc).path(), igps.report);
-        rec.igps.insert(loc, igps.track);
-        let lpm = clean(
-            std::mem::take(&mut raw_lpm[li]),
-            &cleaning(StreamId::Lpm(loc)),
-        );
-        rec.reports.insert(StreamId::Lpm(loc).path(), lpm.report);
-        rec.lpm.insert(loc, lpm.track);
-    }
-    let plain = CleanOptions::default();
-    for side in [Side::Left, Side::Right] {
-        let si = side.index();
-        let lean = clean(std::mem::take(&mut raw_lean[si]), &plain);
-        rec.reports.insert(StreamId::Lean(side).path(), lean.report);
-        rec.lean.insert(side, lean.track);
-        let force = clean(std::mem::take(&mut raw_force[si]), &plain);
-        rec.reports
-            .insert(StreamId::Force(side).path(), force.report);
-        rec.force.insert(side, force.track);
-    }
+    raw.clean_into(&mut rec, options);
     Ok(rec)
 }
