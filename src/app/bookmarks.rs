@@ -1,5 +1,6 @@
 //! The bookmarks panel: a label to name the next bookmark, the list to jump to or remove.
 
+use super::command::Request;
 use super::session::Session;
 use egui::Ui;
 
@@ -19,9 +20,8 @@ impl BookmarksPanel {
         }
     }
 
-    /// Shows the panel; `t` is where a new bookmark goes. Returns the time of a bookmark
-    /// clicked to jump there.
-    pub fn ui(&mut self, ui: &mut Ui, session: &mut Session, t: f64) -> Option<f64> {
+    /// Shows the panel; `t` is where a new bookmark goes. Asks to go to a bookmark clicked.
+    pub fn ui(&mut self, ui: &mut Ui, session: &mut Session, t: f64) -> Option<Request> {
         ui.strong("Bookmarks");
         ui.horizontal(|ui| {
             ui.add(
@@ -49,6 +49,6 @@ impl BookmarksPanel {
         if let Some((t, label)) = remove {
             session.remove_bookmark(t, &label);
         }
-        seek
+        seek.map(Request::Seek)
     }
 }

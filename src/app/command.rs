@@ -4,7 +4,34 @@
 use super::Viewer;
 use super::exports::Export;
 use super::timeline::{next_after, previous_before};
+use crate::fit::select::Scope;
 use egui::{Key, KeyboardShortcut, Modifiers};
+
+/// What a panel, a window or the menu asks of the app, carried out in one place
+/// ([`Viewer::handle`]) once the panels are drawn: the commands with a value, beside the
+/// plain [`Command`]s (as Rerun's `SystemCommand` beside its `UICommand`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Request {
+    /// A plain command (a menu item, a button).
+    Run(Command),
+    /// Go to this session time, pausing the playback.
+    Seek(f64),
+    /// Start a fit of this scope (where none runs).
+    Fit(Scope),
+    /// Put the current straight's fitted constants into the model panel and re-run it.
+    ApplyFit,
+    /// Write the fit into the recording's file.
+    SaveFit,
+    /// Write the recording with its bookmarks and its clips' offsets.
+    Save,
+    /// Let the user pick another recording for B.
+    PickSecondRecording,
+    /// Optimise the current straight's technique and show it as B.
+    OptimiseStraight,
+    /// Send the session to Rerun.
+    #[cfg(feature = "rerun")]
+    SendToRerun(crate::rerun::export::Sink),
+}
 
 /// An action of the app.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -235,6 +262,33 @@ impl Viewer {
             if ctx.input_mut(|i| i.consume_shortcut(&shortcut)) && self.enabled(command) {
                 self.execute(command);
             }
+        }
+    }
+
+    /// Carries out `request`.
+    pub fn handle(&mut self, request: Request) {
+        match request {
+            Request::Run(command) => self.execute(command),
+            Request::Seek(t) => self.jump(Some(t)),
+            Request::Fit(scope) => {
+                if self.jobs.fit.is_none() {
+                    self.jobs.fit = Some(super::fit_panel::start_fit(&self.session, scope));
+                }
+            }
+            Request::ApplyFit => self.apply_fit(),
+            Request::SaveFit => match self.session.save_fit() {
+                Ok(path) => self.info(format!("saved the fit into {}", path.display())),
+                Err(e) => self.error(format!("could not save the fit: {e}")),
+            },
+            Request::Save => self.save(),
+            Request::PickSecondRecording => {
+                self.picking = super::Picking::SecondStraight;
+                let folder = self.folder();
+                self.picker.show_in(&folder);
+            }
+            Request::OptimiseStraight => self.optimise_straight(),
+            #[cfg(feature = "rerun")]
+            Request::SendToRerun(sink) => self.send_to_rerun(sink),
         }
     }
 

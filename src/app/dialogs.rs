@@ -132,7 +132,7 @@ impl Viewer {
                     if save {
                         // The fit's save writes the whole recording, bookmarks included.
                         if self.session.fit_unsaved() {
-                            self.fit_action(super::fit_panel::FitAction::Save);
+                            self.handle(super::Request::SaveFit);
                         } else {
                             self.save();
                         }

@@ -2,22 +2,12 @@
 //! (frames keep coming, a bar shows how far it is), show the constants with their 95 %
 //! intervals and whether the data determine them, apply them, save them into the recording.
 
+use super::command::Request;
 use super::jobs::{Job, Progress};
 use super::session::Session;
 use crate::fit::select::Scope;
 use crate::fit::session::{FitRequest, RecordingFit, fit_recording};
 use egui::Ui;
-
-/// What the user asked of the fit panel.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum FitAction {
-    /// Start a fit of this scope.
-    Fit(Scope),
-    /// Put the fitted constants into the model panel.
-    Apply,
-    /// Write the fit into the recording's file.
-    Save,
-}
 
 /// The fit panel (its state is the session's fit and the app's fit job).
 #[derive(Debug, Default)]
@@ -31,7 +21,7 @@ impl FitPanel {
         session: &Session,
         k: usize,
         running: Option<&Progress>,
-    ) -> Option<FitAction> {
+    ) -> Option<Request> {
         let mut action = None;
         ui.strong("Fit (thesis 5.3)")
             .on_hover_text("estimate the constants that cannot be measured (α, k1, μ) by fitting the model to the measurement");
@@ -42,14 +32,14 @@ impl FitPanel {
                 .on_hover_text("α, k1 and μ from this straight alone (at one speed k1 and μ trade off)")
                 .clicked()
             {
-                action = Some(FitAction::Fit(Scope::Straight(k)));
+                action = Some(Request::Fit(Scope::Straight(k)));
             }
             if ui
                 .add_enabled(idle, egui::Button::new("Fit the session"))
                 .on_hover_text("all straights together: laps at different speeds separate air from ice friction")
                 .clicked()
             {
-                action = Some(FitAction::Fit(Scope::Joint));
+                action = Some(Request::Fit(Scope::Joint));
             }
         });
         if let Some(progress) = running {
@@ -96,7 +86,7 @@ impl FitPanel {
                 .on_hover_text("put the fitted constants into the model")
                 .clicked()
             {
-                action = Some(FitAction::Apply);
+                action = Some(Request::ApplyFit);
             }
             let can_save = session.path.is_some() && session.fit_unsaved();
             if ui
@@ -105,7 +95,7 @@ impl FitPanel {
                 .on_disabled_hover_text("no new fit, or this session has no file")
                 .clicked()
             {
-                action = Some(FitAction::Save);
+                action = Some(Request::SaveFit);
             }
         });
         action

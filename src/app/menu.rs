@@ -1,7 +1,7 @@
 //! The menu bar: File (open, recent, save, screenshot, GIF, Rerun), View (layers, cameras,
 //! units), Help; its buttons run [`Command`]s.
 
-use super::command::Command;
+use super::command::{Command, Request};
 use super::{Units, Viewer};
 use crate::scene::camera::CameraMode;
 use crate::scene::legend::Present;
@@ -19,7 +19,7 @@ impl Viewer {
         }
         if response.clicked() {
             ui.close();
-            self.execute(command);
+            self.requests.push(Request::Run(command));
         }
     }
 
@@ -95,11 +95,12 @@ impl Viewer {
             ui.menu_button("Send to Rerun", |ui| {
                 if ui.button("a new viewer (rerun on PATH)").clicked() {
                     ui.close();
-                    self.send_to_rerun(Sink::Spawn);
+                    self.requests.push(Request::SendToRerun(Sink::Spawn));
                 }
                 if ui.button(re_sdk::DEFAULT_CONNECT_URL).clicked() {
                     ui.close();
-                    self.send_to_rerun(Sink::Connect(re_sdk::DEFAULT_CONNECT_URL.into()));
+                    let url = re_sdk::DEFAULT_CONNECT_URL.into();
+                    self.requests.push(Request::SendToRerun(Sink::Connect(url)));
                 }
                 if ui.button("an .rrd file...").clicked() {
                     ui.close();
@@ -135,7 +136,7 @@ impl Viewer {
             .clicked()
         {
             ui.close();
-            self.optimise_straight();
+            self.requests.push(Request::OptimiseStraight);
         }
         ui.separator();
         let k = self.straight;

@@ -33,7 +33,8 @@ mod window;
 
 pub use bookmarks::BookmarksPanel;
 pub use command::Command;
-pub use fit_panel::{FitAction, FitPanel};
+pub use command::Request;
+pub use fit_panel::FitPanel;
 pub use panel::{ModelPanel, TABLE_18};
 pub use plots::PlotsPanel;
 pub use recent::RecentFiles;
@@ -130,6 +131,8 @@ pub struct Viewer {
     picking: Picking,
     /// What waits for the user's decision about unsaved bookmarks.
     pending: Option<Pending>,
+    /// What the menu asked this frame, carried out with the panels' requests.
+    requests: Vec<Request>,
     jobs: Jobs,
     camera: SmoothCamera,
     viewport: Option<Viewport>,
@@ -168,6 +171,7 @@ impl Viewer {
             picker: FilePicker::default(),
             picking: Picking::Session,
             pending: None,
+            requests: Vec::new(),
             jobs: Jobs::default(),
             camera: SmoothCamera::default(),
             viewport: None,
@@ -260,6 +264,8 @@ impl Viewer {
         self.timeline.advance_to(ctx.input(|i| i.time));
         self.follow_straight();
 
+        // What the panels ask of the app, carried out once they are drawn.
+        let mut requests: Vec<Request> = Vec::new();
         egui::Panel::top("menu").show(ui, |ui| self.menu(ui));
         if let Some(m) = self.message.clone() {
             egui::Panel::top("message").show(ui, |ui| {
@@ -295,13 +301,9 @@ impl Viewer {
                         .ui(ui, &mut self.session, self.straight, self.units);
                     ui.separator();
                     let running = self.jobs.fit.as_ref().map(|j| &*j.progress);
-                    let action = (self.fit_panel).ui(ui, &self.session, self.straight, running);
-                    if let Some(action) = action {
-                        self.fit_action(action);
-                    }
+                    requests.extend(self.fit_panel.ui(ui, &self.session, self.straight, running));
                     ui.separator();
-                    let seek = self.bookmarks.ui(ui, &mut self.session, self.timeline.t);
-                    self.jump(seek);
+                    requests.extend(self.bookmarks.ui(ui, &mut self.session, self.timeline.t));
                 });
             });
         // The model panel's changes re-ran A's straight; B's, where it is of this recording,
@@ -318,15 +320,14 @@ impl Viewer {
                     },
                     false => &[],
                 };
-                let seek = (self.plots).ui(
+                requests.extend((self.plots).ui(
                     ui,
                     &mut self.session,
                     k,
                     self.timeline.t,
                     self.units,
                     second,
-                );
-                self.jump(seek);
+                ));
             });
         let b_has_video =
             self.side_by_side.active() && !self.side_by_side.b_videos(&self.session).is_empty();
@@ -342,11 +343,7 @@ impl Viewer {
                 .default_size(380.0)
                 .show(ui, |ui| self.video_pane.ui(ui, &mut self.session, t, b))
                 .inner;
-            match request {
-                Some(video_pane::PaneRequest::Seek(t)) => self.jump(Some(t)),
-                Some(video_pane::PaneRequest::Save) => self.save(),
-                None => {}
-            }
+            requests.extend(request);
         }
         let view = egui::CentralPanel::default()
             .frame(egui::Frame::NONE)
@@ -354,13 +351,15 @@ impl Viewer {
             .response
             .rect;
         let t = self.timeline.t;
-        let seek = (self.strokes_window).ui(&ctx, view, &self.session, self.straight, t);
-        self.jump(seek);
-        let request = (self.side_by_side).ui(&ctx, view, &self.session, self.straight);
-        if request == Some(side_by_side::Request::PickRecording) {
-            self.picking = Picking::SecondStraight;
-            let folder = self.folder();
-            self.picker.show_in(&folder);
+        requests.extend((self.strokes_window).ui(&ctx, view, &self.session, self.straight, t));
+        requests.extend((self.side_by_side).ui(&ctx, view, &self.session, self.straight));
+        requests.append(&mut self.requests);
+        if !requests.is_empty() {
+            // What they change shows in the next frame.
+            ctx.request_repaint();
+        }
+        for request in requests {
+            self.handle(request);
         }
         self.dialogs(&ctx);
         if self.timeline.playing || self.jobs.busy() {
@@ -368,24 +367,8 @@ impl Viewer {
         }
     }
 
-    /// Carries out what the fit panel asked.
-    pub fn fit_action(&mut self, action: FitAction) {
-        match action {
-            FitAction::Fit(scope) => {
-                if self.jobs.fit.is_none() {
-                    self.jobs.fit = Some(fit_panel::start_fit(&self.session, scope));
-                }
-            }
-            FitAction::Apply => self.apply_fit(),
-            FitAction::Save => match self.session.save_fit() {
-                Ok(path) => self.info(format!("saved the fit into {}", path.display())),
-                Err(e) => self.error(format!("could not save the fit: {e}")),
-            },
-        }
-    }
-
     /// Puts the fitted constants of the current straight into the model panel and re-runs it.
-    fn apply_fit(&mut self) {
+    pub(super) fn apply_fit(&mut self) {
         let k = self.straight;
         let Some(straight) = self.session.replay.straights.get(k) else {
             return;
@@ -461,7 +444,7 @@ impl Viewer {
     }
 
     /// Where dialogs start: the open recording's folder, else the working directory.
-    fn folder(&self) -> PathBuf {
+    pub(super) fn folder(&self) -> PathBuf {
         (self.session.path.as_ref())
             .and_then(|p| p.parent())
             .filter(|d| d.is_dir())

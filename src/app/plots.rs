@@ -4,6 +4,7 @@
 //! out every series of every plot at that time.
 
 use super::Units;
+use super::command::Request;
 use super::scrub::{CURSOR, decimals, tick_step};
 use super::session::Session;
 use super::side_by_side::SecondSeries;
@@ -96,7 +97,7 @@ pub struct PlotsPanel {
 }
 
 impl PlotsPanel {
-    /// Draws the plots of straight `k` with the cursor at `t`; returns the time clicked.
+    /// Draws the plots of straight `k` with the cursor at `t`; asks to go to a time clicked.
     pub fn ui(
         &mut self,
         ui: &mut Ui,
@@ -105,7 +106,7 @@ impl PlotsPanel {
         t: f64,
         units: Units,
         second: &[SecondSeries],
-    ) -> Option<f64> {
+    ) -> Option<Request> {
         let straight = session.replay.straights.get(k);
         let (t0, t1) = straight.map_or((t - LAST_SECONDS, t), |s| (s.t0, s.t1));
         // With straights, a cursor outside this one is on a curve; a live feed has none.
@@ -190,7 +191,7 @@ impl PlotsPanel {
                 seek = Some(response.transform.value_from_position(pos).x);
             }
         }
-        seek
+        seek.map(Request::Seek)
     }
 }
 

@@ -4,6 +4,7 @@
 //! 3D view and as second series in the plots; the window lists the differences (time over
 //! the distance, stroke frequency, push-off angle, power) as `skater strokes --against` does.
 
+use super::command::Request;
 use super::session::Session;
 use crate::compare::Measurement;
 use crate::model::Side;
@@ -80,13 +81,6 @@ impl Default for SideBySide {
             prepared: None,
         }
     }
-}
-
-/// What the window asks the app to do.
-#[derive(Debug, PartialEq, Eq)]
-pub enum Request {
-    /// Let the user pick another recording for B.
-    PickRecording,
 }
 
 impl SideBySide {
@@ -277,7 +271,7 @@ impl SideBySide {
                         self.generation += 1;
                     }
                     if ui.button("another recording...").clicked() {
-                        request = Some(Request::PickRecording);
+                        request = Some(Request::PickSecondRecording);
                     }
                 });
             let n = self.replay(session).straights.len();

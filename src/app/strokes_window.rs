@@ -4,6 +4,7 @@
 //! (left and right in their colours, mean ± SD, measured and model; hovering a curve names
 //! its stroke).
 
+use super::command::Request;
 use super::session::Session;
 use super::stroke_curves::{self, side_color};
 use crate::model::{Params, Side};
@@ -128,7 +129,8 @@ impl StrokesWindow {
 
 /// A figure as the table shows it, by its unit.
 impl StrokesWindow {
-    /// Shows the window for straight `k` with the cursor at `t`; returns a time to jump to.
+    /// Shows the window for straight `k` with the cursor at `t`; asks to go to a stroke
+    /// clicked.
     /// `area` is the 3D view's, between the panels: the window opens there.
     pub fn ui(
         &mut self,
@@ -137,7 +139,7 @@ impl StrokesWindow {
         session: &Session,
         k: usize,
         t: f64,
-    ) -> Option<f64> {
+    ) -> Option<Request> {
         if !self.open {
             return None;
         }
@@ -171,7 +173,7 @@ impl StrokesWindow {
                 }
             });
         self.open = open;
-        seek
+        seek.map(Request::Seek)
     }
 
     /// The rows of `table` in the chosen order (indices into its strokes).

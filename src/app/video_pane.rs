@@ -2,6 +2,7 @@
 //! frame steps by the clip's own frames (`,` and `.`), and the clip's offset, dragged and
 //! saved into the recording.
 
+use super::command::Request;
 use super::session::Session;
 use crate::recording::video::Video;
 use crate::video::{ClipDecoder, frame_period, frame_shown_at, shown_until, step_frame};
@@ -63,14 +64,6 @@ impl ClipKey {
     }
 }
 
-/// What the user asked of the pane.
-pub enum PaneRequest {
-    /// Go to this session time (a frame step).
-    Seek(f64),
-    /// Write the recording with its clips' offsets.
-    Save,
-}
-
 impl VideoPane {
     /// Whether the pane has something to show: A's clips, or B's (`b_has_video`, where
     /// Compare shows B).
@@ -107,7 +100,7 @@ impl VideoPane {
         session: &mut Session,
         t: f64,
         b: Option<BClip<'_>>,
-    ) -> Option<PaneRequest> {
+    ) -> Option<Request> {
         let a = self.chosen(session);
         let request = a.and_then(|k| self.a_header(ui, session, k, t));
         let a_video = a.map(|k| &session.recording().videos[k]);
@@ -143,7 +136,7 @@ impl VideoPane {
         session: &mut Session,
         k: usize,
         t: f64,
-    ) -> Option<PaneRequest> {
+    ) -> Option<Request> {
         let cameras: Vec<String> = (session.recording().videos.iter())
             .map(|v| v.camera.clone())
             .collect();
@@ -169,7 +162,7 @@ impl VideoPane {
                 ("›", 1, "one video frame forward (.)"),
             ] {
                 if ui.small_button(text).on_hover_text(hover).clicked() {
-                    request = step_frame(video, t, by).map(|(_, t)| PaneRequest::Seek(t));
+                    request = step_frame(video, t, by).map(|(_, t)| Request::Seek(t));
                 }
             }
             ui.label(match frame {
@@ -214,7 +207,7 @@ impl VideoPane {
         ui: &mut egui::Ui,
         session: &mut Session,
         k: usize,
-    ) -> Option<PaneRequest> {
+    ) -> Option<Request> {
         let video = &session.recording().videos[k];
         let (mut offset, period, sync) = (video.offset, self.a.period(video), video.sync.clone());
         let mut request = None;
@@ -243,7 +236,7 @@ impl VideoPane {
                 .on_hover_text("write the recording with this offset (and the bookmarks)")
                 .clicked()
             {
-                request = Some(PaneRequest::Save);
+                request = Some(Request::Save);
             }
         });
         request
