@@ -646,6 +646,55 @@ fn file_report_asks_where_and_proposes_the_straights_name_beside_the_recording()
 }
 
 #[test]
+fn file_stroke_table_asks_where_and_writes_the_straights_strokes_as_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let copy = common::sample_copy(dir.path());
+    let mut h = harness(Session::open(std::path::Path::new(&copy)).unwrap());
+    h.get_by_label("File").click();
+    h.run();
+    h.get_by_label("Stroke table of this straight (CSV)")
+        .click();
+    h.run();
+    let stem = (std::path::Path::new(&copy).file_stem().unwrap())
+        .to_string_lossy()
+        .into_owned();
+    let table = dir.path().join(format!("{stem}-straight-1-strokes.csv"));
+    h.get_by_label("Save as .csv");
+    let proposed = table.display().to_string();
+    assert!(
+        h.query_all_by_value(&proposed).next().is_some(),
+        "{proposed} proposed"
+    );
+    h.get_by_label("Save").click();
+    h.run();
+    let message = h.state().message().map(|m| m.text.clone());
+    assert!(
+        message
+            .as_deref()
+            .is_some_and(|m| m.contains("stroke table saved")),
+        "{message:?}"
+    );
+    // The table the app shows: a row per stroke of straight 1, numbered from 1, with units.
+    let mut reader = csv::Reader::from_path(&table).unwrap();
+    let header = common::csv_header(&mut reader);
+    assert!(header.contains(&"duration [s]".to_string()), "{header:?}");
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    let shown = h
+        .state()
+        .session()
+        .strokes(0)
+        .unwrap()
+        .as_ref()
+        .unwrap()
+        .strokes
+        .len();
+    assert_eq!(rows.len(), shown);
+    let numbers: Vec<(&str, &str)> = rows.iter().map(|r| (&r[0], &r[1])).collect();
+    assert_eq!(numbers[0], ("1", "1"));
+    assert_eq!(numbers[shown - 1].1, shown.to_string());
+}
+
+#[test]
 fn between_straights_the_view_and_the_plots_say_nothing_is_measured() {
     let mut h = bundled();
     let (end, next) = {

@@ -287,6 +287,8 @@ fn the_command_writes_the_table_as_json_and_csv_and_refuses_a_missing_straight()
     assert!(out.status.success());
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with("straight,stroke,side,complete,duration [s],"));
+    // Numbered from 1, as --straight and the app count.
+    assert!(text.lines().nth(1).unwrap().starts_with("1,1,"), "{text}");
     let out = run(&["--straight".as_ref(), "9".as_ref()]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);

@@ -56,13 +56,14 @@ pub enum Command {
     Screenshot,
     ExportGif,
     Report,
+    ExportStrokeTable,
     Help,
 }
 
 impl Command {
     /// Every command, those with Shift before their plain twins (so that Shift + Right is
     /// taken before Right).
-    pub const ALL: [Command; 21] = [
+    pub const ALL: [Command; 22] = [
         Command::PlayPause,
         Command::PreviousStroke,
         Command::NextStroke,
@@ -83,6 +84,7 @@ impl Command {
         Command::Screenshot,
         Command::ExportGif,
         Command::Report,
+        Command::ExportStrokeTable,
         Command::Help,
     ];
 
@@ -109,6 +111,7 @@ impl Command {
             Command::Screenshot => "Screenshot",
             Command::ExportGif => "Export loop as GIF",
             Command::Report => "Report of this straight (HTML)",
+            Command::ExportStrokeTable => "Stroke table of this straight (CSV)",
             Command::Help => "Help",
         }
     }
@@ -135,7 +138,7 @@ impl Command {
             Command::SaveBookmarks => key(Modifiers::COMMAND, Key::S),
             Command::Open => key(Modifiers::COMMAND, Key::O),
             Command::Screenshot => key(Modifiers::COMMAND, Key::P),
-            Command::ExportGif | Command::Report => None,
+            Command::ExportGif | Command::Report | Command::ExportStrokeTable => None,
             Command::Help => key(Modifiers::NONE, Key::F1),
         }
     }
@@ -245,6 +248,7 @@ impl Viewer {
             Command::Report => {
                 self.jobs.report.is_none() && !self.session.replay.straights.is_empty()
             }
+            Command::ExportStrokeTable => !self.session.replay.straights.is_empty(),
             _ => true,
         }
     }
@@ -326,6 +330,7 @@ impl Viewer {
             Command::Screenshot => self.ask_export(Export::Screenshot),
             Command::ExportGif => self.ask_export(Export::Gif),
             Command::Report => self.ask_export(Export::Report),
+            Command::ExportStrokeTable => self.ask_export(Export::StrokeTable),
             Command::Help => self.help = !self.help,
         }
     }

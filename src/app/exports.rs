@@ -1,4 +1,4 @@
-//! Exports a coach can find: the screenshot, the GIF and the report go where the user says,
+//! Exports a coach can find: the screenshot, the GIF, the report and the stroke table go where the user says,
 //! through the desktop's save dialog or the app's own picker, proposed under a name after the
 //! straight and the loop (`sample-straight-2-strokes-3-4.gif`) in the recording's folder.
 
@@ -12,6 +12,8 @@ pub enum Export {
     Screenshot,
     Gif,
     Report,
+    /// The current straight's stroke table as CSV (as `skater strokes --csv`).
+    StrokeTable,
     /// The session as a Rerun `.rrd` file.
     #[cfg(feature = "rerun")]
     Rerun,
@@ -24,6 +26,7 @@ impl Export {
             Export::Screenshot => "png",
             Export::Gif => "gif",
             Export::Report => "html",
+            Export::StrokeTable => "csv",
             #[cfg(feature = "rerun")]
             Export::Rerun => "rrd",
         }
@@ -33,6 +36,7 @@ impl Export {
     fn suffix(self) -> &'static str {
         match self {
             Export::Report => "-report",
+            Export::StrokeTable => "-strokes",
             _ => "",
         }
     }
@@ -42,6 +46,7 @@ impl Export {
             Export::Screenshot => "PNG picture",
             Export::Gif => "GIF animation",
             Export::Report => "HTML report",
+            Export::StrokeTable => "stroke table (CSV)",
             #[cfg(feature = "rerun")]
             Export::Rerun => "Rerun recording",
         }
@@ -95,8 +100,27 @@ impl Viewer {
             Export::Screenshot => self.screenshot_to.due = Some(path),
             Export::Gif => self.export_gif(path),
             Export::Report => self.export_report(path),
+            Export::StrokeTable => self.export_stroke_table(&path),
             #[cfg(feature = "rerun")]
             Export::Rerun => self.send_to_rerun(crate::rerun::export::Sink::Save(path)),
+        }
+    }
+
+    /// Writes the current straight's stroke table (measured beside the model, units in the
+    /// header) as CSV to `path`.
+    fn export_stroke_table(&mut self, path: &Path) {
+        let written = match self.session.strokes(self.straight) {
+            Some(Ok(table)) => {
+                let text = table.csv();
+                crate::files::write_atomic(path, |w| w.write_all(text.as_bytes()))
+                    .map_err(|e| e.to_string())
+            }
+            Some(Err(e)) => Err(e.clone()),
+            None => Err("the recording has no straight".into()),
+        };
+        match written {
+            Ok(()) => self.info(format!("stroke table saved to {}", path.display())),
+            Err(e) => self.error(format!("could not save the stroke table: {e}")),
         }
     }
 
@@ -143,7 +167,7 @@ impl Viewer {
             .and_then(|p| p.file_stem())
             .map_or("session".into(), |s| s.to_string_lossy().into_owned());
         let name = match export {
-            Export::Report => format!(
+            Export::Report | Export::StrokeTable => format!(
                 "{stem}-straight-{}",
                 crate::numbering::number(self.straight)
             ),

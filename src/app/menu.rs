@@ -84,6 +84,11 @@ impl Viewer {
             Command::Report,
             Some("one page to send, beside the recording: strokes, plots, constants, audit, pictures"),
         );
+        self.command_button(
+            ui,
+            Command::ExportStrokeTable,
+            Some("the strokes measured beside the model, a row each, units in the header (as skater strokes --csv)"),
+        );
         #[cfg(feature = "rerun")]
         self.rerun_menu(ui);
     }

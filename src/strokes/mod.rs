@@ -206,7 +206,7 @@ impl StraightStrokes {
     }
 
     /// The table as CSV: one row per stroke, measured then model columns, units in the
-    /// header.
+    /// header; straights and strokes numbered from 1, as every other output a person reads.
     pub fn csv(&self) -> String {
         let columns = Figures::NAMES.iter().copied().chain(["start [s]"]);
         let mut out = String::from("straight,stroke,side,complete");
@@ -227,8 +227,8 @@ impl StraightStrokes {
         };
         for (k, row) in self.strokes.iter().enumerate() {
             let mut line = vec![
-                self.index.to_string(),
-                k.to_string(),
+                crate::numbering::number(self.index).to_string(),
+                crate::numbering::number(k).to_string(),
                 row.measured.side.name().to_string(),
                 row.measured.complete.to_string(),
             ];
