@@ -695,6 +695,71 @@ fn file_stroke_table_asks_where_and_writes_the_straights_strokes_as_csv() {
 }
 
 #[test]
+fn an_exported_gif_has_the_plots_beside_the_view_with_the_cursor_moving() {
+    use image::AnimationDecoder;
+    let dir = tempfile::tempdir().unwrap();
+    let copy = common::sample_copy(dir.path());
+    let mut h = harness(Session::open(std::path::Path::new(&copy)).unwrap());
+    h.run();
+    let t0 = h.state().session().replay.straights[0].t0;
+    h.state_mut().timeline_mut().loop_range = Some((t0 + 2.0, t0 + 2.8));
+    assert!(h.state().gif_with_plots, "the plots are in by default");
+    h.get_by_label("File").click();
+    h.run();
+    h.get_by_label("Export loop as GIF").click();
+    h.run();
+    h.get_by_label("Save").click();
+    for _ in 0..1500 {
+        h.step();
+        if h.state()
+            .message()
+            .is_some_and(|m| m.text.contains("GIF saved"))
+        {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let message = h.state().message().map(|m| m.text.clone());
+    assert!(
+        message.as_deref().is_some_and(|m| m.contains("GIF saved")),
+        "{message:?}"
+    );
+    let gif = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "gif"))
+        .expect("a GIF beside the recording");
+    if let Ok(keep) = std::env::var("SKATER_KEEP_GIF") {
+        std::fs::copy(&gif, keep).unwrap();
+    }
+    let file = std::io::BufReader::new(std::fs::File::open(&gif).unwrap());
+    let frames: Vec<image::RgbaImage> = image::codecs::gif::GifDecoder::new(file)
+        .unwrap()
+        .into_frames()
+        .map(|f| f.unwrap().into_buffer())
+        .collect();
+    assert_eq!(frames.len(), 21, "0.8 s at 25 frames per second, both ends");
+    let (first, last) = (&frames[0], &frames[frames.len() - 1]);
+    assert_eq!((first.width(), first.height()), (640 + 400, 360));
+    // Right of the 3D view: the plots, whose curves are drawn in many colours and whose
+    // cursor moves with the time.
+    let plots = |img: &image::RgbaImage| -> Vec<[u8; 4]> {
+        (0..img.height())
+            .flat_map(|y| (640..img.width()).map(move |x| (x, y)))
+            .map(|(x, y)| img.get_pixel(x, y).0)
+            .collect()
+    };
+    let (a, b) = (plots(first), plots(last));
+    let colours: std::collections::BTreeSet<[u8; 4]> = a.iter().copied().collect();
+    assert!(colours.len() > 20, "{} colours in the plots", colours.len());
+    let moved = a.iter().zip(&b).filter(|(p, q)| p != q).count();
+    assert!(
+        moved > 200,
+        "{moved} pixels of the plots change as the cursor moves"
+    );
+}
+
+#[test]
 fn between_straights_the_view_and_the_plots_say_nothing_is_measured() {
     let mut h = bundled();
     let (end, next) = {

@@ -14,8 +14,10 @@ use std::thread::JoinHandle;
 
 /// Frames per second of an exported GIF.
 const GIF_FPS: u32 = 25;
-/// Size of an exported GIF [px].
+/// Size of an exported GIF's 3D view [px].
 const GIF_SIZE: [u32; 2] = [640, 360];
+/// Width of the plots beside it, where the GIF has them [px].
+const GIF_PLOTS_WIDTH: u32 = 400;
 
 /// How far a job has come: steps done out of a total.
 #[derive(Debug, Default)]
@@ -117,6 +119,56 @@ impl Jobs {
     }
 }
 
+/// The plots a GIF shows beside its 3D view: the app's own (speed, force, lean, power of
+/// the straight with the cursor), drawn off screen frame by frame.
+struct GifPlots {
+    straight: usize,
+    units: super::Units,
+}
+
+impl GifPlots {
+    /// What draws them for `replay` (the session's runs as the app shows them).
+    fn drawer(
+        self,
+        replay: &crate::replay::Replay,
+    ) -> Result<PlotsDrawer, crate::render::RenderError> {
+        Ok(PlotsDrawer {
+            offscreen: Offscreen::new(GIF_PLOTS_WIDTH, GIF_SIZE[1])?,
+            session: Session::of_replay(replay.clone(), None),
+            panel: super::plots::PlotsPanel::default(),
+            plots: self,
+        })
+    }
+}
+
+struct PlotsDrawer {
+    offscreen: Offscreen,
+    session: Session,
+    panel: super::plots::PlotsPanel,
+    plots: GifPlots,
+}
+
+impl PlotsDrawer {
+    /// `view` with the plots at `t` to its right.
+    fn beside(
+        &mut self,
+        view: image::RgbaImage,
+        t: f64,
+    ) -> Result<image::RgbaImage, crate::render::RenderError> {
+        let (session, panel, GifPlots { straight, units }) =
+            (&mut self.session, &mut self.panel, &self.plots);
+        let picture = self.offscreen.render_ui(|ui| {
+            egui::CentralPanel::default().show(ui, |ui| {
+                panel.ui(ui, session, *straight, t, *units, &[]);
+            });
+        })?;
+        let mut out = image::RgbaImage::new(view.width() + picture.width(), view.height());
+        image::imageops::replace(&mut out, &view, 0, 0);
+        image::imageops::replace(&mut out, &picture, i64::from(view.width()), 0);
+        Ok(out)
+    }
+}
+
 impl Viewer {
     /// Reports the jobs that have ended.
     pub(super) fn poll_jobs(&mut self) {
@@ -174,16 +226,26 @@ impl Viewer {
                 .get(self.straight)
                 .map_or(self.timeline.range, |s| (s.t0, s.t1))
         });
-        let total = (((b - a) * f64::from(GIF_FPS)).floor() as usize + 1).min(2000);
+        // A frame at each end: 0.8 s is 21 frames, though (t0 + 2.8) - (t0 + 2.0) is a hair
+        // under 0.8.
+        let total = (((b - a) * f64::from(GIF_FPS) + 1e-6).floor() as usize + 1).min(2000);
         let replay = self.session.replay.clone();
         let view = self.view;
         // The clip of the video pane, where it shows one, beside the 3D view (the replay's
         // own copy of it).
         let camera = (self.video_pane.shown_clip(&self.session)).map(|v| v.camera.clone());
+        let plots = self.gif_with_plots.then_some(GifPlots {
+            straight: self.straight,
+            units: self.units,
+        });
         self.jobs.gif = Some(Job::spawn("GIF export", move |progress| {
             progress.set_total(total);
             let mut offscreen =
                 Offscreen::new(GIF_SIZE[0], GIF_SIZE[1]).map_err(|e| e.to_string())?;
+            let mut plots = match plots {
+                Some(p) => Some(p.drawer(&replay).map_err(|e| e.to_string())?),
+                None => None,
+            };
             let clip = (camera.as_ref())
                 .and_then(|c| replay.recording.videos.iter().find(|v| &v.camera == c));
             let mut clip = match clip {
@@ -199,7 +261,10 @@ impl Viewer {
                 let t = a + i as f64 / f64::from(GIF_FPS);
                 let mut scene = Scene::build(&replay, t, &view);
                 scene.camera = camera.update(scene.camera, 1.0 / GIF_FPS as f32);
-                let view = offscreen.render(&scene).map_err(|e| e.to_string())?;
+                let mut view = offscreen.render(&scene).map_err(|e| e.to_string())?;
+                if let Some(plots) = &mut plots {
+                    view = plots.beside(view, t).map_err(|e| e.to_string())?;
+                }
                 frames.push(match &mut clip {
                     Some((video, decoder)) => {
                         crate::render::video::beside_view(video, decoder, t, &view)

@@ -79,6 +79,8 @@ impl Viewer {
             Command::ExportGif,
             Some("the loop range, else the current straight"),
         );
+        ui.checkbox(&mut self.gif_with_plots, "GIF with the plots")
+            .on_hover_text("speed, force, lean and power with the moving cursor to the right of the 3D view (and the video pane's clip to its left)");
         self.command_button(
             ui,
             Command::Report,

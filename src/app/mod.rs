@@ -133,6 +133,8 @@ pub struct Viewer {
     pending: Option<Pending>,
     /// What the menu asked this frame, carried out with the panels' requests.
     requests: Vec<Request>,
+    /// Whether an exported GIF has the plots beside its 3D view.
+    pub gif_with_plots: bool,
     jobs: Jobs,
     camera: SmoothCamera,
     viewport: Option<Viewport>,
@@ -172,6 +174,7 @@ impl Viewer {
             picking: Picking::Session,
             pending: None,
             requests: Vec::new(),
+            gif_with_plots: true,
             jobs: Jobs::default(),
             camera: SmoothCamera::default(),
             viewport: None,

@@ -80,7 +80,11 @@ impl Session {
 
     /// Replays `recording`.
     pub fn new(recording: Recording, path: Option<PathBuf>) -> Self {
-        let replay = Replay::new(recording);
+        Self::of_replay(Replay::new(recording), path)
+    }
+
+    /// A session over `replay` as it stands (its runs kept, nothing changed yet).
+    pub fn of_replay(replay: Replay, path: Option<PathBuf>) -> Self {
         let n = replay.straights.len();
         let fit = FitReport::saved(&replay.recording);
         Self {
