@@ -183,6 +183,7 @@ pub struct Bracket {
 
 impl Bracket {
     /// The value at the time, linearly between sample values `value(lo)` and `value(hi)`.
+    #[inline]
     pub fn lerp(&self, value: impl Fn(usize) -> f64) -> f64 {
         let a = value(self.lo);
         if self.lo == self.hi {
@@ -193,6 +194,7 @@ impl Bracket {
     }
 
     /// Like [`Bracket::lerp`], for each of `N` coordinates.
+    #[inline]
     pub fn lerp_each<const N: usize>(&self, value: impl Fn(usize) -> [f64; N]) -> [f64; N] {
         let (a, b) = (value(self.lo), value(self.hi));
         std::array::from_fn(|k| {
@@ -208,11 +210,13 @@ impl Bracket {
 /// Where `t` falls among the `len` sorted sample times `time(0) ≤ … ≤ time(len − 1)`, with
 /// `ends` deciding outside them; `None` without samples (and for [`Ends::Extend`], with one).
 /// A time on a sample (the first of equal ones) is that sample.
+#[inline]
 pub fn bracket(len: usize, time: impl Fn(usize) -> f64, t: f64) -> Option<Bracket> {
     bracket_with(len, time, t, Ends::Inside, 0.0)
 }
 
 /// [`bracket`] with the ends' rule and a `tolerance` within which a time is on a sample [s].
+#[inline]
 pub fn bracket_with(
     len: usize,
     time: impl Fn(usize) -> f64,

@@ -4,11 +4,12 @@
 use super::constants::{Bounded, Constant, StartOffset, Trial};
 use super::{FAILED, Fitter, Segment, Weighting};
 use crate::compare::{Comparison, Pairs, PerVariable, WEIGHTS};
-use crate::model::sensitivity::Direction;
+use crate::model::sensitivity::{DIRECTIONS, Direction};
 use crate::model::{Run, Schedule, SimulationError, simulate};
 use levenberg_marquardt::LeastSquaresProblem;
 use nalgebra::storage::Owned;
 use nalgebra::{DMatrix, DVector, Dyn};
+use rayon::prelude::*;
 use std::sync::Arc;
 
 /// Forward-difference steps of the Jacobian: in the bounds-mapped coordinate of a constant
@@ -310,24 +311,29 @@ impl Problem<'_> {
         let m: usize = self.rows.iter().map(Vec::len).sum();
         let mut jac = DMatrix::zeros(m, self.x.len());
         let mut row = 0;
-        let mut tangent_rows = Vec::new();
-        for (k, (segment, start)) in self.fitter.segments.iter().zip(&starts).enumerate() {
-            let schedule = self.fitter.schedules[k].as_deref()?;
-            let initial = start.apply_initial(segment.plan.initial);
-            self.fitter.count(1);
-            let (run, tangents) = schedule.run_with_tangents(&trial.params, &initial).ok()?;
-            tangent_rows.clear();
-            (segment.measurement).weighted_residual_tangents(
-                &run,
-                &tangents,
-                trial.shift,
-                &self.scales,
-                &mut tangent_rows,
-            );
-            self.keep_rows(k, &mut tangent_rows);
-            if tangent_rows.len() != self.rows[k].len() {
-                return None;
-            }
+        // Each segment's rows' tangents, the segments on the cores at once.
+        let tangents: Vec<Option<Vec<[f64; DIRECTIONS]>>> = (0..self.fitter.segments.len())
+            .into_par_iter()
+            .map(|k| {
+                let segment = &self.fitter.segments[k];
+                let schedule = self.fitter.schedules[k].as_deref()?;
+                let initial = starts[k].apply_initial(segment.plan.initial);
+                self.fitter.count(1);
+                let (run, tangents) = schedule.run_with_tangents(&trial.params, &initial).ok()?;
+                let mut tangent_rows = Vec::new();
+                (segment.measurement).weighted_residual_tangents(
+                    &run,
+                    &tangents,
+                    trial.shift,
+                    &self.scales,
+                    &mut tangent_rows,
+                );
+                self.keep_rows(k, &mut tangent_rows);
+                (tangent_rows.len() == self.rows[k].len()).then_some(tangent_rows)
+            })
+            .collect();
+        for (k, (segment, tangent_rows)) in self.fitter.segments.iter().zip(tangents).enumerate() {
+            let tangent_rows = tangent_rows?;
             let (ux, uy) = StartOffset::speed_direction(&segment.plan.initial);
             for (i, d) in tangent_rows.iter().enumerate() {
                 for (col, (direction, (_, (lo, hi)))) in
@@ -358,7 +364,9 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
     fn set_params(&mut self, x: &DVector<f64>) {
         self.x = x.clone();
         let (trial, starts) = self.decode(x);
+        // The segments on the cores at once (a joint fit's straights).
         self.rows = (0..self.fitter.segments.len())
+            .into_par_iter()
             .map(|k| self.segment_rows(k, &trial, &starts[k]))
             .collect();
     }
@@ -394,23 +402,38 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
                 jac[(first_row[k] + i, col)] = (a - b) / step;
             }
         };
-        for col in 0..self.free.len() {
-            let mut x = self.x.clone();
-            x[col] += CONSTANT_STEP;
-            let (trial, starts) = self.decode(&x);
-            for (k, start) in starts.iter().enumerate() {
-                let moved = self.segment_rows(k, &trial, start);
-                column(col, k, &moved, CONSTANT_STEP);
-            }
-        }
+        // Every moved run (a constant's column over each segment, a start offset's over its
+        // own) on the cores at once, then the columns in order.
+        let segments = self.fitter.segments.len();
+        let mut moves: Vec<(usize, usize, Option<usize>)> = (0..self.free.len())
+            .flat_map(|col| (0..segments).map(move |k| (col, k, None)))
+            .collect();
         if self.fit_start {
-            let (trial, starts) = self.decode(&self.x);
-            for (k, start) in starts.iter().enumerate() {
-                for axis in 0..3 {
-                    let moved = self.segment_rows(k, &trial, &start.nudged(axis, START_STEP));
-                    column(self.free.len() + 3 * k + axis, k, &moved, START_STEP);
+            moves.extend((0..segments).flat_map(|k| {
+                (0..3).map(move |axis| (self.free.len() + 3 * k + axis, k, Some(axis)))
+            }));
+        }
+        let moved: Vec<Vec<f64>> = (moves.par_iter())
+            .map(|&(col, k, axis)| match axis {
+                None => {
+                    let mut x = self.x.clone();
+                    x[col] += CONSTANT_STEP;
+                    let (trial, starts) = self.decode(&x);
+                    self.segment_rows(k, &trial, &starts[k])
                 }
-            }
+                Some(axis) => {
+                    let (trial, starts) = self.decode(&self.x);
+                    self.segment_rows(k, &trial, &starts[k].nudged(axis, START_STEP))
+                }
+            })
+            .collect();
+        for ((col, k, axis), rows) in moves.into_iter().zip(moved) {
+            let step = if axis.is_some() {
+                START_STEP
+            } else {
+                CONSTANT_STEP
+            };
+            column(col, k, &rows, step);
         }
         Some(jac)
     }

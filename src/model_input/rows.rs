@@ -143,23 +143,30 @@ pub(super) fn fit_series(rows: &Rows, duration: f64, harmonics: usize) -> (Serie
     let bic = |chi2: f64, h: usize| {
         m * (chi2 / n + 1e-24 * (1.0 + scale)).ln() + (2 + 2 * h) as f64 * m.ln()
     };
+    // Each period's design once: the columns of h harmonics are its first 2 + 2h.
+    let designs = [duration, 2.0 * duration].map(|period| design(rows, period, harmonics));
     (0..=harmonics)
         .flat_map(|h| {
-            [duration, 2.0 * duration].map(|period| (h, fit_with_period(rows, duration, period, h)))
+            designs
+                .each_ref()
+                .map(|d| (h, fit_with_period(d, duration, h)))
         })
         .min_by(|(ha, a), (hb, b)| bic(a.1, *ha).total_cmp(&bic(b.1, *hb)))
         .map(|(h, (series, _))| (series, h))
         .expect("candidates")
 }
 
-/// The fit with one period and number of harmonics: the series and its weighted residual sum
-/// of squares χ².
-pub(super) fn fit_with_period(
-    rows: &Rows,
-    duration: f64,
+/// The weighted rows (values, then rates) against the basis of (T.1.1) with `period` and
+/// `harmonics` harmonics: its matrix, whose first 2 + 2h columns are those of h harmonics,
+/// and the weighted values.
+struct Design {
     period: f64,
-    harmonics: usize,
-) -> (Series, f64) {
+    a: DMatrix<f64>,
+    b: DVector<f64>,
+}
+
+/// The [`Design`] of `rows` with `period` and up to `harmonics` harmonics.
+fn design(rows: &Rows, period: f64, harmonics: usize) -> Design {
     let cols = 2 + 2 * harmonics;
     // Basis functions of (T.1.1) and their time derivatives.
     let basis = |t: f64, j: usize, rate: bool| -> f64 {
@@ -188,10 +195,22 @@ pub(super) fn fit_with_period(
         basis(t, j, rate) / sigma
     });
     let b = DVector::from_iterator(all.len(), all.iter().map(|([_, y, s], _)| y / s));
+    Design { period, a, b }
+}
+
+/// The fit of `design`'s first `harmonics` harmonics over a stroke of `duration`: the series
+/// and its weighted residual sum of squares χ².
+fn fit_with_period(design: &Design, duration: f64, harmonics: usize) -> (Series, f64) {
+    let cols = 2 + 2 * harmonics;
+    let (a, b, period) = (
+        design.a.columns(0, cols).into_owned(),
+        &design.b,
+        design.period,
+    );
     let coef = a
         .clone()
         .svd(true, true)
-        .solve(&b, 1e-12)
+        .solve(b, 1e-12)
         .unwrap_or_else(|_| DVector::zeros(cols));
     let mut s = Series::constant(coef[0]);
     s.c1 = coef[1];
