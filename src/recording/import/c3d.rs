@@ -40,6 +40,8 @@ impl C3dData {
     /// lacks that the format gives defaults for are read as those defaults (and named in
     /// [`C3dData::defaulted`]).
     pub(super) fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Self, ImportError> {
+        let moved = super::c3d_defaults::parameters_at_block_2(bytes);
+        let bytes = moved.as_deref().unwrap_or(bytes);
         let patched = super::c3d_defaults::with_defaults(bytes);
         let (bytes, defaulted) = match &patched {
             Some((bytes, names)) => (&bytes[..], names.clone()),

@@ -4,6 +4,8 @@
 //! point rate times the analog samples per frame, ANALOG:GEN_SCALE 1, ANALOG:SCALE 1 and
 //! ANALOG:OFFSET 0 per channel. The records go at the end of the parameter section (C3D
 //! User Guide, "The parameter section"), which grows by whole blocks where it is full.
+//! A parameter section that starts after block 2 is moved there first
+//! ([`parameters_at_block_2`]): c3dio reads it from block 2 only.
 
 use super::c3d::{float, reader_processor, word};
 
@@ -126,6 +128,34 @@ impl Value {
         out.push(0);
         out
     }
+}
+
+/// The file with its parameter section moved to block 2, where c3dio 0.8 reads it whatever
+/// the header's first byte says. The format lets the section start later (c3d.org's
+/// `TESTBPI` puts it at block 11, Vicon's analysis sample at block 3), with the blocks
+/// before it unused. `None` where it starts at block 2 already, or where the header's
+/// parameter and data blocks do not hold together (the checks after this say so).
+pub(super) fn parameters_at_block_2(bytes: &[u8]) -> Option<Vec<u8>> {
+    let first = usize::from(*bytes.first()?);
+    if first <= 2 || bytes.get(1) != Some(&0x50) {
+        return None;
+    }
+    let section = (first - 1) * 512;
+    let processor = *bytes.get(section + 3)?;
+    let data_block = usize::from(word(bytes, 16, processor)?);
+    if data_block <= first {
+        return None;
+    }
+    let data = (data_block - 1) * 512;
+    let parameters = bytes.get(section..data)?;
+    let moved_data_block = u16::try_from(2 + (data_block - first)).ok()?;
+    let mut out = Vec::with_capacity(bytes.len() - (section - 512));
+    out.extend(&bytes[..512]);
+    out[0] = 2;
+    out[16..18].copy_from_slice(&u16_bytes(moved_data_block, processor));
+    out.extend(parameters);
+    out.extend(&bytes[data..]);
+    Some(out)
 }
 
 /// The file with the defaults it lacks added, and their names (`POINT:UNITS`, …); `None`
