@@ -26,9 +26,14 @@ pub(super) struct C3dData {
 /// One marker's samples: time [s] and position [m], `None` where the marker was not seen.
 pub(super) type Marker = Vec<(f64, Option<[f64; 3]>)>;
 
-/// Labels as compared: trimmed, upper case.
+/// A label as written, without the spaces and NULs that pad it to its field's width.
+fn unpadded(label: &str) -> &str {
+    label.trim_matches(|c: char| c == '\0' || c.is_whitespace())
+}
+
+/// Labels as compared: unpadded, upper case.
 fn key(label: &str) -> String {
-    label.trim().to_uppercase()
+    unpadded(label).to_uppercase()
 }
 
 impl C3dData {
@@ -42,6 +47,8 @@ impl C3dData {
     pub(super) fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Self, ImportError> {
         let moved = super::c3d_defaults::parameters_at_block_2(bytes);
         let bytes = moved.as_deref().unwrap_or(bytes);
+        let mended = super::c3d_defaults::analog_samples_fixed(bytes);
+        let bytes = mended.as_deref().unwrap_or(bytes);
         let patched = super::c3d_defaults::with_defaults(bytes);
         let (bytes, defaulted) = match &patched {
             Some((bytes, names)) => (&bytes[..], names.clone()),
@@ -153,7 +160,12 @@ impl C3dData {
             [column] => Ok(column),
             [] => Err(error(
                 &self.path,
-                format!("no {what} `{label}` (the file has: {})", labels.join(", ")),
+                format!(
+                    "no {what} `{label}` (the file has: {})",
+                    (labels.iter().map(|l| unpadded(l)))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
             )),
             _ => Err(error(
                 &self.path,
@@ -171,7 +183,7 @@ impl C3dData {
     /// The samples of the marker in column `column` (counted from 0).
     pub(super) fn marker_at(&self, column: usize) -> Result<Marker, ImportError> {
         let points = &self.c3d.points;
-        let label = points.labels.get(column).map_or("", String::as_str);
+        let label = points.labels.get(column).map_or("", |l| unpadded(l));
         let scale = self.metres_per_unit()?;
         if column >= points.cols() {
             return Err(error(
@@ -201,7 +213,7 @@ impl C3dData {
     /// The samples of the analog channel in column `column` (counted from 0).
     pub(super) fn analog_at(&self, column: usize) -> Result<Vec<(f64, f64)>, ImportError> {
         let analog = &self.c3d.analog;
-        let label = analog.labels.get(column).map_or("", String::as_str);
+        let label = analog.labels.get(column).map_or("", |l| unpadded(l));
         let per_frame = usize::from(analog.samples_per_channel_per_frame.max(1));
         let rate = f64::from(self.c3d.points.frame_rate) * per_frame as f64;
         let start = self.frame_time(0);
@@ -218,9 +230,10 @@ impl C3dData {
 
     /// The labels of the markers and of the analog channels.
     pub(super) fn labels(&self) -> (Vec<String>, Vec<String>) {
+        let unpadded = |labels: &[String]| labels.iter().map(|l| unpadded(l).to_owned()).collect();
         (
-            self.c3d.points.labels.clone(),
-            self.c3d.analog.labels.clone(),
+            unpadded(&self.c3d.points.labels),
+            unpadded(&self.c3d.analog.labels),
         )
     }
 

@@ -5,7 +5,9 @@
 //! ANALOG:OFFSET 0 per channel. The records go at the end of the parameter section (C3D
 //! User Guide, "The parameter section"), which grows by whole blocks where it is full.
 //! A parameter section that starts after block 2 is moved there first
-//! ([`parameters_at_block_2`]): c3dio reads it from block 2 only.
+//! ([`parameters_at_block_2`]): c3dio reads it from block 2 only; a header that gives the
+//! analog channel count where the samples per frame belong is mended
+//! ([`analog_samples_fixed`]).
 
 use super::c3d::{float, reader_processor, word};
 
@@ -24,6 +26,12 @@ const MAX_RECORDS: usize = 20_000;
 /// The records of the parameter `section` (its first 4 bytes the section header) and
 /// where the chain ends, as c3dio follows it; `None` where it does not end cleanly.
 fn records(section: &[u8], processor: u8) -> Option<(Vec<Record>, usize)> {
+    records_until(section, processor, false)
+}
+
+/// [`records`], where `zero_ends` also takes a record whose offset is 0 as the last (as
+/// the C3D User Guide has it; c3dio does not, so records are never added after one).
+fn records_until(section: &[u8], processor: u8, zero_ends: bool) -> Option<(Vec<Record>, usize)> {
     let mut out = Vec::new();
     let mut index = 4;
     for _ in 0..MAX_RECORDS {
@@ -39,6 +47,9 @@ fn records(section: &[u8], processor: u8) -> Option<(Vec<Record>, usize)> {
             group: section[index + 1] as i8,
             name: String::from_utf8_lossy(name).trim().to_uppercase(),
         });
+        if offset == 0 && zero_ends {
+            return Some((out, index));
+        }
         if offset == 0 || at + offset <= index {
             return None;
         }
@@ -155,6 +166,39 @@ pub(super) fn parameters_at_block_2(bytes: &[u8]) -> Option<Vec<u8>> {
     out[16..18].copy_from_slice(&u16_bytes(moved_data_block, processor));
     out.extend(parameters);
     out.extend(&bytes[data..]);
+    Some(out)
+}
+
+/// The file with the header's analog word (word 3: analog samples per frame, all channels
+/// together) set to ANALOG:USED times the samples per channel per frame (word 10), where a
+/// writer put the channel count there instead (The MotionMonitor's sample: 16 for 16
+/// channels at 7 samples a frame) and the data hold the frames that the parameters describe.
+/// c3dio takes the word as written and refuses the file; ezc3d reads it by its parameters.
+/// `None` where the word is right or the data do not bear the other reading out.
+pub(super) fn analog_samples_fixed(bytes: &[u8]) -> Option<Vec<u8>> {
+    let processor = reader_processor(bytes);
+    let header = |k: usize| word(bytes, 2 * k, processor).map(usize::from);
+    let (points, analog, first, last) = (header(1)?, header(2)?, header(3)?, header(4)?);
+    let (data_block, per_channel) = (header(8)?, header(9)?);
+    let data_start = data_block.checked_sub(1)? * 512;
+    let section = bytes.get(512..data_start)?;
+    let (list, _) = records_until(section, processor, true)?;
+    let group = (list.iter()).find(|r| r.group < 0 && r.name == "ANALOG")?;
+    let channels = used_channels(section, &list, -group.group, processor)?;
+    let frames = (last + 1).checked_sub(first)?;
+    if per_channel < 2 || channels == 0 || analog != channels {
+        return None;
+    }
+    // Integer data in words, float data (a negative POINT scale) in 4-byte floats.
+    let scale = float(bytes.get(12..16)?.try_into().ok()?, processor);
+    let value_bytes = if scale < 0.0 { 4 } else { 2 };
+    let frame_bytes = (points * 4 + channels * per_channel) * value_bytes;
+    if bytes.len() - data_start < frames.checked_mul(frame_bytes)? {
+        return None;
+    }
+    let mut out = bytes.to_vec();
+    let samples = u16::try_from(channels * per_channel).ok()?;
+    out[4..6].copy_from_slice(&u16_bytes(samples, processor));
     Some(out)
 }
 
