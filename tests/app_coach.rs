@@ -623,23 +623,12 @@ fn file_report_asks_where_and_proposes_the_straights_name_beside_the_recording()
         "{proposed} proposed"
     );
     h.get_by_label("Save").click();
-    for _ in 0..600 {
-        // A running job keeps repainting: steps, not runs to a settled frame.
-        h.step();
-        if h.state()
-            .message()
-            .is_some_and(|m| m.text.contains("report saved"))
-        {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    let message = common::step_until_message(&mut h, "report saved", 600);
     assert!(
-        h.state()
-            .message()
-            .is_some_and(|m| m.text.contains("report saved")),
-        "{:?}",
-        h.state().message()
+        message
+            .as_deref()
+            .is_some_and(|m| m.contains("report saved")),
+        "{message:?}"
     );
     let html = std::fs::read_to_string(&page).unwrap();
     assert!(html.contains("Straight 1 (") && html.contains("<tr class=\"stroke\">"));
@@ -709,17 +698,7 @@ fn an_exported_gif_has_the_plots_beside_the_view_with_the_cursor_moving() {
     h.get_by_label("Export loop as GIF").click();
     h.run();
     h.get_by_label("Save").click();
-    for _ in 0..1500 {
-        h.step();
-        if h.state()
-            .message()
-            .is_some_and(|m| m.text.contains("GIF saved"))
-        {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    let message = h.state().message().map(|m| m.text.clone());
+    let message = common::step_until_message(&mut h, "GIF saved", 1500);
     assert!(
         message.as_deref().is_some_and(|m| m.contains("GIF saved")),
         "{message:?}"
@@ -785,21 +764,7 @@ fn optimise_runs_the_fastest_technique_at_the_straights_power_beside_it() {
     h.get_by_label("View").click();
     h.run();
     h.get_by_label("Optimise this straight's technique").click();
-    for _ in 0..1500 {
-        h.step();
-        if h.state()
-            .message()
-            .is_some_and(|m| m.text.contains("the optimum"))
-        {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    let message = h
-        .state()
-        .message()
-        .map(|m| m.text.clone())
-        .unwrap_or_default();
+    let message = common::step_until_message(&mut h, "the optimum", 1500).unwrap_or_default();
     assert!(message.contains("shown as B"), "{message}");
     assert!(
         h.state().side_by_side.active(),

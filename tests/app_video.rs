@@ -152,3 +152,55 @@ fn bs_clip_alone_shows_when_only_bs_recording_has_video() {
         "A has no clip to choose"
     );
 }
+
+#[test]
+fn an_exported_gif_has_the_panes_clip_left_of_the_view_and_the_plots_right_of_it() {
+    use image::AnimationDecoder;
+    let dir = tempfile::tempdir().unwrap();
+    let path = session_with_clip(dir.path());
+    let mut h = common::harness(Session::open(&path).unwrap());
+    h.run();
+    h.state_mut().timeline_mut().loop_range = Some((2.0, 2.4));
+    h.get_by_label("File").click();
+    h.run();
+    h.get_by_label("Export loop as GIF").click();
+    h.run();
+    // The picker's Save (the pane has one for its offset): the picker is drawn last.
+    h.get_all_by_label("Save").last().expect("the picker's Save").click();
+    let message = common::step_until_message(&mut h, "GIF saved", 1500);
+    assert!(
+        message.as_deref().is_some_and(|m| m.contains("GIF saved")),
+        "{message:?}"
+    );
+    let gif = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "gif"))
+        .expect("a GIF beside the recording");
+    let file = std::io::BufReader::new(std::fs::File::open(&gif).unwrap());
+    let frames: Vec<image::RgbaImage> = image::codecs::gif::GifDecoder::new(file)
+        .unwrap()
+        .into_frames()
+        .map(|f| f.unwrap().into_buffer())
+        .collect();
+    assert_eq!(frames.len(), 11, "0.4 s at 25 frames per second, both ends");
+    // The 320 × 240 clip at the view's 360 px is 480 wide; the view 640; the plots 400.
+    let (first, last) = (&frames[0], &frames[10]);
+    assert_eq!((first.width(), first.height()), (480 + 640 + 400, 360));
+    // The clip's frames move on (frame 31 at 2.0 s, 43 at 2.4 s): its panel changes.
+    let panel = |img: &image::RgbaImage| -> Vec<[u8; 4]> {
+        (0..img.height())
+            .flat_map(|y| (0..480).map(move |x| (x, y)))
+            .map(|(x, y)| img.get_pixel(x, y).0)
+            .collect()
+    };
+    let changed = panel(first)
+        .iter()
+        .zip(panel(last))
+        .filter(|(a, b)| **a != *b)
+        .count();
+    assert!(
+        changed > 1000,
+        "{changed} pixels of the clip's panel change"
+    );
+}

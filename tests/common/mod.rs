@@ -112,3 +112,22 @@ pub fn harness(
 ) -> egui_kittest::Harness<'static, skater::app::Viewer> {
     harness_of_size(session, [1400.0, 900.0])
 }
+
+/// Steps `h` until the app's message contains `text`, at most `steps` steps 20 ms apart (a
+/// running job keeps repainting: steps, not runs to a settled frame); the message then, or
+/// the last one.
+#[cfg(feature = "app")]
+pub fn step_until_message(
+    h: &mut egui_kittest::Harness<'_, skater::app::Viewer>,
+    text: &str,
+    steps: usize,
+) -> Option<String> {
+    for _ in 0..steps {
+        h.step();
+        if h.state().message().is_some_and(|m| m.text.contains(text)) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    h.state().message().map(|m| m.text.clone())
+}
