@@ -122,44 +122,33 @@ impl Jobs {
 /// The plots a GIF shows beside its 3D view: the app's own (speed, force, lean, power of
 /// the straight with the cursor), drawn off screen frame by frame.
 struct GifPlots {
+    offscreen: Offscreen,
+    panel: super::plots::PlotsPanel,
     straight: usize,
     units: super::Units,
 }
 
 impl GifPlots {
-    /// What draws them for `replay` (the session's runs as the app shows them).
-    fn drawer(
-        self,
-        replay: &crate::replay::Replay,
-    ) -> Result<PlotsDrawer, crate::render::RenderError> {
-        Ok(PlotsDrawer {
+    fn new(straight: usize, units: super::Units) -> Result<Self, crate::render::RenderError> {
+        Ok(Self {
             offscreen: Offscreen::new(GIF_PLOTS_WIDTH, GIF_SIZE[1])?,
-            session: Session::of_replay(replay.clone(), None),
             panel: super::plots::PlotsPanel::default(),
-            plots: self,
+            straight,
+            units,
         })
     }
-}
 
-struct PlotsDrawer {
-    offscreen: Offscreen,
-    session: Session,
-    panel: super::plots::PlotsPanel,
-    plots: GifPlots,
-}
-
-impl PlotsDrawer {
-    /// `view` with the plots at `t` to its right.
+    /// `view` with the plots of `session` at `t` to its right.
     fn beside(
         &mut self,
+        session: &mut Session,
         view: image::RgbaImage,
         t: f64,
     ) -> Result<image::RgbaImage, crate::render::RenderError> {
-        let (session, panel, GifPlots { straight, units }) =
-            (&mut self.session, &mut self.panel, &self.plots);
+        let (panel, straight, units) = (&mut self.panel, self.straight, self.units);
         let picture = self.offscreen.render_ui(|ui| {
             egui::CentralPanel::default().show(ui, |ui| {
-                panel.ui(ui, session, *straight, t, *units, &[]);
+                panel.ui(ui, session, straight, t, units, &[]);
             });
         })?;
         let mut out = image::RgbaImage::new(view.width() + picture.width(), view.height());
@@ -234,44 +223,43 @@ impl Viewer {
         // The clip of the video pane, where it shows one, beside the 3D view (the replay's
         // own copy of it).
         let camera = (self.video_pane.shown_clip(&self.session)).map(|v| v.camera.clone());
-        let plots = self.gif_with_plots.then_some(GifPlots {
-            straight: self.straight,
-            units: self.units,
-        });
+        let plots = self.gif_with_plots.then_some((self.straight, self.units));
         self.jobs.gif = Some(Job::spawn("GIF export", move |progress| {
             progress.set_total(total);
             let mut offscreen =
                 Offscreen::new(GIF_SIZE[0], GIF_SIZE[1]).map_err(|e| e.to_string())?;
+            // The replay as a session of its own, which the plots read as the app's do.
+            let mut session = Session::of_replay(replay, None);
             let mut plots = match plots {
-                Some(p) => Some(p.drawer(&replay).map_err(|e| e.to_string())?),
+                Some((k, units)) => Some(GifPlots::new(k, units).map_err(|e| e.to_string())?),
                 None => None,
             };
-            let clip = (camera.as_ref())
-                .and_then(|c| replay.recording.videos.iter().find(|v| &v.camera == c));
-            let mut clip = match clip {
-                Some(video) => Some((
-                    video,
-                    crate::video::ClipDecoder::new(64 << 20).map_err(|e| e.to_string())?,
-                )),
+            let clip = (camera.as_ref()).and_then(|c| {
+                let videos = &session.replay.recording.videos;
+                videos.iter().position(|v| &v.camera == c)
+            });
+            let mut decoder = match clip {
+                Some(_) => {
+                    Some(crate::video::ClipDecoder::new(64 << 20).map_err(|e| e.to_string())?)
+                }
                 None => None,
             };
             let mut camera = SmoothCamera::default();
             let mut frames = Vec::with_capacity(total);
             for i in 0..total {
                 let t = a + i as f64 / f64::from(GIF_FPS);
-                let mut scene = Scene::build(&replay, t, &view);
+                let mut scene = Scene::build(&session.replay, t, &view);
                 scene.camera = camera.update(scene.camera, 1.0 / GIF_FPS as f32);
-                let mut view = offscreen.render(&scene).map_err(|e| e.to_string())?;
+                let mut frame = offscreen.render(&scene).map_err(|e| e.to_string())?;
                 if let Some(plots) = &mut plots {
-                    view = plots.beside(view, t).map_err(|e| e.to_string())?;
+                    frame = (plots.beside(&mut session, frame, t)).map_err(|e| e.to_string())?;
                 }
-                frames.push(match &mut clip {
-                    Some((video, decoder)) => {
-                        crate::render::video::beside_view(video, decoder, t, &view)
-                            .map_err(|e| format!("camera {}: {e}", video.camera))?
-                    }
-                    None => view,
-                });
+                if let (Some(k), Some(decoder)) = (clip, &mut decoder) {
+                    let video = &session.replay.recording.videos[k];
+                    frame = crate::render::video::beside_view(video, decoder, t, &frame)
+                        .map_err(|e| format!("camera {}: {e}", video.camera))?;
+                }
+                frames.push(frame);
                 progress.set_done(i + 1);
             }
             export::save_gif(frames, GIF_FPS, &path).map_err(|e| e.to_string())?;
