@@ -131,7 +131,8 @@ pub struct Viewer {
     picking: Picking,
     /// What waits for the user's decision about unsaved bookmarks.
     pending: Option<Pending>,
-    /// What the menu asked this frame, carried out with the panels' requests.
+    /// What the menu, the panels and the windows asked this frame, carried out once they
+    /// are drawn.
     requests: Vec<Request>,
     /// Whether an exported GIF has the plots beside its 3D view.
     pub gif_with_plots: bool,
@@ -267,8 +268,6 @@ impl Viewer {
         self.timeline.advance_to(ctx.input(|i| i.time));
         self.follow_straight();
 
-        // What the panels ask of the app, carried out once they are drawn.
-        let mut requests: Vec<Request> = Vec::new();
         egui::Panel::top("menu").show(ui, |ui| self.menu(ui));
         if let Some(m) = self.message.clone() {
             egui::Panel::top("message").show(ui, |ui| {
@@ -304,9 +303,15 @@ impl Viewer {
                         .ui(ui, &mut self.session, self.straight, self.units);
                     ui.separator();
                     let running = self.jobs.fit.as_ref().map(|j| &*j.progress);
-                    requests.extend(self.fit_panel.ui(ui, &self.session, self.straight, running));
+                    self.requests.extend(self.fit_panel.ui(
+                        ui,
+                        &self.session,
+                        self.straight,
+                        running,
+                    ));
                     ui.separator();
-                    requests.extend(self.bookmarks.ui(ui, &mut self.session, self.timeline.t));
+                    self.requests
+                        .extend(self.bookmarks.ui(ui, &mut self.session, self.timeline.t));
                 });
             });
         // The model panel's changes re-ran A's straight; B's, where it is of this recording,
@@ -323,7 +328,7 @@ impl Viewer {
                     },
                     false => &[],
                 };
-                requests.extend((self.plots).ui(
+                self.requests.extend((self.plots).ui(
                     ui,
                     &mut self.session,
                     k,
@@ -346,7 +351,7 @@ impl Viewer {
                 .default_size(380.0)
                 .show(ui, |ui| self.video_pane.ui(ui, &mut self.session, t, b))
                 .inner;
-            requests.extend(request);
+            self.requests.extend(request);
         }
         let view = egui::CentralPanel::default()
             .frame(egui::Frame::NONE)
@@ -354,9 +359,11 @@ impl Viewer {
             .response
             .rect;
         let t = self.timeline.t;
-        requests.extend((self.strokes_window).ui(&ctx, view, &self.session, self.straight, t));
-        requests.extend((self.side_by_side).ui(&ctx, view, &self.session, self.straight));
-        requests.append(&mut self.requests);
+        self.requests
+            .extend((self.strokes_window).ui(&ctx, view, &self.session, self.straight, t));
+        self.requests
+            .extend((self.side_by_side).ui(&ctx, view, &self.session, self.straight));
+        let requests = std::mem::take(&mut self.requests);
         if !requests.is_empty() {
             // What they change shows in the next frame.
             ctx.request_repaint();
