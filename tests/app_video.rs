@@ -166,7 +166,10 @@ fn an_exported_gif_has_the_panes_clip_left_of_the_view_and_the_plots_right_of_it
     h.get_by_label("Export loop as GIF").click();
     h.run();
     // The picker's Save (the pane has one for its offset): the picker is drawn last.
-    h.get_all_by_label("Save").last().expect("the picker's Save").click();
+    h.get_all_by_label("Save")
+        .last()
+        .expect("the picker's Save")
+        .click();
     let message = common::step_until_message(&mut h, "GIF saved", 1500);
     assert!(
         message.as_deref().is_some_and(|m| m.contains("GIF saved")),

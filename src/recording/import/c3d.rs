@@ -45,10 +45,15 @@ impl C3dData {
     /// lacks that the format gives defaults for are read as those defaults (and named in
     /// [`C3dData::defaulted`]).
     pub(super) fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Self, ImportError> {
-        let moved = super::c3d_defaults::parameters_at_block_2(bytes);
-        let bytes = moved.as_deref().unwrap_or(bytes);
-        let mended = super::c3d_defaults::analog_samples_fixed(bytes);
-        let bytes = mended.as_deref().unwrap_or(bytes);
+        // The layouts c3dio misreads, mended in one copy of the file at most.
+        let mut file = std::borrow::Cow::Borrowed(bytes);
+        if let Some(moved) = super::c3d_defaults::parameters_at_block_2(&file) {
+            file = std::borrow::Cow::Owned(moved);
+        }
+        if let Some(word) = super::c3d_defaults::mended_analog_word(&file) {
+            file.to_mut()[4..6].copy_from_slice(&word);
+        }
+        let bytes = &file[..];
         let patched = super::c3d_defaults::with_defaults(bytes);
         let (bytes, defaulted) = match &patched {
             Some((bytes, names)) => (&bytes[..], names.clone()),

@@ -7,7 +7,7 @@
 //! A parameter section that starts after block 2 is moved there first
 //! ([`parameters_at_block_2`]): c3dio reads it from block 2 only; a header that gives the
 //! analog channel count where the samples per frame belong is mended
-//! ([`analog_samples_fixed`]).
+//! ([`mended_analog_word`]).
 
 use super::c3d::{float, reader_processor, word};
 
@@ -169,13 +169,14 @@ pub(super) fn parameters_at_block_2(bytes: &[u8]) -> Option<Vec<u8>> {
     Some(out)
 }
 
-/// The file with the header's analog word (word 3: analog samples per frame, all channels
-/// together) set to ANALOG:USED times the samples per channel per frame (word 10), where a
-/// writer put the channel count there instead (The MotionMonitor's sample: 16 for 16
-/// channels at 7 samples a frame) and the data hold the frames that the parameters describe.
-/// c3dio takes the word as written and refuses the file; ezc3d reads it by its parameters.
-/// `None` where the word is right or the data do not bear the other reading out.
-pub(super) fn analog_samples_fixed(bytes: &[u8]) -> Option<Vec<u8>> {
+/// The header's analog word (word 3, bytes 4–5: analog samples per frame, all channels
+/// together) as it should read, in the file's byte order: ANALOG:USED times the samples per
+/// channel per frame (word 10), where a writer put the channel count there instead (The
+/// MotionMonitor's sample: 16 for 16 channels at 7 samples a frame) and the data hold the
+/// frames that the parameters describe. c3dio takes the word as written and refuses the
+/// file; ezc3d reads it by its parameters. `None` where the word is right or the data do not
+/// bear the other reading out.
+pub(super) fn mended_analog_word(bytes: &[u8]) -> Option<[u8; 2]> {
     let processor = reader_processor(bytes);
     let header = |k: usize| word(bytes, 2 * k, processor).map(usize::from);
     let (points, analog, first, last) = (header(1)?, header(2)?, header(3)?, header(4)?);
@@ -196,10 +197,8 @@ pub(super) fn analog_samples_fixed(bytes: &[u8]) -> Option<Vec<u8>> {
     if bytes.len() - data_start < frames.checked_mul(frame_bytes)? {
         return None;
     }
-    let mut out = bytes.to_vec();
     let samples = u16::try_from(channels * per_channel).ok()?;
-    out[4..6].copy_from_slice(&u16_bytes(samples, processor));
-    Some(out)
+    Some(u16_bytes(samples, processor))
 }
 
 /// The file with the defaults it lacks added, and their names (`POINT:UNITS`, …); `None`
