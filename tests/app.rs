@@ -228,6 +228,8 @@ fn the_fit_runs_while_frames_keep_coming_and_its_save_is_the_fitted_preset() {
     assert!(frames > 3, "{frames} frames while fitting");
     h.run();
     h.get_by_label("95 % interval");
+    // Named as everywhere a person reads it: the first straight is straight 1.
+    h.get_by_label_contains("straight 1, χ²");
     let report = h.state().session().fit.clone().expect("the fit is shown");
     let segment = &report.segments[0];
     let k1 = segment.constants["k1"].value;

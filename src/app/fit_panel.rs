@@ -75,7 +75,7 @@ impl FitPanel {
                     ui.end_row();
                 }
             });
-            ui.label(format!("{} {}, χ² {:.2}", segment.kind, segment.index, segment.chi2))
+            ui.label(format!("{}, χ² {:.2}", segment.name(), segment.chi2))
                 .on_hover_text("χ²: the precision-weighted error; about 1 where the model explains the data to their noise");
         } else {
             ui.label("the last fit does not cover this straight");

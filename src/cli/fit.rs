@@ -364,7 +364,7 @@ fn print_tables(reports: &[SegmentReport]) {
             .collect();
         say!(
             "  {} ({:.2}–{:.2} s, {} strokes): {}",
-            part(&r.kind, r.index),
+            r.name(),
             r.t0,
             r.t1,
             r.strokes,
@@ -375,7 +375,7 @@ fn print_tables(reports: &[SegmentReport]) {
         if let Some((before, after)) = r.moved {
             say!(
                 "  {}: the first descent stopped early on a flat valley of J; a lower J along the intervals moved the optimum there (J {before:.4e} → {after:.4e})",
-                part(&r.kind, r.index)
+                r.name()
             );
         }
     }
@@ -391,7 +391,7 @@ fn print_tables(reports: &[SegmentReport]) {
             .collect();
         say!(
             "  {}: {}  J {:.3e}  χ² {:.3}",
-            part(&r.kind, r.index),
+            r.name(),
             cells.join("  "),
             r.j,
             r.chi2
@@ -402,7 +402,7 @@ fn print_tables(reports: &[SegmentReport]) {
         let p = &r.power;
         say!(
             "  {}: {:.0}  {:.0}  {:.0}  {:.0}/{:.0}/{:.0} %",
-            part(&r.kind, r.index),
+            r.name(),
             p.p_h,
             p.p_h_abs,
             p.p_w,
@@ -410,14 +410,5 @@ fn print_tables(reports: &[SegmentReport]) {
             100.0 * p.split.y,
             100.0 * p.split.z
         );
-    }
-}
-
-/// What a fitted part is called in text: `straight 2`, `stroke 5` (counted from 1), or its
-/// kind alone for the whole session.
-fn part(kind: &str, index: usize) -> String {
-    match kind {
-        "straight" | "stroke" => format!("{kind} {}", skater::numbering::number(index)),
-        other => other.to_owned(),
     }
 }

@@ -118,6 +118,19 @@ pub struct SegmentReport {
     pub moved: Option<(f64, f64)>,
 }
 
+impl SegmentReport {
+    /// What a person reads for the segment: `straight 2`, `stroke 5` (counted from 1, as
+    /// everywhere a person reads them), `session`.
+    pub fn name(&self) -> String {
+        match self.kind.as_str() {
+            "straight" | "stroke" => {
+                format!("{} {}", self.kind, crate::numbering::number(self.index))
+            }
+            other => other.to_owned(),
+        }
+    }
+}
+
 /// A fitted constant in a report: its estimate and unit.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ConstantReport {
