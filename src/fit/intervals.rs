@@ -3,11 +3,11 @@
 //! input, and the effective number of independent samples behind them.
 
 use super::constants::{Bounded, Constant, StartOffset, Trial};
-use super::objective::{self, Problem, objective};
-use super::{FAILED, Fit, Fitter, Segment, Start, Weighting};
+use super::linearised::box_quadratic;
+use super::objective::{self, objective};
+use super::{FAILED, Fit, Fitter, Segment, Weighting};
 use crate::compare::Variable;
 use crate::model::{Run, StrokePlan};
-use levenberg_marquardt::LeastSquaresProblem;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -199,57 +199,36 @@ impl Fitter<'_> {
             .collect()
     }
 
-    /// The curvature of the profile of J in the constants at the optimum, `H = G_cc -
-    /// G_cs G_ss⁻¹ G_sc` with `G = 2 JᵀJ` the Gauss–Newton Hessian of the least-squares
-    /// residuals in the constants and the start offsets (the offsets profiled out); `None`
-    /// where the Jacobian cannot be had or is not finite.
+    /// The curvature of the profile of J in the constants at the optimum: the `H` of
+    /// [`Linearised::quadratic`](super::linearised::Linearised::quadratic); `None` where the Jacobian cannot be had or is not finite.
     pub(super) fn curvature(&self) -> Option<DMatrix<f64>> {
-        let constants = self.constants;
-        let n = constants.len();
-        let fit_start = self.options.start == Start::Fitted;
-        let mut problem = Problem::new(
-            self,
-            self.trial,
-            constants,
-            self.options.weighting,
-            fit_start,
-        );
-        let x = problem.encode(&self.trial, &self.starts);
-        problem.set_params(&x);
-        let mut jac = problem.jacobian()?;
-        // From the bounds-mapped coordinates back to the constants: dc/dx = (hi - lo) cos(x)/2.
-        for (col, (_, (lo, hi))) in constants.iter().enumerate() {
-            let slope = 0.5 * (hi - lo) * x[col].cos();
-            jac.column_mut(col).unscale_mut(slope);
-        }
-        let g = 2.0 * jac.transpose() * &jac;
-        let columns = g.ncols();
-        let h = if columns > n {
-            let gcs = g.view((0, n), (n, columns - n)).into_owned();
-            let gss = g.view((n, n), (columns - n, columns - n)).into_owned();
-            let inverse = gss
-                .pseudo_inverse(1e-12)
-                .unwrap_or_else(|_| DMatrix::zeros(columns - n, columns - n));
-            g.view((0, 0), (n, n)).into_owned() - &gcs * inverse * gcs.transpose()
-        } else {
-            g
-        };
-        h.iter().all(|x| x.is_finite()).then_some(h)
+        self.linearised()?.quadratic(None).map(|(_, h)| h)
     }
 
     /// Half-widths of 95 % jackknife intervals: the constants re-fitted without each segment
-    /// in turn (from the optimum), `t₀.₉₇₅,ₙ₋₁ sqrt((n-1)/n Σ (θ_i - θ̄)²)`. The intervals
-    /// from J assume that only measurement noise separates model and data; where the model
-    /// input itself is off (built from sparse, noisy skate samples), that error differs from
-    /// straight to straight and shows up here. Zero with fewer than `LEAVE_ONE_OUT` segments.
+    /// in turn, `t₀.₉₇₅,ₙ₋₁ sqrt((n-1)/n Σ (θ_i - θ̄)²)`. The intervals from J assume that
+    /// only measurement noise separates model and data; where the model input itself is off
+    /// (built from sparse, noisy skate samples), that error differs from straight to straight
+    /// and shows up here. Each re-fit is the minimum within the bounds of the Gauss–Newton
+    /// model of the other segments' J at the optimum ([`Linearised::quadratic`](super::linearised::Linearised::quadratic)): the
+    /// linearised jackknife, from the one Jacobian the curvature has too, where a descent per
+    /// segment took hundreds of model runs (a full descent where the Jacobian cannot be had).
+    /// Zero with fewer than `LEAVE_ONE_OUT` segments.
     pub(super) fn leave_one_out(&self) -> Vec<f64> {
         let n = self.segments.len();
         if n < LEAVE_ONE_OUT || self.constants.is_empty() {
             return vec![0.0; self.constants.len()];
         }
+        let linearised = self.linearised();
         let estimates: Vec<Vec<f64>> = (0..n)
             .into_par_iter()
             .map(|k| {
+                if let Some(values) = (linearised.as_ref())
+                    .and_then(|l| l.quadratic(Some(k)))
+                    .map(|quadratic| self.stepped_by(quadratic))
+                {
+                    return values;
+                }
                 let rest = all_but(self.segments, k);
                 let schedules = all_but(&self.schedules, k);
                 let without = self.on(&rest, schedules, all_but(&self.starts, k));
@@ -271,8 +250,8 @@ impl Fitter<'_> {
 
     /// Widens `fitted`'s intervals to how far the constants move when the model input is
     /// built again from the measurement with its noise added once more: `replicates` holds
-    /// one set of plans per replicate (one per segment, in order), each refitted from the
-    /// optimum against the same measurement. Half-widths `t₀.₉₇₅,B sqrt(Σ (θ_b - θ̂)² / B)`:
+    /// one set of plans per replicate (one per segment, in order), each re-fitted against the
+    /// same measurement by one Gauss–Newton step from the optimum ([`Fitter::stepped`]). Half-widths `t₀.₉₇₅,B sqrt(Σ (θ_b - θ̂)² / B)`:
     /// added noise of the measurement's own level moves the input, and through it the fit,
     /// about as much as the noise already in it did. The intervals from J and the
     /// leave-one-out spread assume the input exact or its errors different from straight to
@@ -295,7 +274,7 @@ impl Fitter<'_> {
                 let schedules = objective::schedules(&again);
                 let mut replicate = self.on(&again, schedules, fitted.starts.clone());
                 replicate.trial = fitted.trial;
-                (replicate.refit(), replicate.evaluations())
+                (replicate.stepped(), replicate.evaluations())
             })
             .collect();
         let mut squares = vec![0.0; constants.len()];
@@ -318,64 +297,14 @@ impl Fitter<'_> {
 
 /// The rise `min ½ δᵀ H δ` of the quadratic model of J with constant `k` moved by `d`, the
 /// others moved within `room` (their distances to their bounds) to lower it as far as they
-/// can. Exactly, over every face of the box: each other constant free or at one of its
-/// bounds, the free ones at the minimum of the quadratic on that face (the pseudo-inverse
-/// where J is flat there); the lowest that stays inside the box is the minimum (a fit has a
-/// handful of constants, so the faces are few). Also the move `δ` of every constant there.
-fn quadratic_profile(h: &DMatrix<f64>, room: &[(f64, f64)], k: usize, d: f64) -> (f64, Vec<f64>) {
-    let n = room.len();
-    let others: Vec<usize> = (0..n).filter(|&j| j != k).collect();
-    let rise = |delta: &[f64]| -> f64 {
-        let mut q = 0.0;
-        for i in 0..n {
-            for j in 0..n {
-                q += 0.5 * delta[i] * h[(i, j)] * delta[j];
-            }
-        }
-        q
-    };
-    let mut best = (f64::INFINITY, vec![0.0; n]);
-    for face in 0..3usize.pow(others.len() as u32) {
-        let mut delta = vec![0.0; n];
-        delta[k] = d;
-        let mut free = Vec::new();
-        let mut code = face;
-        for &j in &others {
-            match code % 3 {
-                0 => free.push(j),
-                1 => delta[j] = room[j].0,
-                _ => delta[j] = room[j].1,
-            }
-            code /= 3;
-        }
-        if !free.is_empty() {
-            // ∂/∂δ_free: H_ff δ_f = -H_f,fixed δ_fixed.
-            let h_ff = DMatrix::from_fn(free.len(), free.len(), |a, b| h[(free[a], free[b])]);
-            let rhs = nalgebra::DVector::from_fn(free.len(), |a, _| {
-                -(0..n)
-                    .filter(|i| !free.contains(i))
-                    .map(|i| h[(free[a], i)] * delta[i])
-                    .sum::<f64>()
-            });
-            let Ok(inverse) = h_ff.pseudo_inverse(1e-12) else {
-                continue;
-            };
-            let solution = inverse * rhs;
-            for (a, &j) in free.iter().enumerate() {
-                delta[j] = solution[a];
-            }
-            let inside = (free.iter())
-                .all(|&j| delta[j] >= room[j].0 - 1e-12 && delta[j] <= room[j].1 + 1e-12);
-            if !inside {
-                continue;
-            }
-        }
-        let q = rise(&delta);
-        if q < best.0 {
-            best = (q, delta);
-        }
-    }
-    best
+/// can ([`box_quadratic`] without a slope). Also the move `δ` of every constant there.
+pub(super) fn quadratic_profile(
+    h: &DMatrix<f64>,
+    room: &[(f64, f64)],
+    k: usize,
+    d: f64,
+) -> (f64, Vec<f64>) {
+    box_quadratic(h, &vec![0.0; room.len()], room, Some((k, d)))
 }
 
 /// `items` without the one at `k`.

@@ -31,6 +31,7 @@
 
 pub mod constants;
 mod intervals;
+mod linearised;
 mod minimise;
 mod objective;
 mod options;

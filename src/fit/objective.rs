@@ -279,6 +279,11 @@ impl<'a> Problem<'a> {
         out
     }
 
+    /// How many residual rows each segment has, in order (after [`Problem::set_params`]).
+    pub(super) fn rows_per_segment(&self) -> Vec<usize> {
+        self.rows.iter().map(Vec::len).collect()
+    }
+
     /// Leaves out of segment `k`'s `rows` those that never have a model value.
     fn keep_rows<T>(&self, k: usize, rows: &mut Vec<T>) {
         if let Some(kept) = self.kept.as_ref().and_then(|kept| kept.get(k))
