@@ -207,7 +207,7 @@ mod tests {
     use nalgebra::DMatrix;
 
     /// On the bundled session's joint fit, each one-step re-fit without a straight lands
-    /// where a full descent without it does: within a twentieth of the constant's interval.
+    /// where a full descent without it does: within a hundredth of the constant's interval (1e-5 of k1 found).
     #[test]
     fn one_step_re_fits_agree_with_full_descents_on_the_bundled_session() {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/sample.mcap");
@@ -242,7 +242,7 @@ mod tests {
             let descended = without.refit();
             for (((c, e), a), b) in fit.estimates.iter().zip(&stepped).zip(&descended) {
                 assert!(
-                    (a - b).abs() <= 0.05 * (e.hi - e.lo),
+                    (a - b).abs() <= 0.01 * (e.hi - e.lo),
                     "without straight {}: {} stepped {a}, descended {b}, interval {e:?}",
                     k + 1,
                     c.name()
