@@ -92,6 +92,20 @@ impl C3dData {
         let declared = usize::from(c3d.points.last_frame)
             .saturating_sub(usize::from(c3d.points.first_frame))
             + 1;
+        if c3d.points.cols() == 0 && c3d.analog.cols() == 0 {
+            // Not a short file: its parameters name nothing to read (ezc3d reads nothing
+            // either), whatever the header counts.
+            let processor = reader_processor(bytes);
+            let header = |at: usize| word(bytes, at, processor).unwrap_or(0);
+            return Err(error(
+                path,
+                format!(
+                    "no marker and no analog channel can be read from the C3D file's parameters (POINT:USED and ANALOG:USED 0 or unreadable; its header counts {} markers and {} analog words a frame): nothing to import",
+                    header(2),
+                    header(4)
+                ),
+            ));
+        }
         // An analog-only file (no markers) holds its frames in the analog data.
         let per_frame = usize::from(c3d.analog.samples_per_channel_per_frame.max(1));
         let held = if c3d.points.cols() == 0 {
