@@ -89,7 +89,7 @@ fn the_legend_lists_only_the_layers_the_recording_has() {
 }
 
 #[test]
-fn a_new_window_opens_between_the_panels_not_over_the_model_panel() {
+fn new_windows_and_dialogs_open_between_the_panels_not_over_the_model_panel() {
     for size in [[1280.0, 720.0], [1600.0, 1000.0]] {
         let mut h = harness(Session::open(&common::sample()).unwrap(), size);
         // Without a GPU the 3D view's place says so, over the whole space between the panels.
@@ -114,5 +114,20 @@ fn a_new_window_opens_between_the_panels_not_over_the_model_panel() {
             strokes.min.x > panel.max.x,
             "{size:?}: over the model panel"
         );
+        // The file picker and the help open there too.
+        h.key_press(egui::Key::F1);
+        h.run();
+        h.get_by_label("File").click();
+        h.run();
+        h.get_by_label("Open path...").click();
+        h.run();
+        for title in ["Open a recording", "Help: the screen and the keys"] {
+            let rect = h.get_by_label(title).rect();
+            assert!(
+                rect.min.x > panel.max.x && rect.max.x <= view.max.x + 0.5,
+                "{size:?}: {title} at {rect:?}, the view at {view:?}, the model panel's text ends at {}",
+                panel.max.x
+            );
+        }
     }
 }

@@ -81,19 +81,23 @@ pub(super) enum Pending {
 }
 
 impl Viewer {
-    pub(super) fn dialogs(&mut self, ctx: &egui::Context) {
+    /// The help, the file picker and the unsaved-changes question, opening in `area` (the
+    /// 3D view between the panels) so that they cover no panel.
+    pub(super) fn dialogs(&mut self, ctx: &egui::Context, area: egui::Rect) {
         if self.help {
+            let rect = opening_rect(area, [620.0, 600.0]);
             egui::Window::new("Help: the screen and the keys")
                 .collapsible(false)
-                .default_width(620.0)
+                .default_rect(rect)
+                .max_width(rect.width())
                 .open(&mut self.help)
                 .show(ctx, |ui| {
-                    egui::ScrollArea::vertical()
-                        .max_height(560.0)
+                    egui::ScrollArea::both()
+                        .max_height(rect.height() - 40.0)
                         .show(ui, help_contents);
                 });
         }
-        if let Some(path) = self.picker.ui(ctx) {
+        if let Some(path) = self.picker.ui(ctx, area) {
             match std::mem::replace(&mut self.picking, Picking::Session) {
                 Picking::Session => self.open(&path),
                 Picking::SecondStraight => self.load_second(&path),

@@ -111,8 +111,9 @@ impl FilePicker {
             .sort_by(|a, b| b.folder.cmp(&a.folder).then_with(|| a.name.cmp(&b.name)));
     }
 
-    /// Shows the window; returns the file to open when one is chosen.
-    pub fn ui(&mut self, ctx: &egui::Context) -> Option<PathBuf> {
+    /// Shows the window in the top left of `area` (the 3D view between the panels); returns
+    /// the file to open when one is chosen.
+    pub fn ui(&mut self, ctx: &egui::Context, area: egui::Rect) -> Option<PathBuf> {
         if !self.open {
             return None;
         }
@@ -124,6 +125,7 @@ impl FilePicker {
         };
         egui::Window::new(title)
             .collapsible(false)
+            .default_pos(super::dialogs::opening_rect(area, [460.0, 420.0]).min)
             .default_width(460.0)
             .open(&mut open)
             .show(ctx, |ui| chosen = self.contents(ui));

@@ -371,7 +371,7 @@ impl Viewer {
         for request in requests {
             self.handle(request);
         }
-        self.dialogs(&ctx);
+        self.dialogs(&ctx, view);
         if self.timeline.playing || self.jobs.busy() {
             ctx.request_repaint();
         }

@@ -113,7 +113,15 @@ impl PlotsPanel {
         let in_straight = straight.is_none_or(|s| t >= s.t0 && t <= s.t1);
         let mut specs = plot_specs(session, k, t, units);
         add_second(&mut specs, second, units);
-        let height = ((ui.available_height() - 8.0) / specs.len() as f32 - 8.0).max(80.0);
+        // Narrow plots (a GIF's, a narrowed panel) have no room for a legend inside: one key
+        // above them all names the curves instead, and covers none.
+        let compact = ui.available_width() - 70.0 < COMPACT_WIDTH;
+        if compact {
+            curve_key(ui, &specs);
+        }
+        // Narrow plots may be low too (a GIF's 360 px for four).
+        let least = if compact { 48.0 } else { 80.0 };
+        let height = ((ui.available_height() - 8.0) / specs.len() as f32 - 8.0).max(least);
         let group = egui::Id::unique("plots");
         let hover = self.hover.take();
         // Round time steps with room for their labels (egui_plot's own are powers of ten:
@@ -122,7 +130,7 @@ impl PlotsPanel {
         let mut seek = None;
         for spec in specs {
             // The read-out names every series in its colour: the legend steps aside for it.
-            let legend = hover.is_none().then(Legend::default);
+            let legend = (hover.is_none() && !compact).then(Legend::default);
             let mut plot = Plot::new(spec.id);
             if let Some(legend) = legend {
                 plot = plot.legend(legend);
@@ -143,7 +151,12 @@ impl PlotsPanel {
                 .link_axis(group, [true, false])
                 .link_cursor(group, [true, false])
                 .x_axis_label("time [s]")
-                .y_axis_label(format!("{} [{}]", spec.title, spec.unit))
+                // A low plot has room along its axis for the unit alone.
+                .y_axis_label(if height < 100.0 {
+                    format!("[{}]", spec.unit)
+                } else {
+                    format!("{} [{}]", spec.title, spec.unit)
+                })
                 .show_x(false)
                 .show_y(false)
                 .allow_scroll(false)
@@ -193,6 +206,37 @@ impl PlotsPanel {
         }
         seek.map(Request::Seek)
     }
+}
+
+/// Plot width [points] below which the plots share one key above them instead of each a
+/// legend inside.
+const COMPACT_WIDTH: f32 = 360.0;
+
+/// One line of the curves of all `specs`, each once: a stroke of its line (dashed for a
+/// ghost) and its name in its colour.
+fn curve_key(ui: &mut Ui, specs: &[PlotSpec]) {
+    let mut named: Vec<(&str, Color, bool)> = Vec::new();
+    for c in specs.iter().flat_map(|s| &s.curves) {
+        if !named.iter().any(|(name, _, _)| *name == c.name) {
+            named.push((&c.name, c.color, c.ghost));
+        }
+    }
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().item_spacing.x = 10.0;
+        for (name, color, ghost) in named {
+            let color = color32(color).to_opaque();
+            // A stroke of the curve's line, then its name (which reads as the curve's own).
+            let (mark, _) = ui.allocate_exact_size(egui::vec2(16.0, 12.0), egui::Sense::hover());
+            let ends = [mark.left_center(), mark.right_center()];
+            let stroke = egui::Stroke::new(1.8, color);
+            if ghost {
+                (ui.painter()).extend(egui::Shape::dashed_line(&ends, stroke, 3.0, 2.0));
+            } else {
+                ui.painter().line_segment(ends, stroke);
+            }
+            ui.label(egui::RichText::new(name).color(color).size(12.0));
+        }
+    });
 }
 
 /// The values of every curve of `spec` at `t`, in a box beside a line at the pointer's
