@@ -169,3 +169,20 @@ impl fmt::Display for CleaningReport {
         Ok(())
     }
 }
+
+/// A session's `date` as seconds since the Unix epoch: RFC 3339, or a civil date-time or
+/// date (`2026-01-05`) taken as UTC; `None` where it is empty or none of these.
+pub fn epoch_seconds(date: &str) -> Option<f64> {
+    let date = date.trim();
+    if date.is_empty() {
+        return None;
+    }
+    let utc = |d: jiff::civil::DateTime| d.to_zoned(jiff::tz::TimeZone::UTC).ok();
+    let ts = (date.parse::<jiff::Timestamp>().ok())
+        .or_else(|| utc(date.parse::<jiff::civil::DateTime>().ok()?).map(|z| z.timestamp()))
+        .or_else(|| {
+            let day = date.parse::<jiff::civil::Date>().ok()?;
+            utc(day.to_datetime(jiff::civil::Time::midnight())).map(|z| z.timestamp())
+        })?;
+    Some(ts.as_millisecond() as f64 / 1000.0)
+}

@@ -15,7 +15,7 @@ mod track;
 pub mod video;
 
 pub use meta::{
-    CENTRE_OF_MASS, CleaningReport, DEFAULT_LEG_LENGTH, Event, Removed, SessionMeta,
+    CENTRE_OF_MASS, CleaningReport, DEFAULT_LEG_LENGTH, Event, Removed, SessionMeta, epoch_seconds,
     is_centre_of_mass,
 };
 pub use stream::{Location, StreamId};

@@ -60,8 +60,10 @@ pub fn season_html(rows: &[SeasonRow], source: &Path) -> String {
     for (athlete, mut rows) in athletes {
         let key = |r: &&SeasonRow| {
             let text = |k: &str| r.get(k).map_or(String::new(), |c| c.text().to_owned());
+            let date = text("date");
             (
-                text("date"),
+                crate::recording::epoch_seconds(&date).map(|s| (s * 1000.0) as i64),
+                date,
                 text("file"),
                 r.get("straight").and_then(|c| c.number()).unwrap_or(0.0) as i64,
             )
@@ -120,17 +122,48 @@ fn table(page: &mut String, rows: &[&SeasonRow]) {
     page.push_str("</table>");
 }
 
-/// One column over the season's straights in date order (x: the straight's place in it),
-/// with the fitted constants' intervals as a band.
+/// Where the season's straights lie along a trend's x axis, and its words: the days since
+/// the first where every straight's date reads as one (RFC 3339, a date-time or a date),
+/// else the straight's place in date order.
+fn season_axis(rows: &[&SeasonRow]) -> (Vec<f64>, String) {
+    let seconds: Option<Vec<f64>> = (rows.iter())
+        .map(|r| crate::recording::epoch_seconds(r.get("date").map_or("", |c| c.text())))
+        .collect();
+    match seconds {
+        Some(s) if !s.is_empty() => {
+            let first = s.iter().copied().fold(f64::INFINITY, f64::min);
+            let day = |x: f64| (x - first) / 86_400.0;
+            let since = rows
+                .iter()
+                .zip(&s)
+                .find(|(_, x)| **x == first)
+                .map_or(String::new(), |(r, _)| {
+                    r.get("date").map_or("", |c| c.text()).to_owned()
+                });
+            (
+                s.into_iter().map(day).collect(),
+                format!("days since {}", since.trim()),
+            )
+        }
+        _ => (
+            (1..=rows.len()).map(|i| i as f64).collect(),
+            "straight, in date order".into(),
+        ),
+    }
+}
+
+/// One column over the season's straights along [`season_axis`], with the fitted
+/// constants' intervals as a band.
 fn trend(rows: &[&SeasonRow], column: &str, words: &str, unit: &str) -> Plot {
     let value = |r: &SeasonRow, k: &str| r.get(k).and_then(|c| c.number());
-    let points: Vec<(f64, Option<f64>)> = (rows.iter().enumerate())
-        .map(|(i, r)| ((i + 1) as f64, value(r, column)))
+    let (x, x_label) = season_axis(rows);
+    let points: Vec<(f64, Option<f64>)> = (rows.iter().zip(&x))
+        .map(|(r, x)| (*x, value(r, column)))
         .collect();
-    let band: Vec<(f64, f64, f64)> = (rows.iter().enumerate())
-        .filter_map(|(i, r)| {
+    let band: Vec<(f64, f64, f64)> = (rows.iter().zip(&x))
+        .filter_map(|(r, x)| {
             Some((
-                (i + 1) as f64,
+                *x,
                 value(r, &format!("{column}_lo"))?,
                 value(r, &format!("{column}_hi"))?,
             ))
@@ -138,7 +171,7 @@ fn trend(rows: &[&SeasonRow], column: &str, words: &str, unit: &str) -> Plot {
         .collect();
     Plot {
         title: format!("{words} over the season"),
-        x_label: "straight, in date order".into(),
+        x_label,
         y_label: format!("{words} [{unit}]"),
         series: vec![Series {
             name: if band.is_empty() {
@@ -151,5 +184,39 @@ fn trend(rows: &[&SeasonRow], column: &str, words: &str, unit: &str) -> Plot {
             dashed: false,
             band,
         }],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{SeasonRow, season_axis};
+    use crate::batch::Cell;
+
+    fn row(date: &str) -> SeasonRow {
+        SeasonRow::from([("date".to_owned(), Cell::Text(date.to_owned()))])
+    }
+
+    /// Straights lie at their dates (three weeks apart are 21 days apart, not one place);
+    /// one date that does not read puts them all back in their order.
+    #[test]
+    fn the_season_axis_is_the_days_since_the_first_date() {
+        let rows = [
+            row("2026-01-05"),
+            row("2026-01-05T14:30:00"),
+            row("2026-01-26"),
+        ];
+        let refs: Vec<&SeasonRow> = rows.iter().collect();
+        let (x, label) = season_axis(&refs);
+        assert_eq!(label, "days since 2026-01-05");
+        assert_eq!(x[0], 0.0);
+        assert!((x[1] - 14.5 / 24.0).abs() < 1e-9, "{x:?}");
+        assert_eq!(x[2], 21.0);
+        let mixed = [row("2026-01-05"), row("last Tuesday")];
+        let refs: Vec<&SeasonRow> = mixed.iter().collect();
+        let (x, label) = season_axis(&refs);
+        assert_eq!(
+            (x, label.as_str()),
+            (vec![1.0, 2.0], "straight, in date order")
+        );
     }
 }

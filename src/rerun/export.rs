@@ -95,29 +95,10 @@ fn viewer_on_path() -> bool {
     })
 }
 
-/// The session's start as seconds since the Unix epoch, from its `date` (RFC 3339, or a civil
-/// date-time or date taken as UTC).
+/// The session's start as seconds since the Unix epoch, from its `date`
+/// ([`crate::recording::epoch_seconds`]).
 pub fn session_start(recording: &Recording) -> Option<f64> {
-    let date = recording.meta.date.trim();
-    if date.is_empty() {
-        return None;
-    }
-    let ts = date
-        .parse::<jiff::Timestamp>()
-        .ok()
-        .or_else(|| {
-            date.parse::<jiff::civil::DateTime>()
-                .ok()
-                .and_then(|d| d.to_zoned(jiff::tz::TimeZone::UTC).ok())
-                .map(|z| z.timestamp())
-        })
-        .or_else(|| {
-            date.parse::<jiff::civil::Date>()
-                .ok()
-                .and_then(|d| d.to_zoned(jiff::tz::TimeZone::UTC).ok())
-                .map(|z| z.timestamp())
-        })?;
-    Some(ts.as_millisecond() as f64 / 1000.0)
+    crate::recording::epoch_seconds(&recording.meta.date)
 }
 
 fn rgb(c: [f32; 4]) -> re_sdk_types::components::Color {
