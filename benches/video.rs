@@ -7,7 +7,7 @@
 mod clip;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use skater::video::ClipDecoder;
+use skater::video::{ClipDecoder, DecodeWorker};
 use std::time::Instant;
 
 const HD: (usize, usize) = (1920, 1080);
@@ -105,5 +105,44 @@ fn seek_random(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, decode_1080p, seek_random);
+/// CPU work standing in for drawing one window frame (the app's window took 30 ms a frame
+/// on llvmpipe): spins, so that it holds a core as drawing does.
+fn draw_a_window_frame() {
+    let until = Instant::now() + std::time::Duration::from_millis(15);
+    while Instant::now() < until {
+        std::hint::spin_loop();
+    }
+}
+
+/// Playing a 1080p clip forward as the video pane does, a window frame drawn per clip frame:
+/// decoding on the window's thread (`play_1080p_on_the_window_thread`) against the decoding
+/// thread, which decodes the next frames while the window draws.
+fn play_1080p(c: &mut Criterion) {
+    let video = bench_clip();
+    let mut group = c.benchmark_group("video");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(video.frames.len() as u64));
+    group.bench_function("play_1080p_on_the_window_thread", |b| {
+        b.iter(|| {
+            let mut decoder = ClipDecoder::new(128 << 20).expect("a decoder");
+            for k in 0..video.frames.len() {
+                decoder.picture(&video, k).expect("decodes");
+                draw_a_window_frame();
+            }
+        })
+    });
+    group.bench_function("play_1080p_decoding_thread", |b| {
+        b.iter(|| {
+            let worker = DecodeWorker::new(&video, 128 << 20).expect("a decoder");
+            for k in 0..video.frames.len() {
+                let wait = std::time::Duration::from_secs(10);
+                worker.picture(k, wait).expect("in time").expect("decodes");
+                draw_a_window_frame();
+            }
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, decode_1080p, seek_random, play_1080p);
 criterion_main!(benches);

@@ -541,7 +541,7 @@ fn a_video_clip_round_trips_and_a_window_reads_only_its_frames() {
         .map(|k| VideoFrame {
             t: 2.0 + k as f64 / 30.0,
             keyframe: k.is_multiple_of(10),
-            data: access_unit(k),
+            data: access_unit(k).into(),
         })
         .collect();
     assert!(frames.iter().all(|f| is_idr(&f.data) == f.keyframe));

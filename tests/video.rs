@@ -6,7 +6,8 @@ mod common;
 
 use common::clip::{flashed_clip, frame_number, numbered_clip};
 use skater::video::sync::find_flash;
-use skater::video::{ClipDecoder, decode::mean_luma, frame_shown_at};
+use skater::video::{ClipDecoder, DecodeWorker, decode::mean_luma, frame_shown_at, worker::AHEAD};
+use std::time::Duration;
 
 #[test]
 fn random_seeks_show_exactly_the_frame_at_floor_of_time_since_offset_times_rate() {
@@ -33,6 +34,35 @@ fn random_seeks_show_exactly_the_frame_at_floor_of_time_since_offset_times_rate(
 }
 
 #[test]
+fn the_decoding_thread_gives_the_frame_asked_for_and_decodes_the_next_ones_ahead() {
+    let clip = numbered_clip(0.0, 25.0, 50, (320, 240), 25);
+    let worker = DecodeWorker::new(&clip, 64 << 20).unwrap();
+    let long = Duration::from_secs(20);
+    let first = worker.picture(10, long).expect("decoded in time").unwrap();
+    assert_eq!(frame_number(&first), 10);
+    // While nothing else is asked for, the frames after it are decoded: 0–10 to reach it
+    // from the keyframe, then AHEAD more.
+    let until = std::time::Instant::now() + long;
+    while worker.decoded() < 11 + AHEAD && std::time::Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert_eq!(worker.decoded(), 11 + AHEAD);
+    for k in 11..=10 + AHEAD {
+        // Already there: no wait.
+        let picture = worker
+            .picture(k, Duration::ZERO)
+            .expect("decoded ahead")
+            .unwrap();
+        assert_eq!(frame_number(&picture), k);
+    }
+    // A step back and a seek far off are decoded as asked; past the clip is an error.
+    for k in [9, 3, 47] {
+        assert_eq!(frame_number(&worker.picture(k, long).unwrap().unwrap()), k);
+    }
+    assert!(worker.picture(50, long).unwrap().is_err());
+}
+
+#[test]
 fn stepping_back_through_a_group_of_pictures_decodes_it_a_few_times_not_once_a_step() {
     let clip = numbered_clip(0.0, 25.0, 50, (320, 240), 25);
     let mut decoder = ClipDecoder::new(64 << 20).unwrap();
@@ -53,7 +83,7 @@ fn a_frame_past_the_clip_or_a_damaged_frame_is_an_error_not_a_panic() {
     let mut clip = numbered_clip(0.0, 30.0, 10, (160, 128), 30);
     let mut decoder = ClipDecoder::new(1 << 20).unwrap();
     assert!(decoder.picture(&clip, 10).is_err());
-    clip.frames[3].data = vec![0, 0, 0, 1, 0x41, 0xff, 0xff];
+    clip.frames[3].data = vec![0, 0, 0, 1, 0x41, 0xff, 0xff].into();
     for k in 0..10 {
         // Whatever OpenH264 makes of the damage, the call returns.
         let _ = decoder.picture(&clip, k);

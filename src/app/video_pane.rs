@@ -5,11 +5,16 @@
 use super::command::Request;
 use super::session::Session;
 use crate::recording::video::Video;
-use crate::video::{ClipDecoder, frame_period, frame_shown_at, shown_until, step_frame};
+use crate::video::{DecodeWorker, frame_period, frame_shown_at, shown_until, step_frame};
 
 /// The decoded pictures the pane keeps around the cursor (about 15 frames of 1080p: the app
 /// with a 1-minute 1080p clip played and scrubbed held 523 MB resident with 256 MB here).
 const CACHE_BYTES: usize = 128 << 20;
+
+/// How long the pane waits for the decoding thread's frame before it draws the one it has
+/// (and asks to be drawn again): long enough for a seek into a group of pictures, so that a
+/// frame step shows its own frame; played forward, the frame is decoded ahead and waits.
+const WAIT_FOR_FRAME: std::time::Duration = std::time::Duration::from_secs(1);
 
 /// What the pane shows and keeps.
 #[derive(Default)]
@@ -27,8 +32,8 @@ pub struct VideoPane {
 /// One clip's decoder and the frame on screen.
 #[derive(Default)]
 struct ClipView {
-    /// The decoder, for the clip it was made for.
-    decoder: Option<(ClipKey, ClipDecoder)>,
+    /// The decoding thread, for the clip it was made for.
+    decoder: Option<(ClipKey, DecodeWorker)>,
     /// The frame on screen, and how many times smaller than the clip it was uploaded.
     texture: Option<(ClipKey, usize, u32, egui::TextureHandle)>,
     /// What went wrong with the last frame, said in the pane.
@@ -244,7 +249,8 @@ impl VideoPane {
 }
 
 impl ClipView {
-    /// Decodes frame `f` where it is not the one on screen, and draws it to fit the pane.
+    /// Asks the clip's decoding thread for frame `f` where it is not the one on screen, and
+    /// draws it to fit the pane.
     fn show(&mut self, ui: &mut egui::Ui, video: &Video, f: usize, height: f32) {
         let key = ClipKey::of(video);
         let room = egui::vec2(ui.available_width(), height.max(16.0));
@@ -260,7 +266,7 @@ impl ClipView {
             Some((k, i, shrink, _)) if *k == key && *i == f && *shrink == factor);
         if !on_screen {
             if !matches!(&self.decoder, Some((k, _)) if *k == key) {
-                self.decoder = ClipDecoder::new(CACHE_BYTES)
+                self.decoder = DecodeWorker::new(video, CACHE_BYTES)
                     .map(|d| (key.clone(), d))
                     .map_err(|e| self.error = Some(e.to_string()))
                     .ok();
@@ -268,8 +274,10 @@ impl ClipView {
             let Some((_, decoder)) = &mut self.decoder else {
                 return;
             };
-            match decoder.picture(video, f) {
-                Ok(picture) => {
+            match decoder.picture(f, WAIT_FOR_FRAME) {
+                // Not decoded yet: the frame on screen stays until it is.
+                None => ui.ctx().request_repaint(),
+                Some(Ok(picture)) => {
                     let small = picture.shrunk(factor);
                     let size = [small.width as usize, small.height as usize];
                     let image = egui::ColorImage::from_rgba_unmultiplied(size, &small.rgba);
@@ -285,7 +293,7 @@ impl ClipView {
                     self.texture = Some((key.clone(), f, factor, texture));
                     self.error = None;
                 }
-                Err(e) => self.error = Some(format!("camera {}: {e}", video.camera)),
+                Some(Err(e)) => self.error = Some(format!("camera {}: {e}", video.camera)),
             }
         }
         if let Some((_, _, _, texture)) = &self.texture {

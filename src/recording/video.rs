@@ -26,7 +26,8 @@ pub struct Video {
 pub struct VideoFrame {
     pub t: f64,
     pub keyframe: bool,
-    pub data: Vec<u8>,
+    /// Shared: a clip handed to the decoding thread is not copied.
+    pub data: std::sync::Arc<[u8]>,
 }
 
 impl Video {

@@ -28,7 +28,7 @@ impl Logger<'_> {
                 .log_static(path.as_str(), &VideoStream::new(VideoCodec::H264))?;
             let t: Vec<f64> = video.frames.iter().map(|f| f.t).collect();
             let columns = VideoStream::update_fields()
-                .with_many_sample(video.frames.iter().map(|f| f.data.clone()))
+                .with_many_sample(video.frames.iter().map(|f| f.data.to_vec()))
                 .with_many_is_keyframe(video.frames.iter().map(|f| f.keyframe))
                 .columns_of_unit_batches()?;
             self.send(&path, &t, columns)?;

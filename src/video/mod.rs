@@ -6,11 +6,13 @@
 pub mod cache;
 pub mod decode;
 pub mod sync;
+pub mod worker;
 
 use crate::recording::video::Video;
 use std::sync::Arc;
 
 pub use decode::ClipDecoder;
+pub use worker::DecodeWorker;
 
 /// A decoded frame: `width`×`height` RGBA pixels, row by row from the top.
 #[derive(Clone, Debug, PartialEq)]
@@ -131,7 +133,7 @@ mod tests {
                 .map(|k| VideoFrame {
                     t: offset + k as f64 / fps,
                     keyframe: k % 10 == 0,
-                    data: Vec::new(),
+                    data: Default::default(),
                 })
                 .collect(),
             ..Video::default()

@@ -75,7 +75,7 @@ fn encode(
         frames.push(VideoFrame {
             t: offset + k as f64 / fps,
             keyframe: is_idr(&data),
-            data,
+            data: data.into(),
         });
     }
     Video {

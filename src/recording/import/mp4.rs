@@ -77,7 +77,7 @@ pub fn read_clip(path: &Path, camera: &str, offset: f64) -> Result<Video, Import
         frames.push(VideoFrame {
             t,
             keyframe: sample.is_sync,
-            data: unit,
+            data: unit.into(),
         });
     }
     if frames.is_empty() {

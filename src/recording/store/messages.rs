@@ -323,7 +323,7 @@ pub(super) fn video_frame(
     let frame = VideoFrame {
         t,
         keyframe: is_idr(&message.data),
-        data: message.data.to_vec(),
+        data: std::sync::Arc::from(&message.data[..]),
     };
     Ok((message.format, frame))
 }
