@@ -681,6 +681,24 @@ fn file_stroke_table_asks_where_and_writes_the_straights_strokes_as_csv() {
     let numbers: Vec<(&str, &str)> = rows.iter().map(|r| (&r[0], &r[1])).collect();
     assert_eq!(numbers[0], ("1", "1"));
     assert_eq!(numbers[shown - 1].1, shown.to_string());
+    // For a coach: the app's words and units, no machine names, the angle in degrees.
+    assert!(
+        header
+            .iter()
+            .all(|h| !h.contains('_') && !h.contains("rad")),
+        "{header:?}"
+    );
+    let angle = header
+        .iter()
+        .position(|h| h == "push-off angle [°]")
+        .unwrap();
+    let table = h.state().session().strokes(0).unwrap().as_ref().unwrap();
+    let first = table.strokes[0].measured.figures.theta_takeoff.unwrap();
+    let written: f64 = rows[0][angle].parse().unwrap();
+    assert!(
+        (written - first.to_degrees()).abs() < 1e-5,
+        "{written} against {first} rad"
+    );
 }
 
 #[test]

@@ -111,7 +111,8 @@ impl Viewer {
     fn export_stroke_table(&mut self, path: &Path) {
         let written = match self.session.strokes(self.straight) {
             Some(Ok(table)) => {
-                let text = table.csv();
+                // For a coach: the table's own words and units.
+                let text = table.csv_with(crate::strokes::Headings::Words);
                 crate::files::write_atomic(path, |w| w.write_all(text.as_bytes()))
                     .map_err(|e| e.to_string())
             }

@@ -196,6 +196,15 @@ pub struct StrokesFile {
     pub straights: Vec<StraightStrokes>,
 }
 
+/// Which headings a stroke table's CSV has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Headings {
+    /// The figures' names in SI units (`theta_takeoff [rad]`): for scripts.
+    Names,
+    /// The words and units a person reads (`push-off angle [°]`), the values in those units.
+    Words,
+}
+
 impl StraightStrokes {
     /// The measured strokes both of whose ends are stroke changes.
     pub fn complete_strokes(&self) -> impl Iterator<Item = &Stroke> {
@@ -207,11 +216,31 @@ impl StraightStrokes {
 
     /// The table as CSV: one row per stroke, measured then model columns, units in the
     /// header; straights and strokes numbered from 1, as every other output a person reads.
+    /// The columns are the figures' names in SI units (`theta_takeoff [rad]`), for scripts.
     pub fn csv(&self) -> String {
-        let columns = Figures::NAMES.iter().copied().chain(["start [s]"]);
-        let mut out = String::from("straight,stroke,side,complete");
+        self.csv_with(Headings::Names)
+    }
+
+    /// The table as CSV with `headings`: [`Headings::Names`] as [`StraightStrokes::csv`];
+    /// [`Headings::Words`] the app's words and units (`push-off angle [°]`, the values in
+    /// them), for a coach's spreadsheet.
+    pub fn csv_with(&self, headings: Headings) -> String {
+        let (columns, scales): (Vec<String>, Vec<f64>) = match headings {
+            Headings::Names => (Figures::NAMES.iter())
+                .map(|n| ((*n).to_owned(), 1.0))
+                .chain([("start [s]".to_owned(), 1.0)])
+                .unzip(),
+            Headings::Words => (Figures::READINGS.iter())
+                .map(|r| (r.heading(), r.scale))
+                .chain([("stroke start [s]".to_owned(), 1.0)])
+                .unzip(),
+        };
+        let mut out = String::from(match headings {
+            Headings::Names => "straight,stroke,side,complete",
+            Headings::Words => "straight,stroke,skate,complete stroke",
+        });
         for prefix in ["", "model "] {
-            for c in columns.clone() {
+            for c in &columns {
                 out.push(',');
                 out.push_str(prefix);
                 out.push_str(c);
@@ -219,10 +248,9 @@ impl StraightStrokes {
         }
         out.push('\n');
         let cells = |s: Option<&Stroke>| -> Vec<String> {
-            let num = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:.6}"));
             let values = s.map_or([None; 10], |s| s.figures.values());
-            (values.into_iter().chain([s.map(|s| s.start)]))
-                .map(num)
+            (values.into_iter().chain([s.map(|s| s.start)]).zip(&scales))
+                .map(|(v, scale)| v.map_or_else(String::new, |v| format!("{:.6}", v * scale)))
                 .collect()
         };
         for (k, row) in self.strokes.iter().enumerate() {
