@@ -85,4 +85,43 @@ fn a_recording_with_video_shows_its_frame_beside_each_take_off_picture() {
         // The 600 × 375 view with a 4:3 panel of 500 × 375 beside it.
         assert_eq!((image.width(), image.height()), (1100, 375));
     }
+    // A second camera, 16:9, chosen by --camera: its panel beside the view; a camera the
+    // recording lacks is refused with the ones it has.
+    let mut wide = common::clip::numbered_clip(0.0, 25.0, 300, (320, 180), 25);
+    wide.camera = "top".into();
+    rec.videos.push(wide);
+    skater::recording::store::save(&rec, &input).unwrap();
+    let chosen = skater(&[
+        "report".as_ref(),
+        input.as_os_str(),
+        "--straight".as_ref(),
+        "1".as_ref(),
+        "--camera".as_ref(),
+        "top".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert!(chosen.status.success(), "{}", stderr(&chosen));
+    let page = std::fs::read_to_string(&out).unwrap();
+    let first = page.split("data:image/png;base64,").nth(1).unwrap();
+    let png = base64::engine::general_purpose::STANDARD
+        .decode(&first[..first.find('"').unwrap()])
+        .unwrap();
+    let image = image::load_from_memory(&png).unwrap();
+    // 375 · 16/9 = 666.7, rounded down.
+    assert_eq!((image.width(), image.height()), (600 + 666, 375));
+    let wrong = skater(&[
+        "report".as_ref(),
+        input.as_os_str(),
+        "--camera".as_ref(),
+        "front".as_ref(),
+        "--out".as_ref(),
+        dir.path().join("w.html").as_os_str(),
+    ]);
+    assert_eq!(wrong.status.code(), Some(2));
+    assert!(
+        stderr(&wrong).contains("the cameras side, top"),
+        "{}",
+        stderr(&wrong)
+    );
 }

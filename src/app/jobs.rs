@@ -282,9 +282,12 @@ impl Viewer {
             .map(|f| (f, "the fit made in the app"));
         let k = self.straight.min(replay.straights.len() - 1);
         let source = (self.session.path.clone()).unwrap_or_else(|| PathBuf::from("session"));
+        // The camera the video pane shows.
+        let camera = (self.video_pane.shown_clip(&self.session)).map(|v| v.camera.clone());
         self.jobs.report = Some(Job::spawn("the report", move |_| {
-            let mut pictures = crate::render::video::ReportPictures::new(&replay, [600, 375])
-                .map_err(|e| e.to_string())?;
+            let mut pictures =
+                crate::render::video::ReportPictures::new(&replay, [600, 375], camera.as_deref())
+                    .map_err(|e| e.to_string())?;
             let mut picture = |t: f64| pictures.png_at(t);
             let page = crate::report::html(&replay, &source, Some(k), fit, &mut picture);
             crate::files::write_atomic(&path, |w| w.write_all(page.as_bytes()))

@@ -28,6 +28,9 @@ pub struct ReportArgs {
     /// Leave out the pictures of the 3D view at each take-off (no renderer needed).
     #[arg(long)]
     no_pictures: bool,
+    /// The camera whose frame is beside each picture (default: the recording's first).
+    #[arg(long, value_name = "NAME")]
+    camera: Option<String>,
     #[command(flatten)]
     body: super::body::BodyArgs,
 }
@@ -65,7 +68,21 @@ pub fn report(args: ReportArgs) -> Result<(), Failure> {
     let only = (args.straight)
         .map(|n| super::straight_index("--straight", n, replay.straights.len()))
         .transpose()?;
-    let mut pictures = pictures(&replay, args.no_pictures)?;
+    if let Some(camera) = &args.camera
+        && !replay.recording.videos.iter().any(|v| &v.camera == camera)
+    {
+        let cameras: Vec<&str> = (replay.recording.videos.iter())
+            .map(|v| v.camera.as_str())
+            .collect();
+        return Err(Failure::input(anyhow!(
+            "--camera {camera}: the recording has {}",
+            match cameras.is_empty() {
+                true => "no video".to_owned(),
+                false => format!("the cameras {}", cameras.join(", ")),
+            }
+        )));
+    }
+    let mut pictures = pictures(&replay, args.no_pictures, args.camera.as_deref())?;
     let page = skater::report::html(&replay, recording, only, None, &mut *pictures);
     write_page(&args, &page)?;
     say!(
@@ -115,18 +132,19 @@ fn season(args: &ReportArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// What draws the 3D view at a time (with the first camera's frame beside it, where the
-/// recording has video): the off-screen renderer, or nothing.
+/// What draws the 3D view at a time (with `camera`'s frame beside it, the first camera's
+/// where `None`, where the recording has video): the off-screen renderer, or nothing.
 fn pictures<'a>(
     replay: &'a Replay,
     none: bool,
+    camera: Option<&str>,
 ) -> Result<Box<skater::report::Picture<'a>>, Failure> {
     #[cfg(feature = "render")]
     if !none {
-        let mut pictures =
-            skater::render::video::ReportPictures::new(replay, PICTURE).map_err(Failure::other)?;
+        let mut pictures = skater::render::video::ReportPictures::new(replay, PICTURE, camera)
+            .map_err(Failure::other)?;
         return Ok(Box::new(move |t| pictures.png_at(t)));
     }
-    let _ = (replay, none);
+    let _ = (replay, none, camera);
     Ok(Box::new(|_| None))
 }

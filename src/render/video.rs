@@ -56,8 +56,9 @@ pub fn beside_view(
     Ok(side_by_side(picture.as_ref(), size, view))
 }
 
-/// A report's pictures: the 3D view at a time, with the frame of the recording's first camera
-/// beside it where the recording has video (what the CLI's and the app's reports draw).
+/// A report's pictures: the 3D view at a time, with the frame of one of the recording's
+/// cameras beside it where the recording has video (what the CLI's and the app's reports
+/// draw).
 pub struct ReportPictures<'a> {
     offscreen: crate::render::Offscreen,
     replay: &'a crate::replay::Replay,
@@ -69,12 +70,16 @@ pub struct ReportPictures<'a> {
 }
 
 impl<'a> ReportPictures<'a> {
-    /// Pictures of `replay` with a 3D view of `width`×`height` pixels.
+    /// Pictures of `replay` with a 3D view of `width`×`height` pixels, beside it the frame
+    /// of `camera` (the recording's first camera where `None` or not found).
     pub fn new(
         replay: &'a crate::replay::Replay,
         [width, height]: [u32; 2],
+        camera: Option<&str>,
     ) -> Result<Self, crate::render::RenderError> {
-        let clip = (replay.recording.videos.first())
+        let videos = &replay.recording.videos;
+        let clip = (camera.and_then(|c| videos.iter().find(|v| v.camera == c)))
+            .or(videos.first())
             .and_then(|v| Some((v, crate::video::ClipDecoder::new(64 << 20).ok()?)));
         Ok(Self {
             offscreen: crate::render::Offscreen::new(width, height)?,
