@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::clip::{flashed_clip, frame_number, numbered_clip};
+use common::clip::{flashed_clip, frame_number, numbered_clip, painted_clip};
 use skater::video::sync::find_flash;
 use skater::video::{ClipDecoder, DecodeWorker, decode::mean_luma, frame_shown_at, worker::AHEAD};
 use std::time::Duration;
@@ -102,4 +102,58 @@ fn the_flash_sync_finds_a_known_offset_within_one_frame() {
     let event = 4.0;
     let offset = event - (clip.frames[flash.frame].t - clip.offset);
     assert!((offset - (4.0 - 37.0 / 30.0)).abs() < 1.0 / 30.0);
+}
+
+#[test]
+fn the_stroke_rhythm_sync_finds_a_known_offset_within_one_frame() {
+    // A side camera's skater, reduced to its strokes: a bright bar whose place follows the
+    // difference of the bundled session's skate forces (it moves while the load passes from
+    // one skate to the other, and stands while one skate carries it), with film grain; 8 s
+    // of it from 2.4 s into the session's first straight (the force skates cover the
+    // straights), at 30 fps. The sync knows neither the clip's start nor the forces' shape.
+    let (rec, _) = skater::recording::store::load(&common::sample()).unwrap();
+    let (fps, start, n) = (30.0, 2.4, 240);
+    let force = |side, t: f64| rec.force[&side].interpolate(t, 0.1).map_or(0.0, |v| v[0]);
+    let bar: Vec<usize> = (0..n)
+        .map(|k| {
+            let t = start + k as f64 / fps;
+            let d = force(skater::model::Side::Left, t) - force(skater::model::Side::Right, t);
+            (160.0 + d * 0.03).clamp(8.0, 311.0) as usize
+        })
+        .collect();
+    let mut clip = painted_clip(0.0, fps, n, (320, 240), 30, |k, x, y| {
+        let noise = ((x * 7 + y * 13 + k * 31) % 11) as u8;
+        if x.abs_diff(bar[k]) < 6 && y > 40 {
+            220
+        } else {
+            60 + noise
+        }
+    });
+    let motion = skater::video::decode::motion_energy(&clip).unwrap();
+    let find = |motion: &[f64], clip: &skater::recording::video::Video, near| {
+        skater::video::sync::find_rhythm(clip, motion, &rec, near)
+    };
+    // Over the whole recording the best match is the true start, but this session's strokes
+    // are alike: a stroke early or late matches nearly as well, and the finding says so.
+    let anywhere = find(&motion, &clip, None).expect("forces");
+    assert!(
+        (anywhere.offset - start).abs() <= 1.0 / fps + 1e-9,
+        "{anywhere:?}"
+    );
+    assert!(!anywhere.is_clear(), "{anywhere:?}");
+    // Told roughly where (0.3 s off), the rhythm finds the frame, clearly.
+    let rhythm = find(&motion, &clip, Some(start + 0.3)).expect("forces");
+    assert!(rhythm.is_clear(), "{rhythm:?}");
+    assert!(
+        (rhythm.offset - start).abs() <= 1.0 / fps + 1e-9,
+        "found {} s, truth {start} s: {rhythm:?}",
+        rhythm.offset
+    );
+    // A clip that does not move: no clear match.
+    clip = painted_clip(0.0, fps, n, (320, 240), 30, |k, x, y| {
+        60 + ((x * 7 + y * 13 + k * 31) % 11) as u8
+    });
+    let still = skater::video::decode::motion_energy(&clip).unwrap();
+    let found = find(&still, &clip, Some(start));
+    assert!(found.as_ref().is_none_or(|r| !r.is_clear()), "{found:?}");
 }

@@ -8,9 +8,9 @@ use skater::recording::Recording;
 use skater::recording::import::mp4::read_clip;
 use skater::recording::store::save;
 use skater::recording::video::{Video, is_camera_name};
-use skater::video::decode::mean_luma;
+use skater::video::decode::{mean_luma, motion_energy};
 use skater::video::frame_period;
-use skater::video::sync::find_flash;
+use skater::video::sync::{find_flash, find_rhythm};
 use std::path::PathBuf;
 
 /// Add, list, re-sync or remove the video clips of a recording (MP4/MOV with H.264; stored
@@ -31,13 +31,20 @@ pub struct VideoArgs {
     #[arg(long, allow_negative_numbers = true)]
     offset: Option<String>,
     /// Set the offset automatically: `flash` puts the clip's first bright frame (a flash,
-    /// a light switched on) at --flash-at. With --add, or with --camera for a stored clip.
+    /// a light switched on) at --flash-at; `strokes` matches the clip's motion (its
+    /// frame-to-frame change) to how fast the skate forces change (needs both force
+    /// skates). With --add, or with --camera for a stored clip.
     #[arg(long, value_enum, conflicts_with = "offset")]
     sync: Option<SyncArg>,
     /// With --sync flash: the session time of the flash [s] (default: the recording's first
     /// sample, where a lab's trigger fires its light).
     #[arg(long, requires = "sync", allow_negative_numbers = true)]
     flash_at: Option<f64>,
+    /// With --sync strokes: the clip's start is about here [s] (within 0.45 s, less than half
+    /// a stroke): the rhythm finds the frame. Without it the whole recording is searched,
+    /// where strokes alike match a stroke early or late nearly as well.
+    #[arg(long, requires = "sync", allow_negative_numbers = true)]
+    near: Option<f64>,
     /// List the clips: camera, frames, rate, size, offset and how it was set.
     #[arg(long)]
     list: bool,
@@ -61,6 +68,7 @@ impl super::paths::Files for VideoArgs {
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum SyncArg {
     Flash,
+    Strokes,
 }
 
 /// How a clip's offset is set.
@@ -68,6 +76,9 @@ enum Sync {
     Offset(f64),
     /// At the flash, which happened at this session time (`None`: the recording's start).
     Flash(Option<f64>),
+    /// Where the clip's motion matches the skate forces' change (near this start, where
+    /// given).
+    Strokes(Option<f64>),
 }
 
 /// What the command changes.
@@ -99,7 +110,13 @@ fn change(args: &VideoArgs) -> Result<Option<Change>, Failure> {
     if let Some(t) = args.flash_at.filter(|t| !t.is_finite()) {
         return Err(Failure::input(anyhow!("--flash-at: `{t}` is not a time")));
     }
-    let flash = args.sync.map(|SyncArg::Flash| Sync::Flash(args.flash_at));
+    if let Some(t) = args.near.filter(|t| !t.is_finite()) {
+        return Err(Failure::input(anyhow!("--near: `{t}` is not a time")));
+    }
+    let flash = args.sync.map(|sync| match sync {
+        SyncArg::Flash => Sync::Flash(args.flash_at),
+        SyncArg::Strokes => Sync::Strokes(args.near),
+    });
     Ok(match (&args.add, &args.remove, &args.offset) {
         (Some(clip), _, offset) => {
             let camera = camera_name(args.camera.as_deref().unwrap_or_default())?;
@@ -164,6 +181,29 @@ fn apply_sync(rec: &Recording, video: &mut Video, sync: &Sync) -> Result<(), Fai
             let since_start = video.frames[flash.frame].t - video.offset;
             video.set_offset(at - since_start);
             video.sync = format!("flash at {at} s: {}", flash.words(period));
+        }
+        Sync::Strokes(near) => {
+            let motion = motion_energy(video)
+                .map_err(|e| Failure::input(anyhow!("camera {}: {e}", video.camera)))?;
+            let period = frame_period(video);
+            let rhythm = match find_rhythm(video, &motion, rec, *near) {
+                Some(rhythm) if rhythm.is_clear() => rhythm,
+                Some(rhythm) => {
+                    return Err(Failure::input(anyhow!(
+                        "camera {}: the stroke rhythm does not match clearly ({}); give --near S (about where the clip starts) or --offset instead",
+                        video.camera,
+                        rhythm.words(period)
+                    )));
+                }
+                None => {
+                    return Err(Failure::input(anyhow!(
+                        "camera {}: --sync strokes needs the forces of both skates over at least half the clip; give --offset instead",
+                        video.camera
+                    )));
+                }
+            };
+            video.set_offset(rhythm.offset);
+            video.sync = rhythm.words(period);
         }
     }
     let inside = (video.frames.iter()).any(|f| (first..=last).contains(&f.t));

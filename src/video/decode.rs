@@ -145,8 +145,25 @@ pub fn frame_size(annex_b: &[u8]) -> Result<(u32, u32), VideoError> {
 
 /// The mean brightness (luma, 0–255) of every frame of `video`, decoded in order.
 pub fn mean_luma(video: &Video) -> Result<Vec<f64>, VideoError> {
+    Ok(luma_curves(video)?.0)
+}
+
+/// How much each frame of `video` differs from the one before: the mean absolute change of
+/// luma (0–255) over every 4th pixel of every 4th row, 0 for the first frame. A skater's
+/// motion energy, for the stroke-rhythm sync.
+pub fn motion_energy(video: &Video) -> Result<Vec<f64>, VideoError> {
+    Ok(luma_curves(video)?.1)
+}
+
+/// Every 4th pixel of every 4th row: a frame's motion read at a sixteenth of its pixels.
+const MOTION_STEP: usize = 4;
+
+/// The mean luma and the motion energy of every frame of `video`, decoded in order.
+fn luma_curves(video: &Video) -> Result<(Vec<f64>, Vec<f64>), VideoError> {
     let mut decoder = new_decoder()?;
-    let mut means = Vec::with_capacity(video.frames.len());
+    let n = video.frames.len();
+    let (mut means, mut motion) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let mut before: Vec<u8> = Vec::new();
     for (k, frame) in video.frames.iter().enumerate() {
         if k == 0 && !frame.keyframe {
             return Err(VideoError::NoKeyframe(0));
@@ -160,6 +177,21 @@ pub fn mean_luma(video: &Video) -> Result<Vec<f64>, VideoError> {
             .map(|line| line.iter().map(|&v| u64::from(v)).sum::<u64>())
             .sum();
         means.push(sum as f64 / (width * height).max(1) as f64);
+        let sampled: Vec<u8> = (0..height)
+            .step_by(MOTION_STEP)
+            .filter_map(|row| y.get(row * stride..row * stride + width))
+            .flat_map(|line| line.iter().step_by(MOTION_STEP).copied())
+            .collect();
+        let change = if before.len() == sampled.len() && !sampled.is_empty() {
+            let total: u64 = (before.iter().zip(&sampled))
+                .map(|(a, b)| u64::from(a.abs_diff(*b)))
+                .sum();
+            total as f64 / sampled.len() as f64
+        } else {
+            0.0
+        };
+        motion.push(change);
+        before = sampled;
     }
-    Ok(means)
+    Ok((means, motion))
 }

@@ -45,6 +45,26 @@ fn encode(
     gop: u32,
     light: impl Fn(usize) -> usize,
 ) -> Video {
+    let b = block(size.0);
+    painted_clip(offset, fps, n, size, gop, |k, x, y| {
+        if y < b && x < BITS * b {
+            if (k >> (x / b)) & 1 == 1 { 235 } else { 16 }
+        } else {
+            ((x + 3 * k + y / 2) % 100 + 28 + light(k) + grain(x, y, k)) as u8
+        }
+    })
+}
+
+/// A clip of `n` frames at `fps` from `offset` [s], `width`×`height`, a keyframe every `gop`
+/// frames, the luma of pixel (x, y) of frame k `paint(k, x, y)` (grey chroma).
+pub fn painted_clip(
+    offset: f64,
+    fps: f64,
+    n: usize,
+    size: (usize, usize),
+    gop: u32,
+    paint: impl Fn(usize, usize, usize) -> u8,
+) -> Video {
     let (width, height) = size;
     let config = EncoderConfig::new()
         .max_frame_rate(FrameRate::from_hz(fps as f32))
@@ -57,17 +77,12 @@ fn encode(
         .bitrate(BitRate::from_bps((width * height * 4) as u32));
     let mut encoder =
         Encoder::with_api_config(OpenH264API::from_source(), config).expect("an encoder");
-    let b = block(width);
     let mut frames = Vec::with_capacity(n);
     for k in 0..n {
         let mut yuv = vec![128u8; width * height * 3 / 2];
         for y in 0..height {
             for x in 0..width {
-                yuv[y * width + x] = if y < b && x < BITS * b {
-                    if (k >> (x / b)) & 1 == 1 { 235 } else { 16 }
-                } else {
-                    ((x + 3 * k + y / 2) % 100 + 28 + light(k) + grain(x, y, k)) as u8
-                };
+                yuv[y * width + x] = paint(k, x, y);
             }
         }
         let source = YUVBuffer::from_vec(yuv, width, height);
