@@ -279,13 +279,21 @@ fn on_the_real_straight_the_estimate_takes_out_the_thighs_swing() {
         "P4: swing taken out (RMS x/y/z) {:.4?} m; a lean 1° off moves it {:.4?} m",
         found.straights[0].swing_rms, found.lean_sensitivity
     );
-    eprintln!(
-        "  body's ΔE per stroke, marker: {:.0?}",
-        energy_swing(&rec, &marker)
+    let (of_marker, of_estimate) = (
+        energy_swing(&rec, &marker),
+        energy_swing(&rec, &found.track.positions),
     );
-    eprintln!(
-        "  body's ΔE per stroke, estimate: {:.0?}",
-        energy_swing(&rec, &found.track.positions)
+    eprintln!("  body's ΔE per stroke, marker: {of_marker:.0?}");
+    eprintln!("  body's ΔE per stroke, estimate: {of_estimate:.0?}");
+    // On a steady straight the centre of mass gains and loses far less kinetic energy per
+    // stroke than a thigh point swinging with its leg: the estimate swings less than the
+    // marker it was made from (the size of the rest is in the note, not a threshold here).
+    let mean_swing = |e: &[(skater::model::Side, f64)]| {
+        e.iter().map(|(_, d)| d.abs()).sum::<f64>() / e.len().max(1) as f64
+    };
+    assert!(
+        !of_estimate.is_empty() && mean_swing(&of_estimate) < mean_swing(&of_marker),
+        "{of_estimate:?} against {of_marker:?}"
     );
     let author = skater::model::Params {
         k1: 0.15,
