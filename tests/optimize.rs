@@ -12,6 +12,7 @@ fn options() -> OptimizeOptions {
         strokes: 6,
         starts: 4,
         no_switch_gain: false,
+        ..OptimizeOptions::default()
     }
 }
 
@@ -219,4 +220,27 @@ fn from_a_measured_straight_the_summary_says_the_gain_at_its_power_and_each_figu
     );
     let changes = from["changes"].as_array().unwrap();
     assert!(changes.len() >= 2 && changes[0]["knob"].is_string());
+    // Each figure held and the rest optimised again: no faster than the free optimum, and at
+    // least as fast as the figure put in alone wherever that keeps the power limit.
+    let speed = s["mean_speed"].as_f64().unwrap();
+    let held = from["held"].as_array().unwrap();
+    assert_eq!(held.len(), changes.len(), "{held:?}");
+    for h in held {
+        let held_speed = h["mean_speed"].as_f64().unwrap();
+        assert!(
+            held_speed <= speed + 0.02,
+            "{h} faster than the optimum {speed}"
+        );
+        assert!(
+            h["mean_power"].as_f64().unwrap() <= measured_power * 1.01 + 1.0,
+            "{h}"
+        );
+        let alone = changes.iter().find(|c| c["knob"] == h["knob"]).unwrap();
+        if alone["mean_power"].as_f64().unwrap() <= measured_power * 1.01 {
+            assert!(
+                held_speed >= alone["mean_speed"].as_f64().unwrap() - 0.02,
+                "held {h} against alone {alone}"
+            );
+        }
+    }
 }

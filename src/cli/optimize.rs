@@ -6,7 +6,8 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use skater::files::write_atomic;
 use skater::optimize::feedback::{
-    Change, Measured, Sensitivity, athlete_at, one_at_a_time, sensitivity, v_star,
+    Change, Measured, Sensitivity, athlete_at, held_one_at_a_time, one_at_a_time, sensitivity,
+    v_star,
 };
 use skater::optimize::{Athlete, Objective, OptimizeOptions, Optimum, optimize};
 use std::path::PathBuf;
@@ -104,6 +105,9 @@ struct From {
     gain: f64,
     /// Each measured figure in place of the optimum's, largest loss first.
     changes: Vec<Change>,
+    /// Each measured figure held while the rest of the technique is optimised again: what
+    /// it costs when the athlete adapts the rest to it. Largest loss first.
+    held: Vec<Change>,
 }
 
 /// The athlete with the constants, mass and mean power of straight `number` of `path`.
@@ -160,6 +164,7 @@ pub fn optimize_command(args: OptimizeArgs) -> Result<(), Failure> {
         strokes: args.strokes,
         starts: args.starts,
         no_switch_gain: args.no_switch_gain,
+        ..OptimizeOptions::default()
     };
     let found = optimize(&athlete, objective, &options, &|| progress.inc(1));
     progress.finish_and_clear();
@@ -187,6 +192,7 @@ pub fn optimize_command(args: OptimizeArgs) -> Result<(), Failure> {
         measured,
         gain: e.mean_speed - measured.mean_speed,
         changes: one_at_a_time(&optimum.knobs, &measured, &athlete, args.strokes),
+        held: held_one_at_a_time(&measured, &athlete, objective, &options),
     });
     let summary = Summary {
         format: "skater-optimum/1",
@@ -264,6 +270,16 @@ pub fn optimize_command(args: OptimizeArgs) -> Result<(), Failure> {
                 c.knob,
                 c.measured,
                 c.optimal,
+                c.mean_speed,
+                c.mean_speed - e.mean_speed,
+                c.mean_power
+            );
+        }
+        for c in &f.held {
+            say!(
+                "    the measured {} {:.3} held, the rest optimised again: {:.2} m/s ({:+.2}) on {:.0} W",
+                c.knob,
+                c.measured,
                 c.mean_speed,
                 c.mean_speed - e.mean_speed,
                 c.mean_power

@@ -1,8 +1,9 @@
 //! Feedback for a coach from a measured straight: what the same athlete at the same mean
 //! leg power gains with the optimal technique, and what each of the measured technique's
-//! figures costs when put back into the optimum one at a time.
+//! figures costs when put back into the optimum one at a time, the others as they were or
+//! optimised again around it.
 
-use super::{Athlete, Evaluation, Knobs};
+use super::{Athlete, Evaluation, Hold, Knobs, Objective, OptimizeOptions, optimize};
 use crate::replay::{Replay, ReplayError};
 use serde::Serialize;
 
@@ -137,6 +138,57 @@ pub fn one_at_a_time(
                 optimal,
                 mean_speed: e.mean_speed,
                 mean_power: e.mean_power,
+            })
+        })
+        .collect();
+    changes.sort_by(|a, b| a.mean_speed.total_cmp(&b.mean_speed));
+    changes
+}
+
+/// Each measured figure (stroke time, push-off angle, height) held while the rest of the
+/// technique is optimised again (`objective` within `athlete`'s limits): what the figure
+/// costs when the athlete adapts everything else to it, which the figure put into the
+/// optimum alone ([`one_at_a_time`]) overstates. Largest loss first; a figure with which no
+/// technique keeps the limits is left out.
+pub fn held_one_at_a_time(
+    measured: &Measured,
+    athlete: &Athlete,
+    objective: Objective,
+    options: &OptimizeOptions,
+) -> Vec<Change> {
+    // Each figure: its name, measured value, the hold and where the optimum has it.
+    type Figure = (&'static str, f64, Hold, fn(&Knobs) -> f64);
+    let mut figures: Vec<Figure> = vec![(
+        "stroke time [s]",
+        measured.stroke_time,
+        Hold {
+            stroke_time: Some(measured.stroke_time),
+            ..Hold::default()
+        },
+        |k| k.stroke_time,
+    )];
+    if let Some(theta) = measured.push_off_angle {
+        let hold = Hold {
+            theta: Some(theta),
+            ..Hold::default()
+        };
+        figures.push(("push-off angle [rad]", theta, hold, |k| k.theta));
+    }
+    let height = Hold {
+        height: Some(measured.height.min(athlete.leg_max)),
+        ..Hold::default()
+    };
+    figures.push(("height of B [m]", measured.height, height, |k| k.height));
+    let mut changes: Vec<Change> = (figures.into_iter())
+        .filter_map(|(knob, value, hold, optimal)| {
+            let held = OptimizeOptions { hold, ..*options };
+            let optimum = optimize(athlete, objective, &held, &|| {})?;
+            Some(Change {
+                knob,
+                measured: value,
+                optimal: optimal(&optimum.knobs),
+                mean_speed: optimum.evaluation.mean_speed,
+                mean_power: optimum.evaluation.mean_power,
             })
         })
         .collect();

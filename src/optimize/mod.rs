@@ -16,4 +16,6 @@ pub mod feedback;
 mod problem;
 
 pub use athlete::{ATHLETE_FORMAT, Athlete};
-pub use problem::{Evaluation, Knobs, Objective, OptimizeOptions, Optimum, StartReport, optimize};
+pub use problem::{
+    Evaluation, Hold, Knobs, Objective, OptimizeOptions, Optimum, StartReport, optimize,
+};

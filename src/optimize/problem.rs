@@ -251,6 +251,30 @@ pub struct OptimizeOptions {
     /// Keep out techniques whose speed leans on energy the stroke changes create (the
     /// model's projection at a change can add energy): the switches' net energy ≤ 0.
     pub no_switch_gain: bool,
+    /// Figures held at a value (a measured one) while the others are optimised.
+    pub hold: Hold,
+}
+
+/// Figures of the technique held fixed: the stroke time [s], the push-off angle θ [rad] and
+/// the height of B [m], each within its range.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Hold {
+    pub stroke_time: Option<f64>,
+    pub theta: Option<f64>,
+    pub height: Option<f64>,
+}
+
+impl Hold {
+    /// `bounds` with the held figures' ranges shrunk to their values (clamped into them).
+    fn apply(&self, mut bounds: [(f64, f64); 7]) -> [(f64, f64); 7] {
+        for (i, value) in [(1, self.stroke_time), (2, self.theta), (5, self.height)] {
+            if let Some(v) = value.filter(|v| v.is_finite()) {
+                let v = v.clamp(bounds[i].0, bounds[i].1);
+                bounds[i] = (v, v);
+            }
+        }
+        bounds
+    }
 }
 
 impl Default for OptimizeOptions {
@@ -259,6 +283,7 @@ impl Default for OptimizeOptions {
             strokes: 6,
             starts: 8,
             no_switch_gain: false,
+            hold: Hold::default(),
         }
     }
 }
@@ -272,7 +297,7 @@ pub fn optimize(
     progress: &(dyn Fn() + Sync),
 ) -> Option<Optimum> {
     let (strokes, starts) = (options.strokes, options.starts);
-    let bounds = bounds(athlete);
+    let bounds = options.hold.apply(bounds(athlete));
     let scale = |u: &[f64]| -> [f64; 7] {
         std::array::from_fn(|i| bounds[i].0 + u[i].clamp(0.0, 1.0) * (bounds[i].1 - bounds[i].0))
     };
