@@ -1,6 +1,7 @@
 //! Parameters that the C3D format gives defaults for, added to a file that lacks them
 //! before c3dio reads it (c3dio 0.8 refuses such files: "ParameterNotFound"). ezc3d reads
-//! them with the same defaults: POINT:UNITS `mm`; ANALOG:UNITS blank, ANALOG:RATE the
+//! them with the same defaults: POINT:UNITS `mm`, POINT:FRAMES the header's frame count;
+//! ANALOG:UNITS blank, ANALOG:RATE the
 //! point rate times the analog samples per frame, ANALOG:GEN_SCALE 1, ANALOG:SCALE 1 and
 //! ANALOG:OFFSET 0 per channel. The records go at the end of the parameter section (C3D
 //! User Guide, "The parameter section"), which grows by whole blocks where it is full.
@@ -220,6 +221,19 @@ pub(super) fn with_defaults(bytes: &[u8]) -> Option<(Vec<u8>, Vec<String>)> {
         && !has(point, "UNITS")
     {
         added.push((point, "UNITS", Value::text(&["mm"], 2)));
+    }
+    // Without POINT:FRAMES c3dio reads no frame at all; the header's frame range is the
+    // default (as ezc3d takes it).
+    let (first, last) = (word(bytes, 6, processor)?, word(bytes, 8, processor)?);
+    let frames = usize::from(last).checked_sub(usize::from(first))? + 1;
+    if let Some(point) = group("POINT")
+        && !has(point, "FRAMES")
+    {
+        let value = match i16::try_from(frames) {
+            Ok(n) => Value::integers(&[n], processor),
+            Err(_) => Value::floats(&[frames as f32], processor),
+        };
+        added.push((point, "FRAMES", value));
     }
     let analog_per_frame = usize::from(word(bytes, 4, processor)?);
     if let Some(analog) = group("ANALOG")
