@@ -3,7 +3,7 @@
 //! input, and the effective number of independent samples behind them.
 
 use super::constants::{Bounded, Constant, StartOffset, Trial};
-use super::linearised::box_quadratic;
+use super::linearised::{Linearised, box_quadratic};
 use super::objective::{self, objective};
 use super::{FAILED, Fit, Fitter, Segment, Weighting};
 use crate::compare::Variable;
@@ -157,7 +157,7 @@ impl Fitter<'_> {
     /// the other constants re-fitted within their bounds ([`quadratic_profile`]), stays below
     /// `J_min + dj`: without bounds `x̂ ± sqrt(2 dj (H⁻¹)_kk)`; with them, a direction in
     /// which J is flat (k1 against μ at one speed) ends where another constant meets its
-    /// bound, as the profiles of J end there. `h` is [`Fitter::curvature`] at the optimum;
+    /// bound, as the profiles of J end there. `h` is the `H` of [`Linearised::quadratic`] at the optimum;
     /// without one every interval is the constant's whole range.
     pub(super) fn curvature_intervals(&self, h: Option<&DMatrix<f64>>, dj: f64) -> Vec<(f64, f64)> {
         let constants = self.constants;
@@ -199,27 +199,22 @@ impl Fitter<'_> {
             .collect()
     }
 
-    /// The curvature of the profile of J in the constants at the optimum: the `H` of
-    /// [`Linearised::quadratic`](super::linearised::Linearised::quadratic); `None` where the Jacobian cannot be had or is not finite.
-    pub(super) fn curvature(&self) -> Option<DMatrix<f64>> {
-        self.linearised()?.quadratic(None).map(|(_, h)| h)
-    }
-
     /// Half-widths of 95 % jackknife intervals: the constants re-fitted without each segment
     /// in turn, `t₀.₉₇₅,ₙ₋₁ sqrt((n-1)/n Σ (θ_i - θ̄)²)`. The intervals from J assume that
     /// only measurement noise separates model and data; where the model input itself is off
     /// (built from sparse, noisy skate samples), that error differs from straight to straight
     /// and shows up here. Each re-fit is the minimum within the bounds of the Gauss–Newton
-    /// model of the other segments' J at the optimum ([`Linearised::quadratic`](super::linearised::Linearised::quadratic)): the
-    /// linearised jackknife, from the one Jacobian the curvature has too, where a descent per
+    /// model of the other segments' J at the optimum ([`Linearised::quadratic`]): the
+    /// linearised jackknife, from the one Jacobian the curvature has too (`linearised`, the
+    /// model at the optimum where the fit has it; else made here), where a descent per
     /// segment took hundreds of model runs (a full descent where the Jacobian cannot be had).
     /// Zero with fewer than `LEAVE_ONE_OUT` segments.
-    pub(super) fn leave_one_out(&self) -> Vec<f64> {
+    pub(super) fn leave_one_out(&self, linearised: Option<Linearised>) -> Vec<f64> {
         let n = self.segments.len();
         if n < LEAVE_ONE_OUT || self.constants.is_empty() {
             return vec![0.0; self.constants.len()];
         }
-        let linearised = self.linearised();
+        let linearised = linearised.or_else(|| self.linearised());
         let estimates: Vec<Vec<f64>> = (0..n)
             .into_par_iter()
             .map(|k| {

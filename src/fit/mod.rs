@@ -211,16 +211,19 @@ impl<'a> Fitter<'a> {
             Intervals::Curvature => Vec::new(),
         };
         let (mut moved, mut moves) = (None, 0);
-        let (runs, comparison, ranges, effective_samples) = loop {
+        // The Gauss–Newton model at the last optimum: its curvature and, after the loop, the
+        // leave-one-out steps come from its one Jacobian.
+        let (runs, comparison, ranges, effective_samples, linearised) = loop {
             let (j_min, result) = self.objective(&self.trial, &self.starts);
             let (runs, comparison) = result.ok_or(FitError::Start)?;
             let effective_samples = intervals::effective_samples(self.segments, &runs);
             let threshold = j_min * (1.0 + 3.84 / effective_samples.max(1.0));
             // One curvature at the optimum serves its intervals and their valley check.
-            let curvature = match self.options.intervals {
+            let linearised = match self.options.intervals {
                 Intervals::Profile => None,
-                Intervals::Curvature => self.curvature(),
+                Intervals::Curvature => self.linearised(),
             };
+            let curvature = (linearised.as_ref()).and_then(|l| l.quadratic(None).map(|(_, h)| h));
             let ranges: Vec<(f64, f64)> = match self.options.intervals {
                 Intervals::Profile => (profiles.iter().zip(self.constants))
                     .map(|((c, points), (_, bounds))| {
@@ -242,10 +245,10 @@ impl<'a> Fitter<'a> {
                     let first = moved.map_or(before, |(first, _)| first);
                     moved = Some((first, after));
                 }
-                None => break (runs, comparison, ranges, effective_samples),
+                None => break (runs, comparison, ranges, effective_samples, linearised),
             }
         };
-        let spreads = self.leave_one_out();
+        let spreads = self.leave_one_out(linearised);
         let estimates = (self.constants.iter().zip(ranges).zip(spreads))
             .map(|(((c, bounds), (lo, hi)), spread)| {
                 let estimate = Estimate {
