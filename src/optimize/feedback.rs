@@ -95,6 +95,63 @@ pub struct Change {
     pub mean_power: f64,
 }
 
+/// One of the measured technique's figures, as both kinds of feedback use it.
+struct Figure {
+    knob: &'static str,
+    /// As measured.
+    measured: f64,
+    /// As put into a technique (the height no higher than the leg reaches).
+    value: f64,
+    /// Where the knobs have it.
+    of: fn(&mut Knobs) -> &mut f64,
+    /// Held at a value.
+    hold: fn(f64) -> Hold,
+}
+
+/// The measured figures: stroke time, push-off angle (where the straight has complete
+/// strokes), height of B.
+fn figures(measured: &Measured, athlete: &Athlete) -> Vec<Figure> {
+    let mut figures = vec![Figure {
+        knob: "stroke time [s]",
+        measured: measured.stroke_time,
+        value: measured.stroke_time,
+        of: |k| &mut k.stroke_time,
+        hold: |v| Hold {
+            stroke_time: Some(v),
+            ..Hold::default()
+        },
+    }];
+    if let Some(theta) = measured.push_off_angle {
+        figures.push(Figure {
+            knob: "push-off angle [rad]",
+            measured: theta,
+            value: theta,
+            of: |k| &mut k.theta,
+            hold: |v| Hold {
+                theta: Some(v),
+                ..Hold::default()
+            },
+        });
+    }
+    figures.push(Figure {
+        knob: "height of B [m]",
+        measured: measured.height,
+        value: measured.height.min(athlete.leg_max),
+        of: |k| &mut k.height,
+        hold: |v| Hold {
+            height: Some(v),
+            ..Hold::default()
+        },
+    });
+    figures
+}
+
+/// `changes` with the largest loss of speed first.
+fn slowest_first(mut changes: Vec<Change>) -> Vec<Change> {
+    changes.sort_by(|a, b| a.mean_speed.total_cmp(&b.mean_speed));
+    changes
+}
+
 /// Each measured figure (stroke time, push-off angle, height) in place of the optimum's,
 /// the others kept: the speed and power it gives, largest loss first.
 pub fn one_at_a_time(
@@ -103,46 +160,22 @@ pub fn one_at_a_time(
     athlete: &Athlete,
     strokes: usize,
 ) -> Vec<Change> {
-    let mut candidates: Vec<(&'static str, f64, f64, Knobs)> = vec![(
-        "stroke time [s]",
-        measured.stroke_time,
-        optimum.stroke_time,
-        Knobs {
-            stroke_time: measured.stroke_time,
-            ..*optimum
-        },
-    )];
-    if let Some(theta) = measured.push_off_angle {
-        candidates.push((
-            "push-off angle [rad]",
-            theta,
-            optimum.theta,
-            Knobs { theta, ..*optimum },
-        ));
-    }
-    candidates.push((
-        "height of B [m]",
-        measured.height,
-        optimum.height,
-        Knobs {
-            height: measured.height.min(athlete.leg_max),
-            ..*optimum
-        },
-    ));
-    let mut changes: Vec<Change> = (candidates.into_iter())
-        .filter_map(|(knob, measured, optimal, knobs)| {
+    let changes = (figures(measured, athlete).into_iter())
+        .filter_map(|f| {
+            let mut knobs = *optimum;
+            let optimal = *(f.of)(&mut knobs);
+            *(f.of)(&mut knobs) = f.value;
             let e = Evaluation::of(&knobs.plan(athlete, strokes))?;
             Some(Change {
-                knob,
-                measured,
+                knob: f.knob,
+                measured: f.measured,
                 optimal,
                 mean_speed: e.mean_speed,
                 mean_power: e.mean_power,
             })
         })
         .collect();
-    changes.sort_by(|a, b| a.mean_speed.total_cmp(&b.mean_speed));
-    changes
+    slowest_first(changes)
 }
 
 /// Each measured figure (stroke time, push-off angle, height) held while the rest of the
@@ -156,44 +189,23 @@ pub fn held_one_at_a_time(
     objective: Objective,
     options: &OptimizeOptions,
 ) -> Vec<Change> {
-    // Each figure: its name, measured value, the hold and where the optimum has it.
-    type Figure = (&'static str, f64, Hold, fn(&Knobs) -> f64);
-    let mut figures: Vec<Figure> = vec![(
-        "stroke time [s]",
-        measured.stroke_time,
-        Hold {
-            stroke_time: Some(measured.stroke_time),
-            ..Hold::default()
-        },
-        |k| k.stroke_time,
-    )];
-    if let Some(theta) = measured.push_off_angle {
-        let hold = Hold {
-            theta: Some(theta),
-            ..Hold::default()
-        };
-        figures.push(("push-off angle [rad]", theta, hold, |k| k.theta));
-    }
-    let height = Hold {
-        height: Some(measured.height.min(athlete.leg_max)),
-        ..Hold::default()
-    };
-    figures.push(("height of B [m]", measured.height, height, |k| k.height));
-    let mut changes: Vec<Change> = (figures.into_iter())
-        .filter_map(|(knob, value, hold, optimal)| {
-            let held = OptimizeOptions { hold, ..*options };
-            let optimum = optimize(athlete, objective, &held, &|| {})?;
+    let changes = (figures(measured, athlete).into_iter())
+        .filter_map(|f| {
+            let held = OptimizeOptions {
+                hold: (f.hold)(f.value),
+                ..*options
+            };
+            let mut optimum = optimize(athlete, objective, &held, &|| {})?;
             Some(Change {
-                knob,
-                measured: value,
-                optimal: optimal(&optimum.knobs),
+                knob: f.knob,
+                measured: f.measured,
+                optimal: *(f.of)(&mut optimum.knobs),
                 mean_speed: optimum.evaluation.mean_speed,
                 mean_power: optimum.evaluation.mean_power,
             })
         })
         .collect();
-    changes.sort_by(|a, b| a.mean_speed.total_cmp(&b.mean_speed));
-    changes
+    slowest_first(changes)
 }
 
 /// The speed at which the drag and the ice friction take exactly `power` [W]:
