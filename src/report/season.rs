@@ -68,15 +68,16 @@ pub fn season_html(rows: &[SeasonRow], source: &Path) -> String {
                 r.get("straight").and_then(|c| c.number()).unwrap_or(0.0) as i64,
             )
         };
-        rows.sort_by_key(key);
+        rows.sort_by_cached_key(key);
         let _ = write!(
             page,
             "<section class=\"athlete\"><h2>{}</h2>",
             escape(&athlete)
         );
         table(&mut page, &rows);
+        let axis = season_axis(&rows);
         for (column, words, unit) in TRENDS {
-            page.push_str(&trend(&rows, column, words, unit).svg());
+            page.push_str(&trend(&rows, &axis, column, words, unit).svg());
         }
         page.push_str("</section>");
     }
@@ -152,15 +153,20 @@ fn season_axis(rows: &[&SeasonRow]) -> (Vec<f64>, String) {
     }
 }
 
-/// One column over the season's straights along [`season_axis`], with the fitted
-/// constants' intervals as a band.
-fn trend(rows: &[&SeasonRow], column: &str, words: &str, unit: &str) -> Plot {
+/// One column over the season's straights along `axis` (their places and its words, from
+/// [`season_axis`]), with the fitted constants' intervals as a band.
+fn trend(
+    rows: &[&SeasonRow],
+    (x, x_label): &(Vec<f64>, String),
+    column: &str,
+    words: &str,
+    unit: &str,
+) -> Plot {
     let value = |r: &SeasonRow, k: &str| r.get(k).and_then(|c| c.number());
-    let (x, x_label) = season_axis(rows);
-    let points: Vec<(f64, Option<f64>)> = (rows.iter().zip(&x))
+    let points: Vec<(f64, Option<f64>)> = (rows.iter().zip(x))
         .map(|(r, x)| (*x, value(r, column)))
         .collect();
-    let band: Vec<(f64, f64, f64)> = (rows.iter().zip(&x))
+    let band: Vec<(f64, f64, f64)> = (rows.iter().zip(x))
         .filter_map(|(r, x)| {
             Some((
                 *x,
@@ -171,7 +177,7 @@ fn trend(rows: &[&SeasonRow], column: &str, words: &str, unit: &str) -> Plot {
         .collect();
     Plot {
         title: format!("{words} over the season"),
-        x_label,
+        x_label: x_label.clone(),
         y_label: format!("{words} [{unit}]"),
         series: vec![Series {
             name: if band.is_empty() {
