@@ -145,21 +145,22 @@ pub fn frame_size(annex_b: &[u8]) -> Result<(u32, u32), VideoError> {
 
 /// The mean brightness (luma, 0–255) of every frame of `video`, decoded in order.
 pub fn mean_luma(video: &Video) -> Result<Vec<f64>, VideoError> {
-    Ok(luma_curves(video)?.0)
+    Ok(luma_curves(video, false)?.0)
 }
 
 /// How much each frame of `video` differs from the one before: the mean absolute change of
 /// luma (0–255) over every 4th pixel of every 4th row, 0 for the first frame. A skater's
 /// motion energy, for the stroke-rhythm sync.
 pub fn motion_energy(video: &Video) -> Result<Vec<f64>, VideoError> {
-    Ok(luma_curves(video)?.1)
+    Ok(luma_curves(video, true)?.1)
 }
 
 /// Every 4th pixel of every 4th row: a frame's motion read at a sixteenth of its pixels.
 const MOTION_STEP: usize = 4;
 
-/// The mean luma and the motion energy of every frame of `video`, decoded in order.
-fn luma_curves(video: &Video) -> Result<(Vec<f64>, Vec<f64>), VideoError> {
+/// The mean luma and, where `with_motion`, the motion energy of every frame of `video`,
+/// decoded in order (the motion empty otherwise).
+fn luma_curves(video: &Video, with_motion: bool) -> Result<(Vec<f64>, Vec<f64>), VideoError> {
     let mut decoder = new_decoder()?;
     let n = video.frames.len();
     let (mut means, mut motion) = (Vec::with_capacity(n), Vec::with_capacity(n));
@@ -177,6 +178,9 @@ fn luma_curves(video: &Video) -> Result<(Vec<f64>, Vec<f64>), VideoError> {
             .map(|line| line.iter().map(|&v| u64::from(v)).sum::<u64>())
             .sum();
         means.push(sum as f64 / (width * height).max(1) as f64);
+        if !with_motion {
+            continue;
+        }
         let sampled: Vec<u8> = (0..height)
             .step_by(MOTION_STEP)
             .filter_map(|row| y.get(row * stride..row * stride + width))
