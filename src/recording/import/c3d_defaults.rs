@@ -223,11 +223,15 @@ pub(super) fn with_defaults(bytes: &[u8]) -> Option<(Vec<u8>, Vec<String>)> {
         added.push((point, "UNITS", Value::text(&["mm"], 2)));
     }
     // Without POINT:FRAMES c3dio reads no frame at all; the header's frame range is the
-    // default (as ezc3d takes it).
+    // default (as ezc3d takes it). A range that runs backwards gives none (the header check
+    // refuses such a file); the other defaults do not depend on it.
     let (first, last) = (word(bytes, 6, processor)?, word(bytes, 8, processor)?);
-    let frames = usize::from(last).checked_sub(usize::from(first))? + 1;
+    let frames = usize::from(last)
+        .checked_sub(usize::from(first))
+        .map(|n| n + 1);
     if let Some(point) = group("POINT")
         && !has(point, "FRAMES")
+        && let Some(frames) = frames
     {
         let value = match i16::try_from(frames) {
             Ok(n) => Value::integers(&[n], processor),
