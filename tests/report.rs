@@ -120,7 +120,7 @@ fn a_recording_with_video_shows_its_frame_beside_each_take_off_picture() {
     ]);
     assert_eq!(wrong.status.code(), Some(2));
     assert!(
-        stderr(&wrong).contains("the cameras side, top"),
+        stderr(&wrong).contains("no clip of camera `front` (the recording has: side, top)"),
         "{}",
         stderr(&wrong)
     );

@@ -73,17 +73,8 @@ struct Clip {
 impl Clip {
     /// The clip of `camera` in the recording, or one line naming the cameras it has.
     fn of(rec: &skater::recording::Recording, camera: &str) -> Result<Self, Failure> {
-        let video = (rec.videos.iter().find(|v| v.camera == camera)).ok_or_else(|| {
-            let names: Vec<&str> = rec.videos.iter().map(|v| v.camera.as_str()).collect();
-            Failure::input(anyhow!(
-                "--video: no clip of camera `{camera}` (the recording has: {})",
-                if names.is_empty() {
-                    "none".to_owned()
-                } else {
-                    names.join(", ")
-                }
-            ))
-        })?;
+        let video = (rec.videos.iter().find(|v| v.camera == camera))
+            .ok_or_else(|| super::video::no_such_camera("--video: ", camera, rec))?;
         // A sequence renders in time order: a small cache is enough.
         let decoder = ClipDecoder::new(64 << 20).map_err(Failure::other)?;
         Ok(Self {

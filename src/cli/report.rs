@@ -71,16 +71,8 @@ pub fn report(args: ReportArgs) -> Result<(), Failure> {
     if let Some(camera) = &args.camera
         && !replay.recording.videos.iter().any(|v| &v.camera == camera)
     {
-        let cameras: Vec<&str> = (replay.recording.videos.iter())
-            .map(|v| v.camera.as_str())
-            .collect();
-        return Err(Failure::input(anyhow!(
-            "--camera {camera}: the recording has {}",
-            match cameras.is_empty() {
-                true => "no video".to_owned(),
-                false => format!("the cameras {}", cameras.join(", ")),
-            }
-        )));
+        let rec = &replay.recording;
+        return Err(super::video::no_such_camera("--camera: ", camera, rec));
     }
     let mut pictures = pictures(&replay, args.no_pictures, args.camera.as_deref())?;
     let page = skater::report::html(&replay, recording, only, None, &mut *pictures);

@@ -219,6 +219,20 @@ fn apply_sync(rec: &Recording, video: &mut Video, sync: &Sync) -> Result<(), Fai
     Ok(())
 }
 
+/// The one line for a camera the recording has no clip of, naming those it has; `option`
+/// (`--video: `, or empty) leads it.
+pub(super) fn no_such_camera(option: &str, camera: &str, rec: &Recording) -> Failure {
+    let cameras: Vec<&str> = rec.videos.iter().map(|v| v.camera.as_str()).collect();
+    Failure::input(anyhow!(
+        "{option}no clip of camera `{camera}` (the recording has: {})",
+        if cameras.is_empty() {
+            "none".into()
+        } else {
+            cameras.join(", ")
+        }
+    ))
+}
+
 pub fn video(args: VideoArgs) -> Result<(), Failure> {
     let change = change(&args)?;
     let Some(change) = change else {
@@ -226,17 +240,7 @@ pub fn video(args: VideoArgs) -> Result<(), Failure> {
     };
     let _lock = super::recording::rewrite_lock(&args.recording, true)?;
     let mut rec = open(&args.recording)?;
-    let missing = |camera: &str, rec: &skater::recording::Recording| {
-        let cameras: Vec<&str> = rec.videos.iter().map(|v| v.camera.as_str()).collect();
-        Failure::input(anyhow!(
-            "no clip of camera `{camera}` (the recording has: {})",
-            if cameras.is_empty() {
-                "none".into()
-            } else {
-                cameras.join(", ")
-            }
-        ))
-    };
+    let missing = |camera: &str, rec: &Recording| no_such_camera("", camera, rec);
     match change {
         Change::Add(clip, camera, sync) => {
             if rec.videos.iter().any(|v| v.camera == camera) {
