@@ -21,7 +21,7 @@ struct State {
     fresh: bool,
     /// Decoded frames from the one asked for to `AHEAD` after it (or why one failed).
     ready: BTreeMap<usize, Result<Picture, String>>,
-    /// The frames the thread decoded (for tests and the pane's figures).
+    /// The frames the thread decoded (for tests and benchmarks).
     decoded: usize,
     stop: bool,
 }
